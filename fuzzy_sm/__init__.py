@@ -1,0 +1,9 @@
+"""fuzzy_sm: a MuJoCo physics-validated testbed for fuzzy sliding-mode control.
+
+Data flow: scenario (``scenario.py``) -> plant (``plants/``) + controller
+(``control/``) + disturbances and references (``sim/``) -> closed loop
+(``sim/loop.py``) -> log -> metrics (``metrics.py``), plots (``plots.py``) and
+video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``).
+"""
+
+__version__ = "0.1.0"

@@ -1,0 +1,229 @@
+"""``fuzzy-sm``: run scenarios, validate models, check the installation.
+
+Exit codes: 0 success, 1 a failure of the machine (e.g. no renderer), 2 bad
+input (one line ``FILE: FIELD: what was expected``, no traceback), 3 the run
+diverged (a result, not an error: its partial outputs are on disk).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+# MuJoCo chooses its OpenGL backend when it is first imported: decide before any
+# fuzzy_sm module imports it. EGL renders on the CPU through Mesa here; the
+# renderer falls back to OSMesa by itself unless the user chose a backend.
+if "MUJOCO_GL" in os.environ:
+    os.environ.setdefault("FUZZY_SM_GL_CHOSEN_BY_USER", "1")
+else:
+    os.environ["MUJOCO_GL"] = "egl"
+    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 1, 2, 3
+
+
+class _ArgumentParser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own usage errors are bad input too
+        self.print_usage(sys.stderr)
+        print(f"fuzzy-sm: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def _console():
+    from rich.console import Console
+
+    console = Console(highlight=False)
+    if not console.is_terminal:  # piped or captured: rich would assume 80 columns and cut the tables
+        console = Console(highlight=False, width=110)
+    return console
+
+
+def _format(value, digits=4) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.{digits}g}"
+    return str(value)
+
+
+def metrics_table(document: dict):
+    from rich.table import Table
+
+    table = Table(title=f"{document['scenario']}: {document['status']}", title_justify="left")
+    for column in ("output", "IAE", "ITAE", "ISE", "RMSE", "settling [s]", "overshoot [%]"):
+        table.add_column(column, justify="right" if column != "output" else "left")
+    for name, m in document["outputs"].items():
+        table.add_row(name, *(_format(m[k]) for k in ("iae", "itae", "ise", "rmse", "settling_time", "overshoot")))
+    control = document["control"]
+    table.caption = (f"control: ISV = {_format(control['isv'])}, max |u| = {_format(control['max_abs'])}, "
+                     f"chattering = {_format(control['chattering'])} per s")
+    table.caption_justify = "left"
+    return table
+
+
+class _LazyProgress:
+    """A progress bar that appears only once a run has taken more than ``delay`` seconds."""
+
+    def __init__(self, console, description: str, delay: float = 1.0):
+        self.console, self.description, self.delay = console, description, delay
+        self.started = time.perf_counter()
+        self.progress = None
+        self.task = None
+
+    def __call__(self, fraction: float) -> None:
+        if self.progress is None:
+            if time.perf_counter() - self.started < self.delay or not self.console.is_terminal:
+                return
+            from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
+
+            self.progress = Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
+                                     TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
+                                     console=self.console, transient=True)
+            self.progress.start()
+            self.task = self.progress.add_task(self.description, total=1.0)
+        self.progress.update(self.task, completed=fraction)
+
+    def stage(self, name: str) -> None:
+        if self.progress is not None:
+            self.progress.update(self.task, description=f"{self.description}: {name}")
+
+    def close(self) -> None:
+        if self.progress is not None:
+            self.progress.stop()
+
+
+def command_run(args) -> int:
+    from . import runner
+    from .scenario import ScenarioError, load_scenario
+
+    console = _console()
+    try:
+        loaded = load_scenario(args.scenario, seed=args.seed)
+        progress = _LazyProgress(console, f"simulating {loaded.name}")
+        try:
+            outputs = runner.run(loaded, args.out, video=not args.no_video, progress=progress, on_stage=progress.stage)
+        finally:
+            progress.close()
+    except ScenarioError as err:
+        print(err, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    result = outputs.result
+    console.print(metrics_table(outputs.metrics))
+    steps_per_second = result.physics_steps / result.wall_time if result.wall_time > 0 else float("nan")
+    console.print(f"simulated {outputs.metrics['simulated_time']:.3f} s in {result.wall_time:.2f} s "
+                  f"({steps_per_second:,.0f} physics steps/s)")
+    for kind, path in outputs.files.items():
+        extra = f" ({outputs.video_frames} frames, MUJOCO_GL={outputs.video_backend})" if kind == "video" else ""
+        console.print(f"  {kind:<10} {path}{extra}")
+    code = EXIT_OK
+    if outputs.video_error:
+        print(f"{args.scenario}: outputs.video: {outputs.video_error}", file=sys.stderr)
+        code = EXIT_FAILURE
+    if result.diverged:
+        print(f"{args.scenario}: diverged: {result.message}; partial outputs kept in {outputs.out_dir}", file=sys.stderr)
+        return EXIT_DIVERGED
+    return code
+
+
+def command_validate(args) -> int:
+    import mujoco
+    from rich.table import Table
+
+    from .plants import ModelNotFoundError, ModelStructureError, load
+    from .plants.validation import cross_check
+
+    try:
+        model, plant, path = load(args.model)
+    except ModelNotFoundError as err:
+        print(f"{args.model}: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ValueError as err:
+        kind = "structure" if isinstance(err, ModelStructureError) else "MuJoCo"
+        print(f"{args.model}: {kind}: {' '.join(str(err).split())}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    checks = cross_check(model, plant, samples=args.samples, seed=args.seed)
+    table = Table(title=f"{path.name}: analytic {type(plant).__name__} vs MuJoCo {mujoco.__version__}, "
+                        f"{args.samples} random states", title_justify="left")
+    for column in ("check", "worst error", "tolerance", ""):
+        table.add_column(column, justify="left" if column == "check" else "right")
+    for c in checks:
+        table.add_row(c.name, f"{c.worst:.2e}", f"{c.tolerance:.0e}", "[green]ok[/]" if c.passed else "[red]FAIL[/]")
+    _console().print(table)
+    return EXIT_OK if all(c.passed for c in checks) else EXIT_FAILURE
+
+
+def _probe_backend(backend: str) -> tuple[bool, str]:
+    import subprocess
+
+    code = ("import mujoco\n"
+            "m = mujoco.MjModel.from_xml_string('<mujoco><worldbody><geom size=\".1\"/></worldbody></mujoco>')\n"
+            "r = mujoco.Renderer(m, 32, 32); d = mujoco.MjData(m); mujoco.mj_forward(m, d)\n"
+            "r.update_scene(d); img = r.render(); r.close(); print(img.shape)\n")
+    env = dict(os.environ, MUJOCO_GL=backend, PYOPENGL_PLATFORM=backend)
+    try:
+        done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60)
+    except subprocess.TimeoutExpired:
+        return False, "timed out"
+    if done.returncode == 0:
+        return True, "renders"
+    return False, (done.stderr.strip().splitlines() or ["failed"])[-1][:120]
+
+
+def command_doctor(args) -> int:
+    import mujoco
+    import numpy
+
+    from .render import ffmpeg_executable
+
+    console = _console()
+    console.print(f"fuzzy_sm     {__import__('fuzzy_sm').__version__}")
+    console.print(f"python       {sys.version.split()[0]}")
+    console.print(f"mujoco       {mujoco.__version__}")
+    console.print(f"numpy        {numpy.__version__}")
+    user_gl = os.environ.get("FUZZY_SM_GL_CHOSEN_BY_USER") == "1"
+    console.print(f"MUJOCO_GL    {os.environ['MUJOCO_GL']} ({'set by you' if user_gl else 'default; osmesa is the fallback'})")
+    working = []
+    for backend in ("egl", "osmesa"):
+        ok, detail = _probe_backend(backend)
+        working += [backend] if ok else []
+        console.print(f"  {backend:<10} {'[green]ok[/]' if ok else '[red]no[/]'}: {detail}")
+    ffmpeg = ffmpeg_executable()
+    console.print(f"ffmpeg       {ffmpeg or '[red]not found[/]'}")
+    if not working:
+        console.print("[red]no OpenGL backend renders: videos are unavailable (try: apt-get install libosmesa6)[/]")
+    return EXIT_OK if working and ffmpeg else EXIT_FAILURE
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = _ArgumentParser(prog="fuzzy-sm", description=__doc__.split("\n\n")[0])
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_ArgumentParser)
+
+    run = commands.add_parser("run", help="run a scenario: metrics, trajectory, plot and video")
+    run.add_argument("scenario", type=Path, help="scenario YAML file")
+    run.add_argument("--out", type=Path, default=None, help="output folder (default: runs/<name>/)")
+    run.add_argument("--no-video", action="store_true", help="skip the MP4")
+    run.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    run.set_defaults(handler=command_run)
+
+    validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")
+    validate.add_argument("model", help="bundled model name (e.g. cartpole) or MJCF path")
+    validate.add_argument("--samples", type=int, default=2000, help="random states (default 2000)")
+    validate.add_argument("--seed", type=int, default=0)
+    validate.set_defaults(handler=command_validate)
+
+    doctor = commands.add_parser("doctor", help="MuJoCo version, working GL backends, ffmpeg")
+    doctor.set_defaults(handler=command_doctor)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = make_parser().parse_args(argv)
+    return args.handler(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

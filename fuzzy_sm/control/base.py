@@ -1,0 +1,56 @@
+"""The small interface every controller implements.
+
+A controller sees the paper's state ``x`` (never MuJoCo), the time and the
+reference sample, and returns the actuator command. Adaptive controllers advance
+their parameters by one explicit Euler step of one control period inside
+:meth:`Controller.compute`, using the control they just computed (spec
+cartpole.md §2.4: read x, compute u, update the adaptive parameters, apply u).
+
+Batch-first: ``x`` is ``(..., n_states)`` and ``u`` ``(..., n_inputs)``; a single
+run is a batch of shape ``()``. :meth:`reset` allocates the internal state for a
+batch shape.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import ClassVar
+
+import numpy as np
+
+from ..plants import Plant
+from ..sim.references import ReferenceSample
+
+
+class Controller(ABC):
+    """Base class of all controllers."""
+
+    #: The scenario's ``controller.type`` that selects this class.
+    type_name: ClassVar[str]
+    #: What it is, in one line (shown by ``fuzzy-sm`` and in plots).
+    title: ClassVar[str]
+
+    def __init__(self, plant: Plant, control_period: float):
+        self.plant = plant
+        self.dt = float(control_period)
+        #: Names of the internal signals exposed for logging, in the order of :attr:`signals`.
+        self.signal_names: tuple[str, ...] = ()
+        #: Latest values of the internal signals, ``(..., len(signal_names))``.
+        self.signals = np.zeros(0)
+
+    @classmethod
+    @abstractmethod
+    def from_config(cls, config, plant: Plant, control_period: float) -> "Controller":
+        """Build from the validated configuration (the class's ``Config`` model)."""
+
+    @abstractmethod
+    def reset(self, batch_shape: tuple[int, ...] = ()) -> None:
+        """Restore the initial internal state for a batch of the given shape."""
+
+    @abstractmethod
+    def compute(self, t: float, x: np.ndarray, reference: ReferenceSample) -> np.ndarray:
+        """The control ``u`` (``(..., n_inputs)``) to hold over the next control period."""
+
+    def plot_panels(self) -> list[tuple[str, tuple[str, ...]]]:
+        """Panels of internal signals for the run's plot: ``(title, signal names)``."""
+        return []

@@ -1,0 +1,115 @@
+"""Adaptive fuzzy approximators g_hat(x) = theta^T xi(x) with projection.
+
+Several approximators usually share one basis xi(x) (seed 001 learns f_i, b_i and
+rho_i for every subsystem from the same rule grid), so one
+:class:`AdaptiveApproximators` holds a stack of parameter vectors, one row per
+approximated function, shape ``(..., n_functions, n_rules)``. The estimate of
+all of them is a single matrix-vector product and the adaptive step a single
+rank-one update.
+
+Projection (L.-X. Wang; seed 001 eqs. (38)-(43); spec cartpole.md §3.5), in the
+discrete form used for every reference number of the spec: after each explicit
+Euler step, rows with a floor ``delta`` are clipped element-wise to ``>= delta``
+and a row whose norm exceeds its radius ``N`` is rescaled back to norm ``N``
+(then floored again). The spec lists rescaling first; the two orders agree
+whenever the ball is inactive, which it is in every reference run (radii 1e4),
+and flooring last is what guarantees ``theta_b >= delta`` in every case.
+With a floor on a vector whose basis sums to one, ``theta^T xi >= delta``, which
+keeps an estimated control gain away from zero.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .basis import FuzzyBasis
+
+
+class AdaptiveApproximators:
+    """A stack of ``theta_j^T xi(x)`` sharing one :class:`FuzzyBasis`.
+
+    Parameters
+    ----------
+    basis:
+        The shared fuzzy basis.
+    initial:
+        Initial value of each row, a constant per row: ``theta_j(0) = initial[j] * 1``
+        (because sum(xi) = 1 this makes ``g_hat_j`` start at exactly ``initial[j]``).
+    radius:
+        Ball radius ``N_j`` of each row (``inf`` for none).
+    floor:
+        Element-wise lower bound ``delta_j`` of each row (``-inf`` for none).
+    """
+
+    def __init__(
+        self,
+        basis: FuzzyBasis,
+        initial: Sequence[float],
+        radius: Sequence[float],
+        floor: Sequence[float],
+    ):
+        self.basis = basis
+        self.initial = np.asarray(initial, dtype=float)
+        self.radius = np.asarray(radius, dtype=float)
+        self.floor = np.asarray(floor, dtype=float)
+        n = self.initial.shape[0]
+        if self.initial.shape != (n,) or self.radius.shape != (n,) or self.floor.shape != (n,):
+            raise ValueError("initial, radius and floor need one value per approximated function")
+        if np.any(self.radius <= 0):
+            raise ValueError("projection radii must be positive")
+        if np.any(self.initial < self.floor):
+            raise ValueError("an initial value lies below its floor")
+        self.n_functions = n
+        floored = np.flatnonzero(np.isfinite(self.floor))
+        contiguous = floored.size and np.array_equal(floored, np.arange(floored[0], floored[-1] + 1))
+        # A slice keeps the floor an in-place operation on a view.
+        self._floored = slice(floored[0], floored[-1] + 1) if contiguous else floored
+        self._floor_column = self.floor[self._floored, None]
+        self._has_floor = bool(floored.size)
+        self._bounded = bool(np.any(np.isfinite(self.radius)))
+        self.theta: np.ndarray = np.empty((0,))
+        self.norms: np.ndarray = np.empty((0,))
+        self.reset()
+
+    def reset(self, batch_shape: tuple[int, ...] = ()) -> None:
+        """Start every row (of every batch member) from its constant initial value."""
+        shape = tuple(batch_shape) + (self.n_functions, self.basis.n_rules)
+        self.theta = np.broadcast_to(self.initial[:, None], shape).copy()
+        self._step = np.empty(shape)
+        self.norms = np.linalg.norm(self.theta, axis=-1)
+
+    def estimate(self, xi: np.ndarray) -> np.ndarray:
+        """All estimates ``theta_j^T xi``, shape ``(..., n_functions)``."""
+        return np.matmul(self.theta, xi[..., :, None])[..., 0]
+
+    def update(self, rates: np.ndarray, xi: np.ndarray, dt: float) -> None:
+        """One explicit Euler step ``theta_j += dt * rates_j * xi``, then projection.
+
+        ``rates`` has shape ``(..., n_functions)``: every adaptive law of the
+        seeds has the form ``theta_dot = (scalar) * xi(x)``.
+        """
+        # einsum writes the outer product about 1.6x faster than a broadcast multiply.
+        np.einsum("...j,...m->...jm", dt * rates, xi, out=self._step)
+        self.theta += self._step
+        self.project()
+
+    def project(self) -> None:
+        """Discrete projection onto the balls and floors (see module docstring)."""
+        theta = self.theta
+        if self._has_floor:
+            if isinstance(self._floored, slice):
+                rows = theta[..., self._floored, :]
+                np.maximum(rows, self._floor_column, out=rows)
+            else:
+                theta[..., self._floored, :] = np.maximum(theta[..., self._floored, :], self._floor_column)
+        norms = np.sqrt(np.einsum("...jm,...jm->...j", theta, theta))
+        if self._bounded:
+            outside = norms > self.radius
+            if outside.any():
+                theta *= np.where(outside, self.radius / np.where(outside, norms, 1.0), 1.0)[..., None]
+                if self._has_floor:  # rescaling may push a floored row below its floor again
+                    theta[..., self._floored, :] = np.maximum(theta[..., self._floored, :], self._floor_column)
+                norms = np.sqrt(np.einsum("...jm,...jm->...j", theta, theta))
+        self.norms = norms

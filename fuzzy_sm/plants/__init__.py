@@ -1,0 +1,96 @@
+"""Analytic plants, one module per system, and the bundled MJCF models they realise.
+
+The analytic plant of a model is chosen by the model's ``<mujoco model="...">``
+name, so ``fuzzy-sm validate my_edited_cartpole.xml`` checks an edited copy
+against the same equations.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+
+from .base import ModelStructureError, Parameter, Plant, model_name
+from .cartpole import CartPole
+
+#: The bundled MJCF files (``models/`` at the top of the repository).
+MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
+
+PLANTS: dict[str, type[Plant]] = {cls.model_name: cls for cls in (CartPole,)}
+
+
+class ModelNotFoundError(FileNotFoundError):
+    pass
+
+
+def bundled_models() -> list[str]:
+    return sorted(p.stem for p in MODELS_DIR.glob("*.xml"))
+
+
+def locate_model(reference: str, relative_to: Path | None = None) -> Path:
+    """Resolve a model reference: a bundled model name (``cartpole``) or a path to an MJCF file.
+
+    Relative paths are tried against ``relative_to`` (the scenario's folder), then
+    the current directory.
+    """
+    if not reference.endswith(".xml") and "/" not in reference:
+        path = MODELS_DIR / f"{reference}.xml"
+        if path.is_file():
+            return path
+        raise ModelNotFoundError(f"no bundled model {reference!r} (bundled: {', '.join(bundled_models())})")
+    path = Path(reference).expanduser()
+    candidates = [path] if path.is_absolute() else [p / path for p in (relative_to, Path.cwd()) if p is not None]
+    for candidate in candidates:
+        if candidate.is_file():
+            return candidate.resolve()
+    raise ModelNotFoundError(f"MJCF file not found: {reference}")
+
+
+def plant_class(model: mujoco.MjModel) -> type[Plant]:
+    name = model_name(model)
+    if name not in PLANTS:
+        raise ModelStructureError(
+            f"no analytic plant for model {name!r} (known: {', '.join(sorted(PLANTS))}); "
+            "the <mujoco model=...> name selects it"
+        )
+    return PLANTS[name]
+
+
+def load(reference: str, relative_to: Path | None = None, parameters: dict[str, float] | None = None):
+    """Compile a model, apply named parameter overrides, and build its analytic plant.
+
+    Returns ``(model, plant, path)``.
+    """
+    path = locate_model(reference, relative_to)
+    model = mujoco.MjModel.from_xml_path(str(path))
+    cls = plant_class(model)
+    apply_parameters(model, cls, parameters or {})
+    return model, cls.from_model(model), path
+
+
+def apply_parameters(model: mujoco.MjModel, cls: type[Plant], parameters: dict[str, float]) -> None:
+    for name, value in parameters.items():
+        if name not in cls.parameters:
+            raise KeyError(name)
+        spec = cls.parameters[name]
+        if spec.positive and not value > 0:
+            raise ValueError(f"{name} must be > 0, got {value}")
+        spec.set(model, float(value))
+
+
+__all__ = [
+    "CartPole",
+    "MODELS_DIR",
+    "ModelNotFoundError",
+    "ModelStructureError",
+    "PLANTS",
+    "Parameter",
+    "Plant",
+    "apply_parameters",
+    "bundled_models",
+    "load",
+    "locate_model",
+    "model_name",
+    "plant_class",
+]

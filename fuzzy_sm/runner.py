@@ -1,0 +1,106 @@
+"""Run a scenario and write its outputs: metrics, trajectory, plot and video.
+
+Outputs land in one folder (default ``runs/<name>/``): ``metrics.json``,
+``trajectory.csv``, ``plot.png``, ``video.mp4`` and ``scenario.yaml`` (the exact
+scenario text that produced them). They are written from whatever the run
+recorded, so a diverged run still leaves its partial trajectory, plot and video.
+The cheap, most valuable files are written first.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import metrics as metrics_module
+from .scenario import LoadedScenario, Setup, build
+from .sim.loop import RunResult
+
+
+@dataclass
+class RunOutputs:
+    setup: Setup
+    result: RunResult
+    metrics: dict
+    out_dir: Path
+    files: dict[str, Path] = field(default_factory=dict)
+    video_frames: int = 0
+    video_backend: str | None = None
+    video_error: str | None = None
+
+
+def _json_safe(value):
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    return value
+
+
+def metrics_document(setup: Setup, result: RunResult) -> dict:
+    plant = setup.plant
+    computed = metrics_module.compute(result.log, plant.output_names, plant.reference_names, setup.settling_band)
+    return _json_safe({
+        "scenario": setup.scenario.name,
+        "seed": setup.scenario.config.seed,
+        "status": result.status,
+        "diverged_at": result.diverged_at,
+        "message": result.message,
+        "simulated_time": round(len(result.log) * setup.loop.control_period, 9),
+        "settling_band": setup.settling_band,
+        **computed,
+    })
+
+
+def write_trajectory(result: RunResult, path: Path) -> Path:
+    names, values = result.log.columns()
+    np.savetxt(path, values, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
+    return path
+
+
+def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = True,
+        progress: Callable[[float], None] | None = None,
+        on_stage: Callable[[str], None] | None = None) -> RunOutputs:
+    """Build, simulate and write every output of one scenario."""
+    setup = build(loaded)
+    out_dir = Path(out_dir) if out_dir is not None else Path("runs") / loaded.name
+    out_dir.mkdir(parents=True, exist_ok=True)
+    result = setup.loop.run(progress)
+    document = metrics_document(setup, result)
+    outputs = RunOutputs(setup, result, document, out_dir)
+
+    (out_dir / "scenario.yaml").write_text(loaded.text)
+    outputs.files["metrics"] = out_dir / "metrics.json"
+    outputs.files["metrics"].write_text(json.dumps(document, indent=2) + "\n")
+    options = loaded.config.outputs
+    if options.csv:
+        outputs.files["trajectory"] = write_trajectory(result, out_dir / "trajectory.csv")
+    if options.plot and len(result.log):
+        from .plots import plot_run
+
+        if on_stage:
+            on_stage("plot")
+        title = f"{loaded.name}: {setup.controller.title}"
+        outputs.files["plot"] = plot_run(result, setup.plant, setup.controller, out_dir / "plot.png", title)
+    if video and options.video.enabled and len(result.log):
+        from .render import render_video_anywhere
+
+        if on_stage:
+            on_stage("video")
+        cfg = options.video
+        path = out_dir / "video.mp4"
+        try:
+            outputs.video_frames, outputs.video_backend = render_video_anywhere(
+                setup.model, result.log.t, result.log.qpos, path, fps=cfg.fps, width=cfg.width,
+                height=cfg.height, camera=setup.camera)
+            outputs.files["video"] = path
+        except RuntimeError as err:
+            outputs.video_error = str(err)
+    return outputs

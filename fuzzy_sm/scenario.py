@@ -1,0 +1,433 @@
+"""Scenario files: the schema, loading, and building the runtime objects of a run.
+
+A scenario is one YAML file (see README, "Scenario format"). Loading it is two
+steps, and both report problems the same way, as a :class:`ScenarioError` that
+prints as one line ``FILE: FIELD: what was expected``:
+
+1. :func:`load_scenario` parses the YAML and validates its structure with pydantic
+   (types, ranges, unknown keys are errors);
+2. :func:`build` compiles the MJCF model, builds the analytic plant, the
+   controller, the reference and the disturbances, and checks everything that
+   needs the model: parameter, body and camera names, the variables used in
+   expressions, the length of the initial state.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Any, Literal, Union
+
+import mujoco
+import numpy as np
+import yaml
+from pydantic import Field, ValidationError, field_validator, model_validator
+
+from . import plants as plant_registry
+from .control import CONTROLLERS, Controller
+from .plants import ModelNotFoundError, ModelStructureError, Plant
+from .schema import ExpressionText, NonNegativeNumber, Number, PositiveNumber, Strict
+from .sim.disturbances import AccelerationDisturbance, BodyWrench, DisturbanceSet, Window, impulse
+from .sim.expressions import Expression, ExpressionError
+from .sim.loop import ClosedLoop
+from .sim.references import Constant, ExpressionSignal, Reference, Sine
+
+
+class ScenarioError(ValueError):
+    """A problem with a scenario file, printed as ``FILE: FIELD: message``."""
+
+    def __init__(self, file: str | Path, field: str, message: str):
+        self.file, self.field, self.message = str(file), field, message
+        super().__init__(f"{self.file}: {field}: {message}" if field else f"{self.file}: {message}")
+
+
+Vector3 = tuple[Number, Number, Number]
+_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+
+
+# --- schema ----------------------------------------------------------------
+class PlantConfig(Strict):
+    """``model``: a bundled model name or an MJCF path; every other key is a named plant parameter."""
+
+    model_config = Strict.model_config | {"extra": "allow"}
+    model: str
+
+    @model_validator(mode="after")
+    def _numeric_parameters(self):
+        from .schema import _number
+
+        for key, value in (self.model_extra or {}).items():
+            try:
+                self.model_extra[key] = _number(value)
+            except ValueError as err:
+                raise ValueError(f"{key}: {err}") from None
+        return self
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        return dict(self.model_extra or {})
+
+
+class SimulationConfig(Strict):
+    duration: PositiveNumber
+    timestep: PositiveNumber = 0.001
+    control_period: PositiveNumber | None = None  # default: the time step
+    integrator: Literal["Euler", "RK4", "implicit", "implicitfast"] = "RK4"
+
+
+class VideoConfig(Strict):
+    enabled: bool = True
+    fps: Annotated[int, Field(gt=0, le=240)] = 30
+    width: Annotated[int, Field(ge=16, le=3840)] = 640
+    height: Annotated[int, Field(ge=16, le=2160)] = 360
+    camera: str | None = None  # default: the model's first camera
+
+
+class OutputsConfig(Strict):
+    video: VideoConfig = Field(default_factory=VideoConfig)
+    plot: bool = True
+    csv: bool = True
+
+
+class MetricsConfig(Strict):
+    #: Band of the settling time (last time |e| exceeds it): one value, or one per output.
+    settling_band: PositiveNumber | dict[str, PositiveNumber] = 0.01
+
+
+class WindowFields(Strict):
+    name: str | None = None
+    window: tuple[NonNegativeNumber, Number] | None = None
+
+    @field_validator("window")
+    @classmethod
+    def _ordered(cls, value):
+        if value is not None and not value[1] > value[0]:
+            raise ValueError("expected [start, end] with end > start")
+        return value
+
+
+class AccelerationConfig(WindowFields):
+    """The papers' acceleration disturbances: ``d1: "1.5*x2**2"`` (expressions of t, x1..xn)."""
+
+    type: Literal["acceleration"]
+    d: dict[str, ExpressionText]
+
+
+class BodyForceConfig(WindowFields):
+    """A force and/or torque on a named body: a push."""
+
+    type: Literal["body_force"]
+    body: str
+    force: Vector3 = (0.0, 0.0, 0.0)
+    torque: Vector3 = (0.0, 0.0, 0.0)
+    point: Vector3 | None = None  # in the body frame; default: the centre of mass
+    frame: Literal["world", "body"] = "world"
+
+
+class ImpulseConfig(Strict):
+    """An impulse (N s) and/or angular impulse (N m s) on a body, spread over ``duration``."""
+
+    type: Literal["impulse"]
+    name: str | None = None
+    body: str
+    time: NonNegativeNumber
+    impulse: Vector3 = (0.0, 0.0, 0.0)
+    angular_impulse: Vector3 = (0.0, 0.0, 0.0)
+    duration: PositiveNumber | None = None  # default: one physics step
+    point: Vector3 | None = None
+    frame: Literal["world", "body"] = "world"
+
+
+DisturbanceConfig = Annotated[
+    Union[AccelerationConfig, BodyForceConfig, ImpulseConfig], Field(discriminator="type")
+]
+
+
+class ConstantReference(Strict):
+    type: Literal["constant"]
+    value: Number = 0.0
+    time: NonNegativeNumber = 0.0  # a step at this time ...
+    initial: Number = 0.0  # ... from this value
+
+
+class SineReference(Strict):
+    type: Literal["sine"]
+    amplitude: Number
+    omega: Number = 1.0
+    phase: Number = 0.0
+    offset: Number = 0.0
+
+
+class ExpressionReference(Strict):
+    type: Literal["expression"]
+    value: ExpressionText
+    rate: ExpressionText
+    acceleration: ExpressionText
+
+
+ReferenceConfig = Annotated[
+    Union[ConstantReference, SineReference, ExpressionReference], Field(discriminator="type")
+]
+
+
+class Scenario(Strict):
+    """The whole scenario file (README, "Scenario format")."""
+
+    name: str
+    description: str = ""
+    seed: Annotated[int, Field(ge=0)] = 0
+    plant: PlantConfig
+    controller: dict[str, Any]
+    initial_state: list[Number]
+    reference: dict[str, ReferenceConfig] = Field(default_factory=dict)
+    disturbances: list[DisturbanceConfig] = Field(default_factory=list)
+    simulation: SimulationConfig
+    #: State bounds that end a run as diverged: ``x1: 1.5708`` (|x1| <= 1.5708) or ``x1: [low, high]``.
+    limits: dict[str, Number | tuple[Number, Number]] = Field(default_factory=dict)
+    metrics: MetricsConfig = Field(default_factory=MetricsConfig)
+    outputs: OutputsConfig = Field(default_factory=OutputsConfig)
+
+    @field_validator("name")
+    @classmethod
+    def _file_safe(cls, value):
+        if not _NAME.match(value):
+            raise ValueError("expected letters, digits, '_', '-' or '.' only (it names the output folder)")
+        return value
+
+    @field_validator("controller")
+    @classmethod
+    def _controller_type(cls, value):
+        kind = value.get("type")
+        if kind not in CONTROLLERS:
+            raise ValueError(f"unknown controller type {kind!r}; expected one of: {', '.join(sorted(CONTROLLERS))}")
+        return value
+
+
+# --- loading -----------------------------------------------------------------
+@dataclass
+class LoadedScenario:
+    config: Scenario
+    path: Path
+    text: str
+
+    @property
+    def name(self) -> str:
+        return self.config.name
+
+
+def _field(loc: tuple) -> str:
+    parts: list[str] = []
+    for i, item in enumerate(loc):
+        if isinstance(item, int):
+            parts.append(f"[{item}]")
+        elif i > 0 and isinstance(loc[i - 1], int) and item in _UNION_TAGS:
+            continue  # pydantic's name of the tagged-union member, not a field
+        else:
+            parts.append(("." if parts else "") + str(item))
+    return "".join(parts)
+
+
+_UNION_TAGS = {"acceleration", "body_force", "impulse", "constant", "sine", "expression",
+               "gaussian", "triangular", "sigmoid"}
+
+
+def _message(error: dict) -> str:
+    message = error["msg"]
+    if error["type"] == "extra_forbidden":
+        return "unknown key"
+    if error["type"] == "missing":
+        return "required key is missing"
+    message = message.removeprefix("Value error, ")
+    if error["type"] in ("float_parsing", "float_type", "int_parsing", "int_type") and "input" in error:
+        message += f", got {error['input']!r}"
+    return message
+
+
+def _validation_error(file, err: ValidationError, prefix: str = "") -> ScenarioError:
+    first = err.errors()[0]
+    field = _field(tuple(first["loc"]))
+    if prefix:
+        field = prefix + ("." + field if field and not field.startswith("[") else field)
+    return ScenarioError(file, field, _message(first))
+
+
+def load_scenario(path: str | Path, seed: int | None = None) -> LoadedScenario:
+    """Read and validate a scenario file's structure (raises :class:`ScenarioError`)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(path, "", "file not found")
+    text = path.read_text()
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark is not None else "yaml"
+        raise ScenarioError(path, where, f"not valid YAML ({getattr(err, 'problem', None) or err})") from None
+    if not isinstance(data, dict):
+        raise ScenarioError(path, "", "expected a YAML mapping of scenario keys at the top level")
+    if seed is not None:
+        data["seed"] = seed
+    try:
+        config = Scenario.model_validate(data)
+    except ValidationError as err:
+        raise _validation_error(path, err) from None
+    return LoadedScenario(config, path, text)
+
+
+# --- building a run ----------------------------------------------------------
+@dataclass
+class Setup:
+    """Everything a run needs, built from a scenario."""
+
+    scenario: LoadedScenario
+    model: mujoco.MjModel
+    model_path: Path
+    plant: Plant
+    controller: Controller
+    loop: ClosedLoop
+    settling_band: dict[str, float]
+    camera: str | None
+
+
+def build(loaded: LoadedScenario) -> Setup:
+    """Turn a validated scenario into a ready :class:`~fuzzy_sm.sim.loop.ClosedLoop` (raises :class:`ScenarioError`)."""
+    cfg, file = loaded.config, loaded.path
+
+    def fail(field: str, message: str):
+        raise ScenarioError(file, field, message)
+
+    # plant and model
+    try:
+        model_path = plant_registry.locate_model(cfg.plant.model, file.parent)
+    except ModelNotFoundError as err:
+        fail("plant.model", str(err))
+    try:
+        model = mujoco.MjModel.from_xml_path(str(model_path))
+    except ValueError as err:
+        fail("plant.model", f"MuJoCo cannot compile {model_path.name}: {' '.join(str(err).split())}")
+    try:
+        plant_cls = plant_registry.plant_class(model)
+    except ModelStructureError as err:
+        fail("plant.model", str(err))
+    for name, value in cfg.plant.parameters.items():
+        if name not in plant_cls.parameters:
+            fail(f"plant.{name}", f"unknown plant parameter; expected one of: {', '.join(plant_cls.parameters)}")
+        if plant_cls.parameters[name].positive and not value > 0:
+            fail(f"plant.{name}", f"expected a positive number, got {value}")
+    plant_registry.apply_parameters(model, plant_cls, cfg.plant.parameters)
+    try:
+        plant = plant_cls.from_model(model)
+    except ModelStructureError as err:
+        fail("plant.model", f"{model_path.name} does not realise the analytic {plant_cls.model_name}: {err}")
+
+    sim = cfg.simulation
+    model.opt.timestep = sim.timestep
+    model.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{sim.integrator.upper()}")
+    control_period = sim.control_period or sim.timestep
+    ratio = control_period / sim.timestep
+    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        fail("simulation.control_period", f"expected a whole multiple of the time step {sim.timestep}")
+
+    # controller
+    controller_cls = CONTROLLERS[cfg.controller["type"]]
+    try:
+        controller_config = controller_cls.Config.model_validate(cfg.controller)
+    except ValidationError as err:
+        raise _validation_error(file, err, "controller") from None
+    try:
+        controller = controller_cls.from_config(controller_config, plant, control_period)
+    except ValueError as err:
+        fail("controller", str(err))
+
+    # initial state and reference
+    if len(cfg.initial_state) != plant.n_states:
+        fail("initial_state", f"expected {plant.n_states} values ({', '.join(plant.state_names)}), got {len(cfg.initial_state)}")
+    signals = []
+    for key in cfg.reference:
+        if key not in plant.output_names:
+            fail(f"reference.{key}", f"not a tracked output; expected one of: {', '.join(plant.output_names)}")
+    for output in plant.output_names:
+        spec = cfg.reference.get(output)
+        if spec is None:
+            signals.append(Constant())
+        elif isinstance(spec, ConstantReference):
+            signals.append(Constant(spec.value, spec.time, spec.initial))
+        elif isinstance(spec, SineReference):
+            signals.append(Sine(spec.amplitude, spec.omega, spec.phase, spec.offset))
+        else:
+            exprs = {}
+            for part in ("value", "rate", "acceleration"):
+                try:
+                    exprs[part] = Expression(getattr(spec, part), ("t",))
+                except ExpressionError as err:
+                    fail(f"reference.{output}.{part}", str(err))
+            signals.append(ExpressionSignal(**exprs))
+    reference = Reference(signals)
+
+    # disturbances
+    variables = ("t",) + plant.state_names
+    disturbances = []
+    for i, spec in enumerate(cfg.disturbances):
+        where = f"disturbances[{i}]"
+        window = Window(*spec.window) if getattr(spec, "window", None) else Window()
+        if isinstance(spec, AccelerationConfig):
+            channels = {}
+            for key, text in spec.d.items():
+                if key not in plant.disturbance_names:
+                    fail(f"{where}.d.{key}", f"unknown channel; expected one of: {', '.join(plant.disturbance_names)}")
+                try:
+                    channels[plant.disturbance_names.index(key)] = Expression(text, variables)
+                except ExpressionError as err:
+                    fail(f"{where}.d.{key}", str(err))
+            disturbances.append(AccelerationDisturbance(channels, window, spec.name or "d"))
+            continue
+        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, spec.body)
+        if body <= 0:
+            names = [model.body(b).name for b in range(1, model.nbody)]
+            fail(f"{where}.body", f"no body {spec.body!r} in the model; expected one of: {', '.join(names)}")
+        point = None if spec.point is None else np.array(spec.point)
+        if isinstance(spec, BodyForceConfig):
+            disturbances.append(BodyWrench(body, np.array(spec.force), np.array(spec.torque), point, spec.frame,
+                                           window, spec.name or f"push{i + 1}"))
+        else:
+            disturbances.append(impulse(body, np.array(spec.impulse), np.array(spec.angular_impulse), spec.time,
+                                        spec.duration or sim.timestep, sim.timestep, point, spec.frame,
+                                        spec.name or f"impulse{i + 1}"))
+    names = [d.name for d in disturbances if not isinstance(d, AccelerationDisturbance)]
+    if len(set(names)) != len(names):
+        fail("disturbances", "two disturbances share a name")
+    disturbance_set = DisturbanceSet(model, plant, disturbances, sim.timestep)
+
+    # limits that end a run
+    limits = []
+    for key, bound in cfg.limits.items():
+        if key not in plant.state_names:
+            fail(f"limits.{key}", f"not a state; expected one of: {', '.join(plant.state_names)}")
+        low, high = (-abs(bound), abs(bound)) if isinstance(bound, float) else bound
+        if not high > low:
+            fail(f"limits.{key}", "expected a positive bound or [low, high] with high > low")
+        limits.append((plant.state_names.index(key), key, low, high))
+
+    # metrics and outputs
+    band = cfg.metrics.settling_band
+    if isinstance(band, dict):
+        for key in band:
+            if key not in plant.output_names:
+                fail(f"metrics.settling_band.{key}", f"not a tracked output; expected one of: {', '.join(plant.output_names)}")
+        bands = {o: band.get(o, 0.01) for o in plant.output_names}
+    else:
+        bands = {o: band for o in plant.output_names}
+    camera = cfg.outputs.video.camera
+    if camera is not None and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera) < 0:
+        cameras = [model.camera(c).name for c in range(model.ncam)]
+        fail("outputs.video.camera", f"no camera {camera!r}; expected one of: {', '.join(cameras) or '(none)'}")
+    if camera is None and model.ncam:
+        camera = model.camera(0).name
+
+    loop = ClosedLoop(model, plant, controller, reference, disturbance_set, np.array(cfg.initial_state),
+                      sim.duration, control_period, limits)
+    if not math.isclose(loop.n_control * loop.control_period, sim.duration, rel_tol=1e-9):
+        fail("simulation.duration", f"expected a whole number of control periods ({loop.control_period} s)")
+    return Setup(loaded, model, model_path, plant, controller, loop, bands, camera)

@@ -1,0 +1,1 @@
+"""The MuJoCo closed loop, disturbances as body wrenches, references, safe expressions."""

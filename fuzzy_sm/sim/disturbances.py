@@ -1,0 +1,164 @@
+"""Disturbances, injected as real forces through ``data.xfrc_applied``.
+
+Two kinds, both active in a time window ``[start, end)``:
+
+* :class:`AccelerationDisturbance`: the papers' ``d_i(x, t)``, added to the
+  acceleration of the paper's i-th second-order coordinate. It is realised
+  exactly as body wrenches: ``tau = M(q) delta_qacc`` (``M`` from the analytic
+  plant, ``delta_qacc`` the plant's mapping of d onto MuJoCo's coordinates),
+  then ``tau -> xfrc_applied`` through :class:`fuzzy_sm.sim.wrenches.WrenchMap`
+  (spec cartpole.md §2.3).
+* :class:`BodyWrench`: a force and/or torque on a named body, optionally at a
+  point of the body (``torque += (p - com) x F``) and in the body's frame: a push.
+  An impulse is a body wrench of given ``integral F dt`` spread over a short window.
+
+:class:`DisturbanceSet` evaluates all of them at the state at the start of each
+physics step and overwrites ``xfrc_applied`` (which MuJoCo otherwise keeps from
+step to step).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from .._arrays import unstack
+from ..plants import Plant
+from .expressions import Expression
+from .wrenches import WrenchMap
+
+
+@dataclass
+class Window:
+    """A time window ``[start, end)``, turned into physics-step indices ``[first, stop)``."""
+
+    start: float = 0.0
+    end: float = math.inf
+    first: int = 0
+    stop: int = 0
+
+    def prepare(self, timestep: float) -> None:
+        # Step k covers [k dt, (k+1) dt); a window edge within 1e-9 dt of a step
+        # boundary counts as on it, so that [0.5, 0.51) at dt = 1e-3 is 10 steps.
+        self.first = max(0, math.ceil(self.start / timestep - 1e-9))
+        self.stop = math.ceil(self.end / timestep - 1e-9) if math.isfinite(self.end) else np.iinfo(np.int64).max
+
+    def contains(self, step: int) -> bool:
+        return self.first <= step < self.stop
+
+
+@dataclass
+class AccelerationDisturbance:
+    """The papers' acceleration disturbances ``d_i(t, x)``, one expression per channel."""
+
+    channels: dict[int, Expression]
+    window: Window = field(default_factory=Window)
+    name: str = "d"
+    needs_kinematics = False
+
+    def acceleration(self, environment: dict, out: np.ndarray) -> None:
+        for index, expression in self.channels.items():
+            out[..., index] += expression(environment)
+
+
+@dataclass
+class BodyWrench:
+    """A force (and torque) on one body; ``point`` in the body frame (default: its centre of mass)."""
+
+    body: int
+    force: np.ndarray
+    torque: np.ndarray
+    point: np.ndarray | None = None
+    frame: str = "world"
+    window: Window = field(default_factory=Window)
+    name: str = "push"
+
+    @property
+    def needs_kinematics(self) -> bool:
+        return self.point is not None or self.frame == "body"
+
+    def wrench(self, data: mujoco.MjData | None) -> np.ndarray:
+        """``[F, T]`` in the world frame at the body's centre of mass."""
+        force, torque = self.force, self.torque
+        if self.frame == "body":
+            rotation = data.xmat[self.body].reshape(3, 3)
+            force, torque = rotation @ force, rotation @ torque
+        if self.point is not None:
+            rotation = data.xmat[self.body].reshape(3, 3)
+            arm = data.xpos[self.body] + rotation @ self.point - data.xipos[self.body]
+            torque = torque + np.cross(arm, force)
+        return np.concatenate([force, torque])
+
+
+def impulse(body: int, linear: np.ndarray, angular: np.ndarray, time: float, duration: float,
+            timestep: float, point=None, frame="world", name="impulse") -> BodyWrench:
+    """A body wrench whose integral over its window is exactly the given impulse.
+
+    The window is rounded to whole physics steps and the force scaled to the
+    rounded length, so ``sum F dt`` equals ``linear`` to rounding error.
+    """
+    steps = max(1, round(duration / timestep))
+    length = steps * timestep
+    window = Window(time, time + length)
+    return BodyWrench(body, np.asarray(linear) / length, np.asarray(angular) / length, point, frame, window, name)
+
+
+class DisturbanceSet:
+    """All disturbances of a run, written into ``xfrc_applied`` each physics step."""
+
+    def __init__(self, model: mujoco.MjModel, plant: Plant, disturbances: Sequence, timestep: float):
+        self.model, self.plant = model, plant
+        self.accelerations = [d for d in disturbances if isinstance(d, AccelerationDisturbance)]
+        self.wrenches = [d for d in disturbances if isinstance(d, BodyWrench)]
+        for d in disturbances:
+            d.window.prepare(timestep)
+        self.map = WrenchMap(model) if self.accelerations else None
+        self.needs_kinematics = any(d.needs_kinematics for d in disturbances) or (
+            self.map is not None and not self.map.constant
+        )
+        self.n_channels = len(plant.disturbance_names)
+        #: Names of the logged disturbance signals, in the order of :meth:`apply`'s return.
+        self.log_names: tuple[str, ...] = (
+            (plant.disturbance_names if self.accelerations else ())
+            + tuple(f"{d.name}_force" for d in self.wrenches)
+        )
+        self._values = np.zeros(len(self.log_names))
+        self._environment: dict = {}
+
+    @property
+    def empty(self) -> bool:
+        return not (self.accelerations or self.wrenches)
+
+    def apply(self, step: int, t: float, x: np.ndarray, qpos: np.ndarray, data: mujoco.MjData) -> np.ndarray:
+        """Overwrite ``data.xfrc_applied`` for physics step ``step``; return the logged values."""
+        xfrc = data.xfrc_applied
+        xfrc[:] = 0.0
+        values = self._values
+        values[:] = 0.0
+        if self.needs_kinematics:
+            mujoco.mj_kinematics(self.model, data)
+            mujoco.mj_comPos(self.model, data)
+        if self.accelerations:
+            env = self._environment
+            env["t"] = t
+            env.update(zip(self.plant.state_names, unstack(x)))
+            d = values[: self.n_channels]
+            active = False
+            for disturbance in self.accelerations:
+                if disturbance.window.contains(step):
+                    disturbance.acceleration(env, d)
+                    active = True
+            if active:
+                tau = self.plant.mass_matrix(qpos) @ self.plant.disturbance_to_qacc(d)
+                xfrc += self.map.wrenches(tau, None if self.map.constant else data)
+        offset = self.n_channels if self.accelerations else 0
+        for i, disturbance in enumerate(self.wrenches):
+            if disturbance.window.contains(step):
+                wrench = disturbance.wrench(data)
+                xfrc[disturbance.body] += wrench
+                values[offset + i] = math.sqrt(wrench[0] ** 2 + wrench[1] ** 2 + wrench[2] ** 2)
+        return values

@@ -1,0 +1,58 @@
+# Seed 001 exactly as printed: a1 = +1.1. With the printed plant every a1 > 0 gives
+# the sliding manifold unstable zero dynamics (spec cartpole.md §3.7): this run is
+# expected to diverge (spec §7: |x1| > 3 rad at about 1.1 s), and `fuzzy-sm run`
+# exits with code 3, keeping the partial outputs.
+# Spec: ../shared/spec/cartpole.md §3-§4 (settings), §7 (reference numbers).
+name: cartpole_hfsmc_printed
+description: >
+  HFSMC of seed 001 with the printed hierarchy coefficient a1 = +1.1, which
+  diverges in physics; compare scenarios/cartpole_hfsmc.yaml (a1 = -1.1).
+seed: 0
+
+plant:
+  model: cartpole          # models/cartpole.xml; m_c = 1, m_p = 0.05, l = 0.5, g = 9.8 are read from it
+
+controller:
+  type: hfsmc
+  surface_slopes: [4, 1]   # c1 (pole), c2 (cart): s_i = e_dot_i + c_i e_i
+  a1: 1.1                  # as printed in seed 001: unstable zero dynamics, diverges (spec §3.7)
+  k: 10                    # k_2
+  boundary_layer: 0.03     # eps of sat(S/eps), paper eq. (61)
+  learning_rates: {f: 0.5, b: 0.5, rho: 0.5, w: 0.2}
+  initial: {f: 0, b: 5, rho: 0, w: 0}
+  bounds: {f: 1.0e4, b: 1.0e4, rho: 1.0e4, b_floor: 0.05, d_min: 0.2, w: 1.0e3, w_leak: 1}
+  fuzzy:                   # six sets on each of the four inputs: 6^4 = 1296 rules (spec §4)
+    sets:
+      - {type: sigmoid, center: -2, slope: -5}             # NB = 1/(1 + exp(5 (z + 2)))
+      - {type: gaussian, center: -1.5, sigma: "1/sqrt(2)"} # NM = exp(-(z + 1.5)^2)  (A4)
+      - {type: gaussian, center: -0.5, sigma: "1/sqrt(2)"} # NS
+      - {type: gaussian, center: 0.5, sigma: "1/sqrt(2)"}  # PS
+      - {type: gaussian, center: 1.5, sigma: "1/sqrt(2)"}  # PM
+      - {type: sigmoid, center: 2, slope: 5}               # PB = 1/(1 + exp(-5 (z - 2)))
+
+initial_state: ["-pi/6", 0, 0, 0]   # x1 (pole angle), x2, x3 (cart), x4
+
+# Regulation: every reference is 0 (omit `reference`).
+
+disturbances:
+  - type: acceleration     # d1 on the pole's angular acceleration, d2 on the cart's (A3)
+    d:
+      d1: "1.5*x2**2"
+      d2: "x1**2*x2"
+
+simulation:
+  duration: 30
+  timestep: 0.001
+  control_period: 0.001
+  integrator: RK4
+
+limits:
+  x1: "pi/2"               # a pole below the horizontal has fallen: the run ends as diverged
+
+metrics:
+  settling_band: {x1: 0.01, x3: 0.01}
+
+outputs:
+  video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
+  plot: true
+  csv: true

@@ -1,0 +1,191 @@
+"""Closed-loop runs in MuJoCo: the bundled seed-001 scenarios (spec cartpole.md §7, §9.9)."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+import yaml
+
+from conftest import SCENARIOS, cli
+from fuzzy_sm import runner
+from fuzzy_sm.scenario import load_scenario
+
+
+@pytest.fixture(scope="module")
+def bundled_run(tmp_path_factory):
+    """The README's main job: `fuzzy-sm run scenarios/cartpole_hfsmc.yaml`, as a user runs it."""
+    out = tmp_path_factory.mktemp("cartpole_hfsmc")
+    done = cli("run", SCENARIOS / "cartpole_hfsmc.yaml", "--out", out)
+    assert done.returncode == 0, done.stderr
+    trajectory = np.genfromtxt(out / "trajectory.csv", delimiter=",", names=True)
+    return out, json.loads((out / "metrics.json").read_text()), trajectory, done.stdout
+
+
+def test_bundled_run_writes_every_output(bundled_run):
+    out, metrics, trajectory, stdout = bundled_run
+    for name in ("metrics.json", "trajectory.csv", "plot.png", "video.mp4", "scenario.yaml"):
+        assert (out / name).stat().st_size > 0, name
+    header = (out / "trajectory.csv").read_text().split("\n", 1)[0].split(",")
+    assert header[:6] == ["t", "x1", "x2", "x3", "x4", "u"]
+    assert {"s1", "s2", "S", "w_hat", "norm_theta_f1", "d1", "d2"} <= set(header)
+    assert "IAE" in stdout and "video" in stdout
+
+
+def test_metrics_document_has_the_promised_shape(bundled_run):
+    _, metrics, _, _ = bundled_run
+    assert metrics["scenario"] == "cartpole_hfsmc" and metrics["status"] == "ok" and metrics["diverged_at"] is None
+    assert set(metrics["outputs"]) == {"x1", "x3"}
+    for output in metrics["outputs"].values():
+        assert set(output) == {"iae", "itae", "ise", "rmse", "settling_time", "overshoot"}
+    assert set(metrics["control"]) == {"isv", "max_abs", "chattering"}
+
+
+def test_regulation_meets_the_issue_bounds(bundled_run):
+    _, _, tr, _ = bundled_run
+    t = tr["t"]
+    assert np.abs(tr["x1"][t >= 5]).max() < 0.01
+    assert np.abs(tr["x3"][t >= 10]).max() < 0.05
+    assert np.abs(tr["u"][t >= 0.1]).max() <= 50
+
+
+def last_exit(t, z, band):
+    outside = np.flatnonzero(np.abs(z) > band)
+    return t[outside[-1]] if outside.size else 0.0
+
+
+def test_reference_numbers_of_the_spec(bundled_run):
+    # spec cartpole.md §7, "Paper 001, HFSMC": our physics reproduces them to the digits shown.
+    _, metrics, tr, _ = bundled_run
+    t = tr["t"]
+    assert last_exit(t, tr["S"], 0.05) == pytest.approx(0.83, abs=0.01)
+    assert last_exit(t, tr["S"], 0.01) == pytest.approx(2.25, abs=0.01)
+    assert metrics["outputs"]["x1"]["settling_time"] == pytest.approx(2.10, abs=0.01)
+    assert metrics["outputs"]["x3"]["settling_time"] == pytest.approx(3.20, abs=0.01)
+    assert last_exit(t, tr["x3"], 0.02) == pytest.approx(2.76, abs=0.01)
+    assert (tr["x1"].min(), tr["x1"].max()) == pytest.approx((-0.524, 0.056), abs=1e-3)
+    assert tr["x3"].max() == pytest.approx(0.406, abs=1e-3)
+    assert t[np.argmax(tr["x3"])] == pytest.approx(0.44, abs=0.01)
+    assert (tr["u"].min(), tr["u"].max()) == pytest.approx((-13.4, 46.1), abs=0.05)
+    assert tr["u"][0] == pytest.approx(46.08, abs=0.01)
+    assert last_exit(t, tr["u"], 1.0) == pytest.approx(0.67, abs=0.01)
+    assert (tr["D_hat"].min(), tr["D_hat"].max()) == pytest.approx((-0.500, -0.409), abs=1e-3)
+    assert (tr["s1"].min(), tr["s1"].max()) == pytest.approx((-2.094, 1.54), abs=0.005)
+    assert (tr["s2"].min(), tr["s2"].max()) == pytest.approx((-0.23, 2.30), abs=0.005)
+    assert abs(tr["x1"][-1]) < 1e-9  # spec: |x1(30)| ~ 1e-10
+    assert np.abs(tr["x3"][t >= 20]).max() <= 1.6e-4
+
+
+def test_video_has_duration_times_fps_frames_showing_cart_and_pole(bundled_run):
+    import imageio_ffmpeg
+    import mediapy
+
+    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+    out, _, _, _ = bundled_run
+    video = mediapy.read_video(str(out / "video.mp4"))
+    assert abs(len(video) - 30 * 30) <= 2
+    assert video.shape[1:] == (360, 640, 3)
+    for frame in (video[0], video[len(video) // 2], video[-1]):
+        r, g, b = (frame[..., i].astype(int) for i in range(3))
+        pole = (r > 170) & (g > 80) & (g < 190) & (b < 90)  # the orange pole
+        cart = (b > 150) & (r < 90) & (g > 70) & (g < 160)  # the blue cart
+        assert pole.sum() > 300 and cart.sum() > 300
+        assert frame.std() > 10  # not blank
+
+
+def test_printed_a1_diverges_exits_3_and_keeps_partial_outputs(tmp_path):
+    done = cli("run", SCENARIOS / "cartpole_hfsmc_printed.yaml", "--out", tmp_path)
+    assert done.returncode == 3
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "diverged" in lines[0] and "t = 0.7450 s" in lines[0]
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["status"] == "diverged" and metrics["diverged_at"] == pytest.approx(0.745)
+    trajectory = np.genfromtxt(tmp_path / "trajectory.csv", delimiter=",", names=True)
+    assert len(trajectory) == 745 and abs(trajectory["x1"][-1]) > 1.5  # everything up to the fall
+    assert (tmp_path / "plot.png").stat().st_size > 0
+    assert (tmp_path / "video.mp4").stat().st_size > 0
+
+
+def short_variant(tmp_path, duration=2.0, **changes):
+    data = yaml.safe_load((SCENARIOS / "cartpole_hfsmc.yaml").read_text())
+    data["simulation"]["duration"] = duration
+    data["outputs"]["video"]["enabled"] = False
+    for key, value in changes.items():
+        data[key] = value
+    path = tmp_path / "short.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return load_scenario(path)
+
+
+def test_same_scenario_and_seed_give_identical_numbers(tmp_path):
+    first = runner.run(short_variant(tmp_path), tmp_path / "a")
+    second = runner.run(short_variant(tmp_path), tmp_path / "b")
+    names, a = first.result.log.columns()
+    _, b = second.result.log.columns()
+    assert np.array_equal(a, b)
+    assert (tmp_path / "a" / "metrics.json").read_text() == (tmp_path / "b" / "metrics.json").read_text()
+    assert (tmp_path / "a" / "trajectory.csv").read_bytes() == (tmp_path / "b" / "trajectory.csv").read_bytes()
+
+
+def test_a_push_moves_the_cart_and_the_controller_recovers(tmp_path):
+    push = [{"type": "body_force", "body": "cart", "force": [8, 0, 0], "window": [1.0, 1.1], "name": "shove"}]
+    outputs = runner.run(short_variant(tmp_path, 8.0, disturbances=push), tmp_path / "push")
+    log = outputs.result.log
+    assert outputs.result.status == "ok"
+    np.testing.assert_array_equal(log["shove_force"][(log.t >= 1.0) & (log.t < 1.1)], 8.0)
+    assert not log["shove_force"][(log.t < 1.0) | (log.t >= 1.1)].any()
+    assert abs(log["x1"][-1]) < 0.01  # regulated again after the push
+
+
+def test_control_period_holds_the_control(tmp_path):
+    data = short_variant(tmp_path).config.model_dump()
+    assert data  # the variant is valid; now a 5 ms control period over 1 ms physics
+    variant = short_variant(tmp_path, simulation={"duration": 2.0, "timestep": 0.001, "control_period": 0.005})
+    outputs = runner.run(variant, tmp_path / "zoh")
+    assert outputs.result.status == "ok"
+    assert len(outputs.result.log) == 400 and outputs.result.physics_steps == 2000
+    np.testing.assert_allclose(np.diff(outputs.result.log.t), 0.005)
+
+
+def readme_table(root, first_row_label):
+    lines = (root / "README.md").read_text().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(f"| {first_row_label}"))
+    rows = {}
+    for line in lines[start:]:
+        if not line.startswith("|"):
+            break
+        cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip("|"))]
+        rows[cells[0]] = cells[1]
+    return rows
+
+
+def test_readme_numbers_are_those_of_the_bundled_run(bundled_run, root):
+    _, metrics, tr, _ = bundled_run
+    t = tr["t"]
+    measured = {
+        "x1 settling time, last \\|x1\\| > 0.01": (metrics["outputs"]["x1"]["settling_time"], "{:.3f} s"),
+        "x3 settling time, last \\|x3\\| > 0.01": (metrics["outputs"]["x3"]["settling_time"], "{:.3f} s"),
+        "top surface, last \\|S\\| > 0.05": (last_exit(t, tr["S"], 0.05), "{:.3f} s"),
+        "peak force u(0)": (tr["u"][0], "{:.2f} N"),
+        "pole angle x1 range, minimum": (tr["x1"].min(), "{:.3f} rad"),
+        "pole angle x1 range, maximum": (tr["x1"].max(), "{:.3f} rad"),
+        "cart excursion x3, maximum": (tr["x3"].max(), "{:.3f} m"),
+        "\\|x1\\| at 30 s": (abs(tr["x1"][-1]), "{:.1e} rad"),
+    }
+    rows = readme_table(root, "x1 settling time")
+    assert set(rows) == set(measured)
+    for label, (value, fmt) in measured.items():
+        assert rows[label] == fmt.format(value), label
+
+
+def test_readme_validation_figures_are_what_validate_prints(root):
+    from fuzzy_sm.plants import load
+    from fuzzy_sm.plants.validation import cross_check
+
+    model, plant, _ = load("cartpole")
+    checks = {c.name: c.worst for c in cross_check(model, plant, samples=2000, seed=0)}
+    text = " ".join((root / "README.md").read_text().split())
+    for phrase, name in [("`f + b u` {}", "qacc (paper form f + b u)"), ("`M(q)` {}", "mass matrix (mj_fullM)"),
+                         ("`qfrc_bias` {}", "bias force (qfrc_bias)"),
+                         ("disturbance as wrenches {}", "disturbance d as body wrenches (delta qacc)")]:
+        assert phrase.format(f"{checks[name]:.1e}") in text, name

@@ -1,0 +1,74 @@
+"""The front door: README commands, CI entry point, CLI helpers."""
+
+import os
+import re
+
+import pytest
+
+from conftest import cli
+
+
+def test_ci_runs_the_readme_test_command(root):
+    script = (root / ".ci" / "run").read_text()
+    command = re.search(r"command='(.+)'", script).group(1)
+    readme = (root / "README.md").read_text()
+    assert f"```bash\n{command}\n```" in readme
+    assert 'eval "$command"' in script
+    assert os.access(root / ".ci" / "run", os.X_OK)
+
+
+def test_readme_run_command_runs_the_bundled_scenario(root):
+    readme = (root / "README.md").read_text()
+    assert "```bash\npython3 -m venv .venv && .venv/bin/pip install -e . && .venv/bin/fuzzy-sm run scenarios/cartpole_hfsmc.yaml\n```" in readme
+    assert (root / "scenarios" / "cartpole_hfsmc.yaml").is_file()
+
+
+def test_validate_prints_the_worst_errors():
+    done = cli("validate", "cartpole", "--samples", "200")
+    assert done.returncode == 0, done.stderr
+    assert "mj_fullM" in done.stdout and "FAIL" not in done.stdout
+
+
+def test_validate_reports_an_edited_model_that_breaks_the_structure(tmp_path, root):
+    xml = (root / "models" / "cartpole.xml").read_text().replace('axis="0 -1 0"', 'axis="0 1 0"')
+    path = tmp_path / "flipped.xml"
+    path.write_text(xml)
+    done = cli("validate", path)
+    assert done.returncode == 2
+    assert "hinge axis must be 0 -1 0" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_validate_checks_edited_numbers(tmp_path, root):
+    xml = (root / "models" / "cartpole.xml").read_text().replace('mass="1"', 'mass="2.5"')
+    path = tmp_path / "heavy_cart.xml"
+    path.write_text(xml)
+    done = cli("validate", path, "--samples", "200")
+    assert done.returncode == 0 and "FAIL" not in done.stdout
+
+
+def test_doctor_reports_versions_and_backends():
+    done = cli("doctor")
+    assert "mujoco" in done.stdout and "egl" in done.stdout and "ffmpeg" in done.stdout
+
+
+def test_renderer_falls_back_to_osmesa_in_a_child_process(tmp_path, monkeypatch):
+    import numpy as np
+
+    from fuzzy_sm import render
+    from fuzzy_sm.cli import _probe_backend
+    from fuzzy_sm.plants import load
+
+    if not _probe_backend("osmesa")[0]:
+        pytest.skip("OSMesa is not installed here (apt-get install libosmesa6)")
+    model, plant, _ = load("cartpole")
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("EGL is not available")
+
+    monkeypatch.setattr(render, "render_video", broken)
+    monkeypatch.delenv("FUZZY_SM_GL_CHOSEN_BY_USER", raising=False)
+    t = np.arange(0, 1, 0.01)
+    qpos = np.stack([0.2 * t, 0.3 * np.sin(t)], axis=-1)
+    frames, backend = render.render_video_anywhere(model, t, qpos, tmp_path / "v.mp4", fps=10, width=64,
+                                                   height=48, camera="side")
+    assert backend == "osmesa" and frames == 10 and (tmp_path / "v.mp4").stat().st_size > 0
