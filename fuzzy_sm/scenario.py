@@ -29,7 +29,13 @@ from . import plants as plant_registry
 from .control import CONTROLLERS, Controller
 from .plants import ModelNotFoundError, ModelStructureError, Plant
 from .schema import ExpressionText, NonNegativeNumber, Number, PositiveNumber, Strict
-from .sim.disturbances import AccelerationDisturbance, BodyWrench, DisturbanceSet, Window, impulse
+from .sim.disturbances import (
+    AccelerationDisturbance,
+    BodyWrench,
+    DisturbanceSet,
+    Window,
+    impulse,
+)
 from .sim.expressions import Expression, ExpressionError
 from .sim.loop import ClosedLoop
 from .sim.references import Constant, ExpressionSignal, Reference, Sine

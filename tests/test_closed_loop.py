@@ -6,8 +6,8 @@ import re
 import numpy as np
 import pytest
 import yaml
-
 from conftest import SCENARIOS, cli
+
 from fuzzy_sm import runner
 from fuzzy_sm.scenario import load_scenario
 
@@ -189,3 +189,48 @@ def test_readme_validation_figures_are_what_validate_prints(root):
                          ("`qfrc_bias` {}", "bias force (qfrc_bias)"),
                          ("disturbance as wrenches {}", "disturbance d as body wrenches (delta qacc)")]:
         assert phrase.format(f"{checks[name]:.1e}") in text, name
+
+
+def test_mujoco_instability_stops_the_run_with_its_time(tmp_path):
+    kick = [{"type": "acceleration", "d": {"d2": "1e13*(t >= 0.2)"}}]
+    variant = short_variant(tmp_path, 1.0, disturbances=kick)
+    done = cli("run", variant.path, "--out", tmp_path / "out")
+    assert done.returncode == 3
+    (line,) = done.stderr.strip().splitlines()
+    assert "MuJoCo became unstable at t = 0.2010 s" in line and "QACC" in line
+    metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
+    assert metrics["status"] == "diverged" and metrics["diverged_at"] == pytest.approx(0.201)
+    assert len(np.genfromtxt(tmp_path / "out" / "trajectory.csv", delimiter=",", names=True)) == 201
+
+
+def test_non_finite_control_stops_the_run(tmp_path):
+    from fuzzy_sm.scenario import build
+
+    setup = build(short_variant(tmp_path, 1.0))
+    controller = setup.controller
+    compute = controller.compute
+
+    def failing(t, x, reference):
+        u = compute(t, x, reference)
+        return u * np.nan if t >= 0.3 else u
+
+    controller.compute = failing
+    result = setup.loop.run()
+    assert result.status == "diverged" and result.diverged_at == pytest.approx(0.3)
+    assert "non-finite" in result.message and len(result.log) == 300
+    assert np.isfinite(result.log.u).all()
+
+
+def test_seed_override_is_recorded(tmp_path):
+    variant = short_variant(tmp_path, 0.5)
+    done = cli("run", variant.path, "--out", tmp_path / "out", "--seed", "42", "--no-video")
+    assert done.returncode == 0, done.stderr
+    assert json.loads((tmp_path / "out" / "metrics.json").read_text())["seed"] == 42
+    assert "seed: 42" not in variant.path.read_text()  # the file itself is untouched
+
+
+def test_model_based_baseline_regulates_too(tmp_path):
+    outputs = runner.run(load_scenario(SCENARIOS / "cartpole_hsmc.yaml"), tmp_path, video=False)
+    log = outputs.result.log
+    assert outputs.result.status == "ok"
+    assert np.abs(log["x1"][log.t >= 5]).max() < 0.01 and np.abs(log["x3"][log.t >= 10]).max() < 0.05

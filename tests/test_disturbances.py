@@ -5,7 +5,13 @@ import numpy as np
 import pytest
 
 from fuzzy_sm.plants import load
-from fuzzy_sm.sim.disturbances import AccelerationDisturbance, BodyWrench, DisturbanceSet, Window, impulse
+from fuzzy_sm.sim.disturbances import (
+    AccelerationDisturbance,
+    BodyWrench,
+    DisturbanceSet,
+    Window,
+    impulse,
+)
 from fuzzy_sm.sim.expressions import Expression
 from fuzzy_sm.sim.wrenches import WrenchMap
 

@@ -6,7 +6,13 @@ import math
 import numpy as np
 import pytest
 
-from fuzzy_sm.fuzzy import AdaptiveApproximators, FuzzyBasis, Gaussian, Sigmoid, Triangular
+from fuzzy_sm.fuzzy import (
+    AdaptiveApproximators,
+    FuzzyBasis,
+    Gaussian,
+    Sigmoid,
+    Triangular,
+)
 
 SIGMA_001 = 1 / math.sqrt(2)
 SETS_001 = [Sigmoid(-2, -5), Gaussian(-1.5, SIGMA_001), Gaussian(-0.5, SIGMA_001),

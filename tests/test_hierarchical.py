@@ -7,7 +7,11 @@ import numpy as np
 import pytest
 
 from fuzzy_sm.control import HFSMC, HierarchicalSMC, zero_dynamics_polynomial
-from fuzzy_sm.control.hierarchical import InitialParameters, LearningRates, ProjectionBounds
+from fuzzy_sm.control.hierarchical import (
+    InitialParameters,
+    LearningRates,
+    ProjectionBounds,
+)
 from fuzzy_sm.fuzzy import FuzzyBasis, Gaussian, Sigmoid
 from fuzzy_sm.plants import load
 from fuzzy_sm.sim.references import ReferenceSample

@@ -4,8 +4,8 @@ import textwrap
 
 import pytest
 import yaml
-
 from conftest import SCENARIOS, cli
+
 from fuzzy_sm.scenario import ScenarioError, build, load_scenario
 
 BUNDLED = SCENARIOS / "cartpole_hfsmc.yaml"

@@ -33,7 +33,14 @@ from pydantic import Field
 
 from .._arrays import stack_last, unstack
 from ..fuzzy import AdaptiveApproximators
-from ..schema import FuzzyPartition, Number, NonNegativeNumber, PositiveNumber, Strict, per_subsystem
+from ..schema import (
+    FuzzyPartition,
+    NonNegativeNumber,
+    Number,
+    PositiveNumber,
+    Strict,
+    per_subsystem,
+)
 from .base import Controller
 
 PerSubsystem = Number | list[Number]

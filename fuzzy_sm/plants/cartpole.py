@@ -23,7 +23,14 @@ import mujoco
 import numpy as np
 
 from .._arrays import stack_last, unstack
-from .base import ModelStructureError, Parameter, Plant, axis_inertia, model_name, require
+from .base import (
+    ModelStructureError,
+    Parameter,
+    Plant,
+    axis_inertia,
+    model_name,
+    require,
+)
 
 _SLIDE_AXIS = np.array([1.0, 0.0, 0.0])
 _HINGE_AXIS = np.array([0.0, -1.0, 0.0])
