@@ -51,11 +51,12 @@ def _format(value, digits=4) -> str:
 
 
 def metrics_table(document: dict):
+    from rich.markup import escape
     from rich.table import Table
 
     table = Table(title=f"{document['scenario']}: {document['status']}", title_justify="left")
     for column in ("output", "IAE", "ITAE", "ISE", "RMSE", "settling [s]", "overshoot [%]"):
-        table.add_column(column, justify="right" if column != "output" else "left")
+        table.add_column(escape(column), justify="right" if column != "output" else "left")
     for name, m in document["outputs"].items():
         table.add_row(name, *(_format(m[k]) for k in ("iae", "itae", "ise", "rmse", "settling_time", "overshoot")))
     control = document["control"]
@@ -133,6 +134,48 @@ def command_run(args) -> int:
         print(f"{args.scenario}: diverged: {result.message}; partial outputs kept in {outputs.out_dir}", file=sys.stderr)
         return EXIT_DIVERGED
     return code
+
+
+def command_compare(args) -> int:
+    from rich.markup import escape
+    from rich.table import Table
+
+    from .compare import compare, lookup, metric_rows
+    from .compare import format_value as fmt
+    from .scenario import ScenarioError, build, load_scenario
+
+    console = _console()
+    try:
+        scenarios = [load_scenario(path, seed=args.seed) for path in args.scenarios]
+        for loaded in scenarios:
+            build(loaded)  # every file is checked before the first run starts
+    except ScenarioError as err:
+        print(err, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    names = [s.name for s in scenarios]
+    if len(set(names)) != len(names):
+        print("fuzzy-sm compare: two scenarios share a name (their output folders would collide)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    out = args.out or Path("runs") / ("compare_" + "_vs_".join(names))
+
+    def finished(outputs):
+        result = outputs.result
+        state = f"diverged at {result.diverged_at:.3f} s" if result.diverged else "ok"
+        console.print(f"  {outputs.setup.scenario.name}: {state} ({result.wall_time:.1f} s)")
+
+    console.print(f"running {len(scenarios)} scenarios into {out}/")
+    comparison = compare(scenarios, out, video=not args.no_video, on_run=finished)
+    documents = [o.metrics for o in comparison.outputs]
+    table = Table(title=" vs ".join(names), title_justify="left")
+    table.add_column("metric")
+    for name in names:
+        table.add_column(name, justify="right")
+    for row in metric_rows(documents):
+        table.add_row(escape(row.label), *(fmt(lookup(d, row.path), row.digits, row.missing) for d in documents))
+    console.print(table)
+    for kind, path in comparison.files.items():
+        console.print(f"  {kind:<10} {path}")
+    return EXIT_OK
 
 
 def command_validate(args) -> int:
@@ -214,6 +257,13 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--no-video", action="store_true", help="skip the MP4")
     run.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
     run.set_defaults(handler=command_run)
+
+    compare = commands.add_parser("compare", help="run several scenarios and compare them side by side")
+    compare.add_argument("scenarios", type=Path, nargs="+", help="scenario YAML files")
+    compare.add_argument("--out", type=Path, default=None, help="output folder (default: runs/compare_<a>_vs_<b>/)")
+    compare.add_argument("--no-video", action="store_true", help="skip the MP4 of each run")
+    compare.add_argument("--seed", type=int, default=None, help="override every scenario's seed")
+    compare.set_defaults(handler=command_compare)
 
     validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")
     validate.add_argument("model", help="bundled model name (e.g. cartpole) or MJCF path")

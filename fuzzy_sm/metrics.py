@@ -10,7 +10,9 @@ with the tracking error ``e = x - r``:
   last sample (not settled);
 * ``overshoot``: how far the error goes past zero on the opposite side of its
   initial value, in % of ``|e(0)|``. For a set-point step this is the classical
-  overshoot; ``None`` when ``e(0) = 0``.
+  overshoot; ``None`` when ``e(0) = 0``;
+* ``late_max_error``: ``max |e|`` over the last ``late_window`` seconds (10 s by
+  default): the residual error once transients are over.
 
 For the control ``u``: ``isv = int u^2 dt`` (integral of squared value, seed 002's
 Table 1), ``max_abs``, and ``chattering``, the total variation ``sum |du|`` per
@@ -77,7 +79,14 @@ def control_metrics(t, u) -> dict:
     }
 
 
-def output_metrics(t, e, band: float) -> dict:
+def late_max_abs(t, e, window: float) -> float | None:
+    """``max |e|`` over the last ``window`` seconds of the log."""
+    if len(t) == 0:
+        return None
+    return float(np.abs(np.asarray(e)[t >= t[-1] - window]).max())
+
+
+def output_metrics(t, e, band: float, late_window: float = 10.0) -> dict:
     return {
         "iae": iae(t, e),
         "itae": itae(t, e),
@@ -85,10 +94,11 @@ def output_metrics(t, e, band: float) -> dict:
         "rmse": rmse(e),
         "settling_time": settling_time(t, e, band),
         "overshoot": overshoot(e),
+        "late_max_error": late_max_abs(t, e, late_window),
     }
 
 
-def compute(log: Log, output_names, reference_names, settling_band: dict[str, float]) -> dict:
+def compute(log: Log, output_names, reference_names, settling_band: dict[str, float], late_window: float = 10.0) -> dict:
     """``{"outputs": {name: {...}}, "control": {...}}`` for a log (see module docstring).
 
     With several inputs, ``control`` holds the totals (ISV summed, peak and
@@ -97,7 +107,7 @@ def compute(log: Log, output_names, reference_names, settling_band: dict[str, fl
     t = log.t
     outputs = {}
     for output, ref in zip(output_names, reference_names):
-        outputs[output] = output_metrics(t, log[output] - log[ref], settling_band[output])
+        outputs[output] = output_metrics(t, log[output] - log[ref], settling_band[output], late_window)
     per_input = {name: control_metrics(t, log.u[:, i]) for i, name in enumerate(log.input_names)}
     if len(per_input) == 1:
         control = next(iter(per_input.values()))

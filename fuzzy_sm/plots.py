@@ -49,3 +49,57 @@ def plot_run(result: RunResult, plant, controller, path: Path, title: str) -> Pa
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_comparison(runs, path: Path, title: str, late_window: float = 10.0, bands=(0.05, 0.01)) -> Path:
+    """Several runs overlaid on a common time axis (seed 000's Figures 6-9 for a pair).
+
+    ``runs`` is a list of ``(label, RunResult, plant, controller)``. Rows: every
+    tracked output against its reference, ``|S|`` of the top sliding surface on a
+    log scale with the transition bands (when every controller has one), and the
+    control. Left column: the whole run; right column: its last ``late_window``
+    seconds, where the residual errors live.
+    """
+    plant = runs[0][2]
+    rows: list[tuple[str, str, bool]] = [(o, f"{o}: {plant.state_descriptions[plant.state_names.index(o)]}", False)
+                                         for o in plant.output_names]
+    if all(getattr(c, "top_surface", None) for _, _, _, c in runs):
+        rows.append(("|S|", "top sliding surface |S|", True))
+    rows += [(u, f"{u}: {d}", False) for u, d in zip(plant.input_names, plant.input_descriptions)]
+    end = max((r.log.t[-1] for _, r, _, _ in runs if len(r.log)), default=0.0)
+    fig, axes = plt.subplots(len(rows), 2, figsize=(13, 2.3 * len(rows) + 0.8), squeeze=False,
+                             gridspec_kw={"width_ratios": [2.2, 1]})
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for row, (name, row_title, log_scale) in enumerate(rows):
+        for column, ax in enumerate(axes[row]):
+            for i, (label, result, run_plant, controller) in enumerate(runs):
+                log = result.log
+                if not len(log):
+                    continue
+                keep = slice(None) if column == 0 else log.t >= end - late_window
+                t = log.t[keep]
+                if name == "|S|":
+                    values = np.abs(log[controller.top_surface][keep])
+                else:
+                    values = log[name][keep]
+                marker = f" (DIVERGED at {result.diverged_at:.3f} s)" if result.diverged else ""
+                ax.plot(t, values, lw=1.0, color=colors[i % len(colors)], label=f"{label}{marker}")
+                if name in run_plant.output_names and i == 0:
+                    ref = run_plant.reference_names[run_plant.output_names.index(name)]
+                    if np.any(log[ref] != 0):
+                        ax.plot(t, log[ref][keep], lw=0.9, ls="--", color="k", label=f"{ref} (reference)")
+            if log_scale:
+                ax.set_yscale("log")
+                for band in bands:
+                    ax.axhline(band, color="grey", lw=0.8, ls=":")
+            ax.grid(True, alpha=0.3)
+            ax.set_title(row_title if column == 0 else f"last {late_window:g} s", fontsize=9, loc="left")
+            if column == 0:
+                ax.legend(fontsize=8, loc="upper right")
+    for ax in axes[-1]:
+        ax.set_xlabel("t [s]")
+    fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path

@@ -45,8 +45,12 @@ def _json_safe(value):
 
 
 def metrics_document(setup: Setup, result: RunResult) -> dict:
-    plant = setup.plant
-    computed = metrics_module.compute(result.log, plant.output_names, plant.reference_names, setup.settling_band)
+    plant, options = setup.plant, setup.scenario.config.metrics
+    computed = metrics_module.compute(result.log, plant.output_names, plant.reference_names, setup.settling_band,
+                                      options.late_window)
+    if len(result.log):
+        computed["controller"] = setup.controller.run_metrics(result.log, tuple(options.transition_bands),
+                                                              options.late_window)
     return _json_safe({
         "scenario": setup.scenario.name,
         "seed": setup.scenario.config.seed,

@@ -100,6 +100,10 @@ class OutputsConfig(Strict):
 class MetricsConfig(Strict):
     #: Band of the settling time (last time |e| exceeds it): one value, or one per output.
     settling_band: PositiveNumber | dict[str, PositiveNumber] = 0.01
+    #: Bands of a sliding-mode controller's transition time (last time |S| exceeds it).
+    transition_bands: Annotated[list[PositiveNumber], Field(min_length=1)] = [0.05, 0.01]
+    #: Length of the final window of the "late" metrics (max |e|, max |S| over the last seconds).
+    late_window: PositiveNumber = 10.0
 
 
 class WindowFields(Strict):

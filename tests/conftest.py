@@ -23,3 +23,18 @@ def cli(*args, cwd=None):
 
     return subprocess.run([sys.executable, "-m", "fuzzy_sm", *map(str, args)], capture_output=True, text=True,
                           cwd=cwd or ROOT, timeout=600)
+
+
+def readme_table(root, first_row_label):
+    """The rows of the README table whose first row starts with ``first_row_label``: label -> other cells."""
+    import re
+
+    lines = (root / "README.md").read_text().splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(f"| {first_row_label}"))
+    rows = {}
+    for line in lines[start:]:
+        if not line.startswith("|"):
+            break
+        cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
+        rows[cells[0]] = cells[1:]
+    return rows

@@ -1,12 +1,11 @@
 """Closed-loop runs in MuJoCo: the bundled seed-001 scenarios (spec cartpole.md §7, §9.9)."""
 
 import json
-import re
 
 import numpy as np
 import pytest
 import yaml
-from conftest import SCENARIOS, cli
+from conftest import SCENARIOS, cli, readme_table
 
 from fuzzy_sm import runner
 from fuzzy_sm.scenario import load_scenario
@@ -37,8 +36,11 @@ def test_metrics_document_has_the_promised_shape(bundled_run):
     assert metrics["scenario"] == "cartpole_hfsmc" and metrics["status"] == "ok" and metrics["diverged_at"] is None
     assert set(metrics["outputs"]) == {"x1", "x3"}
     for output in metrics["outputs"].values():
-        assert set(output) == {"iae", "itae", "ise", "rmse", "settling_time", "overshoot"}
+        assert set(output) == {"iae", "itae", "ise", "rmse", "settling_time", "overshoot", "late_max_error"}
     assert set(metrics["control"]) == {"isv", "max_abs", "chattering"}
+    assert metrics["controller"]["transition_time"] == metrics["controller"]["transition_time_0.05"]
+    assert metrics["controller"]["transition_time"] == pytest.approx(0.825, abs=1e-9)
+    assert metrics["controller"]["guard_active_fraction"] == 0.0  # spec §7: the guard never acts in seed 001
 
 
 def test_regulation_meets_the_issue_bounds(bundled_run):
@@ -147,18 +149,6 @@ def test_control_period_holds_the_control(tmp_path):
     np.testing.assert_allclose(np.diff(outputs.result.log.t), 0.005)
 
 
-def readme_table(root, first_row_label):
-    lines = (root / "README.md").read_text().splitlines()
-    start = next(i for i, line in enumerate(lines) if line.startswith(f"| {first_row_label}"))
-    rows = {}
-    for line in lines[start:]:
-        if not line.startswith("|"):
-            break
-        cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip("|"))]
-        rows[cells[0]] = cells[1]
-    return rows
-
-
 def test_readme_numbers_are_those_of_the_bundled_run(bundled_run, root):
     _, metrics, tr, _ = bundled_run
     t = tr["t"]
@@ -175,7 +165,7 @@ def test_readme_numbers_are_those_of_the_bundled_run(bundled_run, root):
     rows = readme_table(root, "x1 settling time")
     assert set(rows) == set(measured)
     for label, (value, fmt) in measured.items():
-        assert rows[label] == fmt.format(value), label
+        assert rows[label][0] == fmt.format(value), label
 
 
 def test_readme_validation_figures_are_what_validate_prints(root):

@@ -71,3 +71,23 @@ def test_renderer_falls_back_to_osmesa_in_a_child_process(tmp_path, monkeypatch)
     frames, backend = render.render_video_anywhere(model, t, qpos, tmp_path / "v.mp4", fps=10, width=64,
                                                    height=48, camera="side")
     assert backend == "osmesa" and frames == 10 and (tmp_path / "v.mp4").stat().st_size > 0
+
+
+def test_compare_puts_a_converging_and_a_diverging_run_side_by_side(tmp_path, root):
+    done = cli("compare", root / "scenarios" / "cartpole_hfsmc.yaml", root / "scenarios" / "cartpole_hfsmc_printed.yaml",
+               "--out", tmp_path, "--no-video")
+    assert done.returncode == 0, done.stderr
+    assert "cartpole_hfsmc_printed: diverged at 0.745 s" in done.stdout
+    table = (tmp_path / "comparison.md").read_text()
+    assert "| status | ok | diverged |" in table
+    assert (tmp_path / "comparison.png").stat().st_size > 0
+    assert (tmp_path / "cartpole_hfsmc" / "metrics.json").is_file()
+    assert (tmp_path / "cartpole_hfsmc_printed" / "metrics.json").is_file()
+
+
+def test_compare_rejects_bad_input_before_running_anything(tmp_path, root):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: x\n")
+    done = cli("compare", root / "scenarios" / "cartpole_hfsmc.yaml", bad, "--out", tmp_path / "out")
+    assert done.returncode == 2 and done.stderr.startswith(f"{bad}: ")
+    assert not (tmp_path / "out").exists()

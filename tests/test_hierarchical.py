@@ -6,7 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from fuzzy_sm.control import HFSMC, HierarchicalSMC, zero_dynamics_polynomial
+from fuzzy_sm.control import HierarchicalFuzzySMC, HierarchicalSMC, zero_dynamics_polynomial
 from fuzzy_sm.control.hierarchical import (
     InitialParameters,
     LearningRates,
@@ -29,7 +29,7 @@ def cartpole():
 
 
 def hfsmc(plant, a1=-1.1, c=(4, 1), k=10.0):
-    controller = HFSMC(plant, DT, list(c), a1, k, 0.03, FuzzyBasis([SETS_001] * 4), LearningRates(),
+    controller = HierarchicalFuzzySMC(plant, DT, list(c), a1, k, 0.03, FuzzyBasis([SETS_001] * 4), LearningRates(),
                        InitialParameters(), ProjectionBounds())
     controller.reset()
     return controller

@@ -25,8 +25,6 @@ from ..sim.references import ReferenceSample
 class Controller(ABC):
     """Base class of all controllers."""
 
-    #: The scenario's ``controller.type`` that selects this class.
-    type_name: ClassVar[str]
     #: What it is, in one line (shown by ``fuzzy-sm`` and in plots).
     title: ClassVar[str]
 
@@ -54,3 +52,7 @@ class Controller(ABC):
     def plot_panels(self) -> list[tuple[str, tuple[str, ...]]]:
         """Panels of internal signals for the run's plot: ``(title, signal names)``."""
         return []
+
+    def run_metrics(self, log, transition_bands=(0.05, 0.01), late_window=10.0) -> dict:
+        """Controller-specific metrics of a finished (or diverged) run, for ``metrics.json``."""
+        return {}

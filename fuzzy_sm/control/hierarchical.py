@@ -1,27 +1,41 @@
 """Hierarchical sliding-mode control of under-actuated SIMO chains (spec cartpole.md §3).
 
-One core serves the family: the model-based hierarchical SMC (true ``f, b``) and
-the adaptive fuzzy HFSMC of seed 001, which learns ``f_i, b_i`` and the
-disturbance bounds ``rho_i`` with fuzzy approximators. They differ only in where
-the estimates come from and whether anything adapts.
+One core serves the whole family; the subsystem *surface* is the only difference
+between its members (spec §3: "one class covers all three controllers"):
 
-For subsystem ``i`` (the pole first, then the cart) with errors ``e_i = x_pos - r``,
-``e_dot_i = x_vel - r_dot``:
+=========  ==========================================  =========  ==========
+type       what                                        surface    estimates
+=========  ==========================================  =========  ==========
+hsmc       model-based baseline                        either     true f, b
+hfsmc      seed 001, regulation (Chiang & Yeh 2014)     linear     fuzzy
+afhsmc     seed 000's comparison, tracking             linear     fuzzy
+afhtsmc    seed 000 (Vaghei & Farshidianfar)            terminal   fuzzy
+=========  ==========================================  =========  ==========
 
-* surface ``s_i = e_dot_i + c_i e_i`` (spec §3.2),
-* hierarchy ``S = sum_r A_r s_r``, for n = 2 ``S = a1 s1 + s2`` (§3.3),
-* equivalent controls ``u_eq_i = -(c_i e_dot_i + f_i - r_ddot_i) / b_i`` (§3.4),
-* the layered law (the form verified in the spec, with the guard)::
+HFSMC is AFHSMC with ``r = 0``: both names select the same law.
 
-      D   = sum_r A_r b_r,   D_g = min(D, -D_min) if a1 < 0 else max(D, D_min)   (§3.7)
-      eta = w + sum_r |A_r| rho_r
-      u   = sum_l u_eq_l - [sum_r A_r b_r sum_{l != r} u_eq_l + k S + eta sat(S/eps)] / D_g
+For subsystem ``i`` (the pole first, then the cart) with ``e_i = x_pos - r_i``,
+``e_dot_i = x_vel - r_dot_i`` and a surface ``s_i`` (:mod:`.surfaces`: its value,
+its factor ``phi_i = ds_i/de_dot_i`` and its equivalent-control term ``q_i``):
 
-Sign of ``a1`` (spec §3.7, ambiguity A1): on the printed plant the sliding manifold
-has stable zero dynamics only for ``a1 < 0`` (``-a1 > 4l/3``, ``c1 > c2 > 0``,
-``-a1 c1 > (4l/3) c2``). The papers print ``a1 = +1.1``, which diverges;
-``scenarios/cartpole_hfsmc_printed.yaml`` shows it. :func:`zero_dynamics_polynomial`
-gives the polynomial so the rule can be checked for any gains.
+* hierarchy ``S = a1 s1 + s2`` (§3.3, n = 2),
+* equivalent controls ``u_eq_i = -(q_i(e_dot_i) + f_i - r_ddot_i + k_s sat(s_i/eps)) / b_i``
+  (§3.4; ``q = c e_dot`` linear, ``(c/gamma) e_dot^(5/7)`` terminal; ``k_s`` is seed 000's
+  per-subsystem reaching term, 0 for the linear controllers),
+* the layered law, the form the spec verified, with the guard::
+
+      D   = a1 b1 + b2,   D_g = min(D, -D_min) if a1 < 0 else max(D, D_min)   (§3.7)
+      eta = w + |a1| rho1 + rho2
+      u   = u_eq1 + u_eq2 - [a1 b1 u_eq2 + b2 u_eq1 + k S + eta sat(S/eps)] / D_g
+
+The guard is **not in the papers** (ambiguity A2): with ``a1 < 0`` the estimate ``D``
+is a difference of two positive estimates and can cross zero; seed 000's scenario
+diverges without it (spec §3.7, §7).
+
+Sign of ``a1`` (A1): on the printed plant the sliding manifold has stable zero
+dynamics only for ``a1 < 0`` (``-a1 > 4l/3``, ``c1 > c2 > 0``, ``-a1 c1 > (4l/3) c2``).
+The papers print ``a1 = +1.1``, which diverges (``scenarios/cartpole_hfsmc_printed.yaml``);
+:func:`zero_dynamics_polynomial` gives the polynomial to check any gains.
 """
 
 from __future__ import annotations
@@ -29,19 +43,13 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from .._arrays import stack_last, unstack
 from ..fuzzy import AdaptiveApproximators
-from ..schema import (
-    FuzzyPartition,
-    NonNegativeNumber,
-    Number,
-    PositiveNumber,
-    Strict,
-    per_subsystem,
-)
+from ..schema import FuzzyPartition, NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
 from .base import Controller
+from .surfaces import LinearSurface, TerminalSurface
 
 PerSubsystem = Number | list[Number]
 
@@ -54,6 +62,18 @@ def zero_dynamics_polynomial(a1: float, c1: float, c2: float, half_length: float
     """
     h = 4.0 * half_length / 3.0
     return np.array([h + a1, h * c2 + a1 * c1, -gravity, -gravity * c2])
+
+
+# --- configuration -----------------------------------------------------------
+class SurfaceConfig(Strict):
+    """``linear``: s = e_dot + c e; ``terminal``: s = e_dot^(p/q) + c e (odd q, 1 < p/q < 2)."""
+
+    kind: Literal["linear", "terminal"] = "linear"
+    p: int = 9
+    q: int = 7
+
+    def build(self, slope: float):
+        return LinearSurface(slope) if self.kind == "linear" else TerminalSurface(slope, self.p, self.q)
 
 
 class LearningRates(Strict):
@@ -81,121 +101,160 @@ class ProjectionBounds(Strict):
     b: PositiveNumber = Field(1e4, description="N_b: ball radius of theta_b")
     rho: PositiveNumber = Field(1e4, description="N_rho: ball radius of theta_rho")
     b_floor: PositiveNumber = Field(0.05, description="delta: theta_b >= delta element-wise")
-    d_min: NonNegativeNumber = Field(0.2, description="D_min: guard of the estimated top-surface gain")
+    d_min: NonNegativeNumber = Field(0.2, description="D_min: guard of the estimated top-surface gain (not in the papers)")
     w: PositiveNumber = Field(1e3, description="N_w: leak threshold of w_hat")
     w_leak: NonNegativeNumber = Field(1.0, description="delta_w: leak rate of w_hat beyond N_w")
 
 
+class _CommonConfig(Strict):
+    surface_slopes: list[PositiveNumber] = Field(description="c_i of the subsystem surfaces, pole first")
+    a1: Number = Field(description="hierarchy coefficient of S = a1 s1 + s2 (negative: spec §3.7)")
+    k: NonNegativeNumber = Field(description="top-surface gain k (k_2)")
+    reaching_gain: NonNegativeNumber = Field(0.0, description="k_s of k_s sat(s_i/eps) in u_eq_i (seed 000)")
+    boundary_layer: PositiveNumber = Field(0.03, description="eps of sat(./eps)")
+    surface: SurfaceConfig | None = None  # default: terminal for afhtsmc, linear otherwise
+
+    @model_validator(mode="after")
+    def _default_surface(self):
+        if self.surface is None:
+            object.__setattr__(self, "surface", SurfaceConfig(kind="terminal" if self.type == "afhtsmc" else "linear"))
+        return self
+
+
+# --- the core ----------------------------------------------------------------
 class HierarchicalSMC(Controller):
     """Model-based hierarchical SMC: the layered law with the plant's true ``f, b`` (spec §3.4, §7)."""
 
-    type_name = "hsmc"
     title = "hierarchical SMC (model-based, true f and b)"
 
-    class Config(Strict):
+    class Config(_CommonConfig):
         type: Literal["hsmc"]
-        surface_slopes: list[PositiveNumber] = Field(description="c_i of s_i = e_dot_i + c_i e_i, pole first")
-        a1: Number = Field(description="hierarchy coefficient of S = a1 s1 + s2 (negative: spec §3.7)")
-        k: NonNegativeNumber = Field(description="top-surface gain k (k_2)")
         switching_gain: NonNegativeNumber = Field(0.0, description="eta of eta sat(S/eps)")
-        boundary_layer: PositiveNumber = Field(0.03, description="eps of sat(S/eps)")
         d_min: NonNegativeNumber = Field(0.0, description="guard |D| >= d_min (0: no guard)")
 
-    def __init__(self, plant, control_period, surface_slopes, a1, k, boundary_layer, d_min, switching_gain=0.0):
+    def __init__(self, plant, control_period, surface_slopes, a1, k, boundary_layer, d_min,
+                 switching_gain=0.0, surface: SurfaceConfig | None = None, reaching_gain=0.0, title=None):
         super().__init__(plant, control_period)
         if not hasattr(plant, "subsystems") or not hasattr(plant, "control_affine"):
-            raise ValueError(f"{self.type_name} needs an under-actuated SIMO plant (x2' = f1 + b1 u, ...)")
+            raise ValueError("the hierarchical controllers need an under-actuated SIMO plant (x2' = f1 + b1 u, ...)")
         if len(plant.subsystems) != 2:
-            raise ValueError(f"{self.type_name} is written for two subsystems (spec §3.4, n = 2); "
+            raise ValueError(f"the hierarchical law is written for two subsystems (spec §3.4, n = 2); "
                              f"the plant has {len(plant.subsystems)}")
-        self.n = 2
-        self.c1, self.c2 = per_subsystem(surface_slopes, 2)
+        surface = surface or SurfaceConfig()
+        c1, c2 = per_subsystem(surface_slopes, 2)
+        self.surface1, self.surface2 = surface.build(c1), surface.build(c2)
+        self.terminal = surface.kind == "terminal"
         self.a1 = float(a1)
-        #: A_r of S = sum_r A_r s_r (spec §3.3); for n = 2, A = (a1, 1).
+        #: A_r of S = sum_r A_r s_r (spec §3.3): (a1, 1).
         self.A = np.array([self.a1, 1.0])
         self.k = float(k)
+        self.reaching_gain = float(reaching_gain)
         self.eps = float(boundary_layer)
         self.d_min = float(d_min)
         self.switching_gain = float(switching_gain)
+        if title:
+            self.title = title
         (self._p1, self._v1), (self._p2, self._v2) = plant.subsystems
         self.signal_names = ("s1", "s2", "S", "D_hat", "eta")
 
     @classmethod
     def from_config(cls, config, plant, control_period):
-        return cls(plant, control_period, config.surface_slopes, config.a1, config.k,
-                   config.boundary_layer, config.d_min, config.switching_gain)
+        return cls(plant, control_period, config.surface_slopes, config.a1, config.k, config.boundary_layer,
+                   config.d_min, config.switching_gain, config.surface, config.reaching_gain)
 
     def reset(self, batch_shape=()):
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
-    # --- hooks --------------------------------------------------------------
+    # --- hooks ----------------------------------------------------------------
     def estimates(self, x):
         """``(f1, f2, b1, b2, eta)``: here the true model and the fixed switching gain."""
         f, b = self.plant.control_affine(x)
         (f1, f2), (b1, b2) = unstack(f), unstack(b)
         return f1, f2, b1, b2, self.switching_gain
 
-    def adapt(self, S, u):
+    def adapt(self, S, u, phi1, phi2):
         """Advance adaptive parameters by one control period (nothing adapts here)."""
 
     def extra_signals(self):
         """Values of the signals after the common five, ``(..., k)`` (none here)."""
         return None
 
-    # --- the law (spec §3.4, explicit n = 2 form) ----------------------------
+    def _saturate(self, z):
+        return np.minimum(np.maximum(z / self.eps, -1.0), 1.0)
+
+    # --- the law (spec §3.4, explicit n = 2 form) ------------------------------
     def compute(self, t, x, reference):
         r, r_dot, r_ddot = reference
-        c1, c2, a1 = self.c1, self.c2, self.a1
         state = unstack(x)
-        e1_dot = state[self._v1] - r_dot[0]
-        e2_dot = state[self._v2] - r_dot[1]
-        s1 = e1_dot + c1 * (state[self._p1] - r[0])
-        s2 = e2_dot + c2 * (state[self._p2] - r[1])
+        e1_dot, e2_dot = state[self._v1] - r_dot[0], state[self._v2] - r_dot[1]
+        s1 = self.surface1.value(state[self._p1] - r[0], e1_dot)
+        s2 = self.surface2.value(state[self._p2] - r[1], e2_dot)
+        a1 = self.a1
         S = a1 * s1 + s2
         f1, f2, b1, b2, eta = self.estimates(x)
-        u_eq1 = -(c1 * e1_dot + f1 - r_ddot[0]) / b1
-        u_eq2 = -(c2 * e2_dot + f2 - r_ddot[1]) / b2
+        q1 = self.surface1.equivalent_term(e1_dot) + f1 - r_ddot[0]
+        q2 = self.surface2.equivalent_term(e2_dot) + f2 - r_ddot[1]
+        if self.reaching_gain:
+            q1 = q1 + self.reaching_gain * self._saturate(s1)
+            q2 = q2 + self.reaching_gain * self._saturate(s2)
+        u_eq1, u_eq2 = -q1 / b1, -q2 / b2
         D = a1 * b1 + b2
-        # Guard (spec §3.7, ambiguity A2): keep the estimated gain of S beyond D_min
-        # on the side the sign of a1 puts it.
         D_guarded = np.minimum(D, -self.d_min) if a1 < 0 else np.maximum(D, self.d_min)
-        saturated = np.minimum(np.maximum(S / self.eps, -1.0), 1.0)
-        u = u_eq1 + u_eq2 - (a1 * b1 * u_eq2 + b2 * u_eq1 + self.k * S + eta * saturated) / D_guarded
+        u = u_eq1 + u_eq2 - (a1 * b1 * u_eq2 + b2 * u_eq1 + self.k * S + eta * self._saturate(S)) / D_guarded
         # Every signal is recorded at time t, before the adaptive step.
         common = stack_last(s1, s2, S, D, eta)
         extra = self.extra_signals()
         self.signals = common if extra is None else np.concatenate([common, extra], axis=-1)
-        self.adapt(S, u)
+        self.adapt(S, u, self.surface1.factor(e1_dot), self.surface2.factor(e2_dot))
         return u[..., None]
 
     def plot_panels(self):
         return [("subsystem surfaces", ("s1", "s2")), ("top surface S = a1 s1 + s2", ("S",))]
 
+    #: The top sliding surface, for the ``transition_time`` metric.
+    top_surface = "S"
 
-class HFSMC(HierarchicalSMC):
-    """Hierarchical fuzzy SMC of seed 001 (Chiang & Yeh 2014): spec cartpole.md §3-§4.
+    def run_metrics(self, log, transition_bands=(0.05, 0.01), late_window=10.0) -> dict:
+        """Controller metrics of a run: transition times of ``S``, late ``max |S|``, guard activity."""
+        from ..metrics import late_max_abs, settling_time  # the same definitions as the outputs'
+
+        t, S = log.t, log[self.top_surface]
+        metrics = {f"transition_time_{band:g}": settling_time(t, S, band) for band in transition_bands}
+        metrics["transition_time"] = metrics[f"transition_time_{transition_bands[0]:g}"]
+        metrics["late_max_abs_S"] = late_max_abs(t, S, late_window)
+        if self.d_min > 0 and len(t):
+            D = log["D_hat"]
+            metrics["guard_active_fraction"] = float(np.mean(D > -self.d_min if self.a1 < 0 else D < self.d_min))
+        return metrics
+
+
+class HierarchicalFuzzySMC(HierarchicalSMC):
+    """Adaptive fuzzy hierarchical SMC: HFSMC (seed 001), AFHSMC and AFHTSMC (seed 000).
 
     Six approximators ``f_hat_i, b_hat_i, rho_hat_i = theta^T xi(x)`` share one fuzzy
-    basis on the full state. Adaptive laws (§3.5, paper 001 eqs. (34)-(37); ``|S|``
-    and ``|A_r|`` as ambiguity A5)::
+    basis on the full state. Adaptive laws (spec §3.5; seed 001 eqs. (34)-(37) with
+    ``|S|``, ``|A_r|`` as ambiguity A5; the terminal factor ``phi_r`` of seed 000, A9)::
 
-        theta_f_r'   = gamma_f   S   A_r  xi(x)
-        theta_b_r'   = gamma_b   S   A_r  xi(x) u
-        theta_rho_r' = gamma_rho |S| |A_r| xi(x)
+        theta_f_r'   = gamma_f   S   A_r  phi_r xi(x)
+        theta_b_r'   = gamma_b   S   A_r  phi_r xi(x) u
+        theta_rho_r' = gamma_rho |S| |A_r| phi_r xi(x)
         w_hat'       = gamma_w |S|   (minus delta_w |S| w_hat once |w_hat| >= N_w, seed 000 eq. (19))
 
-    with projection onto ``||theta|| <= N`` and ``theta_b >= delta`` (§3.5).
+    ``phi_r = 1`` for linear surfaces; ``(9/7)|e_dot_r|^(2/7)`` for the terminal one,
+    where it is required (without it seed 000's scenario diverges, spec §3.5). Seed 000
+    prints no learning laws at all ("as in [19, 20]"): these are seed 001's laws with
+    that factor. Projection onto ``||theta|| <= N`` and ``theta_b >= delta`` (§3.5).
     """
 
-    type_name = "hfsmc"
-    title = "HFSMC: hierarchical fuzzy SMC (seed 001)"
+    TITLES = {
+        "hfsmc": "HFSMC: hierarchical fuzzy SMC (seed 001)",
+        "afhsmc": "AFHSMC: adaptive fuzzy hierarchical SMC (seed 000's comparison)",
+        "afhtsmc": "AFHTSMC: adaptive fuzzy hierarchical terminal SMC (seed 000)",
+    }
+    title = TITLES["hfsmc"]
 
-    class Config(Strict):
-        type: Literal["hfsmc"]
-        surface_slopes: list[PositiveNumber]
-        a1: Number
-        k: NonNegativeNumber
-        boundary_layer: PositiveNumber = 0.03
+    class Config(_CommonConfig):
+        type: Literal["hfsmc", "afhsmc", "afhtsmc"]
         learning_rates: LearningRates = Field(default_factory=LearningRates)
         initial: InitialParameters = Field(default_factory=InitialParameters)
         bounds: ProjectionBounds = Field(default_factory=ProjectionBounds)
@@ -205,8 +264,10 @@ class HFSMC(HierarchicalSMC):
     ROWS = ("f_hat1", "f_hat2", "b_hat1", "b_hat2", "rho_hat1", "rho_hat2")
 
     def __init__(self, plant, control_period, surface_slopes, a1, k, boundary_layer, basis,
-                 learning_rates: LearningRates, initial: InitialParameters, bounds: ProjectionBounds):
-        super().__init__(plant, control_period, surface_slopes, a1, k, boundary_layer, bounds.d_min)
+                 learning_rates: LearningRates, initial: InitialParameters, bounds: ProjectionBounds,
+                 surface: SurfaceConfig | None = None, reaching_gain=0.0, title=None):
+        super().__init__(plant, control_period, surface_slopes, a1, k, boundary_layer, bounds.d_min,
+                         surface=surface, reaching_gain=reaching_gain, title=title)
         self.basis = basis
         rates = (per_subsystem(learning_rates.f, 2) + per_subsystem(learning_rates.b, 2)
                  + per_subsystem(learning_rates.rho, 2))
@@ -229,7 +290,8 @@ class HFSMC(HierarchicalSMC):
     def from_config(cls, config, plant, control_period):
         basis = config.fuzzy.build(plant.n_states)
         return cls(plant, control_period, config.surface_slopes, config.a1, config.k, config.boundary_layer,
-                   basis, config.learning_rates, config.initial, config.bounds)
+                   basis, config.learning_rates, config.initial, config.bounds, config.surface,
+                   config.reaching_gain, cls.TITLES[config.type])
 
     def reset(self, batch_shape=()):
         super().reset(batch_shape)
@@ -243,14 +305,17 @@ class HFSMC(HierarchicalSMC):
         return f1, f2, b1, b2, self.w_hat + abs(self.a1) * rho1 + rho2
 
     def extra_signals(self):
-        return np.concatenate([self.w_hat[..., None], self._estimate,
-                               self.approximators.norms], axis=-1)
+        return np.concatenate([self.w_hat[..., None], self._estimate, self.approximators.norms], axis=-1)
 
-    def adapt(self, S, u):
+    def adapt(self, S, u, phi1, phi2):
         abs_S = abs(S)
-        # Row factors: S for f, S u for b, |S| for rho (times gamma and A_r).
-        Su = S * u
-        self.approximators.update(self._row_weights * stack_last(S, S, Su, Su, abs_S, abs_S), self._xi, self.dt)
+        if self.terminal:  # the subsystems' estimation errors enter S_dot weighted by phi_r
+            f1, f2 = S * phi1, S * phi2
+            factors = stack_last(f1, f2, f1 * u, f2 * u, abs_S * phi1, abs_S * phi2)
+        else:
+            Su = S * u
+            factors = stack_last(S, S, Su, Su, abs_S, abs_S)
+        self.approximators.update(self._row_weights * factors, self._xi, self.dt)
         leak = (abs(self.w_hat) >= self.w_bound) * self.w_leak
         self.w_hat = self.w_hat + self.dt * (self.gamma_w - leak * self.w_hat) * abs_S
 

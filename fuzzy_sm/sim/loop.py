@@ -166,7 +166,7 @@ class ClosedLoop:
         try:
             with np.errstate(all="ignore"):  # non-finite values are caught below, not warned about
                 for k in range(n):
-                    t = k * tc
+                    t = round(k * tc, 12)  # k dt without the float noise of the product
                     x = observe(qpos, qvel)
                     if limits:
                         broken = next((limit for limit in limits if not limit[2] <= x[limit[0]] <= limit[3]), None)

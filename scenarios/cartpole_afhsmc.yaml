@@ -1,0 +1,69 @@
+# Seed 000's comparison controller AFHSMC: the same adaptive fuzzy hierarchical
+# core as scenarios/cartpole_afhtsmc.yaml with *linear* surfaces s_i = e_dot_i + c_i e_i
+# and no per-subsystem reaching term (spec §5, A18); everything else identical.
+# Spec: ../shared/spec/cartpole.md §3 (3.1-3.9), §5 (settings), §7 (reference numbers).
+# Most gains are not printed in the paper; the spec's choices are used (§5, A8).
+name: cartpole_afhsmc
+description: >
+  AFHSMC, seed 000's linear-surface comparison, on the same tracking task:
+  s_i = e_dot_i + c_i e_i, 2401 triangular fuzzy rules, references r1 = 5.5 deg
+  sin t and r2 = sin t, disturbances injected as body wrenches.
+seed: 0
+
+plant:
+  model: cartpole
+  gravity: 9.806           # seed 000's g; m_c = 1, m_p = 0.05, l = 0.5 (L = 1 m, A10) from the model
+
+controller:
+  type: afhsmc
+  surface: {kind: linear}  # s_i = e_dot_i + c_i e_i
+  surface_slopes: [2, 1]   # c1 (pole), c2 (cart)
+  a1: -1.1                 # not printed; mirrors seed 001 with the stable sign (spec §3.7, §5)
+  k: 20                    # k_2: 10 diverges while f_hat is unlearned (spec §7, A8)
+  reaching_gain: 0         # no per-subsystem reaching term (A18)
+  boundary_layer: 0.03
+  learning_rates: {f: 0.5, b: 0.5, rho: 0.5, w: 0.2}   # not printed (A8); gamma_w decides the ordering (spec §7)
+  initial: {f: 0, b: 5, rho: 0, w: 0}
+  bounds:
+    {f: 1.0e4, b: 1.0e4, rho: 1.0e4, b_floor: 0.05,
+     d_min: 0.2,           # the guard D_hat <= -D_min: NOT in the paper, required (spec §3.7, A2)
+     w: 1.0e3, w_leak: 1}  # N_w and delta_w of seed 000 eq. (19)
+  fuzzy:                   # NB NM NS Z PS PM PB, triangles with 50 % overlap: 7^4 = 2401 rules (spec §5)
+    sets:
+      - {type: triangular, center: -3, half_width: 1}
+      - {type: triangular, center: -2, half_width: 1}
+      - {type: triangular, center: -1, half_width: 1}
+      - {type: triangular, center: 0, half_width: 1}
+      - {type: triangular, center: 1, half_width: 1}
+      - {type: triangular, center: 2, half_width: 1}
+      - {type: triangular, center: 3, half_width: 1}
+    range: [-3, 3]         # clip first: the outer sets act as shoulders and sum(xi) = 1 everywhere
+
+initial_state: ["pi/6", 0, 0, 0]   # garbled in the OCR as "[pi/2] pi/6, 0, 0, 0" (A12)
+
+reference:
+  x1: {type: sine, amplitude: "5.5*pi/180", omega: 1}   # "5.5 sin(t) (degree)" (A14)
+  x3: {type: sine, amplitude: 1, omega: 1}
+
+disturbances:
+  - type: acceleration
+    d:
+      d1: "0.75*x1**2*sin(sin(t)*x1*x3)"   # "low frequency" (A13)
+      d2: "0.75*x3*x4*sin(100*t)"          # "high frequency"
+
+simulation:
+  duration: 100
+  timestep: 0.001
+  control_period: 0.001
+  integrator: RK4
+
+limits:
+  x1: "pi/2"
+
+metrics:
+  settling_band: {x1: 0.01, x3: 0.02}
+  transition_bands: [0.05, 0.01]   # "transition time" is not defined in the paper (A19)
+  late_window: 10
+
+outputs:
+  video: {enabled: true, fps: 25, width: 640, height: 360, camera: side}
