@@ -14,8 +14,10 @@ prints as one line ``FILE: FIELD: what was expected``:
 
 from __future__ import annotations
 
+import copy
 import math
 import re
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Any, Literal, Union
@@ -23,7 +25,7 @@ from typing import Annotated, Any, Literal, Union
 import mujoco
 import numpy as np
 import yaml
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Discriminator, Field, Tag, ValidationError, field_validator, model_validator
 
 from . import plants as plant_registry
 from .control import CONTROLLERS, Controller
@@ -33,12 +35,15 @@ from .sim.disturbances import (
     AccelerationDisturbance,
     BodyWrench,
     DisturbanceSet,
+    JointTorque,
     Window,
     impulse,
 )
 from .sim.expressions import Expression, ExpressionError
 from .sim.loop import ClosedLoop
-from .sim.references import Constant, ExpressionSignal, Reference, Sine
+from .sim.references import Constant, ExpressionTrajectory, Reference, Sine
+from .sim.signals import ExpressionSignal, RandomSteps, WhiteNoise
+from .sim.variations import ParameterSchedule, ParameterVariation
 
 
 class ScenarioError(ValueError):
@@ -118,11 +123,80 @@ class WindowFields(Strict):
         return value
 
 
+class RandomStepsConfig(Strict):
+    """Uniform on [low, high), held for ``period`` seconds (seed 002's ``rand`` signals)."""
+
+    type: Literal["random_steps"]
+    low: Number
+    high: Number
+    period: PositiveNumber
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if not self.high > self.low:
+            raise ValueError("expected high > low")
+        return self
+
+
+class WhiteNoiseConfig(Strict):
+    """Band-limited white noise: ``power`` (two-sided PSD, unit^2/Hz) and ``bandwidth`` (Hz),
+    or ``std`` and ``sample_time`` (s)."""
+
+    type: Literal["white_noise"]
+    power: PositiveNumber | None = None
+    bandwidth: PositiveNumber | None = None
+    std: NonNegativeNumber | None = None
+    sample_time: PositiveNumber | None = None
+    mean: Number = 0.0
+
+    @model_validator(mode="after")
+    def _one_parameterisation(self):
+        by_power = self.power is not None and self.bandwidth is not None
+        by_std = self.std is not None and self.sample_time is not None
+        extra = sum(v is not None for v in (self.power, self.bandwidth, self.std, self.sample_time)) != 2
+        if by_power == by_std or extra:
+            raise ValueError("give either power and bandwidth, or std and sample_time")
+        return self
+
+
+def _signal_kind(value):
+    if isinstance(value, (str, int, float)) and not isinstance(value, bool):
+        return "expression"
+    return value.get("type") if isinstance(value, dict) else None
+
+
+#: A signal: an expression of t and the state, or a random signal (chosen by its form,
+#: so that an error is reported against the kind of signal that was meant).
+SignalConfig = Annotated[
+    Union[
+        Annotated[ExpressionText, Tag("expression")],
+        Annotated[RandomStepsConfig, Tag("random_steps")],
+        Annotated[WhiteNoiseConfig, Tag("white_noise")],
+    ],
+    Discriminator(_signal_kind, custom_error_type="signal",
+                  custom_error_message="expected an expression or a signal {type: random_steps | white_noise, ...}"),
+]
+
+
 class AccelerationConfig(WindowFields):
-    """The papers' acceleration disturbances: ``d1: "1.5*x2**2"`` (expressions of t, x1..xn)."""
+    """The papers' acceleration disturbances: ``d1: "1.5*x2**2"`` (signals of t, x1..xn)."""
 
     type: Literal["acceleration"]
-    d: dict[str, ExpressionText]
+    d: dict[str, SignalConfig]
+
+
+class JointTorqueConfig(WindowFields):
+    """A generalized force on named joints (N m on a hinge, N on a slide), realised as body wrenches."""
+
+    type: Literal["joint_torque"]
+    torque: dict[str, SignalConfig]
+
+
+class VariationConfig(Strict):
+    """A named plant parameter that changes during the run (seed 002's random masses)."""
+
+    parameter: str
+    value: SignalConfig
 
 
 class BodyForceConfig(WindowFields):
@@ -151,7 +225,7 @@ class ImpulseConfig(Strict):
 
 
 DisturbanceConfig = Annotated[
-    Union[AccelerationConfig, BodyForceConfig, ImpulseConfig], Field(discriminator="type")
+    Union[AccelerationConfig, JointTorqueConfig, BodyForceConfig, ImpulseConfig], Field(discriminator="type")
 ]
 
 
@@ -193,6 +267,8 @@ class Scenario(Strict):
     initial_state: list[Number]
     reference: dict[str, ReferenceConfig] = Field(default_factory=dict)
     disturbances: list[DisturbanceConfig] = Field(default_factory=list)
+    #: Plant parameters that change during the run.
+    variations: list[VariationConfig] = Field(default_factory=list)
     simulation: SimulationConfig
     #: State bounds that end a run as diverged: ``x1: 1.5708`` (|x1| <= 1.5708) or ``x1: [low, high]``.
     limits: dict[str, Number | tuple[Number, Number]] = Field(default_factory=dict)
@@ -228,19 +304,25 @@ class LoadedScenario:
 
 
 def _field(loc: tuple) -> str:
+    """``disturbances[0].d.d1`` from pydantic's location, without the names pydantic gives
+    the members of tagged unions (a field right after such a tag is kept: a reference's
+    ``acceleration`` field follows the ``expression`` tag)."""
     parts: list[str] = []
-    for i, item in enumerate(loc):
+    previous_was_tag = False
+    for item in loc:
         if isinstance(item, int):
             parts.append(f"[{item}]")
-        elif i > 0 and isinstance(loc[i - 1], int) and item in _UNION_TAGS:
-            continue  # pydantic's name of the tagged-union member, not a field
+            previous_was_tag = False
+        elif item in _UNION_TAGS and not previous_was_tag:
+            previous_was_tag = True
         else:
             parts.append(("." if parts else "") + str(item))
+            previous_was_tag = False
     return "".join(parts)
 
 
-_UNION_TAGS = {"acceleration", "body_force", "impulse", "constant", "sine", "expression",
-               "gaussian", "triangular", "sigmoid"}
+_UNION_TAGS = {"acceleration", "joint_torque", "body_force", "impulse", "constant", "sine", "expression",
+               "gaussian", "triangular", "sigmoid", "random_steps", "white_noise"}
 
 
 def _message(error: dict) -> str:
@@ -346,8 +428,19 @@ def build(loaded: LoadedScenario) -> Setup:
         controller_config = controller_cls.Config.model_validate(cfg.controller)
     except ValidationError as err:
         raise _validation_error(file, err, "controller") from None
+    # The controller gets its own copy of the analytic plant, from the model as it is
+    # before the run with its `nominal` parameters applied: it never sees what the run
+    # changes (time-varying masses) or what the scenario says it does not know.
+    nominal = dict(getattr(controller_config, "nominal", {}) or {})
+    for name, value in nominal.items():
+        if name not in plant_cls.parameters:
+            fail(f"controller.nominal.{name}", f"unknown plant parameter; expected one of: {', '.join(plant_cls.parameters)}")
+        if plant_cls.parameters[name].positive and not value > 0:
+            fail(f"controller.nominal.{name}", f"expected a positive number, got {value}")
+    controller_model = copy.deepcopy(model)
+    plant_registry.apply_parameters(controller_model, plant_cls, nominal)
     try:
-        controller = controller_cls.from_config(controller_config, plant, control_period)
+        controller = controller_cls.from_config(controller_config, plant_cls.from_model(controller_model), control_period)
     except ValueError as err:
         fail("controller", str(err))
 
@@ -373,11 +466,29 @@ def build(loaded: LoadedScenario) -> Setup:
                     exprs[part] = Expression(getattr(spec, part), ("t",))
                 except ExpressionError as err:
                     fail(f"reference.{output}.{part}", str(err))
-            signals.append(ExpressionSignal(**exprs))
+            signals.append(ExpressionTrajectory(**exprs))
     reference = Reference(signals)
 
     # disturbances
     variables = ("t",) + plant.state_names
+
+    def signal(spec, where: str):
+        """A signal from its configuration; random ones get a generator keyed by their place in the file."""
+        seed = np.random.SeedSequence(cfg.seed, spawn_key=(zlib.crc32(where.encode()),))
+        try:
+            if isinstance(spec, str):
+                return ExpressionSignal(Expression(spec, variables))
+            if isinstance(spec, RandomStepsConfig):
+                built = RandomSteps(seed, spec.low, spec.high, spec.period)
+            elif spec.power is not None:
+                built = WhiteNoise.from_power(seed, spec.power, spec.bandwidth, spec.mean)
+            else:
+                built = WhiteNoise(seed, spec.std, spec.sample_time, spec.mean)
+            built.prepare(sim.timestep)
+            return built
+        except (ExpressionError, ValueError) as err:
+            fail(where, str(err))
+
     disturbances = []
     for i, spec in enumerate(cfg.disturbances):
         where = f"disturbances[{i}]"
@@ -387,11 +498,19 @@ def build(loaded: LoadedScenario) -> Setup:
             for key, text in spec.d.items():
                 if key not in plant.disturbance_names:
                     fail(f"{where}.d.{key}", f"unknown channel; expected one of: {', '.join(plant.disturbance_names)}")
-                try:
-                    channels[plant.disturbance_names.index(key)] = Expression(text, variables)
-                except ExpressionError as err:
-                    fail(f"{where}.d.{key}", str(err))
+                channels[plant.disturbance_names.index(key)] = signal(text, f"{where}.d.{key}")
             disturbances.append(AccelerationDisturbance(channels, window, spec.name or "d"))
+            continue
+        if isinstance(spec, JointTorqueConfig):
+            channels, names = {}, {}
+            for joint, text in spec.torque.items():
+                index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
+                if index < 0:
+                    joints = [model.joint(j).name for j in range(model.njnt)]
+                    fail(f"{where}.torque.{joint}", f"no joint {joint!r}; expected one of: {', '.join(joints)}")
+                dof = int(model.jnt_dofadr[index])
+                channels[dof], names[dof] = signal(text, f"{where}.torque.{joint}"), joint
+            disturbances.append(JointTorque(channels, names, window, spec.name or f"torque{i + 1}"))
             continue
         body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, spec.body)
         if body <= 0:
@@ -409,6 +528,17 @@ def build(loaded: LoadedScenario) -> Setup:
     if len(set(names)) != len(names):
         fail("disturbances", "two disturbances share a name")
     disturbance_set = DisturbanceSet(model, plant, disturbances, sim.timestep)
+
+    # time-varying parameters
+    variations = []
+    for i, spec in enumerate(cfg.variations):
+        if spec.parameter not in plant_cls.parameters:
+            fail(f"variations[{i}].parameter",
+                 f"unknown plant parameter {spec.parameter!r}; expected one of: {', '.join(plant_cls.parameters)}")
+        variations.append(ParameterVariation(spec.parameter, signal(spec.value, f"variations[{i}].value")))
+    if len({v.name for v in variations}) != len(variations):
+        fail("variations", "a parameter is varied twice")
+    schedule = ParameterSchedule(model, plant, variations, sim.timestep) if variations else None
 
     # limits that end a run
     limits = []
@@ -437,7 +567,7 @@ def build(loaded: LoadedScenario) -> Setup:
         camera = model.camera(0).name
 
     loop = ClosedLoop(model, plant, controller, reference, disturbance_set, np.array(cfg.initial_state),
-                      sim.duration, control_period, limits)
+                      sim.duration, control_period, limits, schedule)
     if not math.isclose(loop.n_control * loop.control_period, sim.duration, rel_tol=1e-9):
         fail("simulation.duration", f"expected a whole number of control periods ({loop.control_period} s)")
     return Setup(loaded, model, model_path, plant, controller, loop, bands, camera)

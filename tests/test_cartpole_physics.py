@@ -43,7 +43,7 @@ def test_parameters_are_read_from_the_compiled_model(params):
 def test_mujoco_equals_analytic_model(params):
     model, plant = cartpole(*params)
     checks = cross_check(model, plant, samples=SAMPLES, seed=7)
-    assert [c.name for c in checks][:2] == ["qacc (paper form f + b u)", "qacc (Lagrangian M, bias)"]
+    assert [c.key for c in checks] == ["paper", "lagrange", "mass", "bias", "disturbance", "applyft"]
     for check in checks:
         assert check.worst <= 1e-10, check
 

@@ -170,15 +170,17 @@ def test_readme_numbers_are_those_of_the_bundled_run(bundled_run, root):
 
 def test_readme_validation_figures_are_what_validate_prints(root):
     from fuzzy_sm.plants import load
-    from fuzzy_sm.plants.validation import cross_check
+    from fuzzy_sm.plants.validation import NAMES, cross_check
 
-    model, plant, _ = load("cartpole")
-    checks = {c.name: c.worst for c in cross_check(model, plant, samples=2000, seed=0)}
-    text = " ".join((root / "README.md").read_text().split())
-    for phrase, name in [("`f + b u` {}", "qacc (paper form f + b u)"), ("`M(q)` {}", "mass matrix (mj_fullM)"),
-                         ("`qfrc_bias` {}", "bias force (qfrc_bias)"),
-                         ("disturbance as wrenches {}", "disturbance d as body wrenches (delta qacc)")]:
-        assert phrase.format(f"{checks[name]:.1e}") in text, name
+    rows = readme_table(root, "qacc vs the paper's printed equations")
+    models = ("cartpole", "double_pendulum_cart", "two_link_arm")
+    measured = {}
+    for column, name in enumerate(models):
+        model, plant, _ = load(name)
+        for check in cross_check(model, plant, samples=2000, seed=0):
+            measured[(check.key, column)] = f"{check.worst:.1e}"
+    for key, label in NAMES.items():
+        assert rows[label][:3] == [measured[(key, column)] for column in range(3)], label
 
 
 def test_mujoco_instability_stops_the_run_with_its_time(tmp_path):

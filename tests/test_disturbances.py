@@ -13,6 +13,7 @@ from fuzzy_sm.sim.disturbances import (
     impulse,
 )
 from fuzzy_sm.sim.expressions import Expression
+from fuzzy_sm.sim.signals import ExpressionSignal
 from fuzzy_sm.sim.wrenches import WrenchMap
 
 # A spatial chain whose wrench map depends on the configuration: a hinge about z,
@@ -79,8 +80,8 @@ def cartpole_set(disturbances, timestep=1e-3):
 
 def test_acceleration_disturbance_shifts_qacc_by_d_and_clears_outside_its_window():
     names = ("x1", "x2", "x3", "x4")
-    d = AccelerationDisturbance({0: Expression("0.75*x1**2*sin(t)", ("t",) + names), 1: Expression("x3*x4", ("t",) + names)},
-                                Window(0.5, 1.0))
+    d = AccelerationDisturbance({0: ExpressionSignal(Expression("0.75*x1**2*sin(t)", ("t",) + names)),
+                                 1: ExpressionSignal(Expression("x3*x4", ("t",) + names))}, Window(0.5, 1.0))
     model, plant, data, dset = cartpole_set([d])
     rng = np.random.default_rng(1)
     for step in (499, 500, 999, 1000):

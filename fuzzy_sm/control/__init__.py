@@ -2,6 +2,7 @@
 
 from .base import Controller
 from .hierarchical import HierarchicalFuzzySMC, HierarchicalSMC, zero_dynamics_polynomial
+from .linear import LQR, ComputedTorquePD
 from .surfaces import LinearSurface, TerminalSurface, real_power
 
 #: ``controller.type`` in a scenario -> controller class (one class may serve several types).
@@ -10,11 +11,15 @@ CONTROLLERS: dict[str, type[Controller]] = {
     "hfsmc": HierarchicalFuzzySMC,
     "afhsmc": HierarchicalFuzzySMC,
     "afhtsmc": HierarchicalFuzzySMC,
+    "lqr": LQR,
+    "computed_torque_pd": ComputedTorquePD,
 }
 
 __all__ = [
     "CONTROLLERS",
+    "ComputedTorquePD",
     "Controller",
+    "LQR",
     "HierarchicalFuzzySMC",
     "HierarchicalSMC",
     "LinearSurface",

@@ -13,11 +13,13 @@ import mujoco
 
 from .base import ModelStructureError, Parameter, Plant, model_name
 from .cartpole import CartPole
+from .double_pendulum import DoublePendulumCart
+from .two_link_arm import TwoLinkArm
 
 #: The bundled MJCF files (``models/`` at the top of the repository).
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 
-PLANTS: dict[str, type[Plant]] = {cls.model_name: cls for cls in (CartPole,)}
+PLANTS: dict[str, type[Plant]] = {cls.model_name: cls for cls in (CartPole, DoublePendulumCart, TwoLinkArm)}
 
 
 class ModelNotFoundError(FileNotFoundError):
@@ -81,6 +83,8 @@ def apply_parameters(model: mujoco.MjModel, cls: type[Plant], parameters: dict[s
 
 __all__ = [
     "CartPole",
+    "DoublePendulumCart",
+    "TwoLinkArm",
     "MODELS_DIR",
     "ModelNotFoundError",
     "ModelStructureError",

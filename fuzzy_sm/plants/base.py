@@ -50,8 +50,10 @@ class Plant(ABC):
     state_names: ClassVar[tuple[str, ...]]
     #: What each state is, for plots and tables.
     state_descriptions: ClassVar[tuple[str, ...]]
-    #: Tracked outputs (subset of ``state_names``) and the names of their references.
+    #: Tracked outputs (subset of ``state_names``), the states that are their rates,
+    #: and the names of their references.
     output_names: ClassVar[tuple[str, ...]]
+    output_rates: ClassVar[tuple[str, ...]]
     reference_names: ClassVar[tuple[str, ...]]
     #: Control inputs, in ``ctrl`` order, and what they are.
     input_names: ClassVar[tuple[str, ...]]
@@ -64,8 +66,10 @@ class Plant(ABC):
     #: Sampling ranges of ``fuzzy-sm validate``: ``qpos`` (low, high) per coordinate,
     #: and symmetric bounds for ``qvel``, ``ctrl`` and the disturbance ``d``.
     validation_ranges: ClassVar[dict]
-    #: Worst absolute error allowed between MuJoCo and the analytic model.
-    validation_tolerance: ClassVar[float] = 1e-10
+    #: Worst error allowed between MuJoCo and the analytic model, per check of
+    #: :func:`fuzzy_sm.plants.validation.cross_check` (``paper``, ``lagrange``,
+    #: ``mass``, ``bias``, ``disturbance``, ``applyft``); missing checks use 1e-10.
+    validation_tolerances: ClassVar[dict[str, float]] = {}
 
     @classmethod
     @abstractmethod
@@ -110,12 +114,57 @@ class Plant(ABC):
         the result ``(..., nv)`` is in MuJoCo's order (and coordinates).
         """
 
+    def passive_force(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray | None:
+        """Generalized force of the plant's own joint effects that MJCF cannot express
+        (seed 002's configuration-dependent friction), ``(..., nv)``; ``None`` if none.
+
+        The closed loop writes it into ``data.qfrc_applied`` every physics step: it is
+        part of the plant, not a disturbance.
+        """
+        return None
+
+    def paper_qacc(self, qpos: np.ndarray, qvel: np.ndarray, u: np.ndarray) -> np.ndarray | None:
+        """The accelerations of the paper's printed equations (including any passive
+        forces they print), in MuJoCo's coordinates; ``None`` if the paper prints
+        nothing beyond the Lagrangian form."""
+        return None
+
     def qacc(self, qpos, qvel, u, tau=None) -> np.ndarray:
-        """Generalized accelerations from the Lagrangian form, ``(..., nv)``."""
+        """Generalized accelerations from the Lagrangian form, ``(..., nv)``.
+
+        Includes :meth:`passive_force`; ``tau`` is any further generalized force.
+        """
         rhs = self.actuator_force(u) - self.bias_force(qpos, qvel)
+        passive = self.passive_force(qpos, qvel)
+        if passive is not None:
+            rhs = rhs + passive
         if tau is not None:
             rhs = rhs + tau
         return np.linalg.solve(self.mass_matrix(qpos), rhs[..., None])[..., 0]
+
+    def state_derivative(self, x, u, tau=None) -> np.ndarray:
+        """``dx/dt`` of the paper's state from the Lagrangian form.
+
+        ``observe`` is linear in ``(qpos, qvel)`` for every plant here, so mapping
+        ``(qvel, qacc)`` through it gives the derivative of x.
+        """
+        qpos, qvel = self.joint_state(x)
+        return self.observe(qvel, self.qacc(qpos, qvel, u, tau))
+
+    def linearize(self, x0=None, u0=None, step: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
+        """``(A, B)`` of ``dx/dt ~ A (x - x0) + B (u - u0)`` by central differences (default: the origin)."""
+        x0 = np.zeros(self.n_states) if x0 is None else np.asarray(x0, dtype=float)
+        u0 = np.zeros(self.n_inputs) if u0 is None else np.asarray(u0, dtype=float)
+        eye_x, eye_u = np.eye(self.n_states) * step, np.eye(self.n_inputs) * step
+        A = np.stack([(self.state_derivative(x0 + h, u0) - self.state_derivative(x0 - h, u0)) / (2 * step)
+                      for h in eye_x], axis=-1)
+        B = np.stack([(self.state_derivative(x0, u0 + h) - self.state_derivative(x0, u0 - h)) / (2 * step)
+                      for h in eye_u], axis=-1)
+        return A, B
+
+    def refresh(self, model: mujoco.MjModel) -> None:
+        """Re-read the parameters after the model changed during a run (time-varying masses)."""
+        self.__dict__.update(type(self).from_model(model).__dict__)
 
 
 def model_name(model: mujoco.MjModel) -> str:

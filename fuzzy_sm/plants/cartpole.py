@@ -75,6 +75,7 @@ class CartPole(Plant):
         "cart velocity [m/s]",
     )
     output_names = ("x1", "x3")
+    output_rates = ("x2", "x4")
     reference_names = ("r1", "r2")
     input_names = ("u",)
     input_descriptions = ("force on the cart [N]",)
@@ -83,7 +84,6 @@ class CartPole(Plant):
     subsystems = ((0, 1), (2, 3))
     # Spec §2.2: x in [-2, 2], theta in [-pi, pi], qvel in [-5, 5], ctrl in [-50, 50], d in [-20, 20].
     validation_ranges = {"qpos": [(-2.0, 2.0), (-np.pi, np.pi)], "qvel": 5.0, "ctrl": 50.0, "disturbance": 20.0}
-    validation_tolerance = 1e-10
     parameters = {
         "cart_mass": Parameter(
             "cart mass m_c [kg]",
@@ -202,6 +202,11 @@ class CartPole(Plant):
 
     def actuator_force(self, u):
         return stack_last(self.gear * unstack(u)[0], 0.0)
+
+    def paper_qacc(self, qpos, qvel, u):
+        """Seed 001 eq. (62) (``f + b u``, spec §1.2), in MuJoCo's order ``(x'', theta'')``."""
+        f, b = self.control_affine(self.observe(qpos, qvel))
+        return self.disturbance_to_qacc(f + b * np.asarray(u, dtype=float)[..., :1])
 
     def disturbance_to_qacc(self, d):
         # d1 adds to theta'' (MuJoCo's qacc[1]), d2 to x'' (qacc[0]): spec §2.3.

@@ -2,17 +2,21 @@
 
 Used by ``fuzzy-sm validate MODEL`` (so that whoever edits an MJCF file can see
 at once whether the analytic model still equals the physics) and by the tests.
-Every check reports the worst absolute error over all samples:
+Each check reports its worst error over all samples, measured as
+``|MuJoCo - analytic| / max(1, |analytic|)``: absolute for small values, relative
+for large ones (accelerations of a light link reach 1e3).
 
-* ``qacc (paper form)``: ``qacc`` after ``mj_forward`` vs the papers' ``f + b u``
-  (for plants written in SIMO form);
-* ``qacc (Lagrangian)``: vs ``M(q)^-1 (B u - bias)``;
-* ``mass matrix``: ``mj_fullM`` vs ``M(q)``; ``bias force``: ``qfrc_bias`` vs ``bias(q, qdot)``;
-* ``disturbance as wrenches``: the papers' acceleration disturbance d written as
-  body wrenches into ``xfrc_applied`` shifts ``qacc`` by exactly d (mapped to
-  MuJoCo's coordinates);
-* ``wrenches vs mj_applyFT``: the generalized force of those wrenches, computed
-  independently by ``mj_applyFT``, equals ``tau = M(q) delta``.
+* ``paper``: ``qacc`` after ``mj_forward`` vs the paper's printed equations
+  (``f + b u`` of the SIMO papers, Appendix A of seed 002), where the plant has them;
+* ``lagrange``: vs ``M(q)^-1 (B u - bias + passive)``;
+* ``mass``: ``mj_fullM`` vs ``M(q)``; ``bias``: ``qfrc_bias`` vs ``bias(q, qdot)``;
+* ``disturbance``: the papers' acceleration disturbance d written as body wrenches
+  into ``xfrc_applied`` shifts ``qacc`` by exactly d (mapped to MuJoCo's coordinates);
+* ``applyft``: the generalized force of those wrenches, computed independently by
+  ``mj_applyFT``, equals ``tau = M(q) delta``.
+
+The plant's passive joint forces (seed 002's friction) are applied through
+``qfrc_applied`` in every check, as in a simulation.
 """
 
 from __future__ import annotations
@@ -24,9 +28,20 @@ import numpy as np
 
 from .base import Plant
 
+NAMES = {
+    "paper": "qacc vs the paper's printed equations",
+    "lagrange": "qacc vs the Lagrangian M(q), bias, passive",
+    "mass": "mass matrix (mj_fullM)",
+    "bias": "bias force (qfrc_bias)",
+    "disturbance": "disturbance d as body wrenches (delta qacc)",
+    "applyft": "wrenches vs mj_applyFT (generalized force)",
+}
+DEFAULT_TOLERANCE = 1e-10
+
 
 @dataclass
 class Check:
+    key: str
     name: str
     worst: float
     tolerance: float
@@ -46,6 +61,11 @@ def random_states(plant: Plant, model: mujoco.MjModel, rng: np.random.Generator,
     return qpos, qvel, ctrl, d
 
 
+def scaled_error(actual, expected) -> float:
+    expected = np.asarray(expected)
+    return float((np.abs(np.asarray(actual) - expected) / np.maximum(1.0, np.abs(expected))).max())
+
+
 def cross_check(model: mujoco.MjModel, plant: Plant, samples: int = 2000, seed: int = 0) -> list[Check]:
     from ..sim.wrenches import WrenchMap  # the one mechanism the simulations use
 
@@ -53,41 +73,37 @@ def cross_check(model: mujoco.MjModel, plant: Plant, samples: int = 2000, seed: 
     data = mujoco.MjData(model)
     wrench_map = WrenchMap(model)
     qpos, qvel, ctrl, d = random_states(plant, model, rng, samples)
-    tol = plant.validation_tolerance
-    worst = dict.fromkeys(["paper", "lagrange", "mass", "bias", "disturbance", "applyft"], 0.0)
+    has_paper = plant.paper_qacc(qpos[0], qvel[0], ctrl[0]) is not None
+    worst = dict.fromkeys(NAMES, 0.0)
     full = np.zeros((model.nv, model.nv))
     applied = np.zeros(model.nv)
     for i in range(samples):
         data.qpos[:], data.qvel[:], data.ctrl[:] = qpos[i], qvel[i], ctrl[i]
+        passive = plant.passive_force(qpos[i], qvel[i])
+        data.qfrc_applied[:] = 0.0 if passive is None else passive
         data.xfrc_applied[:] = 0.0
         mujoco.mj_forward(model, data)
         qacc = data.qacc.copy()
-        if hasattr(plant, "control_affine"):
-            f, b = plant.control_affine(plant.observe(qpos[i], qvel[i]))
-            worst["paper"] = max(worst["paper"], np.abs(qacc - plant.disturbance_to_qacc(f + b * ctrl[i])).max())
-        worst["lagrange"] = max(worst["lagrange"], np.abs(qacc - plant.qacc(qpos[i], qvel[i], ctrl[i])).max())
+        if has_paper:
+            worst["paper"] = max(worst["paper"], scaled_error(qacc, plant.paper_qacc(qpos[i], qvel[i], ctrl[i])))
+        worst["lagrange"] = max(worst["lagrange"], scaled_error(qacc, plant.qacc(qpos[i], qvel[i], ctrl[i])))
         mujoco.mj_fullM(model, data, full)
         mass = plant.mass_matrix(qpos[i])
-        worst["mass"] = max(worst["mass"], np.abs(full - mass).max())
-        worst["bias"] = max(worst["bias"], np.abs(data.qfrc_bias - plant.bias_force(qpos[i], qvel[i])).max())
+        worst["mass"] = max(worst["mass"], scaled_error(full, mass))
+        worst["bias"] = max(worst["bias"], scaled_error(data.qfrc_bias, plant.bias_force(qpos[i], qvel[i])))
 
         delta = plant.disturbance_to_qacc(d[i])
         tau = mass @ delta
         wrenches = wrench_map.wrenches(tau, data)
         data.xfrc_applied[:] = wrenches
         mujoco.mj_forward(model, data)
-        worst["disturbance"] = max(worst["disturbance"], np.abs(data.qacc - qacc - delta).max())
+        worst["disturbance"] = max(worst["disturbance"], scaled_error(data.qacc - qacc, delta))
         applied[:] = 0.0
         for body in range(1, model.nbody):
             if np.any(wrenches[body]):
                 mujoco.mj_applyFT(model, data, wrenches[body, :3], wrenches[body, 3:], data.xipos[body], body, applied)
-        worst["applyft"] = max(worst["applyft"], np.abs(applied - tau).max())
-    checks = [
-        Check("qacc (paper form f + b u)", worst["paper"], tol),
-        Check("qacc (Lagrangian M, bias)", worst["lagrange"], tol),
-        Check("mass matrix (mj_fullM)", worst["mass"], tol),
-        Check("bias force (qfrc_bias)", worst["bias"], tol),
-        Check("disturbance d as body wrenches (delta qacc)", worst["disturbance"], tol),
-        Check("wrenches vs mj_applyFT (generalized force)", worst["applyft"], tol),
+        worst["applyft"] = max(worst["applyft"], scaled_error(applied, tau))
+    return [
+        Check(key, NAMES[key], worst[key], plant.validation_tolerances.get(key, DEFAULT_TOLERANCE))
+        for key in NAMES if key != "paper" or has_paper
     ]
-    return [c for c in checks if c.name != checks[0].name or hasattr(plant, "control_affine")]

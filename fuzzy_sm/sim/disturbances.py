@@ -1,16 +1,21 @@
 """Disturbances, injected as real forces through ``data.xfrc_applied``.
 
-Two kinds, both active in a time window ``[start, end)``:
+Three kinds, all active in a time window ``[start, end)``, each channel driven by
+a :mod:`signal <fuzzy_sm.sim.signals>` (an expression of t and the state, random
+steps, band-limited white noise):
 
 * :class:`AccelerationDisturbance`: the papers' ``d_i(x, t)``, added to the
-  acceleration of the paper's i-th second-order coordinate. It is realised
-  exactly as body wrenches: ``tau = M(q) delta_qacc`` (``M`` from the analytic
-  plant, ``delta_qacc`` the plant's mapping of d onto MuJoCo's coordinates),
-  then ``tau -> xfrc_applied`` through :class:`fuzzy_sm.sim.wrenches.WrenchMap`
-  (spec cartpole.md §2.3).
+  acceleration of the paper's i-th second-order coordinate;
+* :class:`JointTorque`: a generalized force on named joints (seed 002's ``T_d``,
+  seed 004's noise load);
 * :class:`BodyWrench`: a force and/or torque on a named body, optionally at a
   point of the body (``torque += (p - com) x F``) and in the body's frame: a push.
   An impulse is a body wrench of given ``integral F dt`` spread over a short window.
+
+The first two are one mechanism: the generalized force ``tau = M(q) delta_qacc +
+tau_joints`` (``M`` from the analytic plant, ``delta_qacc`` the plant's mapping of
+d onto MuJoCo's coordinates) is realised exactly as body wrenches by
+:class:`fuzzy_sm.sim.wrenches.WrenchMap` (spec cartpole.md §2.3, arm §2.2, DIP §2.3).
 
 :class:`DisturbanceSet` evaluates all of them at the state at the start of each
 physics step and overwrites ``xfrc_applied`` (which MuJoCo otherwise keeps from
@@ -28,7 +33,7 @@ import numpy as np
 
 from .._arrays import unstack
 from ..plants import Plant
-from .expressions import Expression
+from .signals import Signal
 from .wrenches import WrenchMap
 
 
@@ -53,16 +58,27 @@ class Window:
 
 @dataclass
 class AccelerationDisturbance:
-    """The papers' acceleration disturbances ``d_i(t, x)``, one expression per channel."""
+    """The papers' acceleration disturbances ``d_i(t, x)``: channel index -> signal."""
 
-    channels: dict[int, Expression]
+    channels: dict[int, Signal]
     window: Window = field(default_factory=Window)
     name: str = "d"
     needs_kinematics = False
 
-    def acceleration(self, environment: dict, out: np.ndarray) -> None:
-        for index, expression in self.channels.items():
-            out[..., index] += expression(environment)
+    def add(self, step: int, t: float, environment: dict, out: np.ndarray) -> None:
+        for index, signal in self.channels.items():
+            out[..., index] += signal.value(step, t, environment)
+
+
+@dataclass
+class JointTorque:
+    """A generalized force on named joints: dof index -> signal (N m for hinges, N for slides)."""
+
+    channels: dict[int, Signal]
+    names: dict[int, str]  # dof index -> logged name
+    window: Window = field(default_factory=Window)
+    name: str = "torque"
+    needs_kinematics = False
 
 
 @dataclass
@@ -113,25 +129,35 @@ class DisturbanceSet:
     def __init__(self, model: mujoco.MjModel, plant: Plant, disturbances: Sequence, timestep: float):
         self.model, self.plant = model, plant
         self.accelerations = [d for d in disturbances if isinstance(d, AccelerationDisturbance)]
+        self.torques = [d for d in disturbances if isinstance(d, JointTorque)]
         self.wrenches = [d for d in disturbances if isinstance(d, BodyWrench)]
         for d in disturbances:
             d.window.prepare(timestep)
-        self.map = WrenchMap(model) if self.accelerations else None
+            for signal in getattr(d, "channels", {}).values():
+                signal.prepare(timestep)
+        self.map = WrenchMap(model) if (self.accelerations or self.torques) else None
         self.needs_kinematics = any(d.needs_kinematics for d in disturbances) or (
             self.map is not None and not self.map.constant
         )
-        self.n_channels = len(plant.disturbance_names)
+        self.n_channels = len(plant.disturbance_names) if self.accelerations else 0
+        torque_names = tuple(f"{d.name}_{d.names[dof]}" for d in self.torques for dof in d.channels)
         #: Names of the logged disturbance signals, in the order of :meth:`apply`'s return.
         self.log_names: tuple[str, ...] = (
-            (plant.disturbance_names if self.accelerations else ())
-            + tuple(f"{d.name}_force" for d in self.wrenches)
+            plant.disturbance_names[: self.n_channels] + torque_names + tuple(f"{d.name}_force" for d in self.wrenches)
         )
         self._values = np.zeros(len(self.log_names))
+        self._tau = np.zeros(model.nv)
         self._environment: dict = {}
 
     @property
     def empty(self) -> bool:
-        return not (self.accelerations or self.wrenches)
+        return not (self.accelerations or self.torques or self.wrenches)
+
+    def reset(self) -> None:
+        """Restart every random signal from its seed (a new run)."""
+        for d in self.accelerations + self.torques:
+            for signal in d.channels.values():
+                signal.reset()
 
     def apply(self, step: int, t: float, x: np.ndarray, qpos: np.ndarray, data: mujoco.MjData) -> np.ndarray:
         """Overwrite ``data.xfrc_applied`` for physics step ``step``; return the logged values."""
@@ -142,20 +168,33 @@ class DisturbanceSet:
         if self.needs_kinematics:
             mujoco.mj_kinematics(self.model, data)
             mujoco.mj_comPos(self.model, data)
-        if self.accelerations:
+        if self.map is not None:
             env = self._environment
             env["t"] = t
             env.update(zip(self.plant.state_names, unstack(x)))
-            d = values[: self.n_channels]
-            active = False
-            for disturbance in self.accelerations:
-                if disturbance.window.contains(step):
-                    disturbance.acceleration(env, d)
-                    active = True
+            tau, active = self._tau, False
+            if self.accelerations:
+                d = values[: self.n_channels]
+                for disturbance in self.accelerations:
+                    if disturbance.window.contains(step):
+                        disturbance.add(step, t, env, d)
+                        active = True
+                tau[:] = self.plant.mass_matrix(qpos) @ self.plant.disturbance_to_qacc(d) if active else 0.0
+            else:
+                tau[:] = 0.0
+            column = self.n_channels
+            for disturbance in self.torques:
+                inside = disturbance.window.contains(step)
+                for dof, signal in disturbance.channels.items():
+                    if inside:
+                        value = signal.value(step, t, env)
+                        tau[dof] += value
+                        values[column] = value
+                        active = True
+                    column += 1
             if active:
-                tau = self.plant.mass_matrix(qpos) @ self.plant.disturbance_to_qacc(d)
                 xfrc += self.map.wrenches(tau, None if self.map.constant else data)
-        offset = self.n_channels if self.accelerations else 0
+        offset = len(self.log_names) - len(self.wrenches)
         for i, disturbance in enumerate(self.wrenches):
             if disturbance.window.contains(step):
                 wrench = disturbance.wrench(data)

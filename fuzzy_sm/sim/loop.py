@@ -30,6 +30,7 @@ from ..control import Controller
 from ..plants import Plant
 from .disturbances import DisturbanceSet
 from .references import Reference
+from .variations import ParameterSchedule
 
 
 @dataclass
@@ -114,6 +115,7 @@ class ClosedLoop:
         duration: float,
         control_period: float,
         limits: list[tuple[int, str, float, float]] = (),
+        schedule: ParameterSchedule | None = None,
     ):
         self.model, self.plant, self.controller = model, plant, controller
         self.reference, self.disturbances = reference, disturbances
@@ -127,9 +129,17 @@ class ClosedLoop:
         self.n_control = round(self.duration / self.control_period)
         #: ``(state index, name, low, high)``: leaving a bound ends the run as diverged.
         self.limits = tuple(limits)
+        self.schedule = schedule if schedule else None
         self.data = mujoco.MjData(model)
+        qpos, qvel = plant.joint_state(self.initial_state)
+        self.passive = plant.passive_force(qpos, qvel) is not None
+        #: Names of the logged disturbance and parameter signals.
+        self.external_names = disturbances.log_names + (self.schedule.log_names if self.schedule else ())
 
     def reset(self) -> None:
+        if self.schedule:
+            self.schedule.reset()
+        self.disturbances.reset()
         mujoco.mj_resetData(self.model, self.data)
         qpos, qvel = self.plant.joint_state(self.initial_state)
         self.data.qpos[:] = qpos
@@ -142,15 +152,15 @@ class ClosedLoop:
         self.reset()
         model, data, plant, controller = self.model, self.data, self.plant, self.controller
         n, sub, dt, tc = self.n_control, self.substeps, self.timestep, self.control_period
-        disturbances = self.disturbances
-        undisturbed = disturbances.empty
+        undisturbed = self.disturbances.empty and not self.schedule and not self.passive
+        external = self._external
 
         log = Log(
             t=np.zeros(n), x=np.zeros((n, plant.n_states)), reference=np.zeros((n, len(plant.reference_names))),
-            u=np.zeros((n, plant.n_inputs)), disturbance=np.zeros((n, len(disturbances.log_names))),
+            u=np.zeros((n, plant.n_inputs)), disturbance=np.zeros((n, len(self.external_names))),
             signals=np.zeros((n, len(controller.signal_names))), qpos=np.zeros((n, model.nq)),
             state_names=plant.state_names, reference_names=plant.reference_names, input_names=plant.input_names,
-            disturbance_names=disturbances.log_names, signal_names=controller.signal_names,
+            disturbance_names=self.external_names, signal_names=controller.signal_names,
         )
         qpos, qvel, ctrl, warnings = data.qpos, data.qvel, data.ctrl, data.warning.number
         observe, reference, compute = plant.observe, self.reference, controller.compute
@@ -192,8 +202,7 @@ class ClosedLoop:
                     step = k * sub
                     for j in range(sub):
                         if not undisturbed:
-                            xj = x if j == 0 else observe(qpos, qvel)
-                            values = disturbances.apply(step + j, t + j * dt, xj, qpos, data)
+                            values = external(step + j, t + j * dt, x if j == 0 else observe(qpos, qvel))
                             if j == 0:
                                 log.disturbance[k] = values
                         mujoco.mj_step(model, data)
@@ -214,3 +223,15 @@ class ClosedLoop:
             progress(1.0)
         result_log = log if recorded == n else log.truncated(recorded)
         return RunResult(result_log, status, diverged_at, message, wall, recorded * sub)
+
+    def _external(self, step: int, t: float, x: np.ndarray) -> np.ndarray:
+        """Everything acting on the plant besides the control, for one physics step, in this
+        order: parameter changes, the plant's passive joint forces (``qfrc_applied``), the
+        disturbances (``xfrc_applied``). Returns the logged values."""
+        data, plant = self.data, self.plant
+        if self.schedule:
+            parameters = self.schedule.apply(step, t, x)
+        if self.passive:
+            data.qfrc_applied[:] = plant.passive_force(data.qpos, data.qvel)
+        values = self.disturbances.apply(step, t, x, data.qpos, data)
+        return np.concatenate([values, parameters]) if self.schedule else values

@@ -59,7 +59,7 @@ class Sine(Signal):
 
 
 @dataclass(frozen=True)
-class ExpressionSignal(Signal):
+class ExpressionTrajectory(Signal):
     """``r``, ``r_dot`` and ``r_ddot`` given as expressions of ``t``."""
 
     value: Expression

@@ -1,0 +1,122 @@
+"""Classical baselines that hold each plant: LQR on the linearisation, computed-torque PD.
+
+They are the yardsticks of the fuzzy sliding-mode controllers: a well-tuned
+linear design on the very same MuJoCo plant, disturbances and references.
+
+* :class:`LQR`: ``u = -K (x - x_ref)`` with ``K`` from python-control's ``lqr`` on
+  the plant's linearisation about the origin (``Plant.linearize``); ``x_ref`` holds
+  the references of the tracked outputs and their rates, zero elsewhere.
+* :class:`ComputedTorquePD`: ``tau = M^(q) (q_ddot_d - K_d e_dot - K_p e) + bias^(q, q_dot)``
+  for fully actuated plants, with the model built from *nominal* parameters
+  (``nominal:`` in the scenario), so it does not see time-varying masses, friction
+  or disturbances.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from ..schema import NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
+from .base import Controller
+
+
+def _matrix(spec, n: int, name: str) -> np.ndarray:
+    """A weight matrix from a scalar (times I), a diagonal (n values) or a full n x n list."""
+    value = np.asarray(spec, dtype=float)
+    if value.ndim == 0:
+        return value * np.eye(n)
+    if value.shape == (n,):
+        return np.diag(value)
+    if value.shape == (n, n):
+        return value
+    raise ValueError(f"{name}: expected a number, {n} diagonal entries or an {n}x{n} matrix, got shape {value.shape}")
+
+
+class LQR(Controller):
+    """Linear-quadratic regulator on the plant's linearisation about the origin."""
+
+    title = "LQR on the linearisation (python-control)"
+
+    class Config(Strict):
+        type: Literal["lqr"]
+        Q: Number | list[Number] | list[list[Number]] = Field(description="state weight (scalar, diagonal or matrix)")
+        R: Number | list[Number] | list[list[Number]] = Field(1.0, description="input weight")
+        nominal: dict[str, Number] = Field(default_factory=dict, description="plant parameters the design assumes")
+
+    def __init__(self, plant, control_period, Q, R):
+        super().__init__(plant, control_period)
+        import control  # python-control: a well-kept LQR beats a hand-written Riccati solver
+
+        n, m = plant.n_states, plant.n_inputs
+        self.A, self.B = plant.linearize()
+        self.Q, self.R = _matrix(Q, n, "Q"), _matrix(R, m, "R")
+        try:
+            K, _, poles = control.lqr(self.A, self.B, self.Q, self.R)
+        except Exception as err:  # python-control raises several types for unstabilisable designs
+            raise ValueError(f"LQR design failed: {err}") from None
+        self.K = np.asarray(K)
+        self.closed_loop_poles = np.asarray(poles)
+        names = plant.state_names
+        self._outputs = np.array([names.index(o) for o in plant.output_names])
+        self._rates = np.array([names.index(r) for r in plant.output_rates])
+        self.signal_names = ()
+
+    @classmethod
+    def from_config(cls, config, plant, control_period):
+        return cls(plant, control_period, config.Q, config.R)
+
+    def reset(self, batch_shape=()):
+        self.signals = np.zeros(tuple(batch_shape) + (0,))
+
+    def compute(self, t, x, reference):
+        error = np.array(x, dtype=float)
+        error[..., self._outputs] -= reference.value
+        error[..., self._rates] -= reference.rate
+        return -(error @ self.K.T)
+
+
+class ComputedTorquePD(Controller):
+    """Computed-torque PD tracking for fully actuated plants (nominal model)."""
+
+    title = "computed-torque PD (nominal model)"
+
+    class Config(Strict):
+        type: Literal["computed_torque_pd"]
+        kp: PositiveNumber | list[PositiveNumber] = Field(description="position gains K_p, per joint")
+        kd: NonNegativeNumber | list[NonNegativeNumber] = Field(description="rate gains K_d, per joint")
+        nominal: dict[str, Number] = Field(default_factory=dict, description="plant parameters of the model")
+
+    def __init__(self, plant, control_period, kp, kd):
+        super().__init__(plant, control_period)
+        n = len(plant.output_names)
+        if plant.n_inputs != n or plant.n_states != 2 * n:
+            raise ValueError("computed-torque control needs a fully actuated plant (one input per joint)")
+        self.kp = np.array(per_subsystem(kp, n))
+        self.kd = np.array(per_subsystem(kd, n))
+        names = plant.state_names
+        self._outputs = np.array([names.index(o) for o in plant.output_names])
+        self._rates = np.array([names.index(r) for r in plant.output_rates])
+        self.signal_names = tuple(f"e{i + 1}" for i in range(n))
+
+    @classmethod
+    def from_config(cls, config, plant, control_period):
+        return cls(plant, control_period, config.kp, config.kd)
+
+    def reset(self, batch_shape=()):
+        self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
+
+    def compute(self, t, x, reference):
+        qpos, qvel = self.plant.joint_state(x)
+        e = x[..., self._outputs] - reference.value
+        e_dot = x[..., self._rates] - reference.rate
+        acceleration = reference.acceleration - self.kd * e_dot - self.kp * e
+        mass = self.plant.mass_matrix(qpos)
+        tau = (mass @ acceleration[..., None])[..., 0] + self.plant.bias_force(qpos, qvel)
+        self.signals = e
+        return tau / self.plant.gear if hasattr(self.plant, "gear") else tau
+
+    def plot_panels(self):
+        return [("tracking errors e = x - r", self.signal_names)]

@@ -1,0 +1,107 @@
+"""Scalar signals that drive disturbances and time-varying parameters.
+
+A signal is evaluated once per physics step, in time order, with the step index,
+the time and the current state. Three kinds:
+
+* :class:`ExpressionSignal`: a safe expression of ``t`` and the state (``"0.0873*sin(t)"``);
+* :class:`RandomSteps`: piecewise constant, uniform on ``[low, high)``, redrawn
+  every ``period`` starting at the signal's first step (seed 002's random masses
+  and ``T_d``: MATLAB ``rand`` held over a resampling period);
+* :class:`WhiteNoise`: band-limited white noise in the sense of Simulink's block of
+  that name: Gaussian samples held for ``sample_time``, of variance
+  ``power / sample_time``, so that the two-sided power spectral density is ``power``
+  at low frequency; with a ``bandwidth`` B the sample time is ``1/(2B)``
+  (seed 004's torque load). It can also be given by its ``std`` directly.
+
+Random signals draw from their own ``numpy.random.Generator``, spawned from the
+scenario seed (:class:`numpy.random.SeedSequence`): the same scenario and seed
+give the same numbers, and adding a signal does not change the others'.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .expressions import Expression
+
+
+class Signal:
+    """Base class: ``value(step, t, environment) -> float``; ``prepare(timestep)`` once before a run."""
+
+    def prepare(self, timestep: float) -> None:
+        pass
+
+    def reset(self) -> None:
+        pass
+
+    def value(self, step: int, t: float, environment: dict) -> float:  # pragma: no cover
+        raise NotImplementedError
+
+
+class ExpressionSignal(Signal):
+    def __init__(self, expression: Expression):
+        self.expression = expression
+
+    def value(self, step, t, environment):
+        return self.expression(environment)
+
+
+class _Held(Signal):
+    """A random value redrawn every ``hold`` physics steps, counted from the first evaluated step."""
+
+    def __init__(self, seed: np.random.SeedSequence, period: float):
+        self.seed, self.period = seed, float(period)
+        self.hold = 1
+        self.reset()
+
+    def prepare(self, timestep):
+        self.hold = max(1, round(self.period / timestep))
+        if not math.isclose(self.hold * timestep, self.period, rel_tol=1e-9):
+            raise ValueError(f"the period {self.period} s is not a whole number of time steps ({timestep} s)")
+
+    def reset(self):
+        self.rng = np.random.default_rng(self.seed)
+        self._first = None
+        self._index = None
+        self._current = 0.0
+
+    def draw(self) -> float:  # pragma: no cover
+        raise NotImplementedError
+
+    def value(self, step, t, environment):
+        if self._first is None:
+            self._first = step
+        index = (step - self._first) // self.hold
+        if index != self._index:
+            self._index, self._current = index, self.draw()
+        return self._current
+
+
+class RandomSteps(_Held):
+    def __init__(self, seed, low: float, high: float, period: float):
+        self.low, self.high = float(low), float(high)
+        super().__init__(seed, period)
+
+    def draw(self):
+        return float(self.rng.uniform(self.low, self.high))
+
+
+class WhiteNoise(_Held):
+    def __init__(self, seed, std: float, sample_time: float, mean: float = 0.0):
+        self.std, self.mean = float(std), float(mean)
+        super().__init__(seed, sample_time)
+
+    @classmethod
+    def from_power(cls, seed, power: float, bandwidth: float, mean: float = 0.0) -> "WhiteNoise":
+        """Two-sided PSD ``power`` (unit^2/Hz) up to ``bandwidth`` Hz: held for ``1/(2B)``, variance ``2 B power``."""
+        sample_time = 1.0 / (2.0 * bandwidth)
+        return cls(seed, math.sqrt(power / sample_time), sample_time, mean)
+
+    @property
+    def power(self) -> float:
+        return self.std**2 * self.period
+
+    def draw(self):
+        return float(self.mean + self.std * self.rng.standard_normal())
