@@ -140,8 +140,7 @@ def command_compare(args) -> int:
     from rich.markup import escape
     from rich.table import Table
 
-    from .compare import compare, lookup, metric_rows
-    from .compare import format_value as fmt
+    from .compare import compare, table_cells
     from .scenario import ScenarioError, build, load_scenario
 
     console = _console()
@@ -158,20 +157,18 @@ def command_compare(args) -> int:
         return EXIT_BAD_INPUT
     out = args.out or Path("runs") / ("compare_" + "_vs_".join(names))
 
-    def finished(outputs):
-        result = outputs.result
-        state = f"diverged at {result.diverged_at:.3f} s" if result.diverged else "ok"
-        console.print(f"  {outputs.setup.scenario.name}: {state} ({result.wall_time:.1f} s)")
+    def finished(name, seed, metrics):
+        state = f"diverged at {metrics['diverged_at']:.3f} s" if metrics["status"] == "diverged" else "ok"
+        console.print(f"  {name}{'' if seed is None else f' seed {seed}'}: {state}")
 
-    console.print(f"running {len(scenarios)} scenarios into {out}/")
-    comparison = compare(scenarios, out, video=not args.no_video, on_run=finished)
-    documents = [o.metrics for o in comparison.outputs]
+    console.print(f"running {len(scenarios)} scenarios into {out}/" + (f" over seeds 0-{args.seeds - 1}" if args.seeds else ""))
+    comparison = compare(scenarios, out, video=not args.no_video, seeds=args.seeds, jobs=args.jobs, on_run=finished)
     table = Table(title=" vs ".join(names), title_justify="left")
     table.add_column("metric")
     for name in names:
         table.add_column(name, justify="right")
-    for row in metric_rows(documents):
-        table.add_row(escape(row.label), *(fmt(lookup(d, row.path), row.digits, row.missing) for d in documents))
+    for row in table_cells(names, [r.metrics for r in comparison.results]):
+        table.add_row(*(escape(c) for c in row))
     console.print(table)
     for kind, path in comparison.files.items():
         console.print(f"  {kind:<10} {path}")
@@ -263,6 +260,9 @@ def make_parser() -> argparse.ArgumentParser:
     compare.add_argument("--out", type=Path, default=None, help="output folder (default: runs/compare_<a>_vs_<b>/)")
     compare.add_argument("--no-video", action="store_true", help="skip the MP4 of each run")
     compare.add_argument("--seed", type=int, default=None, help="override every scenario's seed")
+    compare.add_argument("--seeds", type=int, default=None, metavar="N",
+                         help="run stochastic scenarios over seeds 0..N-1, report mean ± std")
+    compare.add_argument("--jobs", type=int, default=1, metavar="J", help="run independent runs in J processes")
     compare.set_defaults(handler=command_compare)
 
     validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")

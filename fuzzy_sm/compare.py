@@ -1,23 +1,35 @@
 """Side by side: run several scenarios and put their metrics and signals next to each other.
 
-``fuzzy-sm compare A.yaml B.yaml ... --out DIR`` runs every scenario into
-``DIR/<name>/`` (the same outputs as ``fuzzy-sm run``), then writes
+``fuzzy-sm compare A.yaml B.yaml ... --out DIR [--seeds N] [--jobs J]`` runs every
+scenario into ``DIR/<name>/`` (the same outputs as ``fuzzy-sm run``), then writes
 
-* ``DIR/comparison.md``: one metrics table, a column per scenario;
+* ``DIR/comparison.md`` and ``DIR/comparison.csv``: one metrics table, a column per
+  scenario;
 * ``DIR/comparison.png``: every tracked output, the top sliding surface and the
   control of all runs overlaid on one time axis (:func:`fuzzy_sm.plots.plot_comparison`).
 
-A run that diverges is part of the comparison (marked as such), not a failure of it.
+With ``--seeds N`` a *stochastic* scenario (one that draws random numbers: random
+masses, noise loads) runs once per seed ``0 .. N-1`` into ``DIR/<name>/seed_<k>/``
+and its column reports ``mean ± std`` over the seeds (``metrics_over_seeds.json``
+holds every value); deterministic scenarios run once. ``--jobs J`` runs the
+independent runs in J processes. A run that diverges is part of the comparison
+(marked as such), not a failure of it.
 """
 
 from __future__ import annotations
 
+import csv
+import json
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from . import runner
-from .scenario import LoadedScenario
+from .scenario import LoadedScenario, Setup, build, load_scenario
+from .sim.loop import Log
 
 
 @dataclass
@@ -31,12 +43,13 @@ class Row:
 def metric_rows(documents: Sequence[dict]) -> list[Row]:
     """The table's rows: what every document has, in a reader's order."""
     rows = [Row("status", ("status",)), Row("diverged at [s]", ("diverged_at",))]
-    outputs = list(documents[0]["outputs"])
-    for output in outputs:
+    for output in documents[0]["outputs"]:
         rows += [
             Row(f"{output}: settling time [s]", ("outputs", output, "settling_time"), missing="not settled"),
+            Row(f"{output}: overshoot [%]", ("outputs", output, "overshoot")),
             Row(f"{output}: max |e|, last window", ("outputs", output, "late_max_error")),
             Row(f"{output}: IAE", ("outputs", output, "iae")),
+            Row(f"{output}: ITAE", ("outputs", output, "itae")),
             Row(f"{output}: RMSE", ("outputs", output, "rmse")),
         ]
     shared = set.intersection(*(set(d.get("controller", {})) for d in documents))
@@ -50,7 +63,12 @@ def metric_rows(documents: Sequence[dict]) -> list[Row]:
             label = {"late_max_abs_S": "max |S|, last window",
                      "guard_active_fraction": "guard active (fraction of time)"}.get(key, key)
             rows.append(Row(label, ("controller", key)))
-    rows += [Row("max |u|", ("control", "max_abs")), Row("ISV = int u^2 dt", ("control", "isv")),
+    control = documents[0]["control"]
+    inputs = [k for k, v in control.items() if isinstance(v, dict) and "isv" in v]  # several inputs
+    for name in inputs:
+        rows.append(Row(f"{name}: ISV = int {name}^2 dt", ("control", name, "isv")))
+    rows += [Row("max |u|", ("control", "max_abs")), Row("ISV = int u^2 dt" + (" (sum)" if inputs else ""),
+                                                           ("control", "isv")),
              Row("chattering [per s]", ("control", "chattering"))]
     return rows
 
@@ -67,28 +85,76 @@ def lookup(document: dict, path: tuple[str, ...]):
 def format_value(value, digits=4, missing="-") -> str:
     if value is None:
         return missing
+    if isinstance(value, dict) and "mean" in value:  # aggregated over seeds
+        if value["mean"] is None:
+            return missing
+        return f"{value['mean']:.{digits}g} ± {value['std']:.2g}"
     if isinstance(value, float):
         return f"{value:.{digits}g}"
     return str(value)
 
 
+def aggregate(documents: Sequence[dict]) -> dict:
+    """The documents of one scenario's seeds merged: numbers become ``{"mean", "std", "values"}``."""
+    first = documents[0]
+    if isinstance(first, dict):
+        return {key: aggregate([d.get(key) for d in documents]) for key in first}
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in documents):
+        values = [float(v) for v in documents]
+        return {"mean": float(np.mean(values)), "std": float(np.std(values)), "values": values}
+    if all(v is None or isinstance(v, (int, float)) for v in documents) and any(v is not None for v in documents):
+        values = [None if v is None else float(v) for v in documents]  # e.g. some seeds never settled
+        return {"mean": None, "std": None, "values": values}
+    if first is not None and all(v == first for v in documents):
+        return first
+    if all(isinstance(v, str) for v in documents):  # status: "ok" x 9, "diverged" x 1
+        counts = {v: documents.count(v) for v in dict.fromkeys(documents)}
+        return ", ".join(f"{v} x{n}" if len(counts) > 1 else v for v, n in counts.items())
+    return None
+
+
+def table_cells(names: Sequence[str], documents: Sequence[dict]) -> list[list[str]]:
+    return [[row.label] + [format_value(lookup(d, row.path), row.digits, row.missing) for d in documents]
+            for row in metric_rows(documents)]
+
+
 def markdown_table(names: Sequence[str], documents: Sequence[dict]) -> str:
+    def cell(text: str) -> str:
+        return text.replace("|", "\\|")
+
     lines = ["| metric | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
-    for row in metric_rows(documents):
-        cells = [format_value(lookup(d, row.path), row.digits, row.missing) for d in documents]
-        lines.append(f"| {row.label} | " + " | ".join(cells) + " |")
+    lines += ["| " + " | ".join(cell(c) for c in row) + " |" for row in table_cells(names, documents)]
     return "\n".join(lines) + "\n"
 
 
 @dataclass
+class ScenarioResult:
+    """One scenario of a comparison: its setup, the metrics (aggregated over seeds) and the first run's log."""
+
+    setup: Setup
+    metrics: dict
+    log: Log
+    status: str
+    diverged_at: float | None
+    seeds: list[int] = field(default_factory=list)
+    runs: list[dict] = field(default_factory=list)  # metrics.json of every seed
+
+
+def _run_one(path: str, seed: int | None, out_dir: str, video: bool):
+    """One run in a worker process: ship paths and seeds, return plain data (never MuJoCo objects)."""
+    outputs = runner.run(load_scenario(path, seed=seed), Path(out_dir), video=video)
+    return outputs.metrics, outputs.result.log
+
+
+@dataclass
 class Comparison:
-    outputs: list[runner.RunOutputs]
+    results: list[ScenarioResult]
     table: str
     files: dict[str, Path]
 
 
-def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool = False,
-            on_run: Callable[[runner.RunOutputs], None] | None = None) -> Comparison:
+def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool = False, seeds: int | None = None,
+            jobs: int = 1, on_run: Callable[[str, int | None, dict], None] | None = None) -> Comparison:
     from .plots import plot_comparison
 
     out_dir = Path(out_dir)
@@ -96,17 +162,70 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
     names = [s.name for s in scenarios]
     if len(set(names)) != len(names):
         raise ValueError("two scenarios share a name; their output folders would collide")
+    setups = [build(s) for s in scenarios]
+    tasks = []  # (scenario index, seed, folder)
+    for i, (loaded, setup) in enumerate(zip(scenarios, setups, strict=True)):
+        if seeds and setup.stochastic:
+            tasks += [(i, k, out_dir / loaded.name / f"seed_{k}") for k in range(seeds)]
+        else:
+            tasks.append((i, None, out_dir / loaded.name))
+    with_video = video and not seeds  # one video per scenario, not one per seed
+    arguments = [(str(scenarios[i].path), seed, str(folder), with_video) for i, seed, folder in tasks]
+    outcomes: list = [None] * len(tasks)
+    if jobs > 1 and len(tasks) > 1:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = {pool.submit(_run_one, *a): n for n, a in enumerate(arguments)}
+            for future in as_completed(futures):
+                n = futures[future]
+                outcomes[n] = future.result()
+                if on_run:
+                    on_run(names[tasks[n][0]], tasks[n][1], outcomes[n][0])
+    else:
+        for n, a in enumerate(arguments):
+            outcomes[n] = _run_one(*a)
+            if on_run:
+                on_run(names[tasks[n][0]], tasks[n][1], outcomes[n][0])
+
     results = []
-    for loaded in scenarios:
-        outputs = runner.run(loaded, out_dir / loaded.name, video=video)
-        results.append(outputs)
-        if on_run:
-            on_run(outputs)
-    table = markdown_table(names, [o.metrics for o in results])
-    files = {"table": out_dir / "comparison.md", "plot": out_dir / "comparison.png"}
-    files["table"].write_text(f"# {' vs '.join(names)}\n\n{table}")
-    runs = [(o.setup.scenario.name, o.result, o.setup.plant, o.setup.controller) for o in results]
-    window = scenarios[0].config.metrics.late_window
-    plot_comparison(runs, files["plot"], " vs ".join(names), late_window=window,
-                    bands=tuple(scenarios[0].config.metrics.transition_bands))
+    for i, setup in enumerate(setups):
+        mine = [(tasks[n][1], outcomes[n]) for n in range(len(tasks)) if tasks[n][0] == i]
+        documents = [document for _, (document, _) in mine]
+        seed_list = [seed for seed, _ in mine if seed is not None]
+        metrics = aggregate(documents) if seed_list else documents[0]
+        if seed_list:
+            (out_dir / names[i] / "metrics_over_seeds.json").write_text(json.dumps(metrics, indent=2) + "\n")
+        first = documents[0]
+        results.append(ScenarioResult(setup, metrics, mine[0][1][1], first["status"], first["diverged_at"],
+                                      seed_list, documents))
+
+    documents = [r.metrics for r in results]
+    table = markdown_table(names, documents)
+    files = {"table": out_dir / "comparison.md", "csv": out_dir / "comparison.csv", "plot": out_dir / "comparison.png"}
+    note = f"\nStochastic scenarios: mean ± std over seeds 0-{seeds - 1}.\n" if seeds and any(r.seeds for r in results) else ""
+    files["table"].write_text(f"# {' vs '.join(names)}\n\n{table}{note}")
+    with files["csv"].open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["metric", *names])
+        writer.writerows(table_cells(names, documents))
+    runs = [(r.setup.scenario.name, _result_view(r), r.setup.plant, r.setup.controller) for r in results]
+    options = scenarios[0].config.metrics
+    title = " vs ".join(names) + (" (seed 0 of each stochastic scenario)" if seeds else "")
+    plot_comparison(runs, files["plot"], title, late_window=options.late_window, bands=tuple(options.transition_bands))
     return Comparison(results, table, files)
+
+
+@dataclass
+class _ResultView:
+    """What the comparison plot reads of a run."""
+
+    log: Log
+    status: str
+    diverged_at: float | None
+
+    @property
+    def diverged(self) -> bool:
+        return self.status == "diverged"
+
+
+def _result_view(result: ScenarioResult) -> _ResultView:
+    return _ResultView(result.log, result.status, result.diverged_at)

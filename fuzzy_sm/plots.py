@@ -45,7 +45,7 @@ def plot_run(result: RunResult, plant, controller, path: Path, title: str) -> Pa
     axes[-1, 0].set_xlabel("t [s]")
     status = f"DIVERGED at t = {result.diverged_at:.3f} s" if result.diverged else "ok"
     fig.suptitle(f"{title} ({status})", fontsize=11, color="red" if result.diverged else "black")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / fig.get_size_inches()[1]))  # room for the title
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -99,6 +99,34 @@ def plot_comparison(runs, path: Path, title: str, late_window: float = 10.0, ban
     for ax in axes[-1]:
         ax.set_xlabel("t [s]")
     fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def plot_phase(result: RunResult, plant, path: Path, title: str) -> Path:
+    """Phase portraits: the rate error against the error of every tracked output (seed 002's Figs. 9, 11)."""
+    log = result.log
+    outputs = plant.output_names
+    fig, axes = plt.subplots(1, len(outputs), figsize=(4.2 * len(outputs), 3.9), squeeze=False)
+    for ax, output, rate, ref in zip(axes[0], outputs, plant.output_rates, plant.reference_names):
+        index = plant.output_names.index(output)
+        e = log[output] - log[ref]
+        reference_rate = np.gradient(log[ref], log.t) if len(log) > 1 else 0 * e
+        e_dot = log[rate] - reference_rate
+        ax.plot(e, e_dot, lw=0.9)
+        ax.plot(e[:1], e_dot[:1], "o", color="tab:green", label="start")
+        ax.plot(e[-1:], e_dot[-1:], "s", color="tab:red", label="end")
+        ax.axhline(0, color="grey", lw=0.6)
+        ax.axvline(0, color="grey", lw=0.6)
+        ax.set_xlabel(f"e = {output} - {ref}")
+        ax.set_ylabel(f"d e / dt ({rate})")
+        ax.set_title(plant.state_descriptions[plant.state_names.index(output)], fontsize=9)
+        ax.grid(True, alpha=0.3)
+        if index == 0:
+            ax.legend(fontsize=8)
+    fig.suptitle(f"{title}: phase portraits", fontsize=11)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
     plt.close(fig)

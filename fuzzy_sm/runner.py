@@ -87,12 +87,13 @@ def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = Tr
     if options.csv:
         outputs.files["trajectory"] = write_trajectory(result, out_dir / "trajectory.csv")
     if options.plot and len(result.log):
-        from .plots import plot_run
+        from .plots import plot_phase, plot_run
 
         if on_stage:
             on_stage("plot")
         title = f"{loaded.name}: {setup.controller.title}"
         outputs.files["plot"] = plot_run(result, setup.plant, setup.controller, out_dir / "plot.png", title)
+        outputs.files["phase"] = plot_phase(result, setup.plant, out_dir / "phase.png", loaded.name)
     if video and options.video.enabled and len(result.log):
         from .render import render_video_anywhere
 

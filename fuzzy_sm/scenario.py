@@ -138,24 +138,33 @@ class RandomStepsConfig(Strict):
         return self
 
 
+class RmsOf(Strict):
+    """The RMS of a logged signal of another scenario's run (seed 004: "40 % of the input amplitude")."""
+
+    scenario: str  # path, relative to this scenario file
+    signal: str  # a column of its trajectory, e.g. tau1
+    fraction: PositiveNumber = 1.0
+
+
 class WhiteNoiseConfig(Strict):
-    """Band-limited white noise: ``power`` (two-sided PSD, unit^2/Hz) and ``bandwidth`` (Hz),
-    or ``std`` and ``sample_time`` (s)."""
+    """Band-limited white noise: ``power`` (two-sided PSD, unit^2/Hz) and ``bandwidth`` (Hz), or
+    ``std`` and ``sample_time`` (s), where ``std`` may be ``rms_of`` another run's signal."""
 
     type: Literal["white_noise"]
     power: PositiveNumber | None = None
     bandwidth: PositiveNumber | None = None
     std: NonNegativeNumber | None = None
+    rms_of: RmsOf | None = None
     sample_time: PositiveNumber | None = None
     mean: Number = 0.0
 
     @model_validator(mode="after")
     def _one_parameterisation(self):
         by_power = self.power is not None and self.bandwidth is not None
-        by_std = self.std is not None and self.sample_time is not None
-        extra = sum(v is not None for v in (self.power, self.bandwidth, self.std, self.sample_time)) != 2
-        if by_power == by_std or extra:
-            raise ValueError("give either power and bandwidth, or std and sample_time")
+        by_std = (self.std is not None) != (self.rms_of is not None) and self.sample_time is not None
+        given = sum(v is not None for v in (self.power, self.bandwidth, self.std, self.rms_of, self.sample_time))
+        if by_power == by_std or given != 2:
+            raise ValueError("give either power and bandwidth, or sample_time and one of std, rms_of")
         return self
 
 
@@ -381,6 +390,8 @@ class Setup:
     loop: ClosedLoop
     settling_band: dict[str, float]
     camera: str | None
+    #: Whether the run draws random numbers (its results then depend on the seed).
+    stochastic: bool = False
 
 
 def build(loaded: LoadedScenario) -> Setup:
@@ -472,18 +483,22 @@ def build(loaded: LoadedScenario) -> Setup:
     # disturbances
     variables = ("t",) + plant.state_names
 
+    random_signals = []
+
     def signal(spec, where: str):
         """A signal from its configuration; random ones get a generator keyed by their place in the file."""
         seed = np.random.SeedSequence(cfg.seed, spawn_key=(zlib.crc32(where.encode()),))
         try:
             if isinstance(spec, str):
                 return ExpressionSignal(Expression(spec, variables))
+            random_signals.append(where)
             if isinstance(spec, RandomStepsConfig):
                 built = RandomSteps(seed, spec.low, spec.high, spec.period)
             elif spec.power is not None:
                 built = WhiteNoise.from_power(seed, spec.power, spec.bandwidth, spec.mean)
             else:
-                built = WhiteNoise(seed, spec.std, spec.sample_time, spec.mean)
+                std = spec.std if spec.rms_of is None else reference_rms(file, spec.rms_of, f"{where}.rms_of")
+                built = WhiteNoise(seed, std, spec.sample_time, spec.mean)
             built.prepare(sim.timestep)
             return built
         except (ExpressionError, ValueError) as err:
@@ -570,4 +585,36 @@ def build(loaded: LoadedScenario) -> Setup:
                       sim.duration, control_period, limits, schedule)
     if not math.isclose(loop.n_control * loop.control_period, sim.duration, rel_tol=1e-9):
         fail("simulation.duration", f"expected a whole number of control periods ({loop.control_period} s)")
-    return Setup(loaded, model, model_path, plant, controller, loop, bands, camera)
+    return Setup(loaded, model, model_path, plant, controller, loop, bands, camera, bool(random_signals))
+
+
+# --- noise levels measured on another run ----------------------------------------
+_RMS_CACHE: dict[tuple, float] = {}
+_RMS_ACTIVE: set[Path] = set()
+
+
+def reference_rms(file: Path, spec: "RmsOf", where: str) -> float:
+    """``fraction * RMS`` of a logged signal over the whole run of another scenario.
+
+    Seed 004 sizes its noise load as 40 % of the input amplitude of the undisturbed
+    controller; the amplitude is measured here, never typed. Runs are cached per
+    process (by file contents and signal).
+    """
+    path = (file.parent / spec.scenario).resolve()
+    if not path.is_file():
+        raise ScenarioError(file, f"{where}.scenario", f"file not found: {spec.scenario}")
+    if path in _RMS_ACTIVE:
+        raise ScenarioError(file, f"{where}.scenario", "a scenario cannot take its noise level from itself")
+    key = (path, path.read_bytes(), spec.signal)
+    if key not in _RMS_CACHE:
+        _RMS_ACTIVE.add(path)
+        try:
+            result = build(load_scenario(path)).loop.run()
+        finally:
+            _RMS_ACTIVE.discard(path)
+        if spec.signal not in result.log:
+            raise ScenarioError(file, f"{where}.signal", f"{spec.scenario} logs no signal {spec.signal!r}")
+        if result.diverged:
+            raise ScenarioError(file, f"{where}.scenario", f"the reference run diverged: {result.message}")
+        _RMS_CACHE[key] = float(np.sqrt(np.mean(np.square(result.log[spec.signal]))))
+    return spec.fraction * _RMS_CACHE[key]

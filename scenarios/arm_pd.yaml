@@ -45,6 +45,7 @@ simulation:
 
 metrics:
   settling_band: 0.02
+  late_window: 2               # max |e| over t in [1, 3] s: tracking once the reaching phase is over
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}

@@ -15,15 +15,15 @@ def pair(tmp_path_factory):
     out = tmp_path_factory.mktemp("seed000")
     scenarios = [load_scenario(SCENARIOS / f"cartpole_{name}.yaml") for name in ("afhtsmc", "afhsmc")]
     comparison = compare(scenarios, out)  # what the README's command runs
-    return {o.setup.scenario.name.removeprefix("cartpole_"): o for o in comparison.outputs}, comparison
+    return {r.setup.scenario.name.removeprefix("cartpole_"): r for r in comparison.results}, comparison
 
 
 def test_both_100_s_runs_finish_without_nan(pair):
     runs, _ = pair
-    for outputs in runs.values():
-        assert outputs.result.status == "ok"
-        assert len(outputs.result.log) == 100_000
-        assert np.isfinite(outputs.result.log.x).all() and np.isfinite(outputs.result.log.u).all()
+    for result in runs.values():
+        assert result.status == "ok"
+        assert len(result.log) == 100_000
+        assert np.isfinite(result.log.x).all() and np.isfinite(result.log.u).all()
 
 
 def test_terminal_surface_settles_below_001_and_the_linear_one_does_not(pair):
@@ -34,7 +34,7 @@ def test_terminal_surface_settles_below_001_and_the_linear_one_does_not(pair):
     assert terminal["transition_time_0.05"] == pytest.approx(4.18, abs=0.02)
     assert linear["transition_time_0.05"] == pytest.approx(5.09, abs=0.02)
     assert terminal["late_max_abs_S"] < linear["late_max_abs_S"]
-    t, S = runs["afhtsmc"].result.log.t, runs["afhtsmc"].result.log["S"]
+    t, S = runs["afhtsmc"].log.t, runs["afhtsmc"].log["S"]
     assert np.abs(S[t > 6]).max() < 0.01
 
 
@@ -53,9 +53,9 @@ def test_guard_activity_and_force_ranges_match_the_spec(pair):
     runs, _ = pair
     assert runs["afhtsmc"].metrics["controller"]["guard_active_fraction"] == pytest.approx(0.04, abs=0.01)
     assert runs["afhsmc"].metrics["controller"]["guard_active_fraction"] == pytest.approx(0.40, abs=0.01)
-    u = runs["afhtsmc"].result.log.u[:, 0]
+    u = runs["afhtsmc"].log.u[:, 0]
     assert (u.min(), u.max()) == pytest.approx((-191.3, 90.0), abs=0.1)
-    u = runs["afhsmc"].result.log.u[:, 0]
+    u = runs["afhsmc"].log.u[:, 0]
     assert (u.min(), u.max()) == pytest.approx((-137.5, 79.2), abs=0.1)
 
 

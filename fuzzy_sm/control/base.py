@@ -56,3 +56,20 @@ class Controller(ABC):
     def run_metrics(self, log, transition_bands=(0.05, 0.01), late_window=10.0) -> dict:
         """Controller-specific metrics of a finished (or diverged) run, for ``metrics.json``."""
         return {}
+
+
+class TracksOutputs:
+    """Mixin: tracking errors ``e = x_out - r`` and ``e_dot = x_rate - r_dot`` of the plant's outputs."""
+
+    def _init_tracking(self, plant: Plant) -> None:
+        names = plant.state_names
+        self._outputs = np.array([names.index(o) for o in plant.output_names])
+        self._rates = np.array([names.index(r) for r in plant.output_rates])
+
+    def errors(self, x: np.ndarray, reference: ReferenceSample) -> tuple[np.ndarray, np.ndarray]:
+        return x[..., self._outputs] - reference.value, x[..., self._rates] - reference.rate
+
+
+def saturate(z):
+    """``sat(z) = clip(z, -1, 1)``, for scalars and arrays alike."""
+    return np.minimum(np.maximum(z, -1.0), 1.0)

@@ -1,7 +1,8 @@
-"""Fuzzy systems: membership functions, the grid fuzzy basis, adaptive approximators."""
+"""Fuzzy systems: membership functions, the grid fuzzy basis, adaptive approximators, Mamdani tables."""
 
 from .adaptive import AdaptiveApproximators
 from .basis import FuzzyBasis
+from .mamdani import Mamdani, Tabulated, seven_set_saturation
 from .membership import FAMILIES, Gaussian, MembershipFunction, Sigmoid, Triangular
 
 __all__ = [
@@ -9,7 +10,10 @@ __all__ = [
     "FAMILIES",
     "FuzzyBasis",
     "Gaussian",
+    "Mamdani",
     "MembershipFunction",
     "Sigmoid",
+    "Tabulated",
     "Triangular",
+    "seven_set_saturation",
 ]

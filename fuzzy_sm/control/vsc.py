@@ -1,0 +1,165 @@
+"""Seed 004: classical variable-structure control and fuzzy backstepping adaptive VSC.
+
+Spec arm_and_continuum.md §6 (on the two-link arm, §6.4). The paper's control
+equations are badly garbled; the structure kept by the spec, per joint, with
+``e = q - q_d``, ``S = e_dot + lambda e`` (paper eqs. 9, 44) and the controller's
+nominal model ``D_hat = M(q)``, ``h_hat = C q' + G`` (nominal parameters; friction
+unknown):
+
+* :class:`VSC` (§6.1, eqs. 6-14)::
+
+      Q = D_hat (q_ddot_d - lambda e_dot) + h_hat - K1 sat(S/phi) - K2 S - K3 int S
+
+* :class:`FBSAVSC` (§6.2)::
+
+      Q = D_hat I + h_hat + theta^T zeta(S) - K1 alpha(S/phi)
+      I = q_ddot_d - lambda e_dot - k2 S - e                 (two-step backstepping, z2 = S)
+      theta' = -gamma S zeta(S)                              (7 normalised triangles of S/phi)
+
+  with ``alpha`` seed 004's seven-rule Mamdani table replacing the saturation
+  (:func:`fuzzy_sm.fuzzy.seven_set_saturation`, tabulated). The printed ``+K sgn``
+  and ``+gamma S zeta`` belong to the opposite error sign (ambiguities A19, A21).
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from ..fuzzy import FuzzyBasis, Triangular, seven_set_saturation
+from ..schema import NonNegativeNumber, Number, Strict, per_subsystem
+from .base import Controller, TracksOutputs, saturate
+
+PerJoint = Number | list[Number]
+
+
+class _ModelBasedJointControl(TracksOutputs, Controller):
+    """``S = e_dot + lambda e`` and the nominal model ``D_hat``, ``h_hat``."""
+
+    def __init__(self, plant, control_period, slope, boundary_layer, K1):
+        super().__init__(plant, control_period)
+        n = len(plant.output_names)
+        if plant.n_inputs != n or plant.n_states != 2 * n:
+            raise ValueError(f"{type(self).__name__} needs a fully actuated plant (one input per joint)")
+        self.n = n
+        self.slope = np.array(per_subsystem(slope, n))
+        self.phi = np.array(per_subsystem(boundary_layer, n))
+        self.K1 = np.array(per_subsystem(K1, n))
+        self._init_tracking(plant)
+
+    def model(self, x):
+        qpos, qvel = self.plant.joint_state(x)
+        return self.plant.mass_matrix(qpos), self.plant.bias_force(qpos, qvel)
+
+    def torque(self, Q):
+        gear = getattr(self.plant, "gear", 1.0)
+        return Q / gear
+
+
+class VSC(_ModelBasedJointControl):
+    """Classical VSC of seed 004 (spec §6.1)."""
+
+    title = "VSC: classical variable-structure control (seed 004)"
+
+    class Config(Strict):
+        type: Literal["vsc"]
+        slope: PerJoint = Field(10.0, description="lambda of S = e_dot + lambda e")
+        boundary_layer: PerJoint = Field(0.2, description="phi of sat(S/phi)")
+        K1: PerJoint = 30.0
+        K2: PerJoint = 20.0
+        K3: PerJoint = Field(35.0, description="gain of the integral term (its wind-up gives the overshoot)")
+        nominal: dict[str, Number] = Field(default_factory=dict, description="plant parameters of D_hat, h_hat")
+
+    def __init__(self, plant, control_period, slope, boundary_layer, K1, K2, K3):
+        super().__init__(plant, control_period, slope, boundary_layer, K1)
+        self.K2 = np.array(per_subsystem(K2, self.n))
+        self.K3 = np.array(per_subsystem(K3, self.n))
+        n = self.n
+        self.signal_names = (tuple(f"S{i + 1}" for i in range(n)) + tuple(f"e{i + 1}" for i in range(n))
+                             + tuple(f"int_S{i + 1}" for i in range(n)))
+
+    @classmethod
+    def from_config(cls, config, plant, control_period):
+        return cls(plant, control_period, config.slope, config.boundary_layer, config.K1, config.K2, config.K3)
+
+    def reset(self, batch_shape=()):
+        self.integral = np.zeros(tuple(batch_shape) + (self.n,))
+        self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
+
+    def compute(self, t, x, reference):
+        e, e_dot = self.errors(x, reference)
+        S = e_dot + self.slope * e
+        mass, bias = self.model(x)
+        demand = reference.acceleration - self.slope * e_dot
+        Q = ((mass @ demand[..., None])[..., 0] + bias - self.K1 * saturate(S / self.phi) - self.K2 * S
+             - self.K3 * self.integral)
+        self.signals = np.concatenate([S, e, self.integral], axis=-1)
+        self.integral = self.integral + self.dt * S
+        return self.torque(Q)
+
+    def plot_panels(self):
+        n = self.n
+        return [("sliding surfaces S = e_dot + lambda e", self.signal_names[:n]),
+                ("position errors e = q - q_d [rad]", self.signal_names[n : 2 * n]),
+                ("integral of S (wind-up)", self.signal_names[2 * n :])]
+
+
+class FBSAVSC(_ModelBasedJointControl):
+    """Fuzzy backstepping adaptive VSC of seed 004 (spec §6.2)."""
+
+    title = "FBSA-VSC: fuzzy backstepping adaptive VSC (seed 004)"
+
+    class Config(Strict):
+        type: Literal["fbsa_vsc"]
+        slope: PerJoint = Field(10.0, description="lambda of S = e_dot + lambda e (k1 of the backstepping)")
+        boundary_layer: PerJoint = Field(0.2, description="phi of alpha(S/phi)")
+        K1: PerJoint = 30.0
+        k2: PerJoint = Field(10.0, description="backstepping gain of the second step")
+        gamma: NonNegativeNumber | list[NonNegativeNumber] = Field(20.0, description="rate of theta' = -gamma S zeta")
+        table_points: int = Field(2001, ge=11, description="points of the tabulated Mamdani saturation on [-1, 1]")
+        nominal: dict[str, Number] = Field(default_factory=dict, description="plant parameters of D_hat, h_hat")
+
+    def __init__(self, plant, control_period, slope, boundary_layer, K1, k2, gamma, table_points=2001):
+        super().__init__(plant, control_period, slope, boundary_layer, K1)
+        n = self.n
+        self.k2 = np.array(per_subsystem(k2, n))
+        self.gamma = np.array(per_subsystem(gamma, n))
+        # The spec tabulates the centroid on 2001 points: interpolation error < 1e-4 (measured 5e-6).
+        self.alpha = seven_set_saturation().tabulate(-1.0, 1.0, table_points)
+        centres = [k / 3 for k in range(-3, 4)]
+        self.zeta = FuzzyBasis([[Triangular(c, 1 / 3) for c in centres]], [(-1.0, 1.0)])
+        self.signal_names = (tuple(f"S{i + 1}" for i in range(n)) + tuple(f"e{i + 1}" for i in range(n))
+                             + tuple(f"alpha{i + 1}" for i in range(n)) + tuple(f"tau_fz{i + 1}" for i in range(n))
+                             + tuple(f"norm_theta{i + 1}" for i in range(n)))
+
+    @classmethod
+    def from_config(cls, config, plant, control_period):
+        return cls(plant, control_period, config.slope, config.boundary_layer, config.K1, config.k2, config.gamma,
+                   config.table_points)
+
+    def reset(self, batch_shape=()):
+        self.theta = np.zeros(tuple(batch_shape) + (self.n, 7))
+        self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
+
+    def compute(self, t, x, reference):
+        e, e_dot = self.errors(x, reference)
+        S = e_dot + self.slope * e
+        sigma = S / self.phi
+        zeta = self.zeta(sigma[..., None])  # (..., joints, 7)
+        tau_fz = (self.theta * zeta).sum(axis=-1)
+        alpha = self.alpha(sigma)
+        mass, bias = self.model(x)
+        demand = reference.acceleration - self.slope * e_dot - self.k2 * S - e
+        Q = (mass @ demand[..., None])[..., 0] + bias + tau_fz - self.K1 * alpha
+        self.signals = np.concatenate([S, e, alpha, tau_fz, np.linalg.norm(self.theta, axis=-1)], axis=-1)
+        self.theta = self.theta - self.dt * (self.gamma * S)[..., None] * zeta
+        return self.torque(Q)
+
+    def plot_panels(self):
+        n = self.n
+        return [("sliding surfaces S = e_dot + lambda e", self.signal_names[:n]),
+                ("position errors e = q - q_d [rad]", self.signal_names[n : 2 * n]),
+                ("fuzzy saturation alpha(S/phi)", self.signal_names[2 * n : 3 * n]),
+                ("adaptive fuzzy estimate theta^T zeta", self.signal_names[3 * n : 4 * n])]

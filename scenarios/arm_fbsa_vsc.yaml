@@ -1,0 +1,46 @@
+# Seed 004 on the two-link arm (spec arm_and_continuum.md §6.2-§6.4): the fuzzy
+# backstepping adaptive VSC stepping to [pi/4, pi/4] under the same band-limited
+# white-noise torque load as scenarios/arm_vsc.yaml (the paper: 0 % overshoot vs 16 %).
+name: arm_fbsa_vsc
+description: >
+  FBSA-VSC of seed 004 (Mamdani saturation, adaptive fuzzy estimator, backstepping) stepping the arm from rest at [0, 0] to [pi/4, pi/4]
+  under a band-limited white-noise torque load of 40 % of the input amplitude;
+  nominal model with masses 20 % low, friction unknown to the controller.
+seed: 0
+
+plant:
+  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; seed 002's friction included (spec §6.4)
+
+controller:
+  type: fbsa_vsc
+  slope: 10                    # lambda of S = e_dot + lambda e (the backstepping's k1)
+  boundary_layer: 0.2          # phi of alpha(S/phi), the seven-rule Mamdani saturation
+  K1: 30
+  k2: 10                       # second backstepping gain: I = q_ddot_d - lambda e_dot - k2 S - e
+  gamma: 20                    # theta' = -gamma S zeta(S), seven triangles of S/phi
+  nominal: {link1_mass: 2.4, link2_mass: 2.0}   # D_hat, h_hat with masses 20 % low
+
+initial_state: [0, 0, 0, 0]
+
+reference:
+  x1: {type: constant, value: "pi/4"}
+  x2: {type: constant, value: "pi/4"}
+
+disturbances:
+  - type: joint_torque         # band-limited white noise torque load, 40 % of the input amplitude (A23):
+    name: noise                # Gaussian, held 10 ms, std = 0.4 x RMS of the undisturbed VSC's torque
+    torque:
+      j1: {type: white_noise, sample_time: 0.01, rms_of: {scenario: arm_vsc_noiseless.yaml, signal: tau1, fraction: 0.4}}
+      j2: {type: white_noise, sample_time: 0.01, rms_of: {scenario: arm_vsc_noiseless.yaml, signal: tau2, fraction: 0.4}}
+
+simulation:
+  duration: 3
+  timestep: 0.0001
+  integrator: RK4
+
+metrics:
+  settling_band: 0.01
+  late_window: 1               # max |e| over the last second
+
+outputs:
+  video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}

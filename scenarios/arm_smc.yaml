@@ -1,0 +1,53 @@
+# Seed 002 (Sharkawy & Salman 2011): the classical SMC comparison controller on the
+# two-link arm, with the paper's randomly varying link masses, friction and load.
+# Spec: ../shared/spec/arm_and_continuum.md §1-§4. Compare scenarios/arm_afsmc.yaml.
+name: arm_smc
+description: >
+  Classical SMC of seed 002: integral sliding surface, equivalent control with
+  M_hat = 5 I and the printed crude f_hat = 0.5 x' + [2, 1], hitting gain K = 70.
+  Tracks x_d1 = 1.2 sin(pi t/2), x_d2 = 1.6 sin(pi t) while MuJoCo's masses jump
+  every millisecond, friction acts and a random load loads joint 2.
+seed: 0
+
+plant:
+  model: two_link_arm          # l1 = 1 m, l2 = 0.7 m, friction F_d = diag(5 cos x1, 3 cos x2), F_s = (1.8, 1.2)
+
+controller:
+  type: smc
+  c1: [40, 40]                 # s = e_dot + c1 e + c2 int e (paper eqs. 3, 12, 13)
+  c2: [3, 3]
+  mass_estimate: 5             # M_hat = 5 I (eq. 10)
+  f_hat: printed               # 0.5 x' + [2, 1]: the mangled print's reading (A7); zero | nominal_model | half_model
+  K: [70, 70]                  # "the largest gain before chattering"
+  boundary_layer: 1            # Phi = 1 (A11)
+
+initial_state: ["pi/12", "pi/12", 0, 0]   # x1, x2, x1_dot, x2_dot: 15 degrees each, at rest
+
+reference:
+  x1: {type: sine, amplitude: 1.2, omega: "pi/2"}
+  x2: {type: sine, amplitude: 1.6, omega: "pi"}
+
+variations:                    # seed 002: m1 = 2 + 2 rand, m2 = 1 + 3 rand, redrawn every T_r = 1 ms (spec §1.3)
+  - parameter: link1_mass
+    value: {type: random_steps, low: 2, high: 4, period: 0.001}
+  - parameter: link2_mass
+    value: {type: random_steps, low: 1, high: 4, period: 0.001}
+
+disturbances:
+  - type: joint_torque         # T_d = [0, 7 rand] sits with G on the left of eq. (1): it loads joint 2
+    name: load
+    torque:
+      j2: {type: random_steps, low: -7, high: 0, period: 0.001}
+
+simulation:
+  duration: 3
+  timestep: 0.0001             # spec §0: dt = 1e-4 s
+  control_period: 0.0001
+  integrator: RK4
+
+metrics:
+  settling_band: 0.02
+  late_window: 2               # max |e| over t in [1, 3] s: tracking once the reaching phase is over
+
+outputs:
+  video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}

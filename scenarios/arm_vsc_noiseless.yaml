@@ -1,0 +1,38 @@
+# Seed 004's step on the two-link arm (spec arm_and_continuum.md §6.4), classical VSC,
+# without the noise load: the reference run whose control amplitude sizes the load
+# of scenarios/arm_vsc.yaml and arm_fbsa_vsc.yaml ("40 % of the input amplitude").
+name: arm_vsc_noiseless
+description: >
+  Classical VSC of seed 004 stepping the arm from rest at [0, 0] to [pi/4, pi/4]:
+  nominal model with masses 20 % low, friction unknown to the controller, no noise.
+seed: 0
+
+plant:
+  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; seed 002's friction included (spec §6.4)
+
+controller:
+  type: vsc
+  slope: 10                    # lambda of S = e_dot + lambda e
+  boundary_layer: 0.2          # phi
+  K1: 30
+  K2: 20
+  K3: 35                       # chosen so the VSC shows the paper's order of overshoot (spec §6.4, A24)
+  nominal: {link1_mass: 2.4, link2_mass: 2.0}   # D_hat, h_hat with masses 20 % low
+
+initial_state: [0, 0, 0, 0]
+
+reference:
+  x1: {type: constant, value: "pi/4"}
+  x2: {type: constant, value: "pi/4"}
+
+simulation:
+  duration: 3
+  timestep: 0.0001
+  integrator: RK4
+
+metrics:
+  settling_band: 0.01
+  late_window: 1               # max |e| over the last second
+
+outputs:
+  video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
