@@ -71,30 +71,37 @@ def plot_comparison(runs, path: Path, title: str, late_window: float = 10.0, ban
                              gridspec_kw={"width_ratios": [2.2, 1]})
     colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     for row, (name, row_title, log_scale) in enumerate(rows):
+        is_output = name in plant.output_names
+        reference = plant.reference_names[plant.output_names.index(name)] if is_output else None
+        tracking = is_output and any(np.any(r.log[reference] != 0) for _, r, _, _ in runs if len(r.log))
         for column, ax in enumerate(axes[row]):
+            late = column == 1
             for i, (label, result, run_plant, controller) in enumerate(runs):
                 log = result.log
                 if not len(log):
                     continue
-                keep = slice(None) if column == 0 else log.t >= end - late_window
+                keep = slice(None) if not late else log.t >= end - late_window
                 t = log.t[keep]
                 if name == "|S|":
                     values = np.abs(log[controller.top_surface][keep])
+                elif late and tracking:  # on the enlarged tail the error says more than the overlaid curves
+                    values = log[name][keep] - log[reference][keep]
                 else:
                     values = log[name][keep]
                 marker = f" (DIVERGED at {result.diverged_at:.3f} s)" if result.diverged else ""
                 ax.plot(t, values, lw=1.0, color=colors[i % len(colors)], label=f"{label}{marker}")
-                if name in run_plant.output_names and i == 0:
-                    ref = run_plant.reference_names[run_plant.output_names.index(name)]
-                    if np.any(log[ref] != 0):
-                        ax.plot(t, log[ref][keep], lw=0.9, ls="--", color="k", label=f"{ref} (reference)")
+                if tracking and not late and i == 0:
+                    ax.plot(t, log[reference][keep], lw=0.9, ls="--", color="k", label=f"{reference} (reference)")
             if log_scale:
                 ax.set_yscale("log")
                 for band in bands:
                     ax.axhline(band, color="grey", lw=0.8, ls=":")
+            if late and tracking:
+                ax.axhline(0, color="k", lw=0.6)
             ax.grid(True, alpha=0.3)
-            ax.set_title(row_title if column == 0 else f"last {late_window:g} s", fontsize=9, loc="left")
-            if column == 0:
+            late_title = f"last {late_window:g} s" + (f": {name} - {reference}" if tracking else "")
+            ax.set_title(late_title if late else row_title, fontsize=9, loc="left")
+            if not late:
                 ax.legend(fontsize=8, loc="upper right")
     for ax in axes[-1]:
         ax.set_xlabel("t [s]")

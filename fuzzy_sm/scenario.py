@@ -265,6 +265,11 @@ ReferenceConfig = Annotated[
 ]
 
 
+class LimitConfig(Strict):
+    bound: Number | tuple[Number, Number]
+    reason: str | None = None  # said when the limit ends a run, e.g. "fallen"
+
+
 class Scenario(Strict):
     """The whole scenario file (README, "Scenario format")."""
 
@@ -279,8 +284,9 @@ class Scenario(Strict):
     #: Plant parameters that change during the run.
     variations: list[VariationConfig] = Field(default_factory=list)
     simulation: SimulationConfig
-    #: State bounds that end a run as diverged: ``x1: 1.5708`` (|x1| <= 1.5708) or ``x1: [low, high]``.
-    limits: dict[str, Number | tuple[Number, Number]] = Field(default_factory=dict)
+    #: State bounds that end a run as diverged: ``x1: 1.5708`` (|x1| <= 1.5708), ``x1: [low, high]``,
+    #: or ``x1: {bound: ..., reason: "pole 1 fell"}``.
+    limits: dict[str, Number | tuple[Number, Number] | LimitConfig] = Field(default_factory=dict)
     metrics: MetricsConfig = Field(default_factory=MetricsConfig)
     outputs: OutputsConfig = Field(default_factory=OutputsConfig)
 
@@ -560,10 +566,13 @@ def build(loaded: LoadedScenario) -> Setup:
     for key, bound in cfg.limits.items():
         if key not in plant.state_names:
             fail(f"limits.{key}", f"not a state; expected one of: {', '.join(plant.state_names)}")
+        reason = None
+        if isinstance(bound, LimitConfig):
+            bound, reason = bound.bound, bound.reason
         low, high = (-abs(bound), abs(bound)) if isinstance(bound, float) else bound
         if not high > low:
             fail(f"limits.{key}", "expected a positive bound or [low, high] with high > low")
-        limits.append((plant.state_names.index(key), key, low, high))
+        limits.append((plant.state_names.index(key), key, low, high, reason))
 
     # metrics and outputs
     band = cfg.metrics.settling_band

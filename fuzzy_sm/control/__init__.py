@@ -2,6 +2,7 @@
 
 from .arm_smc import AFSMC, ArmSMC
 from .base import Controller
+from .decoupled import DecoupledSMC, TET2FNNControl, zero_dynamics
 from .hierarchical import HierarchicalFuzzySMC, HierarchicalSMC, zero_dynamics_polynomial
 from .linear import LQR, ComputedTorquePD
 from .surfaces import LinearSurface, TerminalSurface, real_power
@@ -19,6 +20,8 @@ CONTROLLERS: dict[str, type[Controller]] = {
     "afsmc": AFSMC,
     "vsc": VSC,
     "fbsa_vsc": FBSAVSC,
+    "dsmc": DecoupledSMC,
+    "tet2fnn": TET2FNNControl,
 }
 
 __all__ = [
@@ -29,11 +32,14 @@ __all__ = [
     "VSC",
     "ComputedTorquePD",
     "Controller",
+    "DecoupledSMC",
+    "TET2FNNControl",
     "LQR",
     "HierarchicalFuzzySMC",
     "HierarchicalSMC",
     "LinearSurface",
     "TerminalSurface",
     "real_power",
+    "zero_dynamics",
     "zero_dynamics_polynomial",
 ]

@@ -114,7 +114,7 @@ class ClosedLoop:
         initial_state: np.ndarray,
         duration: float,
         control_period: float,
-        limits: list[tuple[int, str, float, float]] = (),
+        limits: list[tuple[int, str, float, float, str | None]] = (),
         schedule: ParameterSchedule | None = None,
     ):
         self.model, self.plant, self.controller = model, plant, controller
@@ -127,7 +127,7 @@ class ClosedLoop:
             raise ValueError("the control period must be a whole number of physics time steps")
         self.control_period = self.substeps * self.timestep
         self.n_control = round(self.duration / self.control_period)
-        #: ``(state index, name, low, high)``: leaving a bound ends the run as diverged.
+        #: ``(state index, name, low, high, reason)``: leaving a bound ends the run as diverged.
         self.limits = tuple(limits)
         self.schedule = schedule if schedule else None
         self.data = mujoco.MjData(model)
@@ -181,9 +181,11 @@ class ClosedLoop:
                     if limits:
                         broken = next((limit for limit in limits if not limit[2] <= x[limit[0]] <= limit[3]), None)
                         if broken is not None:
-                            i, name, lo, hi = broken
+                            i, name, lo, hi, reason = broken
                             status, diverged_at = "diverged", t
                             message = f"{name} = {x[i]:.4g} left its limits [{lo:.4g}, {hi:.4g}] at t = {t:.4f} s"
+                            if reason:
+                                message = f"{reason}: {message}"
                             break
                     r = reference(t)
                     u = compute(t, x, r)

@@ -1,0 +1,54 @@
+# Seed 003 (Pham & Mai 2026) as printed: the decoupled surface with the paper's switch
+# between the cart and pole 2, its printed gains, from its printed initial state
+# 60 / 10 degrees. The spec shows this surface has zero dynamics with a root in the
+# right half-plane in both modes (spec double_pendulum.md §3.3): the poles are
+# expected to fall, and `fuzzy-sm run` reports it as diverged (exit code 3). That is
+# the result, not an error.
+name: dip_paper_dsmc
+description: >
+  Decoupled SMC on the paper's switched surface (printed gains, sigma = +1) from
+  the printed 60 / 10 degrees, under d = 0.0873 sin t on both pole accelerations.
+seed: 0
+
+plant:
+  model: double_pendulum_cart
+
+controller:
+  type: dsmc
+  surface:
+    kind: paper                # lambda = sigma sat(l) lambda_u, l = s_c/Phi_c if |s2| <= s_t else s2/Phi_2 (§3.1)
+    c1: 5                      # the printed gains
+    c2: 20
+    c_cart: 0.6
+    phi2: 25
+    phi_cart: 5
+    lambda_max: 0.547
+    switch: 0.5                # s_t
+    sign: 1                    # sigma, as printed
+    lambda_dot: analytic
+  K: 10                        # the spec's paper-variant runs (§3.3)
+  boundary_layer: 0.1
+
+initial_state: ["60*pi/180", 0, "10*pi/180", 0, 0, 0]   # printed 60 and 10, read as degrees (ambiguity 11)
+
+disturbances:
+  - type: acceleration         # |d| <= 0.0873 = 5 degrees in rad, the printed bound (spec §5, ambiguity 12)
+    d:
+      d1: "0.0873*sin(t)"
+      d2: "0.0873*sin(t)"
+
+simulation:
+  duration: 10
+  timestep: 0.001
+  integrator: RK4
+
+limits:
+  x1: {bound: "pi/2", reason: fallen}
+  x3: {bound: "pi/2", reason: fallen}
+
+metrics:
+  settling_band: {x1: 0.1, x3: 0.1, x5: 0.5}
+  late_window: 2               # "settled": max(|x1|, |x3|) < 0.1 rad on [T-2, T] (spec §5)
+
+outputs:
+  video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}

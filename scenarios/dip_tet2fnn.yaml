@@ -1,0 +1,58 @@
+# Seed 003 (Pham & Mai 2026): the TSK elliptic type-2 fuzzy brain-imitated neural
+# network (TET2FNN) with the adaptive robust compensator, model-free, on the corrected
+# decoupled surface. Spec: ../shared/spec/double_pendulum.md §3.4, §3.6, §4, §5, §6.
+# Compare scenarios/dip_compensator_only.yaml (the same without the network).
+name: dip_tet2fnn
+description: >
+  TET2FNN (normalized preset, online gradient learning) plus the adaptive robust
+  compensator on the corrected surface, from 15 / 2.5 degrees, under
+  d = 0.0873 sin t on both pole accelerations applied as body wrenches.
+seed: 0
+
+plant:
+  model: double_pendulum_cart
+
+controller:
+  type: tet2fnn
+  surface:
+    kind: summed               # lambda = lambda_u sat(s2/Phi_2 + s_c/Phi_c): the correction (spec §3.4)
+    c1: 23                     # zeros placed at {-1, -1.5, -2, -3, -4}, rounded (ambiguity 10)
+    c2: 4.2
+    c_cart: 0.36
+    phi2: 1.5
+    phi_cart: 12
+    lambda_max: 0.547
+    lambda_dot: analytic       # the u-dependent lambda_dot solved exactly (spec §3.2)
+  use_nn: true
+  network:
+    preset: normalized         # the project's preset (spec §4.6); paper_table2 makes every membership ~0
+    sets: 5                    # n_q per input; inputs (s1, s2, s_cart) clipped to [-1, 1] (ambiguity 15)
+    learning_rate: 0.01        # every group, one gradient step per control sample (ambiguity 22)
+  compensator:                 # u_rc = Xi sat(s1/eps), Xi' = zeta |s1| (spec §3.6)
+    initial: 50                # N; the printed 0.5 cannot hold the DIP (ambiguity 21)
+    rate: 1.0
+    boundary_layer: 1.0
+
+initial_state: ["15*pi/180", 0, "2.5*pi/180", 0, 0, 0]
+
+disturbances:
+  - type: acceleration         # |d| <= 0.0873 = 5 degrees in rad, the printed bound (spec §5, ambiguity 12)
+    d:
+      d1: "0.0873*sin(t)"
+      d2: "0.0873*sin(t)"
+
+simulation:
+  duration: 10
+  timestep: 0.001
+  integrator: RK4
+
+limits:
+  x1: {bound: "pi/2", reason: fallen}
+  x3: {bound: "pi/2", reason: fallen}
+
+metrics:
+  settling_band: {x1: 0.1, x3: 0.1, x5: 0.5}
+  late_window: 2               # "settled": max(|x1|, |x3|) < 0.1 rad on [T-2, T] (spec §5)
+
+outputs:
+  video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
