@@ -157,12 +157,13 @@ def command_compare(args) -> int:
         return EXIT_BAD_INPUT
     out = args.out or Path("runs") / ("compare_" + "_vs_".join(names))
 
-    def finished(name, seed, metrics):
+    def finished(name, seed, metrics, reused):
         state = f"diverged at {metrics['diverged_at']:.3f} s" if metrics["status"] == "diverged" else "ok"
-        console.print(f"  {name}{'' if seed is None else f' seed {seed}'}: {state}")
+        console.print(f"  {name}{'' if seed is None else f' seed {seed}'}: {state}" + (" (reused)" if reused else ""))
 
     console.print(f"running {len(scenarios)} scenarios into {out}/" + (f" over seeds 0-{args.seeds - 1}" if args.seeds else ""))
-    comparison = compare(scenarios, out, video=not args.no_video, seeds=args.seeds, jobs=args.jobs, on_run=finished)
+    comparison = compare(scenarios, out, video=not args.no_video, seeds=args.seeds, jobs=args.jobs, fresh=args.fresh,
+                         on_run=finished)
     table = Table(title=" vs ".join(names), title_justify="left")
     table.add_column("metric")
     for name in names:
@@ -172,6 +173,57 @@ def command_compare(args) -> int:
     console.print(table)
     for kind, path in comparison.files.items():
         console.print(f"  {kind:<10} {path}")
+    return EXIT_OK
+
+
+def command_reproduce(args) -> int:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from .reproduce import bundled_papers, run_paper, write_report, write_summary
+    from .scenario import ScenarioError, build
+
+    console = _console()
+    root = Path(__file__).resolve().parents[1]
+    scenarios_dir = args.scenarios or root / "scenarios"
+    docs = args.docs or root / "docs" / "reproduction"
+    try:
+        papers = bundled_papers(scenarios_dir)
+        chosen = sorted(papers) if args.paper == "all" else [args.paper]
+        for paper_id in chosen:
+            if paper_id not in papers:
+                print(f"fuzzy-sm reproduce: --paper: no bundled scenario reproduces paper {paper_id!r}; "
+                      f"expected one of: {', '.join(sorted(papers))}, all", file=sys.stderr)
+                return EXIT_BAD_INPUT
+        totals = {}
+        for paper_id in chosen:
+            runs = 0
+            for loaded in papers[paper_id]:
+                seeds = max((s.config.paper.seeds or 0 for s in papers[paper_id]), default=0)
+                runs += seeds if seeds and build(loaded).stochastic else 1
+            totals[paper_id] = runs
+    except ScenarioError as err:
+        print(err, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                        console=console, disable=not console.is_terminal)
+    written = []
+    with progress:
+        for paper_id in chosen:
+            task = progress.add_task(f"paper {paper_id}", total=totals[paper_id])
+
+            def finished(name, seed, metrics, reused, task=task):
+                progress.advance(task)
+                if seed is None or seed == 0:
+                    state = "diverged" if metrics["status"] == "diverged" else "ok"
+                    progress.console.print(f"  {name}: {state}" + (" (reused)" if reused else ""))
+
+            report = run_paper(paper_id, papers[paper_id], args.runs or Path("runs") / "reproduce", jobs=args.jobs,
+                               fresh=args.fresh, on_run=finished)
+            written.append(write_report(report, docs))
+            progress.console.print(f"paper {paper_id}: [bold]{report.verdict}[/] ({report.detail})")
+    written.append(write_summary(docs))
+    for path in written:
+        console.print(f"  wrote {path}")
     return EXIT_OK
 
 
@@ -263,7 +315,17 @@ def make_parser() -> argparse.ArgumentParser:
     compare.add_argument("--seeds", type=int, default=None, metavar="N",
                          help="run stochastic scenarios over seeds 0..N-1, report mean ± std")
     compare.add_argument("--jobs", type=int, default=1, metavar="J", help="run independent runs in J processes")
+    compare.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
     compare.set_defaults(handler=command_compare)
+
+    reproduce = commands.add_parser("reproduce", help="rerun every paper's scenarios and rewrite docs/reproduction/")
+    reproduce.add_argument("--paper", default="all", help="000 ... 004, or all (default)")
+    reproduce.add_argument("--jobs", type=int, default=1, metavar="J", help="run independent runs in J processes")
+    reproduce.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
+    reproduce.add_argument("--docs", type=Path, default=None, help="where to write (default: docs/reproduction/)")
+    reproduce.add_argument("--runs", type=Path, default=None, help="run folders (default: runs/reproduce/)")
+    reproduce.add_argument("--scenarios", type=Path, default=None, help=argparse.SUPPRESS)
+    reproduce.set_defaults(handler=command_reproduce)
 
     validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")
     validate.add_argument("model", help="bundled model name (e.g. cartpole) or MJCF path")

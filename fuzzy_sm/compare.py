@@ -154,7 +154,14 @@ class Comparison:
 
 
 def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool = False, seeds: int | None = None,
-            jobs: int = 1, on_run: Callable[[str, int | None, dict], None] | None = None) -> Comparison:
+            jobs: int = 1, fresh: bool = False,
+            on_run: Callable[[str, int | None, dict, bool], None] | None = None) -> Comparison:
+    """Run (or reuse) every scenario, then write the table, the overlay plot and, with ``video``, the tiled MP4.
+
+    A run folder that already holds a finished run of the same scenario text, seed,
+    dependencies and code version is reused unless ``fresh``. ``on_run(name, seed,
+    metrics, reused)`` is called as each run finishes.
+    """
     from .plots import plot_comparison
 
     out_dir = Path(out_dir)
@@ -172,19 +179,28 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
     with_video = video and not seeds  # one video per scenario, not one per seed
     arguments = [(str(scenarios[i].path), seed, str(folder), with_video) for i, seed, folder in tasks]
     outcomes: list = [None] * len(tasks)
-    if jobs > 1 and len(tasks) > 1:
+    pending = []
+    for n, (i, seed, folder) in enumerate(tasks):
+        reused = None if fresh else runner.finished(setups[i], folder, with_video, seed)
+        if reused is not None:
+            outcomes[n] = reused
+            if on_run:
+                on_run(names[i], seed, reused[0], True)
+        else:
+            pending.append(n)
+    if jobs > 1 and len(pending) > 1:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {pool.submit(_run_one, *a): n for n, a in enumerate(arguments)}
+            futures = {pool.submit(_run_one, *arguments[n]): n for n in pending}
             for future in as_completed(futures):
                 n = futures[future]
                 outcomes[n] = future.result()
                 if on_run:
-                    on_run(names[tasks[n][0]], tasks[n][1], outcomes[n][0])
+                    on_run(names[tasks[n][0]], tasks[n][1], outcomes[n][0], False)
     else:
-        for n, a in enumerate(arguments):
-            outcomes[n] = _run_one(*a)
+        for n in pending:
+            outcomes[n] = _run_one(*arguments[n])
             if on_run:
-                on_run(names[tasks[n][0]], tasks[n][1], outcomes[n][0])
+                on_run(names[tasks[n][0]], tasks[n][1], outcomes[n][0], False)
 
     results = []
     for i, setup in enumerate(setups):
@@ -211,6 +227,15 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
     options = scenarios[0].config.metrics
     title = " vs ".join(names) + (" (seed 0 of each stochastic scenario)" if seeds else "")
     plot_comparison(runs, files["plot"], title, late_window=options.late_window, bands=tuple(options.transition_bands))
+    if video:
+        from .render import render_tiled
+
+        tiles = [{"label": r.setup.scenario.name + (" (seed 0)" if r.seeds else ""), "model": r.setup.model,
+                  "t": r.log.t, "qpos": r.log.qpos, "camera": r.setup.camera,
+                  "diverged_at": r.diverged_at if r.status == "diverged" else None} for r in results]
+        fps = min(s.config.outputs.video.fps for s in scenarios)
+        files["video"] = out_dir / "comparison.mp4"
+        render_tiled(tiles, files["video"], fps=fps)
     return Comparison(results, table, files)
 
 

@@ -116,3 +116,99 @@ def _main(argv: list[str]) -> int:
 
 if __name__ == "__main__":
     sys.exit(_main(sys.argv[1:]))
+
+
+# --- several runs side by side -------------------------------------------------------
+class _Text:
+    """Text drawn onto frames from a glyph atlas rendered once with matplotlib (monospace)."""
+
+    def __init__(self, size_px: int = 15):
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        self.height = size_px + 6
+        self._glyphs: dict[str, np.ndarray] = {}
+        self._figure_cls, self._canvas_cls = Figure, FigureCanvasAgg
+        self.size_px = size_px
+
+    def _glyph(self, char: str) -> np.ndarray:
+        if char not in self._glyphs:
+            width = int(self.size_px * 0.62) + 1
+            figure = self._figure_cls(figsize=(width / 100, self.height / 100), dpi=100, facecolor="black")
+            canvas = self._canvas_cls(figure)
+            figure.text(0.0, 0.22, char, fontsize=self.size_px * 72 / 100, family="monospace", color="white")
+            canvas.draw()
+            self._glyphs[char] = np.asarray(canvas.buffer_rgba())[..., 0].astype(float) / 255.0
+        return self._glyphs[char]
+
+    def mask(self, text: str) -> np.ndarray:
+        return np.hstack([self._glyph(c) for c in text]) if text else np.zeros((self.height, 1))
+
+    def draw(self, frame: np.ndarray, text: str, x: int, y: int, color=(255, 255, 255), box=(0, 0, 0)) -> None:
+        alpha = self.mask(text)
+        h, w = alpha.shape
+        h, w = min(h, frame.shape[0] - y), min(w + 6, frame.shape[1] - x)
+        region = frame[y : y + h, x : x + w].astype(float)
+        region = 0.45 * region + 0.55 * np.asarray(box, dtype=float)  # a dark box behind the text
+        a = np.zeros((h, w))
+        a[:, 3 : 3 + min(alpha.shape[1], w - 3)] = alpha[:h, : w - 3]
+        region = region * (1 - a[..., None]) + np.asarray(color, dtype=float) * a[..., None]
+        frame[y : y + h, x : x + w] = region.astype(np.uint8)
+
+
+def render_tiled(tiles: list[dict], path: Path, *, fps: int = 30, tile_width: int = 480, tile_height: int = 270,
+                 columns: int | None = None) -> int:
+    """Several runs in one MP4, tiled on a common clock, each labelled (``fuzzy-sm compare``).
+
+    ``tiles``: dicts with ``label``, ``model``, ``t``, ``qpos``, ``camera`` and ``diverged_at``
+    (``None`` if the run finished). A run shorter than the video holds its last frame,
+    marked DIVERGED (red) or finished. Returns the number of frames.
+    """
+    mediapy = _mediapy()
+    n = len(tiles)
+    columns = columns or (n if n <= 3 else (2 if n == 4 else 3))
+    rows = -(-n // columns)
+    width, height = columns * tile_width, rows * tile_height
+    end = max((tile["t"][-1] for tile in tiles if len(tile["t"])), default=0.0)
+    n_frames = int(math.floor(end * fps + 1e-9)) + 1
+    text = _Text()
+    renderers, datas = {}, []
+    try:
+        for tile in tiles:
+            model = tile["model"]
+            model.vis.global_.offwidth = max(model.vis.global_.offwidth, tile_width)
+            model.vis.global_.offheight = max(model.vis.global_.offheight, tile_height)
+            if id(model) not in renderers:
+                renderers[id(model)] = mujoco.Renderer(model, height=tile_height, width=tile_width)
+            datas.append(mujoco.MjData(model))
+        with mediapy.VideoWriter(str(path), shape=(height, width), fps=fps) as writer:
+            for k in range(n_frames):
+                time = k / fps
+                frame = np.zeros((height, width, 3), dtype=np.uint8)
+                for i, (tile, data) in enumerate(zip(tiles, datas, strict=True)):
+                    t = tile["t"]
+                    if not len(t):
+                        continue
+                    index = min(int(np.searchsorted(t, time + 1e-12, side="right")) - 1, len(t) - 1)
+                    data.qpos[:] = tile["qpos"][max(index, 0)]
+                    mujoco.mj_forward(tile["model"], data)
+                    renderer = renderers[id(tile["model"])]
+                    renderer.update_scene(data, camera=tile["camera"] if tile["camera"] is not None else -1)
+                    image = renderer.render().copy()
+                    text.draw(image, tile["label"], 4, 4)
+                    over = time > t[-1] + 1e-9
+                    if over and tile["diverged_at"] is not None:
+                        text.draw(image, f"DIVERGED at t = {tile['diverged_at']:.3f} s", 4, tile_height - text.height - 4,
+                                  color=(255, 80, 80))
+                    elif over:
+                        text.draw(image, "finished", 4, tile_height - text.height - 4, color=(180, 180, 180))
+                    row, column = divmod(i, columns)
+                    frame[row * tile_height : (row + 1) * tile_height,
+                          column * tile_width : (column + 1) * tile_width] = image
+                clock = f"t = {time:6.2f} s"
+                text.draw(frame, clock, width - 10 - int(len(clock) * (text.size_px * 0.62 + 1)) - 6, 4)
+                writer.add_image(frame)
+    finally:
+        for renderer in renderers.values():
+            renderer.close()
+    return n_frames

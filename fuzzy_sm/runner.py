@@ -1,8 +1,9 @@
 """Run a scenario and write its outputs: metrics, trajectory, plot and video.
 
 Outputs land in one folder (default ``runs/<name>/``): ``metrics.json``,
-``trajectory.csv``, ``plot.png``, ``video.mp4`` and ``scenario.yaml`` (the exact
-scenario text that produced them). They are written from whatever the run
+``trajectory.csv``, ``plot.png``, ``phase.png``, ``video.mp4``, ``scenario.yaml`` (the
+exact scenario text that produced them), ``log.npz`` (the log, exactly) and, written
+last, ``run.json`` (what the results depend on: see :mod:`fuzzy_sm.provenance`). They are written from whatever the run
 recorded, so a diverged run still leaves its partial trajectory, plot and video.
 The cheap, most valuable files are written first.
 """
@@ -18,8 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from . import metrics as metrics_module
+from .provenance import code_version, fingerprint, read_stamp
 from .scenario import LoadedScenario, Setup, build
-from .sim.loop import RunResult
+from .sim.loop import Log, RunResult
 
 
 @dataclass
@@ -69,6 +71,29 @@ def write_trajectory(result: RunResult, path: Path) -> Path:
     return path
 
 
+def stamp(setup: Setup, seed: int | None = None) -> dict:
+    """What ``run.json`` records: the run's fingerprint and the code version (see :mod:`fuzzy_sm.provenance`)."""
+    cfg = setup.scenario.config
+    seed = cfg.seed if seed is None else seed
+    return {"scenario": cfg.name, "seed": seed, "code_version": code_version(),
+            "fingerprint": fingerprint(setup.scenario.text, seed, list(setup.dependencies))}
+
+
+def finished(setup: Setup, out_dir: Path, video: bool, seed: int | None = None) -> tuple[dict, Log] | None:
+    """``(metrics, log)`` of a finished run of exactly this scenario, seed and code in ``out_dir``, or ``None``."""
+    out_dir = Path(out_dir)
+    recorded = read_stamp(out_dir)
+    wanted = stamp(setup, seed)
+    if recorded is None or any(recorded.get(k) != v for k, v in wanted.items()):
+        return None
+    if video and setup.scenario.config.outputs.video.enabled and not recorded.get("video"):
+        return None
+    try:
+        return json.loads((out_dir / "metrics.json").read_text()), Log.load(out_dir / "log.npz")
+    except (OSError, ValueError, KeyError):
+        return None
+
+
 def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = True,
         progress: Callable[[float], None] | None = None,
         on_stage: Callable[[str], None] | None = None) -> RunOutputs:
@@ -108,4 +133,8 @@ def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = Tr
             outputs.files["video"] = path
         except RuntimeError as err:
             outputs.video_error = str(err)
+    # The log (exact, for reuse by `fuzzy-sm compare`) and, last, the stamp that marks the folder finished.
+    result.log.save(out_dir / "log.npz")
+    (out_dir / "run.json").write_text(json.dumps({**stamp(setup), "video": "video" in outputs.files,
+                                                  "status": result.status}, indent=2) + "\n")
     return outputs

@@ -265,6 +265,59 @@ ReferenceConfig = Annotated[
 ]
 
 
+class ClaimConfig(Strict):
+    """A number the paper reports for this scenario's controller, and where it comes from.
+
+    ``metric`` is a path into ``metrics.json`` (``outputs.x1.iae``, ``controller.transition_time``,
+    ``control.tau1.isv``, ``status``). The paper's number times ``scale`` is in the
+    metric's SI unit (Table 1 of seed 002 prints IAE x 10^-2: ``value: 2.80, scale: 0.01``).
+    A claim is either a value (reproduced within ``tolerance``, relative, or
+    ``abs_tolerance``), a bound (``at_most`` / ``at_least``) or a status (``equals: ok``).
+    """
+
+    metric: str
+    label: str
+    source: str  # "Table 1", "Fig. 8", "text, Section 4"
+    value: Number | None = None
+    at_most: Number | None = None
+    at_least: Number | None = None
+    equals: str | None = None
+    scale: PositiveNumber = 1.0
+    unit: str = ""
+    tolerance: PositiveNumber = 0.25
+    abs_tolerance: PositiveNumber | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self):
+        if sum(v is not None for v in (self.value, self.at_most, self.at_least, self.equals)) != 1:
+            raise ValueError("a claim needs exactly one of value, at_most, at_least, equals")
+        return self
+
+
+class PaperConfig(Strict):
+    """Which paper this scenario reproduces, and what that paper reports for it."""
+
+    id: Annotated[str, Field(pattern=r"^\d{3}$")]  # the seed: "000" ... "004"
+    title: str
+    citation: str
+    seed_file: str
+    role: Literal["proposed", "comparison", "rival", "ablation"]  # the paper's controller, its rival, ours
+    as_printed: bool = False  # the paper's own design exactly as printed (no correction)
+    seeds: Annotated[int, Field(ge=1)] | None = None  # reproduce a stochastic scenario over this many seeds
+    claims: list[ClaimConfig] = Field(default_factory=list)
+    interpretations: list[str] = Field(default_factory=list)  # what the spec had to choose, for the report
+    notes: list[str] = Field(default_factory=list)
+
+
+class ExpectConfig(Strict):
+    """Our own measured reference value of a metric, pinned by the regression tests."""
+
+    metric: str
+    value: Number | str | None
+    tolerance: NonNegativeNumber = 0.0  # absolute
+    rel_tolerance: NonNegativeNumber = 0.0
+
+
 class LimitConfig(Strict):
     bound: Number | tuple[Number, Number]
     reason: str | None = None  # said when the limit ends a run, e.g. "fallen"
@@ -289,6 +342,10 @@ class Scenario(Strict):
     limits: dict[str, Number | tuple[Number, Number] | LimitConfig] = Field(default_factory=dict)
     metrics: MetricsConfig = Field(default_factory=MetricsConfig)
     outputs: OutputsConfig = Field(default_factory=OutputsConfig)
+    #: The paper this scenario reproduces (used by `fuzzy-sm reproduce`).
+    paper: PaperConfig | None = None
+    #: Our own reference values, checked by the regression tests.
+    expect: list[ExpectConfig] = Field(default_factory=list)
 
     @field_validator("name")
     @classmethod
@@ -398,6 +455,8 @@ class Setup:
     camera: str | None
     #: Whether the run draws random numbers (its results then depend on the seed).
     stochastic: bool = False
+    #: Files the results depend on besides the scenario text (the model, referenced scenarios).
+    dependencies: tuple[Path, ...] = ()
 
 
 def build(loaded: LoadedScenario) -> Setup:
@@ -507,6 +566,8 @@ def build(loaded: LoadedScenario) -> Setup:
                 built = WhiteNoise(seed, std, spec.sample_time, spec.mean)
             built.prepare(sim.timestep)
             return built
+        except ScenarioError:
+            raise  # from a referenced scenario: already one line with its own file and field
         except (ExpressionError, ValueError) as err:
             fail(where, str(err))
 
@@ -594,7 +655,54 @@ def build(loaded: LoadedScenario) -> Setup:
                       sim.duration, control_period, limits, schedule)
     if not math.isclose(loop.n_control * loop.control_period, sim.duration, rel_tol=1e-9):
         fail("simulation.duration", f"expected a whole number of control periods ({loop.control_period} s)")
-    return Setup(loaded, model, model_path, plant, controller, loop, bands, camera, bool(random_signals))
+    # metric paths of the paper and expect blocks
+    claims = [(f"paper.claims[{i}].metric", c.metric) for i, c in enumerate(cfg.paper.claims)] if cfg.paper else []
+    claims += [(f"expect[{i}].metric", e.metric) for i, e in enumerate(cfg.expect)]
+    for where, metric in claims:
+        problem = _metric_path_problem(metric, plant)
+        if problem:
+            fail(where, problem)
+
+    dependencies = (model_path, *(file.parent / r.scenario for r in _rms_references(cfg)))
+    return Setup(loaded, model, model_path, plant, controller, loop, bands, camera, bool(random_signals),
+                 tuple(Path(d).resolve() for d in dependencies))
+
+
+_OUTPUT_METRICS = {"iae", "itae", "ise", "rmse", "settling_time", "overshoot", "late_max_error"}
+_CONTROL_METRICS = {"isv", "max_abs", "chattering"}
+
+
+def _metric_path_problem(metric: str, plant: Plant) -> str | None:
+    """Why ``metric`` is not a path into this plant's ``metrics.json`` (``None`` if it is)."""
+    parts = metric.split(".")
+    top = {"status", "diverged_at", "simulated_time", "outputs", "control", "controller"}
+    if parts[0] not in top:
+        return f"expected a path into metrics.json starting with one of: {', '.join(sorted(top))}"
+    if parts[0] == "outputs":
+        if len(parts) != 3 or parts[1] not in plant.output_names or parts[2] not in _OUTPUT_METRICS:
+            return (f"expected outputs.<{'|'.join(plant.output_names)}>.<{'|'.join(sorted(_OUTPUT_METRICS))}>")
+    if parts[0] == "control":
+        inputs = set(plant.input_names) if plant.n_inputs > 1 else set()
+        ok = (len(parts) == 2 and parts[1] in _CONTROL_METRICS) or (
+            len(parts) == 3 and parts[1] in inputs and parts[2] in _CONTROL_METRICS)
+        if not ok:
+            return f"expected control.<{'|'.join(sorted(_CONTROL_METRICS))}>" + (
+                f" or control.<{'|'.join(plant.input_names)}>.<metric>" if inputs else "")
+    if parts[0] == "controller" and len(parts) != 2:
+        return "expected controller.<metric>"
+    return None
+
+
+def _rms_references(cfg: Scenario) -> list["RmsOf"]:
+    """Every ``rms_of`` of the scenario: the runs whose results size its noise."""
+    found = []
+    channels = [d.d if isinstance(d, AccelerationConfig) else d.torque for d in cfg.disturbances
+                if isinstance(d, (AccelerationConfig, JointTorqueConfig))]
+    specs = [spec for group in channels for spec in group.values()] + [v.value for v in cfg.variations]
+    for spec in specs:
+        if isinstance(spec, WhiteNoiseConfig) and spec.rms_of is not None:
+            found.append(spec.rms_of)
+    return found
 
 
 # --- noise levels measured on another run ----------------------------------------

@@ -51,3 +51,35 @@ metrics:
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
+
+paper:
+  id: "002"
+  title: "An Adaptive Fuzzy Sliding Mode Control Scheme for Robotic Systems"
+  citation: "Sharkawy and Salman, Intelligent Control and Automation 2 (2011) 299-309"
+  seed_file: 002_9f9ec16f979a32f2.txt
+  role: proposed
+  seeds: 10
+  claims:
+    - {metric: "outputs.x1.iae", value: 2.8, scale: 0.01, unit: "rad s", label: "IAE joint 1", source: "Table 1"}
+    - {metric: "outputs.x2.iae", value: 2.92, scale: 0.01, unit: "rad s", label: "IAE joint 2", source: "Table 1"}
+    - {metric: "outputs.x1.itae", value: 1.6, scale: 0.01, unit: "rad s^2", label: "ITAE joint 1", source: "Table 1"}
+    - {metric: "outputs.x2.itae", value: 1.2, scale: 0.01, unit: "rad s^2", label: "ITAE joint 2", source: "Table 1"}
+    - {metric: "control.tau1.isv", value: 1.447, scale: 10000.0, unit: "(N m)^2 s", label: "ISV joint 1", source: "Table 1"}
+    - {metric: "control.tau2.isv", value: 0.15, scale: 10000.0, unit: "(N m)^2 s", label: "ISV joint 2", source: "Table 1"}
+  interpretations:
+    - "masses m1 = 2 + 2 rand, m2 = 1 + 3 rand and T_d2 = 7 rand redrawn every 1 ms (spec arm_and_continuum.md §1.3, A5, A6)"
+    - "error sign e = x - x_d; the AFSMC laws' signs follow from the paper's Lyapunov function (A4, A10)"
+    - "SMC f_hat = 0.5 x' + [2, 1] read from a mangled print (A7)"
+    - "AFSMC fuzzy sets: two Gaussians at +-20 crossing at 0.5 (A9); boundary layer Phi = 1 (A11)"
+    - "Table 1's scale factors read as value = printed x factor (A12); ITAE in rad s^2 (A13)"
+  notes:
+    - "the paper's numbers vary from run to run (random signals): ours are mean +- std over seeds 0-9"
+    - "the spec shows the AFSMC row of Table 1 is unreachable on the printed plant: perfect tracking alone needs about the printed ISV of joint 2 (arm_and_continuum.md §4.5)"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.05242818910909369, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.054375410098839505, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x2.iae, value: 0.06395871304381023, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x2.rmse, value: 0.05317161289419566, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 388.0586143749173, rel_tolerance: 1.0e-6}

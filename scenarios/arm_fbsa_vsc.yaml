@@ -44,3 +44,25 @@ metrics:
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
+
+paper:
+  id: "004"
+  title: "Artificial Error Tuning Based on Design a Novel SISO Fuzzy Backstepping Adaptive Variable Structure Control"
+  citation: "authors not legible in the seed text"
+  seed_file: 004_2fa5c7fe0f5e1821.txt
+  role: proposed
+  claims:
+    - {metric: "outputs.x1.overshoot", value: 0, abs_tolerance: 1, unit: "%", label: "overshoot", source: "text, simulation results"}
+  interpretations:
+    - "the seed's continuum robot is not built yet: the claim is checked on the two-link arm the spec requires (arm_and_continuum.md §6.4)"
+    - "VSC and FBSA-VSC structure reconstructed from garbled equations; gains not printed, K3 = 35 chosen to give the paper's order of VSC overshoot (A19-A24)"
+    - "noise: Gaussian, held 10 ms, std = 0.4 x RMS of the undisturbed VSC's torque, measured on arm_vsc_noiseless (A23)"
+    - "controller model with masses 20 % low, friction unknown to it (spec §6.4)"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.17227179415266247, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.17118807440395367, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x2.iae, value: 0.11467085766696511, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x2.rmse, value: 0.13535069697781668, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 924.5142651534204, rel_tolerance: 1.0e-6}

@@ -49,3 +49,21 @@ metrics:
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
+
+paper:
+  id: "002"
+  title: "An Adaptive Fuzzy Sliding Mode Control Scheme for Robotic Systems"
+  citation: "Sharkawy and Salman, Intelligent Control and Automation 2 (2011) 299-309"
+  seed_file: 002_9f9ec16f979a32f2.txt
+  role: rival
+  seeds: 10
+  notes:
+    - "arm_pd is the project's computed-torque PD on the same task, with the mean masses"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.015204886115048749, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.022914992465787203, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x2.iae, value: 0.024753633284752864, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x2.rmse, value: 0.02116286643858331, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 5085.06913238883, rel_tolerance: 1.0e-6}

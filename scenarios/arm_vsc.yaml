@@ -44,3 +44,25 @@ metrics:
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
+
+paper:
+  id: "004"
+  title: "Artificial Error Tuning Based on Design a Novel SISO Fuzzy Backstepping Adaptive Variable Structure Control"
+  citation: "authors not legible in the seed text"
+  seed_file: 004_2fa5c7fe0f5e1821.txt
+  role: comparison
+  claims:
+    - {metric: "outputs.x1.overshoot", value: 16, unit: "%", label: "overshoot", source: "text, simulation results"}
+  interpretations:
+    - "the seed's continuum robot is not built yet: the claim is checked on the two-link arm the spec requires (arm_and_continuum.md §6.4)"
+    - "VSC and FBSA-VSC structure reconstructed from garbled equations; gains not printed, K3 = 35 chosen to give the paper's order of VSC overshoot (A19-A24)"
+    - "noise: Gaussian, held 10 ms, std = 0.4 x RMS of the undisturbed VSC's torque, measured on arm_vsc_noiseless (A23)"
+    - "controller model with masses 20 % low, friction unknown to it (spec §6.4)"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.45021959722021876, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.26335254858090434, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x2.iae, value: 0.14213982697868918, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x2.rmse, value: 0.1345734686373204, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 244.44329631748604, rel_tolerance: 1.0e-6}

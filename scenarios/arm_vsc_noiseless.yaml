@@ -36,3 +36,20 @@ metrics:
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
+
+paper:
+  id: "004"
+  title: "Artificial Error Tuning Based on Design a Novel SISO Fuzzy Backstepping Adaptive Variable Structure Control"
+  citation: "authors not legible in the seed text"
+  seed_file: 004_2fa5c7fe0f5e1821.txt
+  role: rival
+  notes:
+    - "arm_vsc_noiseless is the undisturbed VSC whose torque sizes the noise load"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.4553708118448931, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.2632416084556054, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x2.iae, value: 0.1420236589333937, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x2.rmse, value: 0.13478278576527233, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 245.611989156555, rel_tolerance: 1.0e-6}

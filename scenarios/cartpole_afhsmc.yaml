@@ -67,3 +67,27 @@ metrics:
 
 outputs:
   video: {enabled: true, fps: 25, width: 640, height: 360, camera: side}
+
+paper:
+  id: "000"
+  title: "Trajectory tracking of under-actuated nonlinear dynamic robots: adaptive fuzzy hierarchical terminal sliding-mode control"
+  citation: "Y. Vaghei and A. Farshidianfar (received 2015)"
+  seed_file: 000_643b22823e29116f.txt
+  role: comparison
+  claims:
+    - {metric: "controller.transition_time", value: 3.65, unit: "s", label: "transition time of S2", source: "text and Fig. 8"}
+  interpretations:
+    - "a1 = -1.1, k2 = 20, k_s = 5, learning rates 0.5 (gamma_w = 0.2), initial parameters and fuzzy ranges are not printed: the spec's choices (cartpole.md §5, A8)"
+    - "the guard D_hat <= -D_min (D_min = 0.2) is not in the paper; both controllers diverge without it (A2)"
+    - "learning laws only cited: seed 001's laws with the terminal factor phi = (9/7)|e_dot|^(2/7) (A9)"
+    - "pole length L = 1 m (half-length 0.5), x(0) = (pi/6, 0, 0, 0), r1 = 5.5 deg sin t (A10, A12, A14)"
+    - "transition time is not defined in the paper: last time |S2| > 0.05 (A19)"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 2.2573509942561842, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.10287242437588942, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.iae, value: 3.9826527665045086, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.rmse, value: 0.1387568453598605, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 137.51868496883571, rel_tolerance: 1.0e-6}
+  - {metric: controller.transition_time, value: 5.092, rel_tolerance: 1.0e-6}

@@ -55,3 +55,30 @@ outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
   plot: true
   csv: true
+
+paper:
+  id: "001"
+  title: "Hierarchical Fuzzy Sliding-Mode Control for Uncertain Nonlinear Under-Actuated Systems"
+  citation: "C.-C. Chiang and Y.-W. Yeh, FUZZ-IEEE 2014, Beijing"
+  seed_file: 001_f8f2f7c1984fb469.txt
+  role: proposed
+  claims:
+    - {metric: "status", equals: "ok", label: "all states converge under the disturbances", source: "text, Section IV"}
+    - {metric: "outputs.x1.late_max_error", at_most: 0.01, unit: "rad", label: "pole angle at rest at the end (Fig. 1)", source: "Fig. 1"}
+    - {metric: "outputs.x3.late_max_error", at_most: 0.05, unit: "m", label: "cart back at the origin (Fig. 2)", source: "Fig. 2"}
+    - {metric: "control.max_abs", at_most: 50, unit: "N", label: "force within the axis of Fig. 5", source: "Fig. 5 (axis -30...50 N)"}
+  interpretations:
+    - "a1 = -1.1: the printed +1.1 gives the sliding manifold unstable zero dynamics on the printed plant (spec cartpole.md §3.7, A1)"
+    - "disturbances d1 = 1.5 x2^2, d2 = x1^2 x2 read from OCR-garbled text (A3)"
+    - "NM..PM memberships read as Gaussians exp(-(z-c)^2) (A4)"
+    - "|S| and |a1| in the adaptive laws of w_hat and theta_rho (A5, A6); projection bounds not printed (A7)"
+    - "the guard D_hat <= -D_min (D_min = 0.2) is not in the paper and never acts in this scenario (A2)"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.13234540679828713, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.031136557860022784, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.iae, value: 0.4356672185572713, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.rmse, value: 0.0632983803453663, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 46.076692252650304, rel_tolerance: 1.0e-6}
+  - {metric: controller.transition_time, value: 0.825, rel_tolerance: 1.0e-6}

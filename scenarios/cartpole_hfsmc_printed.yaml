@@ -56,3 +56,29 @@ outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
   plot: true
   csv: true
+
+paper:
+  id: "001"
+  title: "Hierarchical Fuzzy Sliding-Mode Control for Uncertain Nonlinear Under-Actuated Systems"
+  citation: "C.-C. Chiang and Y.-W. Yeh, FUZZ-IEEE 2014, Beijing"
+  seed_file: 001_f8f2f7c1984fb469.txt
+  role: proposed
+  as_printed: true
+  claims:
+    - {metric: "status", equals: "ok", label: "all states converge (as printed)", source: "text, Section IV"}
+  interpretations:
+    - "a1 = -1.1: the printed +1.1 gives the sliding manifold unstable zero dynamics on the printed plant (spec cartpole.md §3.7, A1)"
+    - "disturbances d1 = 1.5 x2^2, d2 = x1^2 x2 read from OCR-garbled text (A3)"
+    - "NM..PM memberships read as Gaussians exp(-(z-c)^2) (A4)"
+    - "|S| and |a1| in the adaptive laws of w_hat and theta_rho (A5, A6); projection bounds not printed (A7)"
+    - "the guard D_hat <= -D_min (D_min = 0.2) is not in the paper and never acts in this scenario (A2)"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: diverged}
+  - {metric: diverged_at, value: 0.745, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.iae, value: 0.6584035444428967, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.938867141278475, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.iae, value: 0.17734728051775414, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.rmse, value: 0.32619145179510245, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 8.28371969062848, rel_tolerance: 1.0e-6}
+  - {metric: controller.transition_time, value: null}

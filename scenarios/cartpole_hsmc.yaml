@@ -46,3 +46,21 @@ outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
   plot: true
   csv: true
+
+paper:
+  id: "001"
+  title: "Hierarchical Fuzzy Sliding-Mode Control for Uncertain Nonlinear Under-Actuated Systems"
+  citation: "C.-C. Chiang and Y.-W. Yeh, FUZZ-IEEE 2014, Beijing"
+  seed_file: 001_f8f2f7c1984fb469.txt
+  role: rival
+  notes:
+    - "cartpole_hsmc and cartpole_lqr are the project's model-based baselines on the same task; the paper has no rival"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.11530502414341127, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.02838089205755892, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.iae, value: 0.1744572810907379, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.rmse, value: 0.03304285517888582, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 75.495921600368, rel_tolerance: 1.0e-6}
+  - {metric: controller.transition_time, value: 0.395, rel_tolerance: 1.0e-6}

@@ -41,3 +41,18 @@ outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
   plot: true
   csv: true
+
+paper:
+  id: "001"
+  title: "Hierarchical Fuzzy Sliding-Mode Control for Uncertain Nonlinear Under-Actuated Systems"
+  citation: "C.-C. Chiang and Y.-W. Yeh, FUZZ-IEEE 2014, Beijing"
+  seed_file: 001_f8f2f7c1984fb469.txt
+  role: rival
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.133126035889836, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.027826917274289133, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.iae, value: 0.1940043104593997, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.rmse, value: 0.02707708626277258, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 98.8776616528564, rel_tolerance: 1.0e-6}

@@ -53,3 +53,20 @@ metrics:
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
+
+paper:
+  id: "003"
+  title: "Design of Decoupling Control Based TSK Fuzzy Brain-Imitated Neural Network for Underactuated Systems with Uncertainty"
+  citation: "Pham and Mai, Mathematics 14(1):102, 2026"
+  seed_file: 003_d60904a637aaec4e.txt
+  role: ablation
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.2937374708205125, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.04642318936570935, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.iae, value: 0.2142887766047129, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.rmse, value: 0.02710782017999195, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x5.iae, value: 2.2662843059616185, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x5.rmse, value: 0.2670752543964772, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 50.25491015676278, rel_tolerance: 1.0e-6}

@@ -39,3 +39,13 @@ metrics:
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.14309623796120097, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.034090501784873786, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.iae, value: 0.08623136023810885, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.rmse, value: 0.01907295876299338, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x5.iae, value: 2.9713763253998566, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x5.rmse, value: 0.35612085552421563, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 220.6073172749364, rel_tolerance: 1.0e-6}

@@ -52,3 +52,31 @@ metrics:
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
+
+paper:
+  id: "003"
+  title: "Design of Decoupling Control Based TSK Fuzzy Brain-Imitated Neural Network for Underactuated Systems with Uncertainty"
+  citation: "Pham and Mai, Mathematics 14(1):102, 2026"
+  seed_file: 003_d60904a637aaec4e.txt
+  role: proposed
+  as_printed: true
+  claims:
+    - {metric: "status", equals: "ok", label: "the poles are regulated from 60/10 degrees", source: "Figs. 5-8"}
+  interpretations:
+    - "the printed model's lost minus signs restored; point masses on massless rods, absolute pole angles (spec double_pendulum.md §1, ambiguities 1-6)"
+    - "the printed switched surface cannot stabilise the plant; a corrected summed surface with placed zeros is the project default (ambiguities 9, 10)"
+    - "initial state 60/10 read as degrees and infeasible; the corrected runs start from 15/2.5 degrees (ambiguity 11)"
+    - "d = 0.0873 sin t on both pole accelerations (ambiguity 12); T = 10 s, dt = 1 ms, RK4 (13)"
+    - "TET2FNN inputs (s1, s2, s_cart) clipped to [-1, 1]; gradients derived from the forward pass; one update per sample (15-18, 22)"
+    - "robust compensator Xi(0) = 50 N, zeta = 1, eps = 1: the printed 0.5 N cannot hold the pendulum (21)"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: diverged}
+  - {metric: diverged_at, value: 0.347, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.iae, value: 0.2600351743939252, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.7881877690145971, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.iae, value: 0.23355136582702213, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.rmse, value: 0.836741215211571, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x5.iae, value: 0.3397388602734508, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x5.rmse, value: 1.1884575447432786, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 297.4092649242684, rel_tolerance: 1.0e-6}

@@ -56,3 +56,33 @@ metrics:
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
+
+paper:
+  id: "003"
+  title: "Design of Decoupling Control Based TSK Fuzzy Brain-Imitated Neural Network for Underactuated Systems with Uncertainty"
+  citation: "Pham and Mai, Mathematics 14(1):102, 2026"
+  seed_file: 003_d60904a637aaec4e.txt
+  role: proposed
+  claims:
+    - {metric: "outputs.x1.rmse", value: 0.1857, unit: "rad", label: "RMSE1", source: "Table 3"}
+    - {metric: "outputs.x3.rmse", value: 0.1248, unit: "rad", label: "RMSE2", source: "Table 3"}
+  interpretations:
+    - "the printed model's lost minus signs restored; point masses on massless rods, absolute pole angles (spec double_pendulum.md §1, ambiguities 1-6)"
+    - "the printed switched surface cannot stabilise the plant; a corrected summed surface with placed zeros is the project default (ambiguities 9, 10)"
+    - "initial state 60/10 read as degrees and infeasible; the corrected runs start from 15/2.5 degrees (ambiguity 11)"
+    - "d = 0.0873 sin t on both pole accelerations (ambiguity 12); T = 10 s, dt = 1 ms, RK4 (13)"
+    - "TET2FNN inputs (s1, s2, s_cart) clipped to [-1, 1]; gradients derived from the forward pass; one update per sample (15-18, 22)"
+    - "robust compensator Xi(0) = 50 N, zeta = 1, eps = 1: the printed 0.5 N cannot hold the pendulum (21)"
+  notes:
+    - "the paper's RMSEs are from 60/10 degrees, ours from 15/2.5 degrees: only the ordering can be compared"
+    - "dip_compensator_only (the network off) gives the same RMSE as dip_tet2fnn to the 4th decimal: the robust compensator does the work"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.x1.iae, value: 0.29380712729825154, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x1.rmse, value: 0.04642025779670051, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.iae, value: 0.2143232312876917, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x3.rmse, value: 0.027109794336567693, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x5.iae, value: 2.2678090514782623, rel_tolerance: 1.0e-6}
+  - {metric: outputs.x5.rmse, value: 0.26720992502537155, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 50.31753675379104, rel_tolerance: 1.0e-6}

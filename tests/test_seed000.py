@@ -5,6 +5,9 @@ import pytest
 import yaml
 from conftest import SCENARIOS, readme_table
 
+# Two 100 s runs of 2401-rule controllers: part of the slow suite (`pytest -m slow`, run by .ci/run).
+pytestmark = pytest.mark.slow
+
 from fuzzy_sm import runner
 from fuzzy_sm.compare import compare
 from fuzzy_sm.scenario import build, load_scenario

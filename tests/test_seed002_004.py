@@ -35,6 +35,7 @@ def means(result, joint):
             m["control"][torque]["isv"]["mean"])
 
 
+@pytest.mark.slow  # ten seeds of two controllers
 def test_every_seed_is_stable_and_tracks(seed002):
     for result in seed002.values():
         assert result.seeds == list(range(10))
@@ -46,6 +47,7 @@ def test_every_seed_is_stable_and_tracks(seed002):
         assert max(run["outputs"][o]["late_max_error"] for o in ("x1", "x2")) < 0.06
 
 
+@pytest.mark.slow  # ten seeds of two controllers
 def test_afsmc_beats_smc_on_iae_and_itae_for_both_joints(seed002):
     for joint in (1, 2):
         afsmc, smc = means(seed002["arm_afsmc"], joint), means(seed002["arm_smc"], joint)
@@ -53,12 +55,14 @@ def test_afsmc_beats_smc_on_iae_and_itae_for_both_joints(seed002):
         assert afsmc[1] < smc[1] / 2, f"ITAE joint {joint}"
 
 
+@pytest.mark.slow  # ten seeds of two controllers
 def test_seed002_golden_metrics(seed002):
     for name, joints in GOLDEN_002.items():
         for joint, expected in joints.items():
             assert means(seed002[name], joint) == pytest.approx(expected, rel=1e-3), (name, joint)
 
 
+@pytest.mark.slow  # ten seeds of two controllers
 def test_afsmc_adaptive_states_evolve_as_the_spec_measured(seed002):
     log = seed002["arm_afsmc"].log  # seed 0
     E1, E2 = log["E_hat1"], log["E_hat2"]
@@ -66,6 +70,7 @@ def test_afsmc_adaptive_states_evolve_as_the_spec_measured(seed002):
     assert -450 <= E1[-1] <= -300 and -150 <= E2[-1] <= -100  # spec T-C1
 
 
+@pytest.mark.slow  # ten seeds of two controllers
 def test_readme_seed002_table(seed002, root):
     for name, label in (("arm_afsmc", "AFSMC"), ("arm_smc", "SMC")):
         m = seed002[name].metrics

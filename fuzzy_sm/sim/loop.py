@@ -80,6 +80,19 @@ class Log:
             return False
         return True
 
+    _ARRAYS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos")
+    _NAMES = ("state_names", "reference_names", "input_names", "disturbance_names", "signal_names")
+
+    def save(self, path) -> None:
+        """Every array and name, exactly (``np.savez_compressed``): what a reused run is read back from."""
+        np.savez_compressed(path, **{k: getattr(self, k) for k in self._ARRAYS},
+                            **{k: np.array(getattr(self, k), dtype=str) for k in self._NAMES})
+
+    @classmethod
+    def load(cls, path) -> "Log":
+        with np.load(path) as data:
+            return cls(**{k: data[k] for k in cls._ARRAYS}, **{k: tuple(str(v) for v in data[k]) for k in cls._NAMES})
+
     def truncated(self, n: int) -> "Log":
         return Log(self.t[:n], self.x[:n], self.reference[:n], self.u[:n], self.disturbance[:n],
                    self.signals[:n], self.qpos[:n], self.state_names, self.reference_names,

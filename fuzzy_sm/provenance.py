@@ -1,0 +1,48 @@
+"""What a run's results depend on, so that finished runs can be reused and stale ones are not.
+
+A run folder is *finished* when its ``run.json`` holds the fingerprint of the run
+that wrote it: the scenario text, the seed, the files the scenario reads (the MJCF
+model, other scenarios whose runs size its noise), and the code version (a hash of
+every source file of the package and of the bundled models, with the MuJoCo and
+numpy versions). Any change to any of them makes the folder stale.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+import fuzzy_sm
+
+PACKAGE = Path(fuzzy_sm.__file__).resolve().parent
+
+
+@functools.cache
+def code_version() -> str:
+    digest = hashlib.sha256()
+    digest.update(f"{fuzzy_sm.__version__} mujoco {mujoco.__version__} numpy {np.__version__}".encode())
+    files = sorted(PACKAGE.rglob("*.py")) + sorted((PACKAGE.parent / "models").glob("*.xml"))
+    for path in files:
+        digest.update(path.relative_to(PACKAGE.parent).as_posix().encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def fingerprint(text: str, seed: int, files: list[Path]) -> str:
+    digest = hashlib.sha256(text.encode())
+    digest.update(f"seed {seed}".encode())
+    for path in sorted(set(files)):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def read_stamp(folder: Path) -> dict | None:
+    try:
+        return json.loads((folder / "run.json").read_text())
+    except (OSError, ValueError):
+        return None

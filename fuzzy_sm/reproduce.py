@@ -1,0 +1,298 @@
+"""``fuzzy-sm reproduce``: every paper's claims set beside our physics, regenerated, never typed.
+
+For each paper (a seed ``000`` ... ``004``), the bundled scenarios whose ``paper:``
+block names it are run (or reused, see :mod:`fuzzy_sm.compare`), and
+``docs/reproduction/<id>.md`` is written: what the paper claims (each number from a
+scenario's ``paper:`` block, with the table or figure it comes from), what we
+measure (from the runs), their ratio, the orderings between the paper's controller
+and its rival, a verdict, the interpretations the reconstruction had to choose, and
+the comparison plot. ``docs/reproduction/README.md`` summarises every paper.
+
+Verdicts, by rule (not by hand):
+
+* **the paper's design fails in physics**: a scenario marked ``as_printed`` (the
+  paper's own design, uncorrected) diverged; the rest is then judged "with the
+  corrections";
+* **reproduced**: every claim within its tolerance and every ordering held;
+* **ordering only**: every ordering held, some values not within tolerance;
+* **not reproduced**: an ordering is reversed (or a claim fails with no ordering to
+  judge); the detail says which.
+
+An *ordering* is a metric that the paper reports for two controllers (the proposed
+one and its comparison): it holds when our runs rank them the same way.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .compare import compare, format_value, lookup
+from .scenario import LoadedScenario, ScenarioError, load_scenario
+
+ROLE_ORDER = {"proposed": 0, "comparison": 1, "rival": 2, "ablation": 3}
+
+
+def bundled_papers(scenarios_dir: Path) -> dict[str, list[LoadedScenario]]:
+    """The bundled scenarios with a ``paper:`` block, grouped by paper id, in report order."""
+    papers: dict[str, list[LoadedScenario]] = {}
+    for path in sorted(Path(scenarios_dir).glob("*.yaml")):
+        loaded = load_scenario(path)
+        if loaded.config.paper is not None:
+            papers.setdefault(loaded.config.paper.id, []).append(loaded)
+    for paper_id, members in papers.items():
+        members.sort(key=lambda s: (s.config.paper.as_printed, ROLE_ORDER[s.config.paper.role], s.name))
+        first = members[0].config.paper
+        for other in members[1:]:
+            for key in ("title", "citation", "seed_file"):
+                if getattr(other.config.paper, key) != getattr(first, key):
+                    raise ScenarioError(other.path, f"paper.{key}", f"differs from {members[0].path.name}'s for paper {paper_id}")
+    return dict(sorted(papers.items()))
+
+
+def _number(value):
+    """A metric as a number (the mean over seeds where aggregated), or ``None``."""
+    if isinstance(value, dict):
+        value = value.get("mean")
+    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+
+
+@dataclass
+class ClaimResult:
+    scenario: str
+    label: str
+    source: str
+    metric: str
+    reported: str  # as the paper prints it, with its scale
+    reported_si: float | str | None
+    ours: object  # the metric from the run (aggregated over seeds where stochastic)
+    ratio: float | None
+    reproduced: bool
+    kind: str
+    unit: str
+
+
+@dataclass
+class Ordering:
+    metric: str
+    label: str
+    proposed: str
+    comparison: str
+    paper: tuple[float, float]
+    ours: tuple[float | None, float | None]
+    holds: bool
+
+
+@dataclass
+class PaperReport:
+    paper_id: str
+    title: str
+    citation: str
+    seed_file: str
+    scenarios: list[str]
+    roles: dict[str, str]
+    claims: list[ClaimResult]
+    orderings: list[Ordering]
+    verdict: str
+    detail: str
+    corrected: str | None
+    statuses: dict[str, str]
+    interpretations: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+    seeds: int | None = None
+    plot: str | None = None
+    table: str = ""
+
+
+def _scaled(value: float, scale: float) -> str:
+    if scale == 1:
+        return f"{value:g}"
+    exponent = round(math.log10(scale))
+    if math.isclose(10.0**exponent, scale):
+        return f"{value:g} ×10^{exponent}"
+    return f"{value:g} × {scale:g}"
+
+
+def evaluate_claims(loaded: LoadedScenario, metrics: dict) -> list[ClaimResult]:
+    results = []
+    for claim in loaded.config.paper.claims:
+        ours = lookup(metrics, tuple(claim.metric.split(".")))
+        number = _number(ours)
+        if claim.equals is not None:
+            reported, target = claim.equals, claim.equals
+            reproduced, ratio, kind = ours == claim.equals, None, "equals"
+        elif claim.value is not None:
+            target = claim.value * claim.scale
+            reported = _scaled(claim.value, claim.scale)
+            ratio = number / target if number is not None and target != 0 else None
+            allowed = claim.abs_tolerance * claim.scale if claim.abs_tolerance is not None else claim.tolerance * abs(target)
+            reproduced = number is not None and abs(number - target) <= allowed
+            kind = "value"
+        else:
+            bound = claim.at_most if claim.at_most is not None else claim.at_least
+            target = bound * claim.scale
+            reported = ("≤ " if claim.at_most is not None else "≥ ") + _scaled(bound, claim.scale)
+            ratio = None
+            reproduced = number is not None and (number <= target if claim.at_most is not None else number >= target)
+            kind = "bound"
+        results.append(ClaimResult(loaded.name, claim.label, claim.source, claim.metric, reported, target, ours,
+                                   ratio, bool(reproduced), kind, claim.unit))
+    return results
+
+
+def find_orderings(scenarios: Sequence[LoadedScenario], claims: list[ClaimResult]) -> list[Ordering]:
+    """Metrics the paper reports as values for both its proposed controller and its comparison."""
+    role = {s.name: s.config.paper.role for s in scenarios}
+    printed = {s.name for s in scenarios if s.config.paper.as_printed}
+    values = [c for c in claims if c.kind == "value" and c.scenario not in printed]
+    orderings = []
+    for mine in (c for c in values if role[c.scenario] == "proposed"):
+        for theirs in (c for c in values if role[c.scenario] == "comparison" and c.metric == mine.metric):
+            ours = (_number(mine.ours), _number(theirs.ours))
+            paper = (mine.reported_si, theirs.reported_si)
+            holds = None not in ours and math.copysign(1, paper[0] - paper[1]) == math.copysign(1, ours[0] - ours[1])
+            orderings.append(Ordering(mine.metric, mine.label, mine.scenario, theirs.scenario, paper, ours, holds))
+    return orderings
+
+
+def verdict(claims: list[ClaimResult], orderings: list[Ordering],
+            failed_as_printed: list[str]) -> tuple[str, str, str | None]:
+    """``(verdict, detail, verdict with the corrections)``; the last only when the printed design failed."""
+    def judge(claims, orderings):
+        held = sum(o.holds for o in orderings)
+        if all(c.reproduced for c in claims) and held == len(orderings):
+            return "reproduced", f"{len(claims)} of {len(claims)} claims within tolerance" + (
+                f", {held} of {len(orderings)} orderings held" if orderings else "")
+        if orderings and held == len(orderings):
+            kept = sum(c.reproduced for c in claims)
+            return "ordering only", f"{held} of {len(orderings)} orderings held; {kept} of {len(claims)} values within tolerance"
+        reversed_ = [o.label for o in orderings if not o.holds]
+        detail = f"{held} of {len(orderings)} orderings held" if orderings else "no ordering to judge"
+        if reversed_:
+            detail += "; reversed: " + ", ".join(reversed_)
+        failed = [c.label for c in claims if not c.reproduced]
+        if failed and not reversed_:
+            detail += "; not within tolerance: " + ", ".join(failed)
+        return "not reproduced", detail
+
+    corrected = [c for c in claims if c.scenario not in failed_as_printed]
+    if failed_as_printed:
+        second, detail = judge(corrected, orderings)
+        return "the paper's design fails in physics", (
+            f"{', '.join(failed_as_printed)} (as printed) diverged; with the corrections: {second} ({detail})"), second
+    headline, detail = judge(claims, orderings)
+    return headline, detail, None
+
+
+def run_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Path, *, jobs: int = 1,
+              fresh: bool = False, on_run: Callable | None = None) -> PaperReport:
+    seeds = max((s.config.paper.seeds or 0 for s in scenarios), default=0) or None
+    comparison = compare(scenarios, Path(runs_dir) / paper_id, seeds=seeds, jobs=jobs, fresh=fresh, on_run=on_run)
+    by_name = {r.setup.scenario.name: r for r in comparison.results}
+    claims = [c for s in scenarios for c in evaluate_claims(s, by_name[s.name].metrics)]
+    orderings = find_orderings(scenarios, claims)
+    statuses = {s.name: by_name[s.name].status for s in scenarios}
+    failed = [s.name for s in scenarios if s.config.paper.as_printed and statuses[s.name] == "diverged"]
+    headline, detail, corrected = verdict(claims, orderings, failed)
+    first = scenarios[0].config.paper
+    interpretations = list(dict.fromkeys(i for s in scenarios for i in s.config.paper.interpretations))
+    notes = list(dict.fromkeys(n for s in scenarios for n in s.config.paper.notes))
+    report = PaperReport(paper_id, first.title, first.citation, first.seed_file, [s.name for s in scenarios],
+                         {s.name: s.config.paper.role + (", as printed" if s.config.paper.as_printed else "")
+                          for s in scenarios}, claims, orderings, headline, detail, corrected, statuses, interpretations,
+                         notes, seeds, str(comparison.files["plot"]), comparison.table)
+    return report
+
+
+def _format(value, digits=4) -> str:
+    if isinstance(value, dict) and "mean" in value:
+        return format_value(value, digits)
+    if isinstance(value, float):
+        return f"{value:.{digits}g}"
+    return "-" if value is None else str(value)
+
+
+def write_report(report: PaperReport, docs_dir: Path) -> Path:
+    docs_dir = Path(docs_dir)
+    figures = docs_dir / report.paper_id
+    figures.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(report.plot, figures / "comparison.png")
+    lines = [
+        f"# Seed {report.paper_id}: {report.title}",
+        "",
+        f"{report.citation}. Seed text: `../shared/seeds/{report.seed_file}`.",
+        "",
+        "This page is written by `fuzzy-sm reproduce --paper " + report.paper_id + "`; every number on it comes from",
+        "that run or from a scenario's `paper:` block. Do not edit it by hand.",
+        "",
+        f"## Verdict: {report.verdict}",
+        "",
+        report.detail + ".",
+        "",
+        "## Scenarios",
+        "",
+        "| scenario | role | status |",
+        "|---|---|---|",
+        *[f"| `scenarios/{name}.yaml` | {report.roles[name]} | {report.statuses[name]} |" for name in report.scenarios],
+        "",
+    ]
+    if report.seeds:
+        lines += [f"Stochastic scenarios ran over seeds 0-{report.seeds - 1}: their values are mean ± std.", ""]
+    lines += ["## What the paper claims, and what we measure", ""]
+    if report.claims:
+        lines += ["| claim | source | scenario | paper | paper (SI) | ours | ratio | within tolerance |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for c in report.claims:
+            si = _format(c.reported_si) + (f" {c.unit}" if c.unit and not isinstance(c.reported_si, str) else "")
+            lines.append(f"| {c.label} | {c.source} | {c.scenario} | {c.reported} | {si} | {_format(c.ours)} | "
+                         f"{_format(c.ratio, 3)} | {'yes' if c.reproduced else 'no'} |")
+    else:
+        lines.append("The paper reports no numbers for these scenarios.")
+    lines += [""]
+    if report.orderings:
+        lines += ["## Orderings: the paper's controller against its comparison", "",
+                  "| metric | proposed | comparison | paper | ours | holds |", "|---|---|---|---|---|---|"]
+        for o in report.orderings:
+            lines.append(f"| {o.label} | {o.proposed} | {o.comparison} | {_format(o.paper[0])} vs {_format(o.paper[1])} | "
+                         f"{_format(o.ours[0])} vs {_format(o.ours[1])} | {'yes' if o.holds else 'no'} |")
+        lines += [""]
+    if report.notes:
+        lines += ["## Notes", "", *[f"- {n}" for n in report.notes], ""]
+    if report.interpretations:
+        lines += ["## Interpretations the reconstruction had to choose", "",
+                  *[f"- {i}" for i in report.interpretations], ""]
+    lines += ["## All metrics", "", report.table.rstrip(), "",
+              "## Plot", "", f"![comparison]({report.paper_id}/comparison.png)", ""]
+    path = docs_dir / f"{report.paper_id}.md"
+    path.write_text("\n".join(lines))
+    summary = {"paper": report.paper_id, "title": report.title, "verdict": report.verdict, "detail": report.detail,
+               "corrected": report.corrected,
+               "claims": [sum(c.reproduced for c in report.claims), len(report.claims)],
+               "orderings": [sum(o.holds for o in report.orderings), len(report.orderings)]}
+    (docs_dir / f"{report.paper_id}.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return path
+
+
+def write_summary(docs_dir: Path) -> Path:
+    """``docs/reproduction/README.md`` from every paper's summary (so one paper can be redone alone)."""
+    docs_dir = Path(docs_dir)
+    rows = [json.loads(p.read_text()) for p in sorted(docs_dir.glob("[0-9][0-9][0-9].json"))]
+    lines = ["# Reproduction: the papers' claims against MuJoCo physics", "",
+             "Written by `fuzzy-sm reproduce --paper all`; each paper's page says how its verdict follows from its",
+             "claims (the numbers of its scenarios' `paper:` blocks) and our runs.", "",
+             "| paper | title | verdict | with the corrections | claims within tolerance | orderings held | report |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['paper']} | {r['title']} | **{r['verdict']}** | {r.get('corrected') or '-'} | "
+                     f"{r['claims'][0]} of {r['claims'][1]} | {r['orderings'][0]} of {r['orderings'][1]} | "
+                     f"[{r['paper']}.md]({r['paper']}.md) |")
+    lines += ["", "Verdicts: *reproduced* (every claim within tolerance, every ordering held), *ordering only*",
+              "(every ordering held, some values not), *not reproduced* (an ordering reversed), *the paper's design",
+              "fails in physics* (its design as printed diverged; the rest is judged with the corrections).", ""]
+    path = docs_dir / "README.md"
+    path.write_text("\n".join(lines))
+    return path

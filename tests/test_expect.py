@@ -1,0 +1,31 @@
+"""Every bundled scenario keeps the values its `expect:` block pins (our own measurements, not the papers')."""
+
+import pytest
+from conftest import SCENARIOS
+
+from fuzzy_sm import runner
+from fuzzy_sm.compare import lookup
+from fuzzy_sm.scenario import build, load_scenario
+
+BUNDLED = sorted(SCENARIOS.glob("*.yaml"))
+# The 100 s seed-000 runs take ~10 s each: slow; everything else runs in the default suite.
+HEAVY = {"cartpole_afhtsmc.yaml", "cartpole_afhsmc.yaml"}
+
+
+def test_every_bundled_scenario_pins_its_results():
+    for path in BUNDLED:
+        assert load_scenario(path).config.expect, path.name
+
+
+@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow) if p.name in HEAVY else p for p in BUNDLED],
+                         ids=lambda p: p.stem)
+def test_expected_values_hold(path):
+    loaded = load_scenario(path)
+    setup = build(loaded)
+    document = runner.metrics_document(setup, setup.loop.run())
+    for expected in loaded.config.expect:
+        value = lookup(document, tuple(expected.metric.split(".")))
+        if isinstance(expected.value, str) or expected.value is None:
+            assert value == expected.value, expected.metric
+        else:
+            assert value == pytest.approx(expected.value, rel=expected.rel_tolerance, abs=expected.tolerance), expected.metric

@@ -1,0 +1,127 @@
+"""`fuzzy-sm reproduce` and `fuzzy-sm compare`: regenerated reports, reused runs, the tiled video."""
+
+import re
+import shutil
+
+import numpy as np
+import pytest
+import yaml
+from conftest import SCENARIOS, cli
+
+from fuzzy_sm.compare import compare
+from fuzzy_sm.reproduce import ClaimResult, Ordering, bundled_papers, run_paper, verdict, write_report
+from fuzzy_sm.scenario import ScenarioError, build, load_scenario
+
+NUMBER = re.compile(r"-?\d+(?:\.\d+)?(?:e[-+]?\d+)?")
+
+
+def numbers_and_text(markdown: str):
+    return [float(n) for n in NUMBER.findall(markdown)], NUMBER.sub("#", markdown)
+
+
+def assert_same_report(fresh: str, committed: str):
+    fresh_numbers, fresh_text = numbers_and_text(fresh)
+    committed_numbers, committed_text = numbers_and_text(committed)
+    assert fresh_text == committed_text
+    np.testing.assert_allclose(fresh_numbers, committed_numbers, rtol=1e-6, atol=1e-12)
+
+
+def test_a_regenerated_report_equals_the_committed_one(tmp_path, root):
+    papers = bundled_papers(SCENARIOS)
+    report = run_paper("001", papers["001"], tmp_path / "runs", fresh=True)
+    path = write_report(report, tmp_path / "docs")
+    assert_same_report(path.read_text(), (root / "docs" / "reproduction" / "001.md").read_text())
+    assert (tmp_path / "docs" / "001" / "comparison.png").stat().st_size > 0
+
+
+@pytest.mark.slow  # every paper: about two minutes with two processes
+def test_the_committed_reproduction_is_what_the_command_writes(tmp_path, root):
+    done = cli("reproduce", "--paper", "all", "--jobs", "2", "--docs", tmp_path / "docs", "--runs", tmp_path / "runs")
+    assert done.returncode == 0, done.stderr
+    committed = root / "docs" / "reproduction"
+    for name in ["README.md"] + [f"{p}.md" for p in bundled_papers(SCENARIOS)]:
+        assert_same_report((tmp_path / "docs" / name).read_text(), (committed / name).read_text())
+
+
+def claim(scenario, reproduced, kind="value", label="x"):
+    return ClaimResult(scenario, label, "Table 1", "m", "1", 1.0, 1.0, 1.0, reproduced, kind, "")
+
+
+def ordering(holds, label="x"):
+    return Ordering("m", label, "a", "b", (1.0, 2.0), (1.0, 2.0 if holds else 0.5), holds)
+
+
+def test_verdict_rules():
+    assert verdict([claim("a", True)], [ordering(True)], [])[0] == "reproduced"
+    assert verdict([claim("a", False)], [ordering(True)], [])[0] == "ordering only"
+    headline, detail, _ = verdict([claim("a", False)], [ordering(True), ordering(False, "ISV")], [])
+    assert headline == "not reproduced" and "reversed: ISV" in detail
+    headline, detail, corrected = verdict([claim("printed", False, "equals"), claim("a", True)], [], ["printed"])
+    assert headline == "the paper's design fails in physics" and corrected == "reproduced"
+
+
+def test_paper_blocks_are_validated(tmp_path):
+    data = yaml.safe_load((SCENARIOS / "arm_vsc.yaml").read_text())
+    data["paper"]["claims"][0]["at_most"] = 3
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ScenarioError, match=r"paper.claims\[0\]: a claim needs exactly one of value, at_most"):
+        load_scenario(path)
+    data = yaml.safe_load((SCENARIOS / "arm_smc.yaml").read_text())
+    data["expect"][0]["metric"] = "outputs.x9.iae"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ScenarioError, match=r"expect\[0\].metric: expected outputs.<x1\|x2>"):
+        build(load_scenario(path))
+
+
+def test_unknown_paper_is_bad_input():
+    done = cli("reproduce", "--paper", "999")
+    assert done.returncode == 2 and "no bundled scenario reproduces paper '999'" in done.stderr
+
+
+def short(tmp_path, name, **changes):
+    data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
+    data["simulation"]["duration"] = changes.pop("duration", 2.0)
+    data.pop("expect", None)
+    data.update(changes)
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def test_compare_reuses_finished_runs_and_reruns_changed_ones(tmp_path):
+    first = [short(tmp_path, "cartpole_hfsmc"), short(tmp_path, "cartpole_lqr")]
+    events = []
+    compare([load_scenario(p) for p in first], tmp_path / "out", on_run=lambda *a: events.append(a))
+    assert [e[3] for e in events] == [False, False]
+    events.clear()
+    compare([load_scenario(p) for p in first], tmp_path / "out", on_run=lambda *a: events.append(a))
+    assert [e[3] for e in events] == [True, True]  # reused: same text, seed and code
+    short(tmp_path, "cartpole_lqr", duration=1.5)  # the file changes
+    events.clear()
+    result = compare([load_scenario(p) for p in first], tmp_path / "out", on_run=lambda *a: events.append(a))
+    assert [e[3] for e in events] == [True, False]
+    assert len(result.results[1].log) == 1500
+    events.clear()
+    compare([load_scenario(p) for p in first], tmp_path / "out", fresh=True, on_run=lambda *a: events.append(a))
+    assert [e[3] for e in events] == [False, False]
+
+
+def test_compare_tiles_a_converging_and_a_diverging_run_on_one_clock(tmp_path):
+    import imageio_ffmpeg
+    import mediapy
+
+    paths = [short(tmp_path, "cartpole_hfsmc"), short(tmp_path, "cartpole_hfsmc_printed")]
+    comparison = compare([load_scenario(p) for p in paths], tmp_path / "out", video=True)
+    assert {r.status for r in comparison.results} == {"ok", "diverged"}
+    mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
+    video = mediapy.read_video(str(comparison.files["video"]))
+    assert abs(len(video) - 60) <= 2 and video.shape[2] == 2 * 480  # two tiles side by side
+    def red(frame):
+        frame = frame[:, 480:].astype(int)  # the diverged tile
+        return ((frame[..., 0] > 200) & (frame[..., 1] < 120) & (frame[..., 2] < 120)).sum()
+
+    assert red(video[-1]) > red(video[5]) + 60  # after its end, the tile says DIVERGED in red
+    for name in ("comparison.md", "comparison.csv", "comparison.png"):
+        assert (tmp_path / "out" / name).stat().st_size > 0
+    shutil.rmtree(tmp_path / "out")
