@@ -28,3 +28,14 @@ def unstack(a) -> np.ndarray:
     """
     a = np.asarray(a)
     return a if a.ndim == 1 else np.moveaxis(a, -1, 0)
+
+
+def matvec(matrix, vector) -> np.ndarray:
+    """``matrix @ vector`` over the last axes, ``(..., m, n) x (..., n) -> (..., m)``.
+
+    Written as a product and a sum along the last, contiguous axis, whose
+    summation order numpy keeps the same for every row, so that a simulation in
+    a batch gets bit for bit what it gets alone (``np.matmul`` may take
+    different BLAS paths for a batch and for a single vector).
+    """
+    return (np.asarray(matrix) * np.asarray(vector)[..., None, :]).sum(axis=-1)

@@ -227,6 +227,80 @@ def command_reproduce(args) -> int:
     return EXIT_OK
 
 
+def command_sweep(args) -> int:
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    from . import sweep as sweeps
+    from .scenario import ScenarioError, load_scenario
+
+    console = _console()
+    try:
+        files = list(args.files)
+        if sweeps.is_sweep_file(files[0]):
+            if len(files) > 1:
+                raise sweeps.SweepError("give one sweep file, or scenario files")
+            name, config, scenarios = sweeps.load_sweep_file(files[0])
+        else:
+            scenarios = [load_scenario(path) for path in files]
+            name = "_".join(s.name for s in scenarios)
+            config = scenarios[0].config.sweep
+        if args.vary:
+            vary = dict(sweeps.parse_vary(v) for v in args.vary)
+            base = config.model_dump(exclude={"vary"}) if config else {}
+            config = sweeps.SweepConfig(**base, vary={k: v.model_dump(exclude_none=True) for k, v in vary.items()})
+        if config is None:
+            raise sweeps.SweepError(f"{files[0]}: no `sweep:` block and no --vary: nothing to vary")
+        updates = {k: v for k, v in (("runs", args.runs), ("method", args.method), ("chunk", args.chunk)) if v}
+        if args.metric:
+            updates["metrics"] = args.metric
+        config = config.model_copy(update=updates)
+        the_plan = sweeps.plan(scenarios, config, name)
+    except (ScenarioError, sweeps.SweepError) as err:
+        print(err, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    folder = args.out or Path("runs") / "sweeps" / name
+    progress = Progress(TextColumn("sweep {task.description}"), BarColumn(), MofNCompleteColumn(),
+                        TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
+                        console=console, disable=not console.is_terminal)
+    with progress:
+        task = progress.add_task(name, total=len(the_plan.rows), rate="")
+        def chunk_done(done, total, elapsed):
+            rate = (done - start_done[0]) / elapsed if elapsed > 0 else 0.0
+            progress.update(task, completed=done, rate=f"{rate:.2f} runs/s")
+            if not console.is_terminal:
+                console.print(f"  {done} of {total} runs ({rate:.2f} runs/s)")
+
+        from .sweep import ResultStore
+
+        start_done = [len(ResultStore(folder).done) if (folder / "results.csv").exists() and not args.fresh else 0]
+        progress.update(task, completed=start_done[0])
+        try:
+            store = sweeps.run_sweep(the_plan, folder, backend=args.backend, jobs=args.jobs, nthread=args.threads,
+                                     address=args.address, fresh=args.fresh, on_chunk=chunk_done)
+        except sweeps.SweepError as err:
+            print(err, file=sys.stderr)
+            return EXIT_BAD_INPUT
+    columns = store.columns or []
+    metrics = config.metrics or sweeps.default_metrics(columns)
+    text = sweeps.summary(store, the_plan, metrics)
+    if metrics:
+        text += "\n" + sweeps.ordering_text(store, the_plan, metrics[0])
+    (folder / "summary.md").write_text(text)
+    figure = sweeps.plot(store, the_plan, metrics, folder / "sweep.png")
+    console.print(text)
+    console.print(f"ran {len(the_plan.rows) - start_done[0]} runs, reused {start_done[0]} from an earlier invocation")
+    for kind, path in (("results", store.path), ("summary", folder / "summary.md"), ("plot", figure)):
+        console.print(f"  {kind:<8} {path}")
+    return EXIT_OK
+
+
 def command_validate(args) -> int:
     import mujoco
     from rich.table import Table
@@ -326,6 +400,22 @@ def make_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--runs", type=Path, default=None, help="run folders (default: runs/reproduce/)")
     reproduce.add_argument("--scenarios", type=Path, default=None, help=argparse.SUPPRESS)
     reproduce.set_defaults(handler=command_reproduce)
+
+    sweep = commands.add_parser("sweep", help="a robustness sweep: many variants on mujoco.batch (or Ray)")
+    sweep.add_argument("files", type=Path, nargs="+", help="scenario files (with --vary or a sweep: block), or a sweep file")
+    sweep.add_argument("--vary", action="append", default=[], metavar="PATH=KIND(ARGS)",
+                       help="e.g. plant.pole_mass=uniform(0.03,0.2); kinds: values linspace logspace uniform loguniform normal")
+    sweep.add_argument("--runs", type=int, default=None, help="random draws (per grid point)")
+    sweep.add_argument("--method", choices=["random", "lhs"], default=None, help="plain random draws or a Latin hypercube")
+    sweep.add_argument("--metric", action="append", default=[], help="metric paths to plot (repeatable)")
+    sweep.add_argument("--out", type=Path, default=None, help="sweep folder (default: runs/sweeps/<name>/)")
+    sweep.add_argument("--chunk", type=int, default=None, help="runs per batch (default: by memory)")
+    sweep.add_argument("--backend", choices=["local", "ray"], default="local")
+    sweep.add_argument("--address", default=None, help="Ray cluster address (default: start a local Ray)")
+    sweep.add_argument("--jobs", type=int, default=1, help="local: chunks in J processes")
+    sweep.add_argument("--threads", type=int, default=0, help="mujoco.batch threads (0: all CPUs)")
+    sweep.add_argument("--fresh", action="store_true", help="discard the folder's earlier results")
+    sweep.set_defaults(handler=command_sweep)
 
     validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")
     validate.add_argument("model", help="bundled model name (e.g. cartpole) or MJCF path")

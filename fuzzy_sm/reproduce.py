@@ -106,6 +106,7 @@ class PaperReport:
     seeds: int | None = None
     plot: str | None = None
     table: str = ""
+    sweeps: list[tuple[Path, Path, Path]] = field(default_factory=list)  # (sweep file, results folder, repository)
 
 
 def _scaled(value: float, scale: float) -> str:
@@ -201,10 +202,13 @@ def run_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Path
     first = scenarios[0].config.paper
     interpretations = list(dict.fromkeys(i for s in scenarios for i in s.config.paper.interpretations))
     notes = list(dict.fromkeys(n for s in scenarios for n in s.config.paper.notes))
+    sweeps = list(dict.fromkeys(
+        ((s.path.parent / w.file).resolve(), (s.path.parent / w.results).resolve(), s.path.parent.parent.resolve())
+        for s in scenarios for w in s.config.paper.sweeps))
     report = PaperReport(paper_id, first.title, first.citation, first.seed_file, [s.name for s in scenarios],
                          {s.name: s.config.paper.role + (", as printed" if s.config.paper.as_printed else "")
                           for s in scenarios}, claims, orderings, headline, detail, corrected, statuses, interpretations,
-                         notes, seeds, str(comparison.files["plot"]), comparison.table)
+                         notes, seeds, str(comparison.files["plot"]), comparison.table, sweeps)
     return report
 
 
@@ -267,6 +271,8 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
                   *[f"- {i}" for i in report.interpretations], ""]
     lines += ["## All metrics", "", report.table.rstrip(), "",
               "## Plot", "", f"![comparison]({report.paper_id}/comparison.png)", ""]
+    for sweep_file, results, repository in report.sweeps:
+        lines += _sweep_section(sweep_file, results, repository, figures)
     path = docs_dir / f"{report.paper_id}.md"
     path.write_text("\n".join(lines))
     summary = {"paper": report.paper_id, "title": report.title, "verdict": report.verdict, "detail": report.detail,
@@ -275,6 +281,37 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
                "orderings": [sum(o.holds for o in report.orderings), len(report.orderings)]}
     (docs_dir / f"{report.paper_id}.json").write_text(json.dumps(summary, indent=2) + "\n")
     return path
+
+
+def _sweep_section(sweep_file: Path, results: Path, repository: Path, figures: Path) -> list[str]:
+    """The published results of a robustness sweep, read (not rerun) from its folder.
+
+    A sweep of thousands of runs does not belong in every ``reproduce``: its results
+    folder is committed, and its fingerprint (the sweep definition and the exact
+    scenario texts) tells whether it still belongs to these scenarios.
+    """
+    from . import sweep as sweeps
+
+    def shown(path: Path) -> str:
+        try:
+            return str(path.relative_to(repository))
+        except ValueError:
+            return str(path)
+
+    name, config, scenarios = sweeps.load_sweep_file(sweep_file)
+    the_plan = sweeps.plan(scenarios, config, name)
+    command = f"fuzzy-sm sweep {shown(sweep_file)} --jobs 2 --out {shown(results)}"
+    lines = [f"## Robustness sweep `{name}`", "", f"Results read from `{shown(results)}/`, written by `{command}`.", ""]
+    meta = results / "sweep.json"
+    stamp = json.loads(meta.read_text()) if meta.exists() else {}
+    store = sweeps.ResultStore(results) if (results / "results.csv").exists() else None
+    if stamp.get("fingerprint") != sweeps.fingerprint(the_plan) or store is None or len(store.done) < len(the_plan.rows):
+        state = "not run yet" if not stamp else "out of date or unfinished (the scenarios or the sweep changed)"
+        return lines + [f"These results are {state}: run the command above.", ""]
+    metrics = config.metrics or sweeps.default_metrics(store.columns or [])
+    ordering = sweeps.ordering_text(store, the_plan, metrics[0]).replace("## ", "### ", 1)
+    shutil.copyfile(results / "sweep.png", figures / f"sweep_{name}.png")
+    return lines + [ordering.rstrip(), "", f"![sweep {name}]({figures.name}/sweep_{name}.png)", ""]
 
 
 def write_summary(docs_dir: Path) -> Path:

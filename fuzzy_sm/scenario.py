@@ -44,6 +44,7 @@ from .sim.loop import ClosedLoop
 from .sim.references import Constant, ExpressionTrajectory, Reference, Sine
 from .sim.signals import ExpressionSignal, RandomSteps, WhiteNoise
 from .sim.variations import ParameterSchedule, ParameterVariation
+from .sweep import SweepConfig
 
 
 class ScenarioError(ValueError):
@@ -114,6 +115,7 @@ class MetricsConfig(Strict):
 class WindowFields(Strict):
     name: str | None = None
     window: tuple[NonNegativeNumber, Number] | None = None
+    scale: Number = 1.0  # multiplies the disturbance: a single number to sweep its amplitude
 
     @field_validator("window")
     @classmethod
@@ -224,6 +226,7 @@ class ImpulseConfig(Strict):
 
     type: Literal["impulse"]
     name: str | None = None
+    scale: Number = 1.0
     body: str
     time: NonNegativeNumber
     impulse: Vector3 = (0.0, 0.0, 0.0)
@@ -294,6 +297,13 @@ class ClaimConfig(Strict):
         return self
 
 
+class PaperSweepConfig(Strict):
+    """A robustness sweep that tests one of the paper's claims, and where its results are published."""
+
+    file: str  # the sweep file, relative to this scenario
+    results: str  # its published results folder (``fuzzy-sm sweep FILE --out RESULTS``), relative to this scenario
+
+
 class PaperConfig(Strict):
     """Which paper this scenario reproduces, and what that paper reports for it."""
 
@@ -307,6 +317,7 @@ class PaperConfig(Strict):
     claims: list[ClaimConfig] = Field(default_factory=list)
     interpretations: list[str] = Field(default_factory=list)  # what the spec had to choose, for the report
     notes: list[str] = Field(default_factory=list)
+    sweeps: list[PaperSweepConfig] = Field(default_factory=list)  # shown in the paper's report
 
 
 class ExpectConfig(Strict):
@@ -346,6 +357,8 @@ class Scenario(Strict):
     paper: PaperConfig | None = None
     #: Our own reference values, checked by the regression tests.
     expect: list[ExpectConfig] = Field(default_factory=list)
+    #: A robustness sweep of this scenario (`fuzzy-sm sweep`).
+    sweep: SweepConfig | None = None
 
     @field_validator("name")
     @classmethod
@@ -581,7 +594,7 @@ def build(loaded: LoadedScenario) -> Setup:
                 if key not in plant.disturbance_names:
                     fail(f"{where}.d.{key}", f"unknown channel; expected one of: {', '.join(plant.disturbance_names)}")
                 channels[plant.disturbance_names.index(key)] = signal(text, f"{where}.d.{key}")
-            disturbances.append(AccelerationDisturbance(channels, window, spec.name or "d"))
+            disturbances.append(AccelerationDisturbance(channels, window, spec.name or "d", spec.scale))
             continue
         if isinstance(spec, JointTorqueConfig):
             channels, names = {}, {}
@@ -592,7 +605,7 @@ def build(loaded: LoadedScenario) -> Setup:
                     fail(f"{where}.torque.{joint}", f"no joint {joint!r}; expected one of: {', '.join(joints)}")
                 dof = int(model.jnt_dofadr[index])
                 channels[dof], names[dof] = signal(text, f"{where}.torque.{joint}"), joint
-            disturbances.append(JointTorque(channels, names, window, spec.name or f"torque{i + 1}"))
+            disturbances.append(JointTorque(channels, names, window, spec.name or f"torque{i + 1}", spec.scale))
             continue
         body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, spec.body)
         if body <= 0:
@@ -601,11 +614,12 @@ def build(loaded: LoadedScenario) -> Setup:
         point = None if spec.point is None else np.array(spec.point)
         if isinstance(spec, BodyForceConfig):
             disturbances.append(BodyWrench(body, np.array(spec.force), np.array(spec.torque), point, spec.frame,
-                                           window, spec.name or f"push{i + 1}"))
+                                           window, spec.name or f"push{i + 1}", spec.scale))
         else:
-            disturbances.append(impulse(body, np.array(spec.impulse), np.array(spec.angular_impulse), spec.time,
-                                        spec.duration or sim.timestep, sim.timestep, point, spec.frame,
-                                        spec.name or f"impulse{i + 1}"))
+            kick = impulse(body, np.array(spec.impulse), np.array(spec.angular_impulse), spec.time,
+                           spec.duration or sim.timestep, sim.timestep, point, spec.frame, spec.name or f"impulse{i + 1}")
+            kick.scale = spec.scale
+            disturbances.append(kick)
     names = [d.name for d in disturbances if not isinstance(d, AccelerationDisturbance)]
     if len(set(names)) != len(names):
         fail("disturbances", "two disturbances share a name")

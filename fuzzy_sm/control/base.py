@@ -27,6 +27,8 @@ class Controller(ABC):
 
     #: What it is, in one line (shown by ``fuzzy-sm`` and in plots).
     title: ClassVar[str]
+    #: Internal signals that :meth:`run_metrics` reads (the rest need not be kept by a sweep).
+    metric_signals: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, plant: Plant, control_period: float):
         self.plant = plant

@@ -219,7 +219,7 @@ class TET2FNNControl(_DecoupledBase):
 
     def reset(self, batch_shape=()):
         self.net.reset(batch_shape)
-        self.xi = np.full(batch_shape, float(self.xi0))[()]
+        self.xi = np.broadcast_to(self.xi0, tuple(batch_shape)).astype(float).copy()[()]
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):

@@ -213,6 +213,7 @@ class HierarchicalSMC(Controller):
 
     #: The top sliding surface, for the ``transition_time`` metric.
     top_surface = "S"
+    metric_signals = ("S", "D_hat")
 
     def run_metrics(self, log, transition_bands=(0.05, 0.01), late_window=10.0) -> dict:
         """Controller metrics of a run: transition times of ``S``, late ``max |S|``, guard activity."""
@@ -296,7 +297,7 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
     def reset(self, batch_shape=()):
         super().reset(batch_shape)
         self.approximators.reset(batch_shape)
-        self.w_hat = np.full(batch_shape, float(self.w_initial))[()]
+        self.w_hat = np.broadcast_to(self.w_initial, tuple(batch_shape)).astype(float).copy()[()]
 
     def estimates(self, x):
         self._xi = xi = self.basis(x)

@@ -19,6 +19,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
+from .._arrays import matvec
 from ..schema import NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
 from .base import Controller
 
@@ -75,7 +76,7 @@ class LQR(Controller):
         error = np.array(x, dtype=float)
         error[..., self._outputs] -= reference.value
         error[..., self._rates] -= reference.rate
-        return -(error @ self.K.T)
+        return -matvec(self.K, error)
 
 
 class ComputedTorquePD(Controller):
@@ -114,7 +115,7 @@ class ComputedTorquePD(Controller):
         e_dot = x[..., self._rates] - reference.rate
         acceleration = reference.acceleration - self.kd * e_dot - self.kp * e
         mass = self.plant.mass_matrix(qpos)
-        tau = (mass @ acceleration[..., None])[..., 0] + self.plant.bias_force(qpos, qvel)
+        tau = matvec(mass, acceleration) + self.plant.bias_force(qpos, qvel)
         self.signals = e
         return tau / self.plant.gear if hasattr(self.plant, "gear") else tau
 

@@ -28,6 +28,7 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
+from .._arrays import matvec
 from ..fuzzy import FuzzyBasis, Triangular, seven_set_saturation
 from ..schema import NonNegativeNumber, Number, Strict, per_subsystem
 from .base import Controller, TracksOutputs, saturate
@@ -93,7 +94,7 @@ class VSC(_ModelBasedJointControl):
         S = e_dot + self.slope * e
         mass, bias = self.model(x)
         demand = reference.acceleration - self.slope * e_dot
-        Q = ((mass @ demand[..., None])[..., 0] + bias - self.K1 * saturate(S / self.phi) - self.K2 * S
+        Q = (matvec(mass, demand) + bias - self.K1 * saturate(S / self.phi) - self.K2 * S
              - self.K3 * self.integral)
         self.signals = np.concatenate([S, e, self.integral], axis=-1)
         self.integral = self.integral + self.dt * S
@@ -152,7 +153,7 @@ class FBSAVSC(_ModelBasedJointControl):
         alpha = self.alpha(sigma)
         mass, bias = self.model(x)
         demand = reference.acceleration - self.slope * e_dot - self.k2 * S - e
-        Q = (mass @ demand[..., None])[..., 0] + bias + tau_fz - self.K1 * alpha
+        Q = matvec(mass, demand) + bias + tau_fz - self.K1 * alpha
         self.signals = np.concatenate([S, e, alpha, tau_fz, np.linalg.norm(self.theta, axis=-1)], axis=-1)
         self.theta = self.theta - self.dt * (self.gamma * S)[..., None] * zeta
         return self.torque(Q)

@@ -24,6 +24,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .._arrays import matvec
 from .basis import FuzzyBasis
 
 
@@ -82,7 +83,11 @@ class AdaptiveApproximators:
 
     def estimate(self, xi: np.ndarray) -> np.ndarray:
         """All estimates ``theta_j^T xi``, shape ``(..., n_functions)``."""
-        return np.matmul(self.theta, xi[..., :, None])[..., 0]
+        # A product and a sum along the contiguous rule axis: numpy sums every row the same
+        # way whatever the batch and the memory alignment, so a state in a batch gets the
+        # same bits as alone. np.matmul and np.einsum are up to 3x faster here but pick
+        # their inner loops by layout and alignment (measured: 1e-14 differences).
+        return matvec(self.theta, xi)
 
     def update(self, rates: np.ndarray, xi: np.ndarray, dt: float) -> None:
         """One explicit Euler step ``theta_j += dt * rates_j * xi``, then projection.
@@ -104,12 +109,12 @@ class AdaptiveApproximators:
                 np.maximum(rows, self._floor_column, out=rows)
             else:
                 theta[..., self._floored, :] = np.maximum(theta[..., self._floored, :], self._floor_column)
-        norms = np.sqrt(np.einsum("...jm,...jm->...j", theta, theta))
+        norms = np.sqrt((theta * theta).sum(axis=-1))  # not einsum: see estimate()
         if self._bounded:
             outside = norms > self.radius
             if outside.any():
                 theta *= np.where(outside, self.radius / np.where(outside, norms, 1.0), 1.0)[..., None]
                 if self._has_floor:  # rescaling may push a floored row below its floor again
                     theta[..., self._floored, :] = np.maximum(theta[..., self._floored, :], self._floor_column)
-                norms = np.sqrt(np.einsum("...jm,...jm->...j", theta, theta))
+                norms = np.sqrt((theta * theta).sum(axis=-1))
         self.norms = norms

@@ -32,6 +32,8 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from .._arrays import matvec
+
 GROUPS = ("m", "v", "lam_up", "lam_lo", "b", "a_up", "a_lo", "omega", "chi")
 _T_FLOOR, _GAP_FLOOR = 1e-9, 1e-12
 
@@ -56,6 +58,11 @@ class TET2FNNParameters:
     @property
     def shape(self) -> tuple[int, int, int]:
         return self.m.shape[-2], self.m.shape[-1], self.omega.shape[-1]
+
+
+def _sum_units(a):
+    """Sum over every (p, q) unit, as one sum along a contiguous axis (same order in a batch as alone)."""
+    return a.reshape(a.shape[:-2] + (-1,)).sum(axis=-1)
 
 
 def _psi(z):
@@ -126,7 +133,7 @@ class TET2FNN:
         theta = (A - p.m) / p.v
         mu_up, mu_lo = elliptic(theta, p.lam_up), elliptic(theta, p.lam_lo)
         z_up, z_lo = (A - p.b) / p.a_up, (A - p.b) / p.a_lo
-        S_up, S_lo = mu_up.sum(axis=(-2, -1)), mu_lo.sum(axis=(-2, -1))
+        S_up, S_lo = _sum_units(mu_up), _sum_units(mu_lo)
         w = p.omega - p.chi  # u depends on the weights only through this difference
         u = 0.5 * (self._branch(mu_up, _psi(z_up), S_up, w) + self._branch(mu_lo, _psi(z_lo), S_lo, w))
         self.last = Forward(A[..., 0], theta, mu_up, mu_lo, z_up, z_lo, S_up, S_lo, u)
@@ -139,7 +146,8 @@ class TET2FNN:
 
     def _branch(self, mu, psi, S, w):
         # sum_pq mu_pq psi_pq w_qk / S  ->  (…, n_k)
-        return np.einsum("...pq,...qk->...k", mu * psi, w) * self._safe_inverse(S)[..., None]
+        per_set = (mu * psi).sum(axis=-2)  # (…, n_q)
+        return matvec(np.swapaxes(w, -1, -2), per_set) * self._safe_inverse(S)[..., None]
 
     def gradients(self, g=None) -> dict[str, np.ndarray]:
         """Gradients of ``sum_k g_k u_k`` with respect to every parameter group (spec §4.5), at the last forward pass.
@@ -148,12 +156,12 @@ class TET2FNN:
         """
         f, p = self.last, self.p
         g = np.broadcast_to(np.ones(f.u.shape[-1]) if g is None else np.asarray(g, dtype=float), f.u.shape)
-        wg = np.einsum("...qk,...k->...q", p.omega - p.chi, g)[..., None, :]  # sum_k w_qk g_k, as (…, 1, n_q)
+        wg = matvec(p.omega - p.chi, g)[..., None, :]  # sum_k w_qk g_k, as (…, 1, n_q)
         branch = {}
         for key, mu, z, lam, S in (("up", f.mu_up, f.z_up, p.lam_up, f.S_up), ("lo", f.mu_lo, f.z_lo, p.lam_lo, f.S_lo)):
             inverse = self._safe_inverse(S)[..., None, None]
             psi = _psi(z)
-            mean = (mu * psi * wg).sum(axis=(-2, -1))[..., None, None] * inverse  # g . Y of this branch
+            mean = _sum_units(mu * psi * wg)[..., None, None] * inverse  # g . Y of this branch
             d_mu = 0.5 * (psi * wg - mean) * inverse  # d(g.u)/d mu_pq = (psi w g - g.Y) / (2 S)
             d_theta, d_lam = _elliptic_derivatives(f.theta, lam, mu)
             branch[key] = {

@@ -183,11 +183,12 @@ class TwoLinkArm(Plant):
         """``F_d(x) x' + F_s(x')`` of seed 002 (it opposes motion: the plant applies its negative)."""
         x1, x2 = unstack(qpos)
         v1, v2 = unstack(qvel)
-        kv, kc = self.viscous, self.coulomb
-        return stack_last(kv[0] * np.cos(x1) * v1 + kc[0] * np.sign(v1), kv[1] * np.cos(x2) * v2 + kc[1] * np.sign(v2))
+        kv, kc = self.viscous, self.coulomb  # (2,), or (batch, 2) in a sweep
+        return stack_last(kv[..., 0] * np.cos(x1) * v1 + kc[..., 0] * np.sign(v1),
+                          kv[..., 1] * np.cos(x2) * v2 + kc[..., 1] * np.sign(v2))
 
     def passive_force(self, qpos, qvel):
-        if not (self.viscous.any() or self.coulomb.any()):
+        if not (np.any(self.viscous) or np.any(self.coulomb)):
             return None
         return -self.friction_force(qpos, qvel)
 

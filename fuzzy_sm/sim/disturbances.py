@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from .._arrays import unstack
+from .._arrays import matvec, unstack
 from ..plants import Plant
 from .signals import Signal
 from .wrenches import WrenchMap
@@ -63,11 +63,12 @@ class AccelerationDisturbance:
     channels: dict[int, Signal]
     window: Window = field(default_factory=Window)
     name: str = "d"
+    scale: float = 1.0  # multiplies every channel (a sweepable amplitude)
     needs_kinematics = False
 
     def add(self, step: int, t: float, environment: dict, out: np.ndarray) -> None:
         for index, signal in self.channels.items():
-            out[..., index] += signal.value(step, t, environment)
+            out[..., index] += self.scale * signal.value(step, t, environment)
 
 
 @dataclass
@@ -78,6 +79,7 @@ class JointTorque:
     names: dict[int, str]  # dof index -> logged name
     window: Window = field(default_factory=Window)
     name: str = "torque"
+    scale: float = 1.0  # multiplies every channel (a sweepable amplitude)
     needs_kinematics = False
 
 
@@ -92,22 +94,26 @@ class BodyWrench:
     frame: str = "world"
     window: Window = field(default_factory=Window)
     name: str = "push"
+    scale: float = 1.0  # multiplies force and torque (a sweepable amplitude)
 
     @property
     def needs_kinematics(self) -> bool:
         return self.point is not None or self.frame == "body"
 
     def wrench(self, data: mujoco.MjData | None) -> np.ndarray:
-        """``[F, T]`` in the world frame at the body's centre of mass."""
+        """``[F, T]`` in the world frame at the body's centre of mass (``(..., 6)`` with a batch of scales)."""
         force, torque = self.force, self.torque
+        if np.ndim(self.scale) == 0 and self.frame == "world" and self.point is None:
+            return self.scale * np.concatenate([force, torque])
+        force, torque = np.multiply.outer(self.scale, force), np.multiply.outer(self.scale, torque)
         if self.frame == "body":
             rotation = data.xmat[self.body].reshape(3, 3)
-            force, torque = rotation @ force, rotation @ torque
+            force, torque = force @ rotation.T, torque @ rotation.T
         if self.point is not None:
             rotation = data.xmat[self.body].reshape(3, 3)
             arm = data.xpos[self.body] + rotation @ self.point - data.xipos[self.body]
             torque = torque + np.cross(arm, force)
-        return np.concatenate([force, torque])
+        return np.concatenate([force, torque], axis=-1)
 
 
 def impulse(body: int, linear: np.ndarray, angular: np.ndarray, time: float, duration: float,
@@ -145,27 +151,36 @@ class DisturbanceSet:
         self.log_names: tuple[str, ...] = (
             plant.disturbance_names[: self.n_channels] + torque_names + tuple(f"{d.name}_force" for d in self.wrenches)
         )
-        self._values = np.zeros(len(self.log_names))
-        self._tau = np.zeros(model.nv)
         self._environment: dict = {}
+        self.reset()
 
     @property
     def empty(self) -> bool:
         return not (self.accelerations or self.torques or self.wrenches)
 
-    def reset(self) -> None:
-        """Restart every random signal from its seed (a new run)."""
+    def reset(self, batch_shape: tuple[int, ...] = ()) -> None:
+        """Restart every random signal from its seed (a new run), for a batch of the given shape."""
         for d in self.accelerations + self.torques:
             for signal in d.channels.values():
                 signal.reset()
+        self._values = np.zeros(tuple(batch_shape) + (len(self.log_names),))
+        self._tau = np.zeros(tuple(batch_shape) + (self.model.nv,))
 
-    def apply(self, step: int, t: float, x: np.ndarray, qpos: np.ndarray, data: mujoco.MjData) -> np.ndarray:
-        """Overwrite ``data.xfrc_applied`` for physics step ``step``; return the logged values."""
-        xfrc = data.xfrc_applied
-        xfrc[:] = 0.0
+    def apply(self, step: int, t: float, x: np.ndarray, qpos: np.ndarray, data: mujoco.MjData | None,
+              xfrc: np.ndarray | None = None) -> np.ndarray:
+        """Overwrite ``xfrc_applied`` for physics step ``step``; return the logged values.
+
+        ``xfrc`` defaults to ``data.xfrc_applied``; a batch passes its bound ``(nsim, nbody, 6)``
+        array and no ``data`` (disturbances that need the bodies' kinematics then refuse).
+        """
+        if xfrc is None:
+            xfrc = data.xfrc_applied
+        xfrc[...] = 0.0
         values = self._values
-        values[:] = 0.0
+        values[...] = 0.0
         if self.needs_kinematics:
+            if data is None:
+                raise ValueError("a disturbance at a point or in a body frame needs one simulation's kinematics")
             mujoco.mj_kinematics(self.model, data)
             mujoco.mj_comPos(self.model, data)
         if self.map is not None:
@@ -174,22 +189,26 @@ class DisturbanceSet:
             env.update(zip(self.plant.state_names, unstack(x)))
             tau, active = self._tau, False
             if self.accelerations:
-                d = values[: self.n_channels]
+                d = values[..., : self.n_channels]
                 for disturbance in self.accelerations:
                     if disturbance.window.contains(step):
                         disturbance.add(step, t, env, d)
                         active = True
-                tau[:] = self.plant.mass_matrix(qpos) @ self.plant.disturbance_to_qacc(d) if active else 0.0
+                if active:
+                    delta = self.plant.disturbance_to_qacc(d)
+                    tau[...] = matvec(self.plant.mass_matrix(qpos), delta)
+                else:
+                    tau[...] = 0.0
             else:
-                tau[:] = 0.0
+                tau[...] = 0.0
             column = self.n_channels
             for disturbance in self.torques:
                 inside = disturbance.window.contains(step)
                 for dof, signal in disturbance.channels.items():
                     if inside:
-                        value = signal.value(step, t, env)
-                        tau[dof] += value
-                        values[column] = value
+                        value = disturbance.scale * signal.value(step, t, env)
+                        tau[..., dof] += value
+                        values[..., column] = value
                         active = True
                     column += 1
             if active:
@@ -198,6 +217,6 @@ class DisturbanceSet:
         for i, disturbance in enumerate(self.wrenches):
             if disturbance.window.contains(step):
                 wrench = disturbance.wrench(data)
-                xfrc[disturbance.body] += wrench
-                values[offset + i] = math.sqrt(wrench[0] ** 2 + wrench[1] ** 2 + wrench[2] ** 2)
+                xfrc[..., disturbance.body, :] += wrench
+                values[..., offset + i] = np.sqrt((wrench[..., :3] ** 2).sum(axis=-1))
         return values

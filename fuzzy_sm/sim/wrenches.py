@@ -27,6 +27,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
+from .._arrays import matvec
+
 _CONSTANCY_SAMPLES = 16
 _CONSTANCY_TOLERANCE = 1e-12
 
@@ -91,5 +93,5 @@ class WrenchMap:
             if data is None:
                 raise ValueError("this model's wrench map depends on the configuration: pass data")
             matrix = self.matrix_from(data)
-        flat = np.asarray(tau) @ matrix.T
+        flat = matvec(matrix, tau)  # the matrix may carry a batch axis too
         return flat.reshape(flat.shape[:-1] + (self.model.nbody, 6))

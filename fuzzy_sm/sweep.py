@@ -1,0 +1,627 @@
+"""Robustness sweeps: many variants of a scenario, on ``mujoco.batch`` locally or on Ray across machines.
+
+A sweep varies scenario fields by path (``plant.pole_mass``, ``controller.bounds.d_min``,
+``disturbances[0].scale``, ``initial_state[0]``) over grids (``values``, ``linspace``,
+``logspace``) and random draws (``uniform``, ``loguniform``, ``normal``; plain random
+or a Latin hypercube). Every run gets its own seed, spawned from the scenario's seed
+(:class:`numpy.random.SeedSequence`), so a sweep member is exactly the scenario run
+alone with that seed and those values (a test checks it bit for bit).
+
+Runs are grouped into chunks of identical structure, and each chunk runs as one
+:class:`~fuzzy_sm.sim.batch.BatchLoop` (or one by one, where batching is not
+possible). Results are never lost: each finished chunk is appended to
+``results.csv`` in one write (one row per run: the swept values, the seed, the
+status and every metric), and rerunning an interrupted sweep skips the runs
+already there. Ray ships chunks as scenario text and seeds, never MuJoCo objects.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import io
+import itertools
+import json
+import math
+import os
+import re
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+import yaml
+from pydantic import Field, ValidationError, model_validator
+
+from .schema import Number, PositiveNumber, Strict
+
+GRID_KINDS = ("values", "linspace", "logspace")
+RANDOM_KINDS = ("uniform", "loguniform", "normal")
+_SWEEP_KEY = 0x5EE9  # spawn key of the sweep's own draws (the runs' seeds are spawned separately)
+
+
+class SweepError(ValueError):
+    """A problem with a sweep definition, printed as one line."""
+
+
+# --- definition ----------------------------------------------------------------
+class Spec(Strict):
+    """One varied field: exactly one of the grid or random kinds."""
+
+    values: list[Number] | None = None
+    linspace: tuple[Number, Number, int] | None = None
+    logspace: tuple[PositiveNumber, PositiveNumber, int] | None = None  # from a to b (the values, not exponents)
+    uniform: tuple[Number, Number] | None = None
+    loguniform: tuple[PositiveNumber, PositiveNumber] | None = None
+    normal: tuple[Number, PositiveNumber] | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self):
+        given = [k for k in GRID_KINDS + RANDOM_KINDS if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"expected exactly one of {', '.join(GRID_KINDS + RANDOM_KINDS)}")
+        return self
+
+    @property
+    def kind(self) -> str:
+        return next(k for k in GRID_KINDS + RANDOM_KINDS if getattr(self, k) is not None)
+
+    @property
+    def args(self) -> tuple:
+        return tuple(getattr(self, self.kind))
+
+    @property
+    def logarithmic(self) -> bool:
+        return self.kind in ("logspace", "loguniform")
+
+    def grid(self) -> list[float]:
+        if self.kind == "values":
+            return [float(v) for v in self.values]
+        a, b, n = self.args
+        return list(np.linspace(a, b, n) if self.kind == "linspace" else np.geomspace(a, b, n))
+
+    def from_unit(self, u: np.ndarray) -> np.ndarray:
+        """Values from uniform draws ``u`` in (0, 1) (the inverse CDF)."""
+        a, b = self.args
+        if self.kind == "uniform":
+            return a + (b - a) * u
+        if self.kind == "loguniform":
+            return np.exp(np.log(a) + (np.log(b) - np.log(a)) * u)
+        from scipy.special import ndtri  # the inverse normal CDF (scipy comes with python-control)
+
+        return a + b * ndtri(u)
+
+
+class SweepConfig(Strict):
+    """A ``sweep:`` block (in a scenario, or with ``scenarios:`` a sweep file of its own)."""
+
+    vary: dict[str, Spec]
+    runs: Annotated[int, Field(ge=1)] | None = None  # random draws (per grid point, if there is a grid)
+    method: Literal["random", "lhs"] = "random"
+    metrics: list[str] = Field(default_factory=list)  # what the plots show (default: chosen per controller)
+    chunk: Annotated[int, Field(ge=1)] | None = None
+
+
+class SweepFile(SweepConfig):
+    name: str
+    description: str = ""
+    scenarios: list[str]
+
+
+def load_sweep_file(path: Path) -> tuple[str, SweepConfig, list]:
+    """A sweep file: its name, its definition and its scenarios (paths relative to the file)."""
+    from .scenario import ScenarioError, _validation_error, load_scenario
+
+    path = Path(path)
+    try:
+        document = yaml.safe_load(path.read_text())
+    except OSError as err:
+        raise SweepError(f"{path}: cannot read the sweep file ({err.strerror})") from None
+    except yaml.YAMLError as err:
+        raise SweepError(f"{path}: not valid YAML ({str(err).splitlines()[0]})") from None
+    try:
+        definition = SweepFile.model_validate(document)
+    except ValidationError as err:
+        raise _validation_error(path, err) from None
+    try:
+        scenarios = [load_scenario((path.parent / s).resolve()) for s in definition.scenarios]
+    except ScenarioError as err:
+        raise SweepError(f"{path}: scenarios: {err}") from None
+    config = SweepConfig(**definition.model_dump(exclude={"name", "description", "scenarios"}))
+    return definition.name, config, scenarios
+
+
+def is_sweep_file(path: Path) -> bool:
+    try:
+        document = yaml.safe_load(Path(path).read_text())
+    except (OSError, yaml.YAMLError):
+        return False
+    return isinstance(document, dict) and "scenarios" in document
+
+
+_CALL = re.compile(r"^\s*([A-Za-z0-9_.\[\]]+)\s*=\s*([a-z]+)\((.*)\)\s*$")
+
+
+def parse_vary(text: str) -> tuple[str, Spec]:
+    """``plant.pole_mass=uniform(0.03,0.2)`` -> ``("plant.pole_mass", Spec(uniform=(0.03, 0.2)))``."""
+    from .schema import _number
+
+    match = _CALL.match(text)
+    if not match:
+        raise SweepError(f"--vary {text!r}: expected PATH=KIND(ARGS), e.g. plant.pole_mass=uniform(0.03,0.2)")
+    path, kind, body = match.groups()
+    if kind not in GRID_KINDS + RANDOM_KINDS:
+        raise SweepError(f"--vary {text!r}: unknown kind {kind!r}; expected one of {', '.join(GRID_KINDS + RANDOM_KINDS)}")
+    try:
+        args = [_number(a.strip()) for a in body.split(",") if a.strip()]
+        if kind in ("linspace", "logspace") and len(args) == 3:
+            args[2] = int(args[2])
+        return path, Spec(**{kind: args})
+    except (ValueError, ValidationError) as err:
+        message = err.errors()[0]["msg"] if isinstance(err, ValidationError) else str(err)
+        raise SweepError(f"--vary {text!r}: {message.removeprefix('Value error, ')}") from None
+
+
+def design(config: SweepConfig, seed: int) -> list[dict[str, float]]:
+    """Every run's values: the grid's cartesian product, times ``runs`` random draws per point."""
+    grid = [(p, s) for p, s in config.vary.items() if s.kind in GRID_KINDS]
+    random_ = [(p, s) for p, s in config.vary.items() if s.kind in RANDOM_KINDS]
+    points = list(itertools.product(*(s.grid() for _, s in grid))) or [()]
+    if random_ and config.runs is None:
+        raise SweepError("random draws need `runs` (how many)")
+    draws = config.runs if random_ else 1
+    rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(_SWEEP_KEY,)))
+    total = len(points) * draws
+    if random_:
+        if config.method == "lhs":  # one point in each of `total` strata of every axis, strata shuffled
+            unit = np.column_stack([(rng.permutation(total) + rng.uniform(size=total)) / total for _ in random_])
+        else:
+            unit = rng.uniform(size=(total, len(random_)))
+        unit = np.clip(unit, 1e-12, 1 - 1e-12)
+        drawn = np.column_stack([s.from_unit(unit[:, i]) for i, (_, s) in enumerate(random_)])
+    rows = []
+    for n in range(total):
+        row = dict(zip((p for p, _ in grid), (float(v) for v in points[n // draws]), strict=True))
+        if random_:
+            row.update({p: float(drawn[n, i]) for i, (p, _) in enumerate(random_)})
+        rows.append(row)
+    return rows
+
+
+def run_seeds(seed: int, n: int) -> list[int]:
+    """The runs' seeds, spawned from the scenario's (SeedSequence)."""
+    return [int(child.generate_state(1)[0]) for child in np.random.SeedSequence(seed).spawn(n)]
+
+
+_STEP = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)|\[(\d+)\]")
+
+
+def set_path(data: dict, path: str, value) -> None:
+    """Set ``controller.bounds.d_min`` or ``initial_state[0]`` in a scenario's raw mapping."""
+    steps = [m.group(1) if m.group(1) is not None else int(m.group(2)) for m in _STEP.finditer(path)]
+    if not steps or "".join(f".{s}" if isinstance(s, str) else f"[{s}]" for s in steps).lstrip(".") != path:
+        raise SweepError(f"{path}: expected a path such as plant.pole_mass or disturbances[0].scale")
+    target = data
+    for step, following in zip(steps[:-1], steps[1:]):
+        if isinstance(step, int):
+            if not isinstance(target, list) or step >= len(target):
+                raise SweepError(f"{path}: no item {step} there")
+            target = target[step]
+        else:
+            if not isinstance(target, dict):
+                raise SweepError(f"{path}: {step!r} is not inside a mapping")
+            target = target.setdefault(step, [] if isinstance(following, int) else {})
+    last = steps[-1]
+    if isinstance(last, int):
+        if not isinstance(target, list) or last >= len(target):
+            raise SweepError(f"{path}: no item {last} there")
+        target[last] = value
+    else:
+        if not isinstance(target, dict):
+            raise SweepError(f"{path}: {last!r} is not inside a mapping")
+        target[last] = value
+
+
+def variant(base: dict, overrides: dict[str, float], seed: int) -> dict:
+    data = json.loads(json.dumps(base))  # a deep copy of plain data
+    for path, value in overrides.items():
+        set_path(data, path, value)
+    data["seed"] = seed
+    data.pop("expect", None)  # our pins are for the scenario as bundled
+    return data
+
+
+# --- running chunks ------------------------------------------------------------------
+def _flatten(document: dict, prefix: str = "") -> dict[str, object]:
+    flat = {}
+    for key, value in document.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(_flatten(value, name + "."))
+        elif isinstance(value, (int, float, str)) or value is None:
+            flat[name] = value
+    return flat
+
+
+def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, int, dict]], nthread: int = 0) -> list[dict]:
+    """Run one chunk: ``rows`` of ``(run, seed, overrides)`` of one scenario. Plain data in, plain data out.
+
+    This is what a Ray worker executes: it receives the scenario's text (never MuJoCo
+    objects), builds every run, and steps them together where it can.
+    """
+    from . import runner
+    from .scenario import LoadedScenario, Scenario, build
+    from .sim.batch import BatchLoop, NotBatchable, run_one_by_one
+
+    base = yaml.safe_load(scenario_text)
+    path = Path(scenario_path)
+    setups = []
+    for run, seed, overrides in rows:
+        data = variant(base, overrides, seed)
+        try:
+            config = Scenario.model_validate(data)
+        except ValidationError as err:
+            from .scenario import _validation_error
+
+            raise _validation_error(path, err) from None
+        setups.append(build(LoadedScenario(config, path, yaml.safe_dump(data, sort_keys=False))))
+    try:
+        results = BatchLoop(setups, nthread=nthread).run()
+        engine = "batch"
+    except NotBatchable:
+        results = run_one_by_one(setups)
+        engine = "one by one"
+    out = []
+    for (run, seed, overrides), setup, result in zip(rows, setups, results, strict=True):
+        document = runner.metrics_document(setup, result)
+        document.pop("settling_band", None)
+        out.append({"run": run, "scenario": setup.scenario.name, "seed": seed, **overrides, "engine": engine,
+                    **_flatten(document)})
+    return out
+
+
+# --- results that are never lost --------------------------------------------------------
+class ResultStore:
+    """``results.csv``: appended one chunk per write; a torn last line (killed mid-write) is dropped on reopen."""
+
+    def __init__(self, folder: Path):
+        self.folder = Path(folder)
+        self.path = self.folder / "results.csv"
+        self.columns: list[str] | None = None
+        self.rows: list[dict] = []
+        if self.path.exists():
+            self._recover()
+
+    def _recover(self) -> None:
+        raw = self.path.read_bytes()
+        if raw and not raw.endswith(b"\n"):  # a write cut short: keep the complete lines only
+            raw = raw[: raw.rfind(b"\n") + 1]
+            with self.path.open("r+b") as handle:
+                handle.truncate(len(raw))
+        reader = csv.DictReader(io.StringIO(raw.decode()))
+        self.columns = reader.fieldnames
+        self.rows = [row for row in reader if None not in row.values() and len(row) == len(self.columns or [])]
+
+    @property
+    def done(self) -> set[int]:
+        return {int(r["run"]) for r in self.rows}
+
+    def append(self, rows: list[dict]) -> None:
+        if not rows:
+            return
+        if self.columns is None:
+            keys = list(dict.fromkeys(k for r in rows for k in r))
+            self.columns = keys
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=self.columns, extrasaction="ignore", lineterminator="\n")
+        if not self.path.exists() or self.path.stat().st_size == 0:
+            writer.writeheader()
+        for row in rows:
+            writer.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in self.columns})
+        data = buffer.getvalue().encode()
+        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        try:
+            os.write(fd, data)  # one write per chunk
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+        self.rows += [{k: str("" if row.get(k) is None else row.get(k)) for k in self.columns} for row in rows]
+
+
+# --- the sweep ------------------------------------------------------------------------
+@dataclass
+class Plan:
+    name: str
+    config: SweepConfig
+    scenarios: list  # LoadedScenario
+    rows: list[tuple[int, int, int, dict]]  # (run, scenario index, seed, overrides)
+
+
+def plan(scenarios: Sequence, config: SweepConfig, name: str) -> Plan:
+    from .scenario import build
+
+    rows, run = [], 0
+    for index, loaded in enumerate(scenarios):
+        values = design(config, loaded.config.seed)
+        seeds = run_seeds(loaded.config.seed, len(values))
+        base = yaml.safe_load(loaded.text)
+        for overrides, seed in zip(values, seeds, strict=True):
+            rows.append((run, index, seed, overrides))
+            run += 1
+        # every path must lead to a valid scenario: check the first variant now, not in a worker
+        from .scenario import LoadedScenario, Scenario, _validation_error
+
+        data = variant(base, values[0], seeds[0])
+        try:
+            checked = Scenario.model_validate(data)
+        except ValidationError as err:
+            raise _validation_error(loaded.path, err) from None
+        build(LoadedScenario(checked, loaded.path, yaml.safe_dump(data)))
+    return Plan(name, config, list(scenarios), rows)
+
+
+def fingerprint(p: Plan) -> str:
+    """What a sweep's results depend on: its definition and every scenario as validated.
+
+    A scenario's comments, description, ``paper:`` and ``expect:`` blocks do not
+    change a run, so editing them keeps a published sweep current.
+    """
+    digest = hashlib.sha256(p.config.model_dump_json(exclude={"chunk"}).encode())
+    for loaded in p.scenarios:
+        digest.update(loaded.config.model_dump_json(exclude={"description", "paper", "expect"}).encode())
+    return digest.hexdigest()[:16]
+
+
+def _chunk_size(loaded, requested: int | None) -> int:
+    """Runs per batch: what was asked, or at most 64 (and logs of at most 256 MB).
+
+    Measured (benchmarks/sweep_throughput.py): the closed loop's throughput per
+    process is flat from 64 simulations on, and smaller chunks balance the
+    processes and save results more often.
+    """
+    if requested:
+        return requested
+    from .scenario import build
+
+    setup = build(loaded)
+    columns = setup.plant.n_states + setup.plant.n_inputs + len(setup.controller.metric_signals)
+    per_run = setup.loop.n_control * columns * 8
+    return int(max(1, min(64, (256 * 2**20) // per_run)))
+
+
+def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, nthread: int = 0,
+              address: str | None = None, fresh: bool = False,
+              on_chunk: Callable[[int, int, float], None] | None = None) -> ResultStore:
+    """Run every pending run of the plan; ``on_chunk(done, total, elapsed)`` after each chunk."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    stamp = {"name": p.name, "fingerprint": fingerprint(p), "runs": len(p.rows),
+             "scenarios": [_relative(s.path) for s in p.scenarios], "sweep": json.loads(p.config.model_dump_json())}
+    meta = folder / "sweep.json"
+    if fresh:
+        for stale in (folder / "results.csv", meta):
+            stale.unlink(missing_ok=True)
+    elif meta.exists() and json.loads(meta.read_text()).get("fingerprint") != stamp["fingerprint"]:
+        raise SweepError(f"{folder} holds another sweep (different scenarios or definition); use --fresh or another --out")
+    meta.write_text(json.dumps(stamp, indent=2) + "\n")
+    store = ResultStore(folder)
+    pending = [r for r in p.rows if r[0] not in store.done]
+    chunks = []
+    for index, loaded in enumerate(p.scenarios):
+        mine = [r for r in pending if r[1] == index]
+        size = _chunk_size(loaded, p.config.chunk)
+        chunks += [(loaded, mine[i : i + size]) for i in range(0, len(mine), size)]
+    total, done, started = len(p.rows), len(store.done), time.perf_counter()
+
+    def finished(rows):
+        nonlocal done
+        store.append(rows)
+        done += len(rows)
+        if on_chunk:
+            on_chunk(done, total, time.perf_counter() - started)
+
+    payloads = [(loaded.text, str(loaded.path), [(run, seed, overrides) for run, _, seed, overrides in rows])
+                for loaded, rows in chunks]
+    if backend == "ray":
+        _run_on_ray(payloads, address, finished)
+    elif jobs > 1:
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        with ProcessPoolExecutor(max_workers=jobs, initializer=_single_threaded) as pool:
+            futures = [pool.submit(execute_chunk, *payload, 1) for payload in payloads]
+            for future in as_completed(futures):
+                finished(future.result())
+    else:
+        for payload in payloads:
+            finished(execute_chunk(*payload, nthread))
+    return store
+
+
+def _relative(path: Path) -> str:
+    try:
+        return os.path.relpath(Path(path).resolve())
+    except ValueError:  # another drive
+        return str(path)
+
+
+def _single_threaded() -> None:
+    for name in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[name] = "1"
+
+
+def _run_on_ray(payloads, address: str | None, finished) -> None:
+    try:
+        import ray
+    except ImportError:
+        raise SweepError("--backend ray needs Ray: pip install -e \".[ray]\"") from None
+    if not ray.is_initialized():
+        ray.init(address=address, ignore_reinit_error=True, log_to_driver=False,
+                 runtime_env={"env_vars": {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}})
+    remote = ray.remote(num_cpus=1)(execute_chunk)
+    pending = [remote.remote(*payload, 1) for payload in payloads]
+    while pending:
+        ready, pending = ray.wait(pending, num_returns=1)
+        finished(ray.get(ready[0]))
+
+
+# --- what a sweep says --------------------------------------------------------------------
+def _float(value) -> float | None:
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        return None
+    return number if math.isfinite(number) else None
+
+
+def default_metrics(columns: Sequence[str]) -> list[str]:
+    preferred = ["controller.transition_time"] + [c for c in columns if c.startswith("outputs.") and c.endswith(".iae")][:2]
+    return [m for m in preferred if m in columns] or [c for c in columns if c.startswith("outputs.")][:1]
+
+
+def summary(store: ResultStore, p: Plan, metrics: Sequence[str]) -> str:
+    """Markdown: success rate and metric quantiles (5 %, 50 %, 95 %) per scenario."""
+    lines = [f"# Sweep {p.name}", "", f"{len(store.rows)} of {len(p.rows)} runs; varied: "
+             + ", ".join(f"`{k}` ({s.kind}{list(s.args)})" for k, s in p.config.vary.items()), "",
+             "| scenario | runs | ok | success | " + " | ".join(f"{m} (5 / 50 / 95 %)" for m in metrics) + " |",
+             "|---|---|---|---|" + "---|" * len(metrics)]
+    for loaded in p.scenarios:
+        rows = [r for r in store.rows if r["scenario"] == loaded.name]
+        ok = [r for r in rows if r["status"] == "ok"]
+        cells = []
+        for m in metrics:
+            values = [v for v in (_float(r.get(m)) for r in ok) if v is not None]
+            cells.append(" / ".join(f"{q:.4g}" for q in np.percentile(values, [5, 50, 95])) if values else "-")
+        rate = f"{100 * len(ok) / len(rows):.0f} %" if rows else "-"
+        lines.append(f"| {loaded.name} | {len(rows)} | {len(ok)} | {rate} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def paired(store: ResultStore, p: Plan, metric: str) -> list[dict] | None:
+    """For two scenarios swept over the same design: the metric of both at every design point."""
+    if len(p.scenarios) != 2:
+        return None
+    params = list(p.config.vary)
+    a, b = (s.name for s in p.scenarios)
+    table: dict[tuple, dict] = {}
+    for row in store.rows:
+        key = tuple(row[k] for k in params)
+        entry = table.setdefault(key, dict(zip(params, (_float(v) for v in key), strict=True)))
+        entry[row["scenario"]] = _float(row.get(metric)) if row["status"] == "ok" else None
+        entry[row["scenario"] + ":status"] = row["status"]
+    points = [e for e in table.values() if a + ":status" in e and b + ":status" in e]
+    for e in points:
+        va, vb = e.get(a), e.get(b)
+        e["holds"] = None if va is None or vb is None else va < vb
+    return sorted(points, key=lambda e: tuple(e[k] for k in params))
+
+
+def ordering_text(store: ResultStore, p: Plan, metric: str) -> str:
+    points = paired(store, p, metric)
+    if not points:
+        return ""
+    a, b = (s.name for s in p.scenarios)
+    params = list(p.config.vary)
+    held = sum(e["holds"] is True for e in points)
+    judged = sum(e["holds"] is not None for e in points)
+    lines = [f"## Where `{metric}` of {a} is below {b}'s", "",
+             f"{held} of {judged} design points (where both runs finished; {len(points)} points in all).", "",
+             "| " + " | ".join(params) + f" | {a} | {b} | {a} lower |", "|" + "---|" * (len(params) + 3)]
+    if len(points) <= 60:
+        for e in points:
+            cells = [f"{e[k]:.4g}" for k in params] + [
+                "diverged" if e.get(a) is None else f"{e[a]:.4g}", "diverged" if e.get(b) is None else f"{e[b]:.4g}",
+                "-" if e["holds"] is None else ("yes" if e["holds"] else "no")]
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def plot(store: ResultStore, p: Plan, metrics: Sequence[str], path: Path) -> Path:
+    """Each metric against each swept value (failures marked), and success rates over the first two."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    params = list(p.config.vary)
+    names = [s.name for s in p.scenarios]
+    colors = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    heat = len(params) >= 2
+    n_rows = len(metrics) + (1 if heat else 0)
+    width = max(len(params), (len(names) + (1 if len(names) == 2 else 0)) if heat else 1)
+    fig, axes = plt.subplots(n_rows, width, figsize=(4.6 * width, 3.3 * n_rows), squeeze=False)
+    for row, metric in enumerate(metrics):
+        for column, param in enumerate(params):
+            ax = axes[row, column]
+            for i, name in enumerate(names):
+                rows = [r for r in store.rows if r["scenario"] == name]
+                x = np.array([_float(r[param]) for r in rows], dtype=float)
+                y = np.array([_float(r.get(metric)) if r["status"] == "ok" else np.nan for r in rows], dtype=float)
+                ax.scatter(x, y, s=18, color=colors[i % len(colors)], label=name, alpha=0.8)
+                failed = np.array([r["status"] != "ok" for r in rows])
+                if failed.any():
+                    top = np.nanmax(y) if np.isfinite(y).any() else 1.0
+                    ax.scatter(x[failed], np.full(failed.sum(), top), marker="x", color=colors[i % len(colors)],
+                               s=40, label=f"{name}: diverged")
+            if p.config.vary[param].logarithmic:
+                ax.set_xscale("log")
+            ax.set_xlabel(param)
+            ax.set_ylabel(metric)
+            ax.grid(True, alpha=0.3)
+            if column == 0:
+                ax.legend(fontsize=7)
+        for column in range(len(params), axes.shape[1]):
+            axes[row, column].axis("off")
+    if heat:
+        px, py = params[:2]
+        for column, name in enumerate(names):
+            ax = axes[-1, column]
+            rows = [r for r in store.rows if r["scenario"] == name]
+            xs = sorted({_float(r[px]) for r in rows})
+            ys = sorted({_float(r[py]) for r in rows})
+            if len(xs) > 12 or len(ys) > 12:  # random draws: bin them
+                xs = list(np.quantile([_float(r[px]) for r in rows], np.linspace(0, 1, 9)))
+                ys = list(np.quantile([_float(r[py]) for r in rows], np.linspace(0, 1, 9)))
+                index = lambda v, edges: min(int(np.searchsorted(edges, v, side="right")) - 1, len(edges) - 2)  # noqa: E731
+                shape = (len(ys) - 1, len(xs) - 1)
+            else:
+                index = lambda v, values: values.index(v)  # noqa: E731
+                shape = (len(ys), len(xs))
+            ok, count = np.zeros(shape), np.zeros(shape)
+            for r in rows:
+                i, j = index(_float(r[py]), ys), index(_float(r[px]), xs)
+                count[i, j] += 1
+                ok[i, j] += r["status"] == "ok"
+            with np.errstate(invalid="ignore"):
+                image = ax.imshow(ok / count, origin="lower", vmin=0, vmax=1, cmap="RdYlGn", aspect="auto")
+            ax.set_xticks(range(shape[1]), [f"{v:.3g}" for v in xs[: shape[1]]], rotation=45, fontsize=7)
+            ax.set_yticks(range(shape[0]), [f"{v:.3g}" for v in ys[: shape[0]]], fontsize=7)
+            ax.set_xlabel(px)
+            ax.set_ylabel(py)
+            ax.set_title(f"{name}: success rate", fontsize=9)
+            fig.colorbar(image, ax=ax, fraction=0.046)
+        for column in range(len(names), axes.shape[1]):
+            axes[-1, column].axis("off")
+    points = paired(store, p, metrics[0]) if metrics else None
+    if points and len(params) >= 2 and heat:  # where the first scenario is the lower one, over the first two axes
+        px, py = params[:2]
+        xs, ys = sorted({e[px] for e in points}), sorted({e[py] for e in points})
+        if len(xs) <= 12 and len(ys) <= 12 and axes.shape[1] > len(names):
+            ax = axes[-1, len(names)]
+            ax.axis("on")
+            grid = np.full((len(ys), len(xs)), np.nan)
+            for e in points:
+                if e["holds"] is not None:
+                    grid[ys.index(e[py]), xs.index(e[px])] = 1.0 if e["holds"] else 0.0
+            ax.imshow(grid, origin="lower", vmin=0, vmax=1, cmap="coolwarm_r", aspect="auto")
+            ax.set_xticks(range(len(xs)), [f"{v:.3g}" for v in xs], rotation=45, fontsize=7)
+            ax.set_yticks(range(len(ys)), [f"{v:.3g}" for v in ys], fontsize=7)
+            ax.set_xlabel(px)
+            ax.set_ylabel(py)
+            ax.set_title(f"blue: {names[0]} lower\n({metrics[0]})", fontsize=8)
+    fig.suptitle(f"sweep {p.name}: {len(store.rows)} runs", fontsize=11)
+    fig.tight_layout(rect=(0, 0, 1, 1 - 0.3 / fig.get_size_inches()[1]))
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
