@@ -295,7 +295,9 @@ def command_sweep(args) -> int:
     (folder / "summary.md").write_text(text)
     figure = sweeps.plot(store, the_plan, metrics, folder / "sweep.png")
     console.print(text)
-    console.print(f"ran {len(the_plan.rows) - start_done[0]} runs, reused {start_done[0]} from an earlier invocation")
+    invalid = sum(r["status"] == "invalid" for r in store.rows)
+    console.print(f"ran {len(the_plan.rows) - start_done[0]} runs, reused {start_done[0]} from an earlier invocation"
+                  + (f"; {invalid} runs drew values that make an invalid scenario (see summary)" if invalid else ""))
     for kind, path in (("results", store.path), ("summary", folder / "summary.md"), ("plot", figure)):
         console.print(f"  {kind:<8} {path}")
     return EXIT_OK

@@ -29,6 +29,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from statistics import NormalDist
 from typing import Annotated, Literal
 
 import numpy as np
@@ -89,9 +90,8 @@ class Spec(Strict):
             return a + (b - a) * u
         if self.kind == "loguniform":
             return np.exp(np.log(a) + (np.log(b) - np.log(a)) * u)
-        from scipy.special import ndtri  # the inverse normal CDF (scipy comes with python-control)
-
-        return a + b * ndtri(u)
+        inverse_cdf = NormalDist(a, b).inv_cdf  # the standard library's, no dependency for one function
+        return np.array([inverse_cdf(float(v)) for v in np.ravel(u)]).reshape(np.shape(u))
 
 
 class SweepConfig(Strict):
@@ -252,29 +252,30 @@ def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, 
     objects), builds every run, and steps them together where it can.
     """
     from . import runner
-    from .scenario import LoadedScenario, Scenario, build
+    from .scenario import LoadedScenario, Scenario, ScenarioError, build
     from .sim.batch import BatchLoop, NotBatchable, run_one_by_one
 
     base = yaml.safe_load(scenario_text)
     path = Path(scenario_path)
-    setups = []
+    setups, built, out = [], [], []
     for run, seed, overrides in rows:
         data = variant(base, overrides, seed)
-        try:
-            config = Scenario.model_validate(data)
-        except ValidationError as err:
-            from .scenario import _validation_error
-
-            raise _validation_error(path, err) from None
-        setups.append(build(LoadedScenario(config, path, yaml.safe_dump(data, sort_keys=False))))
+        try:  # validated when planned; building checks what validation cannot (a positive mass, ...)
+            setups.append(build(LoadedScenario(Scenario.model_validate(data), path,
+                                               yaml.safe_dump(data, sort_keys=False))))
+            built.append((run, seed, overrides))
+        except (ScenarioError, ValidationError) as err:
+            out.append({"run": run, "scenario": base.get("name"), "seed": seed, **overrides, "engine": "",
+                        "status": "invalid", "message": str(err)})
+    if not setups:
+        return out
     try:
         results = BatchLoop(setups, nthread=nthread).run()
         engine = "batch"
     except NotBatchable:
         results = run_one_by_one(setups)
         engine = "one by one"
-    out = []
-    for (run, seed, overrides), setup, result in zip(rows, setups, results, strict=True):
+    for (run, seed, overrides), setup, result in zip(built, setups, results, strict=True):
         document = runner.metrics_document(setup, result)
         document.pop("settling_band", None)
         out.append({"run": run, "scenario": setup.scenario.name, "seed": seed, **overrides, "engine": engine,
@@ -311,23 +312,35 @@ class ResultStore:
     def append(self, rows: list[dict]) -> None:
         if not rows:
             return
-        if self.columns is None:
-            keys = list(dict.fromkeys(k for r in rows for k in r))
-            self.columns = keys
+        keys = list(dict.fromkeys(k for r in rows for k in r))
+        new_columns = [k for k in keys if k not in (self.columns or [])]
+        rows = [{k: str("" if row.get(k) is None else row.get(k)) for k in keys} for row in rows]
+        if self.columns is not None and new_columns:
+            # Another scenario (or an invalid run's short row) brought columns the header lacks: widen
+            # the file once, written aside and renamed over it, so that a kill leaves one whole file.
+            self.columns += new_columns
+            self.rows = [{k: r.get(k, "") for k in self.columns} for r in self.rows]
+            self._write(self.rows + rows, replace=True)
+        else:
+            self.columns = self.columns or keys
+            self._write(rows, replace=False)
+        self.rows += [{k: r.get(k, "") for k in self.columns} for r in rows]
+
+    def _write(self, rows: list[dict], replace: bool) -> None:
         buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=self.columns, extrasaction="ignore", lineterminator="\n")
-        if not self.path.exists() or self.path.stat().st_size == 0:
+        writer = csv.DictWriter(buffer, fieldnames=self.columns, restval="", lineterminator="\n")
+        if replace or not self.path.exists() or self.path.stat().st_size == 0:
             writer.writeheader()
-        for row in rows:
-            writer.writerow({k: ("" if row.get(k) is None else row.get(k)) for k in self.columns})
-        data = buffer.getvalue().encode()
-        fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        writer.writerows(rows)
+        target = self.path.with_suffix(".csv.partial") if replace else self.path
+        fd = os.open(target, os.O_WRONLY | os.O_CREAT | (os.O_TRUNC if replace else os.O_APPEND), 0o644)
         try:
-            os.write(fd, data)  # one write per chunk
+            os.write(fd, buffer.getvalue().encode())  # one write per chunk
             os.fsync(fd)
         finally:
             os.close(fd)
-        self.rows += [{k: str("" if row.get(k) is None else row.get(k)) for k in self.columns} for row in rows]
+        if replace:
+            os.replace(target, self.path)
 
 
 # --- the sweep ------------------------------------------------------------------------
@@ -340,25 +353,34 @@ class Plan:
 
 
 def plan(scenarios: Sequence, config: SweepConfig, name: str) -> Plan:
-    from .scenario import build
+    """Every run of the sweep, with a check, before anything runs, that its paths lead to valid scenarios.
+
+    A variant whose drawn values the scenario cannot take (a negative mass from a
+    normal draw) is recorded as ``invalid`` when its chunk runs; but when none of the
+    first few variants builds, the sweep itself is wrong (a misspelt path) and is refused.
+    """
+    from .scenario import LoadedScenario, Scenario, ScenarioError, _validation_error, build
 
     rows, run = [], 0
     for index, loaded in enumerate(scenarios):
         values = design(config, loaded.config.seed)
         seeds = run_seeds(loaded.config.seed, len(values))
         base = yaml.safe_load(loaded.text)
+        first_error = None
+        for overrides, seed in list(zip(values, seeds, strict=True))[:5]:
+            data = variant(base, overrides, seed)
+            try:
+                build(LoadedScenario(Scenario.model_validate(data), loaded.path, yaml.safe_dump(data)))
+                break
+            except ValidationError as err:
+                first_error = first_error or _validation_error(loaded.path, err)
+            except ScenarioError as err:
+                first_error = first_error or err
+        else:
+            raise first_error
         for overrides, seed in zip(values, seeds, strict=True):
             rows.append((run, index, seed, overrides))
             run += 1
-        # every path must lead to a valid scenario: check the first variant now, not in a worker
-        from .scenario import LoadedScenario, Scenario, _validation_error
-
-        data = variant(base, values[0], seeds[0])
-        try:
-            checked = Scenario.model_validate(data)
-        except ValidationError as err:
-            raise _validation_error(loaded.path, err) from None
-        build(LoadedScenario(checked, loaded.path, yaml.safe_dump(data)))
     return Plan(name, config, list(scenarios), rows)
 
 
@@ -491,11 +513,28 @@ def summary(store: ResultStore, p: Plan, metrics: Sequence[str]) -> str:
         ok = [r for r in rows if r["status"] == "ok"]
         cells = []
         for m in metrics:
-            values = [v for v in (_float(r.get(m)) for r in ok) if v is not None]
-            cells.append(" / ".join(f"{q:.4g}" for q in np.percentile(values, [5, 50, 95])) if values else "-")
-        rate = f"{100 * len(ok) / len(rows):.0f} %" if rows else "-"
+            values = [v for v in (_metric_value(store, r, m) for r in ok) if v is not None]
+            finite = [v for v in values if v != math.inf]
+            cell = " / ".join(f"{q:.4g}" for q in np.percentile(finite, [5, 50, 95])) if finite else "-"
+            cells.append(cell + (f" ({len(values) - len(finite)} never)" if len(finite) < len(values) else ""))
+        valid = [r for r in rows if r["status"] != "invalid"]
+        rate = f"{100 * len(ok) / len(valid):.0f} %" if valid else "-"
         lines.append(f"| {loaded.name} | {len(rows)} | {len(ok)} | {rate} | " + " | ".join(cells) + " |")
+    invalid = [r for r in store.rows if r["status"] == "invalid"]
+    if invalid:  # drawn values the scenario cannot take (a negative mass): not a controller's failure
+        lines += ["", f"{len(invalid)} runs were not run: their drawn values make an invalid scenario "
+                  f"(success rates leave them out); the first: {invalid[0]['message']}"]
     return "\n".join(lines) + "\n"
+
+
+def _metric_value(store: ResultStore, row: dict, metric: str) -> float | None:
+    """A finished run's metric; ``inf`` for a settling or transition time that never came (an empty cell)."""
+    if row["status"] != "ok":
+        return None
+    value = _float(row.get(metric))
+    never = metric in (store.columns or []) and row.get(metric) == "" and (
+        "settling_time" in metric or "transition_time" in metric)
+    return math.inf if never else value
 
 
 def paired(store: ResultStore, p: Plan, metric: str) -> list[dict] | None:
@@ -508,13 +547,20 @@ def paired(store: ResultStore, p: Plan, metric: str) -> list[dict] | None:
     for row in store.rows:
         key = tuple(row[k] for k in params)
         entry = table.setdefault(key, dict(zip(params, (_float(v) for v in key), strict=True)))
-        entry[row["scenario"]] = _float(row.get(metric)) if row["status"] == "ok" else None
+        entry[row["scenario"]] = _metric_value(store, row, metric)
         entry[row["scenario"] + ":status"] = row["status"]
     points = [e for e in table.values() if a + ":status" in e and b + ":status" in e]
     for e in points:
         va, vb = e.get(a), e.get(b)
         e["holds"] = None if va is None or vb is None else va < vb
     return sorted(points, key=lambda e: tuple(e[k] for k in params))
+
+
+def _cell(entry: dict, scenario: str) -> str:
+    value = entry.get(scenario)
+    if value is not None:
+        return "never" if value == math.inf else f"{value:.4g}"
+    return "invalid" if entry[scenario + ":status"] == "invalid" else "diverged"
 
 
 def ordering_text(store: ResultStore, p: Plan, metric: str) -> str:
@@ -531,7 +577,7 @@ def ordering_text(store: ResultStore, p: Plan, metric: str) -> str:
     if len(points) <= 60:
         for e in points:
             cells = [f"{e[k]:.4g}" for k in params] + [
-                "diverged" if e.get(a) is None else f"{e[a]:.4g}", "diverged" if e.get(b) is None else f"{e[b]:.4g}",
+                _cell(e, a), _cell(e, b),
                 "-" if e["holds"] is None else ("yes" if e["holds"] else "no")]
             lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
@@ -555,7 +601,7 @@ def plot(store: ResultStore, p: Plan, metrics: Sequence[str], path: Path) -> Pat
         for column, param in enumerate(params):
             ax = axes[row, column]
             for i, name in enumerate(names):
-                rows = [r for r in store.rows if r["scenario"] == name]
+                rows = [r for r in store.rows if r["scenario"] == name and r["status"] != "invalid"]
                 x = np.array([_float(r[param]) for r in rows], dtype=float)
                 y = np.array([_float(r.get(metric)) if r["status"] == "ok" else np.nan for r in rows], dtype=float)
                 ax.scatter(x, y, s=18, color=colors[i % len(colors)], label=name, alpha=0.8)
@@ -577,7 +623,7 @@ def plot(store: ResultStore, p: Plan, metrics: Sequence[str], path: Path) -> Pat
         px, py = params[:2]
         for column, name in enumerate(names):
             ax = axes[-1, column]
-            rows = [r for r in store.rows if r["scenario"] == name]
+            rows = [r for r in store.rows if r["scenario"] == name and r["status"] != "invalid"]
             xs = sorted({_float(r[px]) for r in rows})
             ys = sorted({_float(r[py]) for r in rows})
             if len(xs) > 12 or len(ys) > 12:  # random draws: bin them

@@ -56,9 +56,9 @@ def test_latin_hypercube_fills_every_stratum():
     rows = design(config, 3)
     strata = sorted(int(r["a"] * 20) for r in rows)
     assert strata == list(range(20))  # one sample per stratum of each axis
-    from scipy.special import ndtr
+    from statistics import NormalDist
 
-    assert sorted(int(ndtr(r["b"]) * 20) for r in rows) == list(range(20))
+    assert sorted(int(NormalDist().cdf(r["b"]) * 20) for r in rows) == list(range(20))
 
 
 def variants(name, path_values, duration=1.0, seed=None):
@@ -127,6 +127,53 @@ def test_result_store_drops_a_torn_last_line(tmp_path):
     assert again.done == {0, 1}
     again.append([{"run": 2, "status": "ok", "x": 3.5}])
     assert ResultStore(tmp_path).done == {0, 1, 2}
+
+
+def test_result_store_widens_its_header_for_new_columns(tmp_path):
+    store = ResultStore(tmp_path)
+    store.append([{"run": 0, "status": "invalid", "message": "bad mass"}])  # an invalid run has no metrics
+    store.append([{"run": 1, "status": "ok", "x": 2.5}, {"run": 2, "status": "ok", "x": 3.5, "y": 1}])
+    again = ResultStore(tmp_path)
+    assert again.columns == ["run", "status", "message", "x", "y"]
+    assert [(r["run"], r["x"], r["y"]) for r in again.rows] == [("0", "", ""), ("1", "2.5", ""), ("2", "3.5", "1")]
+    assert not (tmp_path / "results.csv.partial").exists()
+
+
+def test_a_drawn_value_the_scenario_cannot_take_is_recorded_as_invalid(tmp_path):
+    path = short_sweep(tmp_path, duration=0.1)
+    out = tmp_path / "out"
+    done = cli("sweep", path, "--runs", "20", "--vary", "plant.pole_mass=normal(0.05,0.05)", "--out", out, "--chunk", "5")
+    assert done.returncode == 0, done.stderr
+    rows = ResultStore(out).rows
+    invalid = [r for r in rows if r["status"] == "invalid"]
+    assert len(rows) == 20 and invalid  # this seed draws two negative masses
+    assert all(float(r["plant.pole_mass"]) <= 0 and "plant.pole_mass: expected a positive number" in r["message"]
+               for r in invalid)
+    assert all(r["outputs.x1.iae"] for r in rows if r["status"] == "ok")
+    text = (out / "summary.md").read_text()
+    assert f"{len(invalid)} runs were not run" in text and f"| cartpole_lqr | 20 | {20 - len(invalid)} | 100 % |" in text
+    assert "drew values that make an invalid scenario" in done.stdout
+
+
+def test_a_time_that_never_came_counts_as_never_not_as_a_divergence(tmp_path):
+    from fuzzy_sm.sweep import ordering_text, summary
+
+    store = ResultStore(tmp_path)
+    store.append([{"run": 0, "scenario": "a", "k": 1.0, "status": "ok", "controller.transition_time": 1.5},
+                  {"run": 1, "scenario": "b", "k": 1.0, "status": "ok", "controller.transition_time": None},
+                  {"run": 2, "scenario": "a", "k": 2.0, "status": "diverged", "controller.transition_time": None},
+                  {"run": 3, "scenario": "b", "k": 2.0, "status": "ok", "controller.transition_time": 2.0}])
+
+    class Named:
+        def __init__(self, name):
+            self.name = name
+
+    the_plan = type("P", (), {"name": "t", "scenarios": [Named("a"), Named("b")],
+                              "config": SweepConfig(vary={"k": Spec(values=[1, 2])}), "rows": [0] * 4})()
+    text = ordering_text(store, the_plan, "controller.transition_time")
+    assert "| 1 | 1.5 | never | yes |" in text and "| 2 | diverged | 2 | - |" in text
+    assert "1 of 1 design points" in text
+    assert "| b | 2 | 2 | 100 % | 2 / 2 / 2 (1 never) |" in summary(store, the_plan, ["controller.transition_time"])
 
 
 def short_sweep(tmp_path, runs=6, duration=0.5):
