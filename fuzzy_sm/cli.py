@@ -287,6 +287,10 @@ def command_sweep(args) -> int:
         except sweeps.SweepError as err:
             print(err, file=sys.stderr)
             return EXIT_BAD_INPUT
+        except Exception as err:  # a worker failed: what the others finished is already saved
+            print(f"sweep stopped: {type(err).__name__}: {err}; the finished runs are kept in "
+                  f"{folder / 'results.csv'}, and the same command runs the rest", file=sys.stderr)
+            return EXIT_FAILURE
     columns = store.columns or []
     metrics = config.metrics or sweeps.default_metrics(columns)
     text = sweeps.summary(store, the_plan, metrics)

@@ -451,10 +451,20 @@ def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, n
     elif jobs > 1:
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
+        failure = None
         with ProcessPoolExecutor(max_workers=jobs, initializer=_single_threaded) as pool:
             futures = [pool.submit(execute_chunk, *payload, 1) for payload in payloads]
             for future in as_completed(futures):
-                finished(future.result())
+                try:
+                    rows = future.result()
+                except Exception as err:  # keep what the other processes finish, then say what failed
+                    failure = failure or err
+                    for waiting in futures:
+                        waiting.cancel()
+                    continue
+                finished(rows)
+        if failure is not None:
+            raise failure
     else:
         for payload in payloads:
             finished(execute_chunk(*payload, nthread))
@@ -483,9 +493,17 @@ def _run_on_ray(payloads, address: str | None, finished) -> None:
                  runtime_env={"env_vars": {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}})
     remote = ray.remote(num_cpus=1)(execute_chunk)
     pending = [remote.remote(*payload, 1) for payload in payloads]
+    failure = None
     while pending:
         ready, pending = ray.wait(pending, num_returns=1)
-        finished(ray.get(ready[0]))
+        try:
+            rows = ray.get(ready[0])
+        except Exception as err:  # keep what the other workers finish, then say what failed
+            failure = failure or err
+            continue
+        finished(rows)
+    if failure is not None:
+        raise failure
 
 
 # --- what a sweep says --------------------------------------------------------------------

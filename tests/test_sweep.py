@@ -228,6 +228,25 @@ def test_a_killed_sweep_resumes_and_runs_every_run_exactly_once(tmp_path):
     assert sorted(runs) == list(range(24))  # every run exactly once
 
 
+def _chunk_that_fails_on_run_3(text, path, rows, nthread=0):
+    if any(run == 3 for run, _, _ in rows):
+        raise RuntimeError("a worker failed")
+    return execute_chunk(text, path, rows, nthread)
+
+
+def test_a_failing_worker_loses_nothing_the_others_finished(tmp_path, monkeypatch):
+    import fuzzy_sm.sweep as sweeps
+
+    path = short_sweep(tmp_path, duration=0.3)
+    the_plan = plan([load_scenario(path)], SweepConfig(vary={"plant.pole_mass": Spec(uniform=(0.03, 0.2))},
+                                                       runs=8, chunk=2), "failing")
+    monkeypatch.setattr(sweeps, "execute_chunk", _chunk_that_fails_on_run_3)  # the workers are forked
+    with pytest.raises(RuntimeError, match="a worker failed"):
+        run_sweep(the_plan, tmp_path / "out", jobs=2)
+    done = ResultStore(tmp_path / "out").done
+    assert {0, 1} <= done and not done & {2, 3}
+
+
 def test_a_changed_definition_does_not_resume_silently(tmp_path):
     path = short_sweep(tmp_path, duration=0.2)
     out = tmp_path / "out"
