@@ -396,12 +396,13 @@ def fingerprint(p: Plan) -> str:
     return digest.hexdigest()[:16]
 
 
-def _chunk_size(loaded, requested: int | None) -> int:
-    """Runs per batch: what was asked, or at most 64 (and logs of at most 256 MB).
+def _chunk_size(loaded, requested: int | None, pending: int, workers: int) -> int:
+    """Runs per batch: what was asked, or at most 64, at least four chunks per worker, logs of at most 256 MB.
 
     Measured (benchmarks/sweep_throughput.py): the closed loop's throughput per
-    process is flat from 64 simulations on, and smaller chunks balance the
-    processes and save results more often.
+    process grows up to 64 simulations and is flat beyond; smaller chunks balance
+    the processes, show progress and save results more often, so a sweep too
+    small to give every worker four chunks of 64 gets smaller ones.
     """
     if requested:
         return requested
@@ -410,7 +411,8 @@ def _chunk_size(loaded, requested: int | None) -> int:
     setup = build(loaded)
     columns = setup.plant.n_states + setup.plant.n_inputs + len(setup.controller.metric_signals)
     per_run = setup.loop.n_control * columns * 8
-    return int(max(1, min(64, (256 * 2**20) // per_run)))
+    balanced = math.ceil(pending / (4 * max(1, workers)))
+    return int(max(1, min(64, balanced, (256 * 2**20) // per_run)))
 
 
 def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, nthread: int = 0,
@@ -433,7 +435,7 @@ def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, n
     chunks = []
     for index, loaded in enumerate(p.scenarios):
         mine = [r for r in pending if r[1] == index]
-        size = _chunk_size(loaded, p.config.chunk)
+        size = _chunk_size(loaded, p.config.chunk, len(mine), jobs if backend == "local" else _ray_workers(address))
         chunks += [(loaded, mine[i : i + size]) for i in range(0, len(mine), size)]
     total, done, started = len(p.rows), len(store.done), time.perf_counter()
 
@@ -483,7 +485,8 @@ def _single_threaded() -> None:
         os.environ[name] = "1"
 
 
-def _run_on_ray(payloads, address: str | None, finished) -> None:
+def _ray(address: str | None):
+    """Ray, connected to the cluster at ``address`` (or a local one started here)."""
     try:
         import ray
     except ImportError:
@@ -491,6 +494,15 @@ def _run_on_ray(payloads, address: str | None, finished) -> None:
     if not ray.is_initialized():
         ray.init(address=address, ignore_reinit_error=True, log_to_driver=False,
                  runtime_env={"env_vars": {k: "1" for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")}})
+    return ray
+
+
+def _ray_workers(address: str | None) -> int:
+    return int(_ray(address).cluster_resources().get("CPU", 1))
+
+
+def _run_on_ray(payloads, address: str | None, finished) -> None:
+    ray = _ray(address)
     remote = ray.remote(num_cpus=1)(execute_chunk)
     pending = [remote.remote(*payload, 1) for payload in payloads]
     failure = None

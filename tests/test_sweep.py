@@ -315,3 +315,13 @@ def test_a_paper_report_shows_its_published_sweep_and_knows_when_it_is_stale(tmp
     assert "design points" in "\n".join(_sweep_section(sweep_file, results, tmp_path, figures))
     lqr.write_text(lqr.read_text().replace("duration: 0.3", "duration: 0.4"))
     assert "out of date" in "\n".join(_sweep_section(sweep_file, results, tmp_path, figures))
+
+
+def test_chunks_give_every_worker_several_batches_of_at_most_64():
+    from fuzzy_sm.sweep import _chunk_size
+
+    loaded = load_scenario(SCENARIOS / "cartpole_hfsmc.yaml")
+    assert _chunk_size(loaded, None, 200, 2) == 25  # eight chunks for two processes
+    assert _chunk_size(loaded, None, 1000, 2) == 64
+    assert _chunk_size(loaded, None, 3, 1) == 1
+    assert _chunk_size(loaded, 7, 1000, 2) == 7
