@@ -432,10 +432,10 @@ def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, n
     meta.write_text(json.dumps(stamp, indent=2) + "\n")
     store = ResultStore(folder)
     pending = [r for r in p.rows if r[0] not in store.done]
-    chunks = []
+    chunks, workers = [], jobs if backend == "local" else _ray_workers(address)
     for index, loaded in enumerate(p.scenarios):
         mine = [r for r in pending if r[1] == index]
-        size = _chunk_size(loaded, p.config.chunk, len(mine), jobs if backend == "local" else _ray_workers(address))
+        size = _chunk_size(loaded, p.config.chunk, len(mine), workers)
         chunks += [(loaded, mine[i : i + size]) for i in range(0, len(mine), size)]
     total, done, started = len(p.rows), len(store.done), time.perf_counter()
 
@@ -453,24 +453,31 @@ def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, n
     elif jobs > 1:
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
-        failure = None
         with ProcessPoolExecutor(max_workers=jobs, initializer=_single_threaded) as pool:
             futures = [pool.submit(execute_chunk, *payload, 1) for payload in payloads]
-            for future in as_completed(futures):
-                try:
-                    rows = future.result()
-                except Exception as err:  # keep what the other processes finish, then say what failed
-                    failure = failure or err
-                    for waiting in futures:
-                        waiting.cancel()
-                    continue
-                finished(rows)
-        if failure is not None:
-            raise failure
+            _save_as_they_finish((f.result for f in as_completed(futures)), finished,
+                                 stop=lambda: [f.cancel() for f in futures])
     else:
         for payload in payloads:
             finished(execute_chunk(*payload, nthread))
     return store
+
+
+def _save_as_they_finish(outcomes, finished, stop=lambda: None) -> None:
+    """Save every chunk that finishes (``outcomes`` yields a getter per finished chunk); after a
+    failure, ``stop`` what has not started, keep saving what the other workers finish, then raise it."""
+    failure = None
+    for get in outcomes:
+        try:
+            rows = get()
+        except Exception as err:
+            if failure is None:
+                failure = err
+                stop()
+            continue
+        finished(rows)
+    if failure is not None:
+        raise failure
 
 
 def _relative(path: Path) -> str:
@@ -505,17 +512,14 @@ def _run_on_ray(payloads, address: str | None, finished) -> None:
     ray = _ray(address)
     remote = ray.remote(num_cpus=1)(execute_chunk)
     pending = [remote.remote(*payload, 1) for payload in payloads]
-    failure = None
-    while pending:
-        ready, pending = ray.wait(pending, num_returns=1)
-        try:
-            rows = ray.get(ready[0])
-        except Exception as err:  # keep what the other workers finish, then say what failed
-            failure = failure or err
-            continue
-        finished(rows)
-    if failure is not None:
-        raise failure
+
+    def outcomes():
+        nonlocal pending
+        while pending:
+            ready, pending = ray.wait(pending, num_returns=1)
+            yield lambda ref=ready[0]: ray.get(ref)
+
+    _save_as_they_finish(outcomes(), finished)
 
 
 # --- what a sweep says --------------------------------------------------------------------
