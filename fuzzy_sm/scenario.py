@@ -28,6 +28,7 @@ import yaml
 from pydantic import Discriminator, Field, Tag, ValidationError, field_validator, model_validator
 
 from . import plants as plant_registry
+from .errors import InputError
 from .control import CONTROLLERS, Controller
 from .plants import ModelNotFoundError, ModelStructureError, Plant
 from .schema import ExpressionText, NonNegativeNumber, Number, PositiveNumber, Strict
@@ -47,7 +48,7 @@ from .sim.variations import ParameterSchedule, ParameterVariation
 from .sweep import SweepConfig
 
 
-class ScenarioError(ValueError):
+class ScenarioError(InputError):
     """A problem with a scenario file, printed as ``FILE: FIELD: message``."""
 
     def __init__(self, file: str | Path, field: str, message: str):

@@ -36,6 +36,7 @@ import numpy as np
 import yaml
 from pydantic import Field, ValidationError, model_validator
 
+from .errors import InputError
 from .schema import Number, PositiveNumber, Strict
 
 GRID_KINDS = ("values", "linspace", "logspace")
@@ -43,7 +44,7 @@ RANDOM_KINDS = ("uniform", "loguniform", "normal")
 _SWEEP_KEY = 0x5EE9  # spawn key of the sweep's own draws (the runs' seeds are spawned separately)
 
 
-class SweepError(ValueError):
+class SweepError(InputError):
     """A problem with a sweep definition, printed as one line."""
 
 

@@ -1,0 +1,43 @@
+"""The project's own error types, and the exit code each one means on the command line.
+
+Every failure a user can cause or meet is one of these, printed as one line (no
+traceback) by ``fuzzy-sm``:
+
+* :class:`InputError` (exit 2): bad input, ``FILE: FIELD: what was expected``;
+* :class:`MachineError` (exit 1): a fault of the machine, ``PATH: the OS's reason``.
+
+A run that diverges, leaves its model's domain or is interrupted is not an error:
+it is a result (``status`` in ``metrics.json``), with exit codes 3 and 130.
+"""
+
+from __future__ import annotations
+
+import os
+
+EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+class FuzzySmError(Exception):
+    """Base of the project's errors; ``exit_code`` is what ``fuzzy-sm`` returns for it."""
+
+    exit_code = EXIT_FAILURE
+
+
+class InputError(FuzzySmError, ValueError):
+    """Bad input: a scenario, sweep, model or command-line value that cannot be used."""
+
+    exit_code = EXIT_BAD_INPUT
+
+
+class MachineError(FuzzySmError):
+    """A fault of the machine (read-only or full disk, permissions), with the path and the OS's reason."""
+
+    exit_code = EXIT_FAILURE
+
+    @classmethod
+    def from_os_error(cls, err: OSError, path=None, doing: str = "") -> "MachineError":
+        """``PATH: [doing: ]reason`` from an :class:`OSError` (its own file name when ``path`` is not given)."""
+        where = path if path is not None else (err.filename or "")
+        reason = err.strerror or (os.strerror(err.errno) if err.errno else str(err)) or type(err).__name__
+        text = f"{where}: " if where != "" else ""
+        return cls(text + (f"{doing}: " if doing else "") + reason)
