@@ -1,8 +1,10 @@
 """``fuzzy-sm``: run scenarios, validate models, check the installation.
 
-Exit codes: 0 success, 1 a failure of the machine (e.g. no renderer), 2 bad
-input (one line ``FILE: FIELD: what was expected``, no traceback), 3 the run
-diverged (a result, not an error: its partial outputs are on disk).
+Exit codes (:mod:`fuzzy_sm.errors`): 0 success, 1 a failure of the machine (no
+renderer, a read-only or full disk: one line with the path and the OS's reason),
+2 bad input (one line ``FILE: FIELD: what was expected``, no traceback), 3 the run
+diverged or left its model's domain (a result, not an error: its partial outputs
+are on disk), 130 interrupted (Ctrl-C; finished work is kept).
 """
 
 from __future__ import annotations
@@ -23,7 +25,15 @@ import argparse  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-EXIT_OK, EXIT_FAILURE, EXIT_BAD_INPUT, EXIT_DIVERGED = 0, 1, 2, 3
+from .errors import (  # noqa: E402
+    EXIT_BAD_INPUT,
+    EXIT_DIVERGED,
+    EXIT_FAILURE,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    FuzzySmError,
+    MachineError,
+)
 
 
 class _ArgumentParser(argparse.ArgumentParser):
@@ -435,8 +445,19 @@ def make_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run one command; every failure ends as one line on stderr and its exit code (module docstring)."""
     args = make_parser().parse_args(argv)
-    return args.handler(args)
+    try:
+        return args.handler(args)
+    except FuzzySmError as err:
+        print(err, file=sys.stderr)
+        return err.exit_code
+    except OSError as err:  # a machine fault no command caught nearer its cause: still one line
+        print(MachineError.from_os_error(err), file=sys.stderr)
+        return EXIT_FAILURE
+    except KeyboardInterrupt:  # commands that keep partial work handle it themselves, nearer the work
+        print("fuzzy-sm: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":
