@@ -41,3 +41,19 @@ class MachineError(FuzzySmError):
         reason = err.strerror or (os.strerror(err.errno) if err.errno else str(err)) or type(err).__name__
         text = f"{where}: " if where != "" else ""
         return cls(text + (f"{doing}: " if doing else "") + reason)
+
+
+class Interrupted(FuzzySmError):
+    """Ctrl-C: what was finished (and, for ``run``, the partial run) is kept; the same command resumes."""
+
+    exit_code = EXIT_INTERRUPTED
+
+
+class DomainError(FuzzySmError, ValueError):
+    """A run left its model's domain (a parameter schedule drove a mass to zero, say).
+
+    Raised by the simulation layer mid-run and turned by the closed loop into a
+    result, ``status: invalid`` with the time and this message, never a traceback.
+    """
+
+    exit_code = EXIT_DIVERGED

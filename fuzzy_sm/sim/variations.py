@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 
 from .._arrays import unstack
+from ..errors import DomainError
 from ..plants import Plant
 from .signals import Signal
 
@@ -62,7 +63,7 @@ class ParameterSchedule:
             value = float(variation.signal.value(step, t, env))
             if value != self._values[i]:
                 if spec.positive and not value > 0:
-                    raise ValueError(f"{variation.name} became {value} at t = {t:.4f} s; it must stay positive")
+                    raise DomainError(f"{variation.name} became {value} at t = {t:.4f} s; it must stay positive")
                 spec.set(self.model, value)
                 self._values[i] = value
                 changed = True
