@@ -115,20 +115,20 @@ class _LazyProgress:
 
 def command_run(args) -> int:
     from . import runner
-    from .scenario import ScenarioError, load_scenario
+    from .scenario import load_scenario
 
     console = _console()
+    loaded = load_scenario(args.scenario, seed=args.seed)
+    progress = _LazyProgress(console, f"simulating {loaded.name}")
     try:
-        loaded = load_scenario(args.scenario, seed=args.seed)
-        progress = _LazyProgress(console, f"simulating {loaded.name}")
-        try:
-            outputs = runner.run(loaded, args.out, video=not args.no_video, progress=progress, on_stage=progress.stage)
-        finally:
-            progress.close()
-    except ScenarioError as err:
-        print(err, file=sys.stderr)
-        return EXIT_BAD_INPUT
+        outputs = runner.run(loaded, args.out, video=not args.no_video, progress=progress, on_stage=progress.stage,
+                             force=args.force)
+    finally:
+        progress.close()
     result = outputs.result
+    if result.status == "interrupted":
+        print(f"{args.scenario}: {result.message}; partial outputs kept in {outputs.out_dir}", file=sys.stderr)
+        return EXIT_INTERRUPTED
     console.print(metrics_table(outputs.metrics))
     steps_per_second = result.physics_steps / result.wall_time if result.wall_time > 0 else float("nan")
     console.print(f"simulated {outputs.metrics['simulated_time']:.3f} s in {result.wall_time:.2f} s "
@@ -140,8 +140,9 @@ def command_run(args) -> int:
     if outputs.video_error:
         print(f"{args.scenario}: outputs.video: {outputs.video_error}", file=sys.stderr)
         code = EXIT_FAILURE
-    if result.diverged:
-        print(f"{args.scenario}: diverged: {result.message}; partial outputs kept in {outputs.out_dir}", file=sys.stderr)
+    if result.status in ("diverged", "invalid"):
+        what = "diverged" if result.diverged else "left its model's domain"
+        print(f"{args.scenario}: {what}: {result.message}; partial outputs kept in {outputs.out_dir}", file=sys.stderr)
         return EXIT_DIVERGED
     return code
 
@@ -395,6 +396,8 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, default=None, help="output folder (default: runs/<name>/)")
     run.add_argument("--no-video", action="store_true", help="skip the MP4")
     run.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    run.add_argument("--force", action="store_true",
+                     help="replace another scenario's run in the output folder (only its run files are removed)")
     run.set_defaults(handler=command_run)
 
     compare = commands.add_parser("compare", help="run several scenarios and compare them side by side")

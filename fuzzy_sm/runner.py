@@ -1,27 +1,55 @@
 """Run a scenario and write its outputs: metrics, trajectory, plot and video.
 
-Outputs land in one folder (default ``runs/<name>/``): ``metrics.json``,
-``trajectory.csv``, ``plot.png``, ``phase.png``, ``video.mp4``, ``scenario.yaml`` (the
-exact scenario text that produced them), ``log.npz`` (the log, exactly) and, written
-last, ``run.json`` (what the results depend on: see :mod:`fuzzy_sm.provenance`). They are written from whatever the run
-recorded, so a diverged run still leaves its partial trajectory, plot and video.
-The cheap, most valuable files are written first.
+Outputs land in one folder (default ``runs/<name>/``): ``scenario.yaml`` (the exact
+scenario text, written first: it says whose folder this is), ``metrics.json``,
+``trajectory.csv``, ``plot.png``, ``phase.png``, ``video.mp4``, ``log.npz`` (the log,
+exactly) and, written last, ``run.json`` (what the results depend on: see
+:mod:`fuzzy_sm.provenance`). A folder without ``run.json`` is visibly incomplete.
+
+The folder tells the truth (docs/reliability.md):
+
+* it is checked before anything is simulated: writable, and not holding another
+  scenario's run (refused unless ``force``, which clears that run's files first);
+  files of an earlier run of the same scenario are removed, never left beside new ones;
+* every file is written to a temporary name and renamed into place;
+* the log streams to disk during the run (:mod:`fuzzy_sm.sim.log`) and every output
+  is written from it block by block or a column at a time, so memory stays flat
+  in the run's duration;
+* a run that diverges, leaves its model's domain or is interrupted (Ctrl-C) still
+  writes what it recorded, with its ``status`` in ``metrics.json`` and ``run.json``
+  (an interrupted run skips the plot and the video);
+* a machine fault while writing (full disk) is a one-line
+  :class:`~fuzzy_sm.errors.MachineError`, and the folder is left without ``run.json``.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import zipfile
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from . import metrics as metrics_module
+from .errors import InputError, Interrupted, MachineError
+from .files import PARTIAL_PREFIX, atomic_path, free_bytes, remove, writable_folder, write_text
 from .provenance import code_version, fingerprint, read_stamp
 from .scenario import LoadedScenario, Setup, build
-from .sim.loop import Log, RunResult
+from .sim.log import LogFile
+from .sim.loop import RunResult
+
+#: Every file a run writes, in the order it writes them.
+RUN_FILES = ("scenario.yaml", "metrics.json", "trajectory.csv", "plot.png", "phase.png", "video.mp4", "log.npz",
+             "run.json")
+#: Where the log streams to during a run (removed once ``log.npz`` is written).
+LOG_FOLDER = PARTIAL_PREFIX + "log"
+#: Bytes of ``trajectory.csv`` per value (``%.10g`` and a separator), for the disk estimate.
+CSV_BYTES_PER_VALUE = 18
 
 
 @dataclass
@@ -58,6 +86,7 @@ def metrics_document(setup: Setup, result: RunResult) -> dict:
         "seed": setup.scenario.config.seed,
         "status": result.status,
         "diverged_at": result.diverged_at,
+        "stopped_at": result.stopped_at,
         "message": result.message,
         "simulated_time": round(len(result.log) * setup.loop.control_period, 9),
         "settling_band": setup.settling_band,
@@ -66,8 +95,12 @@ def metrics_document(setup: Setup, result: RunResult) -> dict:
 
 
 def write_trajectory(result: RunResult, path: Path) -> Path:
-    names, values = result.log.columns()
-    np.savetxt(path, values, delimiter=",", header=",".join(names), comments="", fmt="%.10g")
+    """``trajectory.csv``: the log's trajectory table, written block by block and renamed into place."""
+    log = result.log
+    with atomic_path(path) as temporary, open(temporary, "w") as stream:
+        stream.write(",".join(log.layout.trajectory_names()) + "\n")
+        for block in log.iter_trajectory():
+            np.savetxt(stream, block, delimiter=",", fmt="%.10g")
     return path
 
 
@@ -79,62 +112,161 @@ def stamp(setup: Setup, seed: int | None = None) -> dict:
             "fingerprint": fingerprint(setup.scenario.text, seed, list(setup.dependencies))}
 
 
-def finished(setup: Setup, out_dir: Path, video: bool, seed: int | None = None) -> tuple[dict, Log] | None:
-    """``(metrics, log)`` of a finished run of exactly this scenario, seed and code in ``out_dir``, or ``None``."""
+def finished(setup: Setup, out_dir: Path, video: bool, seed: int | None = None) -> tuple[dict, LogFile] | None:
+    """``(metrics, log)`` of a finished run of exactly this scenario, seed and code in ``out_dir``, or ``None``.
+
+    An interrupted run, or a folder whose ``metrics.json`` or ``log.npz`` is missing,
+    truncated or corrupt, is not finished (it is never an error: the run is redone).
+    """
     out_dir = Path(out_dir)
     recorded = read_stamp(out_dir)
     wanted = stamp(setup, seed)
     if recorded is None or any(recorded.get(k) != v for k, v in wanted.items()):
         return None
+    if recorded.get("status") == "interrupted":
+        return None
     if video and setup.scenario.config.outputs.video.enabled and not recorded.get("video"):
         return None
     try:
-        return json.loads((out_dir / "metrics.json").read_text()), Log.load(out_dir / "log.npz")
-    except (OSError, ValueError, KeyError):
+        metrics = json.loads((out_dir / "metrics.json").read_text())
+        log = LogFile.open(out_dir / "log.npz")
+        for group in ("x", "reference", "u", "disturbance", "signals", "qpos"):
+            for _ in log._blocks(group, 1 << 16):  # reading to the end checks every member's CRC
+                pass
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, zlib.error):
         return None
+    if not isinstance(metrics, dict) or metrics.get("status") != recorded.get("status"):
+        return None
+    return metrics, log
+
+
+def folder_owner(out_dir: Path) -> str | None:
+    """The scenario whose run a folder holds: from ``run.json``, ``metrics.json`` or ``scenario.yaml``."""
+    stamp_ = read_stamp(out_dir) or {}
+    if isinstance(stamp_.get("scenario"), str):
+        return stamp_["scenario"]
+    for name, read in (("metrics.json", json.loads), ("scenario.yaml", yaml.safe_load)):
+        try:
+            document = read((out_dir / name).read_text())
+        except (OSError, ValueError, yaml.YAMLError):
+            continue
+        key = "scenario" if name == "metrics.json" else "name"
+        if isinstance(document, dict) and isinstance(document.get(key), str):
+            return document[key]
+    return None
+
+
+def prepare_folder(out_dir: Path, name: str, force: bool = False) -> Path:
+    """Make ``out_dir`` ready for a run of scenario ``name`` (see the module docstring).
+
+    Raises :class:`~fuzzy_sm.errors.MachineError` when it cannot be written and
+    :class:`~fuzzy_sm.errors.InputError` when it holds another scenario's run and
+    ``force`` is false. Only this project's run files are ever removed.
+    """
+    out_dir = writable_folder(out_dir)
+    ours = sorted(p for p in out_dir.iterdir() if p.name in RUN_FILES or p.name.startswith(PARTIAL_PREFIX))
+    owner = folder_owner(out_dir)
+    if ours and owner != name and not force:
+        whose = f"a run of scenario {owner!r}" if owner else "files of a run that cannot be identified"
+        raise InputError(f"{out_dir}: holds {whose}; choose another --out, or pass --force to replace it")
+    remove(ours)
+    return out_dir
+
+
+def check_disk(setup: Setup, out_dir: Path) -> None:
+    """Refuse a run whose log and trajectory will not fit on ``out_dir``'s disk (before it starts)."""
+    loop, options = setup.loop, setup.scenario.config.outputs
+    layout = loop.layout()
+    per_row = 2 * layout.row_bytes()  # the streamed log, then log.npz at worst uncompressed
+    if options.csv:
+        per_row += CSV_BYTES_PER_VALUE * len(layout.trajectory_names())
+    needed, free = loop.n_control * per_row, free_bytes(out_dir)
+    if free is not None and needed > free:
+        raise MachineError(f"{out_dir}: the run needs about {_size(needed)} of disk for its log"
+                           f"{' and trajectory.csv' if options.csv else ''}, and {_size(free)} is free; shorten "
+                           "simulation.duration, lengthen simulation.control_period or set outputs.csv: false")
+
+
+def _size(n: float) -> str:
+    for unit in ("B", "kB", "MB", "GB", "TB"):
+        if n < 1000 or unit == "TB":
+            return f"{n:.3g} {unit}"
+        n /= 1000
+    return f"{n:.3g} TB"
 
 
 def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = True,
         progress: Callable[[float], None] | None = None,
-        on_stage: Callable[[str], None] | None = None) -> RunOutputs:
-    """Build, simulate and write every output of one scenario."""
-    setup = build(loaded)
-    out_dir = Path(out_dir) if out_dir is not None else Path("runs") / loaded.name
-    out_dir.mkdir(parents=True, exist_ok=True)
-    result = setup.loop.run(progress)
-    document = metrics_document(setup, result)
-    outputs = RunOutputs(setup, result, document, out_dir)
+        on_stage: Callable[[str], None] | None = None, force: bool = False) -> RunOutputs:
+    """Build, simulate and write every output of one scenario (see the module docstring).
 
-    (out_dir / "scenario.yaml").write_text(loaded.text)
-    outputs.files["metrics"] = out_dir / "metrics.json"
-    outputs.files["metrics"].write_text(json.dumps(document, indent=2) + "\n")
-    options = loaded.config.outputs
+    The folder is checked and the disk estimated before the simulation starts. A
+    Ctrl-C during the simulation ends it as ``status: interrupted`` with its partial
+    outputs written; one while writing them removes the file in progress, keeps the
+    others and raises :class:`~fuzzy_sm.errors.Interrupted`.
+    """
+    setup = build(loaded)
+    out_dir = prepare_folder(Path(out_dir) if out_dir is not None else Path("runs") / loaded.name, loaded.name, force)
+    check_disk(setup, out_dir)
+    write_text(out_dir / "scenario.yaml", loaded.text)
+    log_folder = out_dir / LOG_FOLDER
+    try:
+        result = setup.loop.run(progress, log_folder=log_folder)
+        outputs = RunOutputs(setup, result, metrics_document(setup, result), out_dir)
+        outputs.files["scenario"] = out_dir / "scenario.yaml"
+        try:
+            _write_outputs(outputs, video and result.status != "interrupted", on_stage)
+        except KeyboardInterrupt:
+            raise Interrupted(f"{out_dir}: interrupted while writing the outputs; the folder has no run.json "
+                              "(incomplete): run the same command again") from None
+    except OSError as err:  # the streamed log could not be written
+        raise MachineError.from_os_error(err, log_folder, "cannot write the log") from None
+    finally:
+        remove([log_folder])
+    return outputs
+
+
+def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], None] | None) -> None:
+    """Every output after the simulation, cheap and valuable first; ``run.json`` last."""
+    setup, result, out_dir = outputs.setup, outputs.result, outputs.out_dir
+    loaded, options = setup.scenario, setup.scenario.config.outputs
+    outputs.files["metrics"] = write_text(out_dir / "metrics.json", json.dumps(outputs.metrics, indent=2) + "\n")
     if options.csv:
         outputs.files["trajectory"] = write_trajectory(result, out_dir / "trajectory.csv")
-    if options.plot and len(result.log):
+    if options.plot and len(result.log) and result.status != "interrupted":
         from .plots import plot_phase, plot_run
 
         if on_stage:
             on_stage("plot")
         title = f"{loaded.name}: {setup.controller.title}"
-        outputs.files["plot"] = plot_run(result, setup.plant, setup.controller, out_dir / "plot.png", title)
-        outputs.files["phase"] = plot_phase(result, setup.plant, out_dir / "phase.png", loaded.name)
+        with atomic_path(out_dir / "plot.png") as temporary:
+            plot_run(result, setup.plant, setup.controller, temporary, title)
+        with atomic_path(out_dir / "phase.png") as temporary:
+            plot_phase(result, setup.plant, temporary, loaded.name)
+        outputs.files["plot"], outputs.files["phase"] = out_dir / "plot.png", out_dir / "phase.png"
     if video and options.video.enabled and len(result.log):
-        from .render import render_video_anywhere
-
-        if on_stage:
-            on_stage("video")
-        cfg = options.video
-        path = out_dir / "video.mp4"
-        try:
-            outputs.video_frames, outputs.video_backend = render_video_anywhere(
-                setup.model, result.log.t, result.log.qpos, path, fps=cfg.fps, width=cfg.width,
-                height=cfg.height, camera=setup.camera)
-            outputs.files["video"] = path
-        except RuntimeError as err:
-            outputs.video_error = str(err)
+        _write_video(outputs, on_stage)
     # The log (exact, for reuse by `fuzzy-sm compare`) and, last, the stamp that marks the folder finished.
-    result.log.save(out_dir / "log.npz")
-    (out_dir / "run.json").write_text(json.dumps({**stamp(setup), "video": "video" in outputs.files,
-                                                  "status": result.status}, indent=2) + "\n")
-    return outputs
+    with atomic_path(out_dir / "log.npz") as temporary:
+        result.log.save(temporary)
+    result.log = LogFile.open(out_dir / "log.npz")  # the streamed files are about to go
+    outputs.files["log"] = out_dir / "log.npz"
+    write_text(out_dir / "run.json", json.dumps({**stamp(setup), "video": "video" in outputs.files,
+                                                 "status": result.status}, indent=2) + "\n")
+
+
+def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) -> None:
+    from .render import render_video_anywhere
+
+    if on_stage:
+        on_stage("video")
+    setup, log, cfg = outputs.setup, outputs.result.log, outputs.setup.scenario.config.outputs.video
+    path = outputs.out_dir / "video.mp4"
+    try:
+        with atomic_path(path) as temporary:
+            outputs.video_frames, outputs.video_backend = render_video_anywhere(
+                setup.model, log.t, log.qpos, temporary, fps=cfg.fps, width=cfg.width, height=cfg.height,
+                camera=setup.camera)
+        outputs.files["video"] = path
+    except RuntimeError as err:
+        outputs.video_error = str(err)

@@ -29,6 +29,7 @@ from pydantic import Discriminator, Field, Tag, ValidationError, field_validator
 
 from . import plants as plant_registry
 from .errors import InputError
+from .files import available_memory
 from .control import CONTROLLERS, Controller
 from .plants import ModelNotFoundError, ModelStructureError, Plant
 from .schema import ExpressionText, NonNegativeNumber, Number, PositiveNumber, Strict
@@ -57,6 +58,8 @@ class ScenarioError(InputError):
 
 
 Vector3 = tuple[Number, Number, Number]
+#: Default ceilings of ``simulation.max_steps`` and ``simulation.max_substeps``.
+MAX_STEPS, MAX_SUBSTEPS = 10_000_000, 10_000
 _NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
 
 
@@ -88,6 +91,11 @@ class SimulationConfig(Strict):
     timestep: PositiveNumber = 0.001
     control_period: PositiveNumber | None = None  # default: the time step
     integrator: Literal["Euler", "RK4", "implicit", "implicitfast"] = "RK4"
+    #: Ceilings on the size of a run, checked before it starts (docs/reliability.md): physics
+    #: steps in all (10^7: 10^4 s at 1 ms, hours of wall time) and per control period.
+    #: They catch a typo such as ``timestep: 1.0e-12``; raise them for a run that really needs more.
+    max_steps: Annotated[int, Field(gt=0)] = MAX_STEPS
+    max_substeps: Annotated[int, Field(gt=0)] = MAX_SUBSTEPS
 
 
 class VideoConfig(Strict):
@@ -505,9 +513,10 @@ def build(loaded: LoadedScenario) -> Setup:
         fail("plant.model", f"{model_path.name} does not realise the analytic {plant_cls.model_name}: {err}")
 
     sim = cfg.simulation
+    control_period = sim.control_period or sim.timestep
+    _check_run_size(sim, control_period, fail)
     model.opt.timestep = sim.timestep
     model.opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{sim.integrator.upper()}")
-    control_period = sim.control_period or sim.timestep
     ratio = control_period / sim.timestep
     if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         fail("simulation.control_period", f"expected a whole multiple of the time step {sim.timestep}")
@@ -681,6 +690,30 @@ def build(loaded: LoadedScenario) -> Setup:
     dependencies = (model_path, *(file.parent / r.scenario for r in _rms_references(cfg)))
     return Setup(loaded, model, model_path, plant, controller, loop, bands, camera, bool(random_signals),
                  tuple(Path(d).resolve() for d in dependencies))
+
+
+def _check_run_size(sim: SimulationConfig, control_period: float, fail) -> None:
+    """Refuse, before anything is built, a run over the ceilings of ``simulation`` (docs/reliability.md)."""
+    substeps = control_period / sim.timestep
+    if substeps > sim.max_substeps * (1 + 1e-9):
+        fail("simulation.control_period",
+             f"{substeps:.3g} physics steps per control period, over the ceiling simulation.max_substeps = "
+             f"{sim.max_substeps}; lengthen simulation.timestep, shorten the control period, or raise max_substeps")
+    steps = sim.duration / sim.timestep
+    if steps > sim.max_steps * (1 + 1e-9):
+        fail("simulation.duration",
+             f"{steps:.3g} physics steps, over the ceiling simulation.max_steps = {sim.max_steps}; shorten "
+             "simulation.duration, lengthen simulation.timestep, or raise simulation.max_steps")
+    samples = sim.duration / control_period
+    needed, available = samples * MEMORY_PER_SAMPLE, available_memory()
+    if available is not None and needed > available:
+        fail("simulation.duration",
+             f"the run needs about {needed / 1e9:.3g} GB of memory for its outputs ({samples:.3g} samples), "
+             f"and {available / 1e9:.3g} GB is available; shorten simulation.duration or lengthen the control period")
+
+
+#: Memory a streamed run holds per logged sample while it writes its outputs (measured; docs/reliability.md).
+MEMORY_PER_SAMPLE = 400
 
 
 _OUTPUT_METRICS = {"iae", "itae", "ise", "rmse", "settling_time", "overshoot", "late_max_error"}

@@ -13,7 +13,9 @@ The log is taken at the control rate: t, x, the reference, u, the disturbance
 signals, the controller's internal signals, and qpos (for the video). A run that
 turns non-finite or makes MuJoCo warn (MuJoCo resets an unstable simulation and
 carries on, which would otherwise hide the failure) stops there, keeping every
-sample recorded before it.
+sample recorded before it; so does a run whose parameter schedule leaves the
+model's domain (``invalid``) and one interrupted by Ctrl-C (``interrupted``). The
+log lives in memory or streams to disk (:mod:`fuzzy_sm.sim.log`).
 """
 
 from __future__ import annotations
@@ -22,96 +24,48 @@ import math
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import mujoco
 import numpy as np
 
 from ..control import Controller
+from ..errors import DomainError
 from ..plants import Plant
 from .disturbances import DisturbanceSet
+from .log import Log, LogFile, LogLayout, LogRecorder
 from .references import Reference
 from .variations import ParameterSchedule
 
 
-@dataclass
-class Log:
-    """Signals recorded at the control rate, one row per control instant."""
-
-    t: np.ndarray
-    x: np.ndarray
-    reference: np.ndarray
-    u: np.ndarray
-    disturbance: np.ndarray
-    signals: np.ndarray
-    qpos: np.ndarray
-    state_names: tuple[str, ...]
-    reference_names: tuple[str, ...]
-    input_names: tuple[str, ...]
-    disturbance_names: tuple[str, ...]
-    signal_names: tuple[str, ...]
-
-    def __len__(self) -> int:
-        return len(self.t)
-
-    def columns(self) -> tuple[list[str], np.ndarray]:
-        """Names and values of the trajectory table: t, x1..xn, u, then every logged signal."""
-        names = (["t", *self.state_names, *self.input_names, *self.reference_names,
-                  *self.disturbance_names, *self.signal_names])
-        values = np.column_stack([self.t, self.x, self.u, self.reference, self.disturbance, self.signals])
-        return names, values
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        for names, values in (
-            (("t",), self.t[:, None]),
-            (self.state_names, self.x),
-            (self.input_names, self.u),
-            (self.reference_names, self.reference),
-            (self.disturbance_names, self.disturbance),
-            (self.signal_names, self.signals),
-        ):
-            if name in names:
-                return values[:, names.index(name)]
-        raise KeyError(name)
-
-    def __contains__(self, name: str) -> bool:
-        try:
-            self[name]
-        except KeyError:
-            return False
-        return True
-
-    _ARRAYS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos")
-    _NAMES = ("state_names", "reference_names", "input_names", "disturbance_names", "signal_names")
-
-    def save(self, path) -> None:
-        """Every array and name, exactly (``np.savez_compressed``): what a reused run is read back from."""
-        np.savez_compressed(path, **{k: getattr(self, k) for k in self._ARRAYS},
-                            **{k: np.array(getattr(self, k), dtype=str) for k in self._NAMES})
-
-    @classmethod
-    def load(cls, path) -> "Log":
-        with np.load(path) as data:
-            return cls(**{k: data[k] for k in cls._ARRAYS}, **{k: tuple(str(v) for v in data[k]) for k in cls._NAMES})
-
-    def truncated(self, n: int) -> "Log":
-        return Log(self.t[:n], self.x[:n], self.reference[:n], self.u[:n], self.disturbance[:n],
-                   self.signals[:n], self.qpos[:n], self.state_names, self.reference_names,
-                   self.input_names, self.disturbance_names, self.signal_names)
+#: How a run ends: it ran its duration, it diverged (a limit, a non-finite control, MuJoCo
+#: instability), it left its model's domain (a parameter schedule), or it was interrupted (Ctrl-C).
+STATUSES = ("ok", "diverged", "invalid", "interrupted")
 
 
 @dataclass
 class RunResult:
-    log: Log
-    status: str  # "ok" or "diverged"
+    log: Log | LogFile
+    status: str  # one of STATUSES
     diverged_at: float | None = None
     message: str | None = None
     wall_time: float = 0.0
     physics_steps: int = 0
     timings: dict = field(default_factory=dict)
+    #: When a run that did not finish stopped (diverged, invalid or interrupted); ``None`` if it finished.
+    stopped_at: float | None = None
+
+    def __post_init__(self):
+        if self.stopped_at is None and self.diverged_at is not None:
+            self.stopped_at = self.diverged_at
 
     @property
     def diverged(self) -> bool:
         return self.status == "diverged"
+
+    @property
+    def finished(self) -> bool:
+        return self.status == "ok"
 
 
 class ClosedLoop:
@@ -160,84 +114,108 @@ class ClosedLoop:
         mujoco.mj_forward(self.model, self.data)
         self.controller.reset(())
 
-    def run(self, progress: Callable[[float], None] | None = None) -> RunResult:
-        """Run for the scenario's duration; ``progress(fraction)`` is called about 100 times."""
+    def layout(self) -> LogLayout:
+        """The names of the log's columns (see :mod:`fuzzy_sm.sim.log`)."""
+        plant = self.plant
+        return LogLayout(plant.state_names, plant.reference_names, plant.input_names, self.external_names,
+                         self.controller.signal_names, self.model.nq)
+
+    def run(self, progress: Callable[[float], None] | None = None, log_folder: Path | None = None) -> RunResult:
+        """Run for the scenario's duration; ``progress(fraction)`` is called about 100 times.
+
+        With ``log_folder`` the log streams to raw files there (the result's log is a
+        :class:`~fuzzy_sm.sim.log.LogFile`, and memory stays flat in the duration);
+        without, it is kept in memory. Ctrl-C ends the run as ``status: interrupted``
+        and a parameter leaving its domain as ``status: invalid``, each keeping the
+        samples recorded before it.
+        """
         self.reset()
+        recorder = LogRecorder(self.layout(), log_folder)
+        messages: list[str] = []
+        previous_handler = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(messages.append)
+        started = _time.perf_counter()
+        state = _RunState()
+        try:
+            with np.errstate(all="ignore"):  # non-finite values are caught below, not warned about
+                self._steps(recorder, state, messages, progress)
+        except KeyboardInterrupt:
+            state.stop("interrupted", state.t, f"interrupted at t = {state.t:.4f} s")
+        except DomainError as err:
+            state.stop("invalid", state.t, str(err))
+        except BaseException:
+            recorder.discard()
+            raise
+        finally:
+            mujoco.set_mju_user_warning(previous_handler)
+        wall = _time.perf_counter() - started
+        if progress is not None and state.status == "ok":
+            progress(1.0)
+        try:
+            log = recorder.finish(state.recorded)
+        except BaseException:
+            recorder.discard()
+            raise
+        diverged_at = state.stopped_at if state.status == "diverged" else None
+        return RunResult(log, state.status, diverged_at, state.message, wall, state.recorded * self.substeps,
+                         stopped_at=state.stopped_at)
+
+    def _steps(self, recorder: LogRecorder, state: "_RunState", messages: list[str],
+               progress: Callable[[float], None] | None) -> None:
+        """The control periods of a run, recorded into ``recorder``; a stop is noted in ``state``."""
         model, data, plant, controller = self.model, self.data, self.plant, self.controller
         n, sub, dt, tc = self.n_control, self.substeps, self.timestep, self.control_period
         undisturbed = self.disturbances.empty and not self.schedule and not self.passive
         external = self._external
-
-        log = Log(
-            t=np.zeros(n), x=np.zeros((n, plant.n_states)), reference=np.zeros((n, len(plant.reference_names))),
-            u=np.zeros((n, plant.n_inputs)), disturbance=np.zeros((n, len(self.external_names))),
-            signals=np.zeros((n, len(controller.signal_names))), qpos=np.zeros((n, model.nq)),
-            state_names=plant.state_names, reference_names=plant.reference_names, input_names=plant.input_names,
-            disturbance_names=self.external_names, signal_names=controller.signal_names,
-        )
         qpos, qvel, ctrl, warnings = data.qpos, data.qvel, data.ctrl, data.warning.number
         observe, reference, compute = plant.observe, self.reference, controller.compute
         report_every = max(1, n // 100)
         limits = self.limits
-
-        messages: list[str] = []
-        previous_handler = mujoco.get_mju_user_warning()
-        mujoco.set_mju_user_warning(messages.append)
-        status, diverged_at, message = "ok", None, None
-        recorded = 0
-        started = _time.perf_counter()
-        try:
-            with np.errstate(all="ignore"):  # non-finite values are caught below, not warned about
-                for k in range(n):
-                    t = round(k * tc, 12)  # k dt without the float noise of the product
-                    x = observe(qpos, qvel)
-                    if limits:
-                        broken = next((limit for limit in limits if not limit[2] <= x[limit[0]] <= limit[3]), None)
-                        if broken is not None:
-                            i, name, lo, hi, reason = broken
-                            status, diverged_at = "diverged", t
-                            message = f"{name} = {x[i]:.4g} left its limits [{lo:.4g}, {hi:.4g}] at t = {t:.4f} s"
-                            if reason:
-                                message = f"{reason}: {message}"
-                            break
-                    r = reference(t)
-                    u = compute(t, x, r)
-                    if not math.isfinite(u.sum()):  # a sum is non-finite iff some element is
-                        status, diverged_at = "diverged", t
-                        message = f"the control became non-finite at t = {t:.4f} s"
-                        break
-                    ctrl[:] = u
-                    log.t[k] = t
-                    log.x[k] = x
-                    log.reference[k] = r.value
-                    log.u[k] = u
-                    log.signals[k] = controller.signals
-                    log.qpos[k] = qpos
-                    recorded = k + 1
-                    step = k * sub
-                    for j in range(sub):
-                        if not undisturbed:
-                            values = external(step + j, t + j * dt, x if j == 0 else observe(qpos, qvel))
-                            if j == 0:
-                                log.disturbance[k] = values
-                        mujoco.mj_step(model, data)
-                    # MuJoCo resets an unstable simulation and carries on; its
-                    # warning counters are the only trace. The sample at t was
-                    # taken before the unstable step and is kept.
-                    if warnings.any():
-                        status, diverged_at = "diverged", t + tc
-                        detail = messages[-1].strip() if messages else "non-finite state"
-                        message = f"MuJoCo became unstable at t = {t + tc:.4f} s: {detail}"
-                        break
-                    if progress is not None and k % report_every == 0:
-                        progress(k / n)
-        finally:
-            mujoco.set_mju_user_warning(previous_handler)
-        wall = _time.perf_counter() - started
-        if progress is not None and status == "ok":
-            progress(1.0)
-        result_log = log if recorded == n else log.truncated(recorded)
-        return RunResult(result_log, status, diverged_at, message, wall, recorded * sub)
+        log_t, log_x, log_r, log_u = recorder.t, recorder.x, recorder.reference, recorder.u
+        log_d, log_s, log_q = recorder.disturbance, recorder.signals, recorder.qpos
+        for k in range(n):
+            t = round(k * tc, 12)  # k dt without the float noise of the product
+            state.t = t
+            x = observe(qpos, qvel)
+            if limits:
+                broken = next((limit for limit in limits if not limit[2] <= x[limit[0]] <= limit[3]), None)
+                if broken is not None:
+                    i, name, lo, hi, reason = broken
+                    message = f"{name} = {x[i]:.4g} left its limits [{lo:.4g}, {hi:.4g}] at t = {t:.4f} s"
+                    state.stop("diverged", t, f"{reason}: {message}" if reason else message)
+                    return
+            r = reference(t)
+            u = compute(t, x, r)
+            if not math.isfinite(u.sum()):  # a sum is non-finite iff some element is
+                state.stop("diverged", t, f"the control became non-finite at t = {t:.4f} s")
+                return
+            ctrl[:] = u
+            row = recorder.row()
+            log_t[row] = t
+            log_x[row] = x
+            log_r[row] = r.value
+            log_u[row] = u
+            log_s[row] = controller.signals
+            log_q[row] = qpos
+            # The sample counts once its row is whole (its disturbance values come with the first step).
+            state.recorded = k + 1 if undisturbed else k
+            step = k * sub
+            for j in range(sub):
+                if not undisturbed:
+                    values = external(step + j, t + j * dt, x if j == 0 else observe(qpos, qvel))
+                    if j == 0:
+                        log_d[row] = values
+                        state.recorded = k + 1
+                mujoco.mj_step(model, data)
+            # MuJoCo resets an unstable simulation and carries on; its
+            # warning counters are the only trace. The sample at t was
+            # taken before the unstable step and is kept.
+            if warnings.any():
+                detail = messages[-1].strip() if messages else "non-finite state"
+                state.stop("diverged", t + tc, f"MuJoCo became unstable at t = {t + tc:.4f} s: {detail}")
+                return
+            if progress is not None and k % report_every == 0:
+                progress(k / n)
 
     def _external(self, step: int, t: float, x: np.ndarray) -> np.ndarray:
         """Everything acting on the plant besides the control, for one physics step, in this
@@ -250,3 +228,17 @@ class ClosedLoop:
             data.qfrc_applied[:] = plant.passive_force(data.qpos, data.qvel)
         values = self.disturbances.apply(step, t, x, data.qpos, data)
         return np.concatenate([values, parameters]) if self.schedule else values
+
+
+@dataclass
+class _RunState:
+    """Where a run is, and how it ended (the loop notes a stop here and returns)."""
+
+    t: float = 0.0
+    recorded: int = 0
+    status: str = "ok"
+    stopped_at: float | None = None
+    message: str | None = None
+
+    def stop(self, status: str, t: float, message: str) -> None:
+        self.status, self.stopped_at, self.message = status, t, message
