@@ -15,6 +15,30 @@ import numpy as np  # noqa: E402
 
 from .sim.loop import RunResult  # noqa: E402
 
+#: Samples a line keeps before it is reduced to its envelope: far more than a figure has pixels.
+MAX_LINE_SAMPLES = 40_000
+
+
+def envelope(*series: np.ndarray, max_samples: int = MAX_LINE_SAMPLES) -> np.ndarray | slice:
+    """Indices that keep every series' look at plot resolution: in each of ``max_samples // 2``
+    equal buckets of samples, the first sample and those where a series is smallest and largest.
+
+    A long run (300 s at 1 ms is 300,000 samples a line) is drawn from a few tens of
+    thousands of points, so a figure's memory does not grow with the run; a short
+    run keeps every sample (``slice(None)``).
+    """
+    n = len(series[0])
+    if n <= max_samples:
+        return slice(None)
+    buckets = max(1, max_samples // (1 + 2 * len(series)))
+    edges = np.linspace(0, n, buckets + 1).astype(int)
+    keep = [edges[:-1], [n - 1]]
+    for values in series:
+        values = np.where(np.isfinite(values), values, 0.0)
+        keep.append(edges[:-1] + np.fromiter((values[a:b].argmin() for a, b in zip(edges[:-1], edges[1:])), int, buckets))
+        keep.append(edges[:-1] + np.fromiter((values[a:b].argmax() for a, b in zip(edges[:-1], edges[1:])), int, buckets))
+    return np.unique(np.concatenate(keep))
+
 
 def plot_run(result: RunResult, plant, controller, path: Path, title: str) -> Path:
     log = result.log
@@ -36,7 +60,9 @@ def plot_run(result: RunResult, plant, controller, path: Path, title: str) -> Pa
     t = log.t
     for ax, (panel_title, lines) in zip(axes[:, 0], panels):
         for name, label, style in lines:
-            ax.plot(t, log[name], label=label, **style)
+            values = log[name]  # one column at a time: a long log is never whole in memory
+            keep = envelope(values)
+            ax.plot(t[keep], values[keep], label=label, **style)
         ax.set_title(panel_title, fontsize=9, loc="left")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="upper right", ncol=min(3, len(lines)))
@@ -89,9 +115,13 @@ def plot_comparison(runs, path: Path, title: str, late_window: float = 10.0, ban
                 else:
                     values = log[name][keep]
                 marker = f" (DIVERGED at {result.diverged_at:.3f} s)" if result.diverged else ""
-                ax.plot(t, values, lw=1.0, color=colors[i % len(colors)], label=f"{label}{marker}")
+                drawn = envelope(values)
+                ax.plot(t[drawn], values[drawn], lw=1.0, color=colors[i % len(colors)], label=f"{label}{marker}")
                 if tracking and not late and i == 0:
-                    ax.plot(t, log[reference][keep], lw=0.9, ls="--", color="k", label=f"{reference} (reference)")
+                    reference_values = log[reference][keep]
+                    drawn = envelope(reference_values)
+                    ax.plot(t[drawn], reference_values[drawn], lw=0.9, ls="--", color="k",
+                            label=f"{reference} (reference)")
             if log_scale:
                 ax.set_yscale("log")
                 for band in bands:
@@ -122,7 +152,8 @@ def plot_phase(result: RunResult, plant, path: Path, title: str) -> Path:
         e = log[output] - log[ref]
         reference_rate = np.gradient(log[ref], log.t) if len(log) > 1 else 0 * e
         e_dot = log[rate] - reference_rate
-        ax.plot(e, e_dot, lw=0.9)
+        keep = envelope(e, e_dot)
+        ax.plot(e[keep], e_dot[keep], lw=0.9)
         ax.plot(e[:1], e_dot[:1], "o", color="tab:green", label="start")
         ax.plot(e[-1:], e_dot[-1:], "s", color="tab:red", label="end")
         ax.axhline(0, color="grey", lw=0.6)

@@ -712,8 +712,9 @@ def _check_run_size(sim: SimulationConfig, control_period: float, fail) -> None:
              f"and {available / 1e9:.3g} GB is available; shorten simulation.duration or lengthen the control period")
 
 
-#: Memory a streamed run holds per logged sample while it writes its outputs (measured; docs/reliability.md).
-MEMORY_PER_SAMPLE = 400
+#: Memory a streamed run holds per logged sample while it writes its outputs: about 80 bytes measured
+#: on cartpole_hfsmc (30 s against 300 s), with a margin for wider logs (docs/reliability.md).
+MEMORY_PER_SAMPLE = 200
 
 
 _OUTPUT_METRICS = {"iae", "itae", "ise", "rmse", "settling_time", "overshoot", "late_max_error"}

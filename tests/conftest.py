@@ -38,3 +38,23 @@ def readme_table(root, first_row_label):
         cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip().strip("|"))]
         rows[cells[0]] = cells[1:]
     return rows
+
+
+def _repository_files() -> set[str]:
+    """Every file of the repository a test could litter, ignoring caches and the virtualenv."""
+    skip = {".git", ".venv", ".pytest_cache", "__pycache__", ".ruff_cache"}
+    found = set()
+    for path in ROOT.rglob("*"):
+        parts = path.relative_to(ROOT).parts
+        if not skip.intersection(parts) and not parts[0].endswith(".egg-info") and parts[0] not in (".gl", ".whl"):
+            found.add(path.relative_to(ROOT).as_posix())
+    return found
+
+
+@pytest.fixture(autouse=True, scope="session")
+def no_test_leaves_files_in_the_repository():
+    """Tests write only into their temporary folders (issue 12): the repository is unchanged after the session."""
+    before = _repository_files()
+    yield
+    appeared = sorted(_repository_files() - before)
+    assert not appeared, f"tests left files in the repository: {appeared[:10]}"
