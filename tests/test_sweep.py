@@ -86,6 +86,26 @@ def test_a_batch_member_equals_the_same_run_alone_bit_for_bit(name, path, values
         assert np.array_equal(member.log.x, alone.log.x) and np.array_equal(member.log.u, alone.log.u)
 
 
+def test_stopped_members_are_frozen_and_the_others_still_equal_their_runs_alone():
+    # run 1 leaves its limits at 23 ms (stepped on with u = 0, MuJoCo warned 1 ms later), run 2 makes
+    # MuJoCo unstable at 6 ms, run 3 falls past its limits at 0.138 s; runs 0 and 4 go on to the end
+    loaded = variants("cartpole_lqr", [{}, {"disturbances[0].scale": 50}, {"disturbances[0].scale": 5000},
+                                       {"initial_state[0]": 1.5}, {"plant.pole_mass": 0.2}], duration=0.6)
+    loop = BatchLoop([build(s) for s in loaded], nthread=2)
+    batched = loop.run()
+    assert [r.status for r in batched] == ["ok", "diverged", "diverged", "diverged", "ok"]
+    assert "MuJoCo became unstable at t = 0.0060 s: Nan, Inf or huge value in QACC" in batched[2].message
+    for scenario, member in zip(loaded, batched):
+        alone = build(scenario).loop.run()
+        assert (member.status, member.diverged_at, member.message) == (alone.status, alone.diverged_at, alone.message)
+        assert np.array_equal(member.log.x, alone.log.x) and np.array_equal(member.log.u, alone.log.u)
+    # frozen where they stopped: not one step after it, so no warning after it either
+    time_now = loop.batch.bind("time")
+    assert time_now[0] == time_now[4] == pytest.approx(0.6)
+    assert (time_now[1], time_now[3]) == (pytest.approx(0.023), pytest.approx(0.138))
+    assert loop.batch.warning[:, :, 1].sum(axis=-1).tolist() == [0, 0, 1, 0, 0]
+
+
 def test_a_sweep_member_equals_the_scenario_run_alone_with_its_seed(tmp_path):
     base = load_scenario(SCENARIOS / "arm_vsc.yaml")
     config = SweepConfig(vary={"plant.link1_mass": Spec(uniform=(2.5, 3.5))}, runs=3)

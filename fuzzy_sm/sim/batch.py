@@ -128,7 +128,10 @@ class BatchLoop:
 
     Returns one :class:`~fuzzy_sm.sim.loop.RunResult` per run. The logs keep the
     states, the control and the controller's ``metric_signals`` (what the metrics
-    need), at the control rate.
+    need), at the control rate. A run that stops (left its limits, a non-finite
+    control, MuJoCo unstable) is frozen where it stopped: the batch steps only the
+    runs still going, so a stopped run neither moves nor warns, and the others are
+    bit for bit what they would be alone.
     """
 
     def __init__(self, setups: Sequence, nthread: int = 0):
@@ -202,47 +205,67 @@ class BatchLoop:
         report_every = max(1, n // 100)
         started = time.perf_counter()
 
+        stepping = None  # the simulations batch.step advances: None (all) until one stops
+
         def stop(mask, t, samples, message):
+            nonlocal stepping
             for i in np.flatnonzero(mask & alive):
                 status[i], diverged_at[i], recorded[i], messages[i] = "diverged", t, samples, message(i)
             alive[mask] = False
+            stepping = np.flatnonzero(alive).astype(np.int32)  # found once per stop, not once per step
 
-        with np.errstate(all="ignore"):
-            for k in range(n):
-                t = round(k * tc, 12)
-                x = plant.observe(qpos, qvel)
-                for i_state, name, lo, hi, reason in limits:
-                    value = x[:, i_state]
-                    broken = ~((value >= lo) & (value <= hi))
-                    if broken.any():
-                        stop(broken, t, k, lambda i, name=name, lo=lo, hi=hi, reason=reason, value=value: (
-                            (f"{reason}: " if reason else "")
-                            + f"{name} = {value[i]:.4g} left its limits [{lo:.4g}, {hi:.4g}] at t = {t:.4f} s"))
-                r = reference(t)
-                u = controller.compute(t, x, r)
-                bad = ~np.isfinite(u).all(axis=-1)
-                if bad.any():
-                    stop(bad, t, k, lambda i: f"the control became non-finite at t = {t:.4f} s")
-                u = np.where(alive[:, None], u, 0.0)
-                ctrl[:] = u
-                log_t[k] = t
-                log_x[:, k], log_u[:, k], log_ref[k] = x, u, r.value
-                if keep:
-                    log_s[:, k] = controller.signals[:, keep]
-                for j in range(sub):
-                    if external:
-                        xj = x if j == 0 else plant.observe(qpos, qvel)
-                        if self.passive:
-                            qfrc[:] = plant.passive_force(qpos, qvel)
-                        disturbances.apply(k * sub + j, t + j * dt, xj, qpos, None, xfrc)
-                    batch.step()
-                unstable = warning_counts.sum(axis=-1) > 0
-                if (unstable & alive).any():
-                    stop(unstable, t + tc, k + 1, lambda i: f"MuJoCo became unstable at t = {t + tc:.4f} s")
-                if not alive.any():
-                    break
-                if progress is not None and k % report_every == 0:
-                    progress(k / n)
+        # MuJoCo's warnings (an unstable simulation) come to this list, from the batch's threads,
+        # instead of the terminal and a MUJOCO_LOG.TXT in the working directory; the warning
+        # counters say which simulation warned.
+        warned: list[str] = []
+        seen = 0
+        previous_handler = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(warned.append)
+        try:
+            with np.errstate(all="ignore"):
+                for k in range(n):
+                    t = round(k * tc, 12)
+                    x = plant.observe(qpos, qvel)
+                    for i_state, name, lo, hi, reason in limits:
+                        value = x[:, i_state]
+                        broken = ~((value >= lo) & (value <= hi))
+                        if broken.any():
+                            stop(broken, t, k, lambda i, name=name, lo=lo, hi=hi, reason=reason, value=value: (
+                                (f"{reason}: " if reason else "")
+                                + f"{name} = {value[i]:.4g} left its limits [{lo:.4g}, {hi:.4g}] at t = {t:.4f} s"))
+                    r = reference(t)
+                    u = controller.compute(t, x, r)
+                    bad = ~np.isfinite(u).all(axis=-1)
+                    if bad.any():
+                        stop(bad, t, k, lambda i: f"the control became non-finite at t = {t:.4f} s")
+                    u = np.where(alive[:, None], u, 0.0)
+                    ctrl[:] = u
+                    log_t[k] = t
+                    log_x[:, k], log_u[:, k], log_ref[k] = x, u, r.value
+                    if keep:
+                        log_s[:, k] = controller.signals[:, keep]
+                    for j in range(sub):
+                        if external:
+                            xj = x if j == 0 else plant.observe(qpos, qvel)
+                            if self.passive:
+                                qfrc[:] = plant.passive_force(qpos, qvel)
+                            disturbances.apply(k * sub + j, t + j * dt, xj, qpos, None, xfrc)
+                        batch.step(stepping)
+                    # MuJoCo resets an unstable simulation and carries on; its warning
+                    # counters are the only trace (as in the single-run loop).
+                    unstable = warning_counts.sum(axis=-1) > 0
+                    if (unstable & alive).any():
+                        said = {text.strip() for text in warned[seen:]}
+                        seen = len(warned)
+                        stop(unstable, t + tc, k + 1, lambda i, said=said: (
+                            f"MuJoCo became unstable at t = {t + tc:.4f} s: "
+                            + (next(iter(said)) if len(said) == 1 else _warning_name(batch.warning[i]))))
+                    if not alive.any():
+                        break
+                    if progress is not None and k % report_every == 0:
+                        progress(k / n)
+        finally:
+            mujoco.set_mju_user_warning(previous_handler)
         wall = time.perf_counter() - started
         names = [controller.signal_names[i] for i in keep]
         results = []
@@ -255,6 +278,17 @@ class BatchLoop:
             results.append(RunResult(log, str(status[i]), float(diverged_at[i]) if diverged else None,
                                      messages[i], wall / B, m * sub))
         return results
+
+
+def _warning_name(counters: np.ndarray) -> str:
+    """The first warning a simulation raised, from its ``(mjNWARNING, 2)`` counters (lastinfo, number).
+
+    Used where the texts MuJoCo wrote cannot be told apart between the simulations that warned.
+    """
+    kind = int(np.flatnonzero(counters[:, 1])[0]) if counters[:, 1].any() else None
+    if kind is None:
+        return "non-finite state"
+    return f"{mujoco.mjtWarning(kind).name} (info {int(counters[kind, 0])})"
 
 
 def run_one_by_one(setups: Sequence) -> list[RunResult]:
