@@ -276,6 +276,7 @@ def command_sweep(args) -> int:
         print(err, file=sys.stderr)
         return EXIT_BAD_INPUT
     folder = args.out or Path("runs") / "sweeps" / name
+    sweeps.ensure_writable_folder(folder)  # a read-only disk, a file in the way: one line before any run
     progress = Progress(TextColumn("sweep {task.description}"), BarColumn(), MofNCompleteColumn(),
                         TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
                         console=console, disable=not console.is_terminal)
@@ -294,12 +295,12 @@ def command_sweep(args) -> int:
         try:
             store = sweeps.run_sweep(the_plan, folder, backend=args.backend, jobs=args.jobs, nthread=args.threads,
                                      address=args.address, fresh=args.fresh, on_chunk=chunk_done)
-        except sweeps.SweepError as err:
-            print(err, file=sys.stderr)
-            return EXIT_BAD_INPUT
-        except Exception as err:  # a worker failed: what the others finished is already saved
-            print(f"sweep stopped: {type(err).__name__}: {err}; the finished runs are kept in "
-                  f"{folder / 'results.csv'}, and the same command runs the rest", file=sys.stderr)
+        except FuzzySmError:
+            raise  # bad input, a fault of the disk, Ctrl-C: one line and its exit code, from main
+        except Exception as err:  # a bug in a worker: what the others finished is already saved
+            reason = " ".join(str(err).split())
+            print(f"sweep stopped: {type(err).__name__}: {reason}; {len(ResultStore(folder).done)} finished runs "
+                  f"are kept in {folder / 'results.csv'}, and the same command runs the rest", file=sys.stderr)
             return EXIT_FAILURE
     columns = store.columns or []
     metrics = config.metrics or sweeps.default_metrics(columns)

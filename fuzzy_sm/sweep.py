@@ -17,6 +17,7 @@ already there. Ray ships chunks as scenario text and seeds, never MuJoCo objects
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import hashlib
 import io
@@ -25,6 +26,8 @@ import json
 import math
 import os
 import re
+import signal
+import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -36,7 +39,7 @@ import numpy as np
 import yaml
 from pydantic import Field, ValidationError, model_validator
 
-from .errors import InputError
+from .errors import Interrupted, InputError, MachineError
 from .schema import Number, PositiveNumber, Strict
 
 GRID_KINDS = ("values", "linspace", "logspace")
@@ -286,7 +289,8 @@ def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, 
 
 # --- results that are never lost --------------------------------------------------------
 class ResultStore:
-    """``results.csv``: appended one chunk per write; a torn last line (killed mid-write) is dropped on reopen."""
+    """``results.csv``: appended one chunk per write, whole or not at all; a torn last line (killed mid-write)
+    is dropped on reopen. A machine fault (a full or read-only disk) is a :class:`MachineError`."""
 
     def __init__(self, folder: Path):
         self.folder = Path(folder)
@@ -297,11 +301,14 @@ class ResultStore:
             self._recover()
 
     def _recover(self) -> None:
-        raw = self.path.read_bytes()
-        if raw and not raw.endswith(b"\n"):  # a write cut short: keep the complete lines only
-            raw = raw[: raw.rfind(b"\n") + 1]
-            with self.path.open("r+b") as handle:
-                handle.truncate(len(raw))
+        try:
+            raw = self.path.read_bytes()
+            if raw and not raw.endswith(b"\n"):  # a write cut short: keep the complete lines only
+                raw = raw[: raw.rfind(b"\n") + 1]
+                with self.path.open("r+b") as handle:
+                    handle.truncate(len(raw))
+        except OSError as err:
+            raise MachineError.from_os_error(err, self.path) from None
         reader = csv.DictReader(io.StringIO(raw.decode()))
         self.columns = reader.fieldnames
         self.rows = [row for row in reader if None not in row.values() and len(row) == len(self.columns or [])]
@@ -311,37 +318,108 @@ class ResultStore:
         return {int(r["run"]) for r in self.rows}
 
     def append(self, rows: list[dict]) -> None:
+        """Save one chunk's rows; Ctrl-C meanwhile waits until they are saved (or not at all, on a fault)."""
         if not rows:
             return
         keys = list(dict.fromkeys(k for r in rows for k in r))
         new_columns = [k for k in keys if k not in (self.columns or [])]
         rows = [{k: str("" if row.get(k) is None else row.get(k)) for k in keys} for row in rows]
-        if self.columns is not None and new_columns:
-            # Another scenario (or an invalid run's short row) brought columns the header lacks: widen
-            # the file once, written aside and renamed over it, so that a kill leaves one whole file.
-            self.columns += new_columns
-            self.rows = [{k: r.get(k, "") for k in self.columns} for r in self.rows]
-            self._write(self.rows + rows, replace=True)
-        else:
-            self.columns = self.columns or keys
-            self._write(rows, replace=False)
-        self.rows += [{k: r.get(k, "") for k in self.columns} for r in rows]
+        with _ctrl_c_deferred():
+            try:
+                if self.columns is not None and new_columns:
+                    # Another scenario (or an invalid run's short row) brought columns the header lacks: widen
+                    # the file once, written aside and renamed over it, so that a kill leaves one whole file.
+                    columns = self.columns + new_columns
+                    earlier = [{k: r.get(k, "") for k in columns} for r in self.rows]
+                    self._write(columns, earlier + rows, replace=True)
+                    self.columns, self.rows = columns, earlier
+                else:
+                    self._write(self.columns or keys, rows, replace=False)
+                    self.columns = self.columns or keys
+            except OSError as err:
+                raise MachineError.from_os_error(err, self.path, "cannot save the finished runs") from None
+            self.rows += [{k: r.get(k, "") for k in self.columns} for r in rows]
 
-    def _write(self, rows: list[dict], replace: bool) -> None:
+    def _write(self, columns: list[str], rows: list[dict], replace: bool) -> None:
         buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=self.columns, restval="", lineterminator="\n")
+        writer = csv.DictWriter(buffer, fieldnames=columns, restval="", lineterminator="\n")
         if replace or not self.path.exists() or self.path.stat().st_size == 0:
             writer.writeheader()
         writer.writerows(rows)
-        target = self.path.with_suffix(".csv.partial") if replace else self.path
-        fd = os.open(target, os.O_WRONLY | os.O_CREAT | (os.O_TRUNC if replace else os.O_APPEND), 0o644)
-        try:
-            os.write(fd, buffer.getvalue().encode())  # one write per chunk
-            os.fsync(fd)
-        finally:
-            os.close(fd)
+        data = buffer.getvalue().encode()
         if replace:
-            os.replace(target, self.path)
+            partial = self.path.with_suffix(".csv.partial")
+            try:
+                _write_file(partial, data, os.O_TRUNC)
+                os.replace(partial, self.path)
+            except OSError:
+                partial.unlink(missing_ok=True)
+                raise
+        else:
+            _write_file(self.path, data, os.O_APPEND)
+
+
+def _write_file(path: Path, data: bytes, mode: int) -> None:
+    """Write ``data`` to ``path`` (appended or truncated, by ``mode``) and fsync it; on a fault (a full
+    disk, say) the file is cut back to its size before, so that it never ends in half a chunk."""
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | mode, 0o644)
+    try:
+        size = os.fstat(fd).st_size
+        try:
+            _write_all(fd, data)
+            os.fsync(fd)
+        except OSError:
+            with contextlib.suppress(OSError):
+                os.ftruncate(fd, size)
+            raise
+    finally:
+        os.close(fd)
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    """``os.write`` until every byte is written (a regular file may take fewer on a nearly full disk)."""
+    view = memoryview(data)
+    while view:
+        view = view[os.write(fd, view):]
+
+
+@contextlib.contextmanager
+def _ctrl_c_deferred():
+    """Hold Ctrl-C until the block ends, then raise it: what the block writes is written whole.
+
+    Only the main thread receives signals (and may set their handlers); elsewhere this does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda number, frame: caught.append((number, frame)))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if caught and callable(previous):
+            previous(*caught[0])  # the default handler raises KeyboardInterrupt
+
+
+def ensure_writable_folder(folder: Path) -> Path:
+    """Create ``folder`` and write and remove a probe file in it, before anything is simulated.
+
+    A read-only disk, a file in the way or a missing permission is a :class:`MachineError`
+    naming the path and the OS's reason.
+    """
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise MachineError.from_os_error(err, folder, "cannot create the folder") from None
+    probe = folder / f".fuzzy-sm-probe-{os.getpid()}"
+    try:
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644))
+        probe.unlink()
+    except OSError as err:
+        raise MachineError.from_os_error(err, folder, "cannot write there") from None
+    return folder
 
 
 # --- the sweep ------------------------------------------------------------------------
@@ -419,18 +497,26 @@ def _chunk_size(loaded, requested: int | None, pending: int, workers: int) -> in
 def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, nthread: int = 0,
               address: str | None = None, fresh: bool = False,
               on_chunk: Callable[[int, int, float], None] | None = None) -> ResultStore:
-    """Run every pending run of the plan; ``on_chunk(done, total, elapsed)`` after each chunk."""
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
+    """Run every pending run of the plan; ``on_chunk(done, total, elapsed)`` after each chunk.
+
+    Ctrl-C keeps the finished chunks, discards the chunks in progress and raises
+    :class:`~fuzzy_sm.errors.Interrupted`; a fault of the disk raises :class:`~fuzzy_sm.errors.MachineError`,
+    checked before the first run too.
+    """
+    folder = ensure_writable_folder(folder)
     stamp = {"name": p.name, "fingerprint": fingerprint(p), "runs": len(p.rows),
              "scenarios": [_relative(s.path) for s in p.scenarios], "sweep": json.loads(p.config.model_dump_json())}
     meta = folder / "sweep.json"
-    if fresh:
-        for stale in (folder / "results.csv", meta):
-            stale.unlink(missing_ok=True)
-    elif meta.exists() and json.loads(meta.read_text()).get("fingerprint") != stamp["fingerprint"]:
-        raise SweepError(f"{folder} holds another sweep (different scenarios or definition); use --fresh or another --out")
-    meta.write_text(json.dumps(stamp, indent=2) + "\n")
+    try:
+        if fresh:
+            for stale in (folder / "results.csv", meta):
+                stale.unlink(missing_ok=True)
+        elif meta.exists() and _read_json(meta).get("fingerprint") != stamp["fingerprint"]:
+            raise SweepError(f"{folder} holds another sweep (different scenarios or definition); "
+                             "use --fresh or another --out")
+        meta.write_text(json.dumps(stamp, indent=2) + "\n")
+    except OSError as err:
+        raise MachineError.from_os_error(err) from None
     store = ResultStore(folder)
     pending = [r for r in p.rows if r[0] not in store.done]
     chunks, workers = [], jobs if backend == "local" else _ray_workers(address)
@@ -449,19 +535,68 @@ def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, n
 
     payloads = [(loaded.text, str(loaded.path), [(run, seed, overrides) for run, _, seed, overrides in rows])
                 for loaded, rows in chunks]
-    if backend == "ray":
-        _run_on_ray(payloads, address, finished)
-    elif jobs > 1:
-        from concurrent.futures import ProcessPoolExecutor, as_completed
+    try:
+        if backend == "ray":
+            _run_on_ray(payloads, address, finished)
+        elif jobs > 1:
+            from concurrent.futures import as_completed
 
-        with ProcessPoolExecutor(max_workers=jobs, initializer=_single_threaded) as pool:
-            futures = [pool.submit(execute_chunk, *payload, 1) for payload in payloads]
-            _save_as_they_finish((f.result for f in as_completed(futures)), finished,
-                                 stop=lambda: [f.cancel() for f in futures])
-    else:
-        for payload in payloads:
-            finished(execute_chunk(*payload, nthread))
+            with worker_pool(jobs, _single_threaded) as pool:
+                futures = [pool.submit(execute_chunk, *payload, 1) for payload in payloads]
+                _save_as_they_finish((f.result for f in as_completed(futures)), finished,
+                                     stop=lambda: [f.cancel() for f in futures])
+        else:
+            for payload in payloads:
+                finished(execute_chunk(*payload, nthread))
+    except KeyboardInterrupt:
+        raise Interrupted(f"{store.path}: interrupted; {len(store.done)} of {total} runs are kept there (the chunks in "
+                          "progress were discarded); the same command runs the rest") from None
     return store
+
+
+def _read_json(path: Path) -> dict:
+    """A JSON file written by an earlier sweep, or ``{}`` if it is not one (then it counts as another sweep's)."""
+    try:
+        document = json.loads(path.read_text())
+    except ValueError:
+        return {}
+    return document if isinstance(document, dict) else {}
+
+
+@contextlib.contextmanager
+def worker_pool(jobs: int, initializer: Callable[[], None] | None = None):
+    """A process pool whose workers leave Ctrl-C to this process, and end with the block.
+
+    A terminal sends Ctrl-C to every process of its group; the workers ignore it, so
+    that this process alone decides (no traceback from a worker). Leaving the block
+    early (Ctrl-C, a failure) ends the workers at once, discarding what they were running.
+    """
+    from concurrent.futures import ProcessPoolExecutor
+
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=_start_worker, initargs=(initializer,))
+    try:
+        yield pool
+    except BaseException:
+        _end_workers(pool)
+        raise
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _start_worker(initializer: Callable[[], None] | None) -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if initializer is not None:
+        initializer()
+
+
+def _end_workers(pool) -> None:
+    """Terminate a pool's worker processes (Python 3.14's ``terminate_workers``; before it, its process table)."""
+    if hasattr(pool, "terminate_workers"):
+        pool.terminate_workers()
+        return
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        with contextlib.suppress(OSError, ValueError):
+            process.terminate()
 
 
 def _save_as_they_finish(outcomes, finished, stop=lambda: None) -> None:
@@ -520,7 +655,13 @@ def _run_on_ray(payloads, address: str | None, finished) -> None:
             ready, pending = ray.wait(pending, num_returns=1)
             yield lambda ref=ready[0]: ray.get(ref)
 
-    _save_as_they_finish(outcomes(), finished)
+    try:
+        _save_as_they_finish(outcomes(), finished)
+    except BaseException:  # Ctrl-C, or saving failed: the chunks still out are discarded, as by the local pool
+        for ref in pending:
+            with contextlib.suppress(Exception):
+                ray.cancel(ref, force=True)
+        raise
 
 
 # --- what a sweep says --------------------------------------------------------------------
