@@ -166,6 +166,9 @@ def command_compare(args) -> int:
         print("fuzzy-sm compare: two scenarios share a name (their output folders would collide)", file=sys.stderr)
         return EXIT_BAD_INPUT
     out = args.out or Path("runs") / ("compare_" + "_vs_".join(names))
+    from .sweep import ensure_writable_folder
+
+    ensure_writable_folder(out)  # a read-only disk, a file in the way: one line before any run
 
     def finished(name, seed, metrics, reused):
         state = f"diverged at {metrics['diverged_at']:.3f} s" if metrics["status"] == "diverged" else "ok"

@@ -14,6 +14,10 @@ and its column reports ``mean ± std`` over the seeds (``metrics_over_seeds.json
 holds every value); deterministic scenarios run once. ``--jobs J`` runs the
 independent runs in J processes. A run that diverges is part of the comparison
 (marked as such), not a failure of it.
+
+Ctrl-C keeps every finished run folder (the same command resumes, reusing them)
+and never leaves the run in progress looking finished; nothing is written outside
+``DIR``.
 """
 
 from __future__ import annotations
@@ -21,13 +25,14 @@ from __future__ import annotations
 import csv
 import json
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from . import runner
+from .errors import InputError, Interrupted
 from .scenario import LoadedScenario, Setup, build, load_scenario
 from .sim.loop import Log
 
@@ -141,9 +146,19 @@ class ScenarioResult:
 
 
 def _run_one(path: str, seed: int | None, out_dir: str, video: bool):
-    """One run in a worker process: ship paths and seeds, return plain data (never MuJoCo objects)."""
+    """One run, here or in a worker process: ship paths and seeds, return plain data (never MuJoCo objects).
+
+    Returns ``(metrics, log, status)``; status ``interrupted`` is a run that Ctrl-C stopped.
+    """
+    # An earlier stamp must not vouch for outputs that this run, if stopped, leaves half rewritten.
+    (Path(out_dir) / "run.json").unlink(missing_ok=True)
     outputs = runner.run(load_scenario(path, seed=seed), Path(out_dir), video=video)
-    return outputs.metrics, outputs.result.log
+    return outputs.metrics, outputs.result.log, outputs.result.status
+
+
+def _inside(folder: Path, root: Path) -> bool:
+    """Whether ``folder`` resolves to a folder strictly inside ``root`` (``..`` and links followed)."""
+    return Path(root).resolve() in Path(folder).resolve().parents
 
 
 @dataclass
@@ -161,47 +176,75 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
     A run folder that already holds a finished run of the same scenario text, seed,
     dependencies and code version is reused unless ``fresh``. ``on_run(name, seed,
     metrics, reused)`` is called as each run finishes.
+
+    Raises :class:`~fuzzy_sm.errors.InputError` before anything runs if a run folder
+    would fall outside ``out_dir``, :class:`~fuzzy_sm.errors.MachineError` if ``out_dir``
+    cannot be written, and :class:`~fuzzy_sm.errors.Interrupted` on Ctrl-C (a run that
+    returns status ``interrupted``, or a ``KeyboardInterrupt`` anywhere), keeping the
+    finished runs.
     """
-    from .plots import plot_comparison
+    from .sweep import ensure_writable_folder, worker_pool
 
     out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
     names = [s.name for s in scenarios]
     if len(set(names)) != len(names):
         raise ValueError("two scenarios share a name; their output folders would collide")
     setups = [build(s) for s in scenarios]
     tasks = []  # (scenario index, seed, folder)
     for i, (loaded, setup) in enumerate(zip(scenarios, setups, strict=True)):
+        if not _inside(out_dir / loaded.name, out_dir):
+            raise InputError(f"{loaded.path}: name: {loaded.name!r} would put its runs in "
+                             f"{(out_dir / loaded.name).resolve()}, outside the output folder {out_dir}")
         if seeds and setup.stochastic:
             tasks += [(i, k, out_dir / loaded.name / f"seed_{k}") for k in range(seeds)]
         else:
             tasks.append((i, None, out_dir / loaded.name))
+    ensure_writable_folder(out_dir)
     with_video = video and not seeds  # one video per scenario, not one per seed
     arguments = [(str(scenarios[i].path), seed, str(folder), with_video) for i, seed, folder in tasks]
     outcomes: list = [None] * len(tasks)
-    pending = []
-    for n, (i, seed, folder) in enumerate(tasks):
-        reused = None if fresh else runner.finished(setups[i], folder, with_video, seed)
-        if reused is not None:
-            outcomes[n] = reused
-            if on_run:
-                on_run(names[i], seed, reused[0], True)
-        else:
-            pending.append(n)
-    if jobs > 1 and len(pending) > 1:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {pool.submit(_run_one, *arguments[n]): n for n in pending}
-            for future in as_completed(futures):
-                n = futures[future]
-                outcomes[n] = future.result()
-                if on_run:
-                    on_run(names[tasks[n][0]], tasks[n][1], outcomes[n][0], False)
-    else:
-        for n in pending:
-            outcomes[n] = _run_one(*arguments[n])
-            if on_run:
-                on_run(names[tasks[n][0]], tasks[n][1], outcomes[n][0], False)
+    finished_runs = 0
 
+    def interrupted() -> Interrupted:
+        return Interrupted(f"{out_dir}: interrupted; {finished_runs} of {len(tasks)} runs are finished and kept "
+                           "there (the runs in progress are not); the same command resumes, reusing them")
+
+    def keep(n: int, outcome, reused: bool) -> None:
+        nonlocal finished_runs
+        if outcome[2:] == ("interrupted",):  # the runner caught Ctrl-C and kept the partial run
+            raise interrupted()
+        outcomes[n] = outcome[:2]
+        finished_runs += 1
+        if on_run:
+            on_run(names[tasks[n][0]], tasks[n][1], outcome[0], reused)
+
+    try:
+        pending = []
+        for n, (i, seed, folder) in enumerate(tasks):
+            reused = None if fresh else runner.finished(setups[i], folder, with_video, seed)
+            if reused is not None:
+                keep(n, reused, True)
+            else:
+                pending.append(n)
+        if jobs > 1 and len(pending) > 1:
+            with worker_pool(jobs) as pool:  # Ctrl-C comes here; the workers' runs in progress are ended
+                futures = {pool.submit(_run_one, *arguments[n]): n for n in pending}
+                for future in as_completed(futures):
+                    keep(futures[future], future.result(), False)
+        else:
+            for n in pending:
+                keep(n, _run_one(*arguments[n]), False)
+        return _write_comparison(scenarios, setups, tasks, outcomes, out_dir, video, seeds)
+    except KeyboardInterrupt:
+        raise interrupted() from None
+
+
+def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: bool,
+                      seeds: int | None) -> "Comparison":
+    """The table, the overlay plot and, with ``video``, the tiled MP4, from every task's ``(metrics, log)``."""
+    from .plots import plot_comparison
+
+    names = [s.name for s in scenarios]
     results = []
     for i, setup in enumerate(setups):
         mine = [(tasks[n][1], outcomes[n]) for n in range(len(tasks)) if tasks[n][0] == i]
