@@ -10,9 +10,12 @@ alone with that seed and those values (a test checks it bit for bit).
 Runs are grouped into chunks of identical structure, and each chunk runs as one
 :class:`~fuzzy_sm.sim.batch.BatchLoop` (or one by one, where batching is not
 possible). Results are never lost: each finished chunk is appended to
-``results.csv`` in one write (one row per run: the swept values, the seed, the
-status and every metric), and rerunning an interrupted sweep skips the runs
-already there. Ray ships chunks as scenario text and seeds, never MuJoCo objects.
+``results.csv`` whole or not at all (one row per run: the swept values, the seed,
+the status and every metric; a full disk cuts the file back, Ctrl-C waits for the
+save), and rerunning an interrupted or killed sweep skips the runs already there.
+Ctrl-C discards only the chunks in progress (exit 130); pool workers leave Ctrl-C
+to the parent, which ends them. Ray ships chunks as scenario text and seeds, never
+MuJoCo objects.
 """
 
 from __future__ import annotations

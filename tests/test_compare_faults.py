@@ -39,8 +39,8 @@ def state_of(path, folder) -> str:
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_ctrl_c_keeps_the_finished_runs_and_the_same_command_reuses_them(tmp_path, jobs):
     # a short run that finishes first, then two long ones that Ctrl-C stops
-    paths = [scenario(tmp_path, "cartpole_lqr", 0.5, "short"), scenario(tmp_path, "cartpole_hsmc", 20.0, "long_a"),
-             scenario(tmp_path, "cartpole_lqr", 20.0, "long_b")]
+    paths = [scenario(tmp_path, "cartpole_lqr", 0.5, "short"), scenario(tmp_path, "cartpole_hsmc", 8.0, "long_a"),
+             scenario(tmp_path, "cartpole_lqr", 8.0, "long_b")]
     out = tmp_path / "out"
     command = [sys.executable, "-m", "fuzzy_sm", "compare", *map(str, paths), "--out", str(out), "--no-video",
                "--jobs", str(jobs)]

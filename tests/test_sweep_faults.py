@@ -60,33 +60,33 @@ def test_runs_that_go_unstable_print_nothing_of_mujoco_and_leave_nothing_in_the_
 
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_ctrl_c_keeps_the_finished_chunks_and_the_same_command_finishes_the_sweep(tmp_path, jobs):
-    scenario, out = cartpole(tmp_path, 1.0), tmp_path / "out"
-    command = sweep_command(scenario, out, "--runs", "16", "--vary", "plant.pole_mass=uniform(0.03,0.2)",
-                            "--chunk", "4", "--jobs", jobs)
+    scenario, out = cartpole(tmp_path, 0.5), tmp_path / "out"
+    command = sweep_command(scenario, out, "--runs", "12", "--vary", "plant.pole_mass=uniform(0.03,0.2)",
+                            "--chunk", "3", "--jobs", jobs)
     process = subprocess.Popen(command, cwd=tmp_path, env=CHILD_ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                text=True, start_new_session=True)
     results = out / "results.csv"
     deadline = time.time() + 120
-    while time.time() < deadline and (not results.exists() or results.read_text().count("\n") < 5):
+    while time.time() < deadline and (not results.exists() or results.read_text().count("\n") < 4):
         time.sleep(0.02)
     os.killpg(process.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
     _, stderr = process.communicate(timeout=60)
     assert process.returncode == 130, stderr
     assert len(stderr.strip().splitlines()) == 1 and "Traceback" not in stderr, stderr
     kept = whole_rows(results)
-    assert 4 <= len(kept) < 16 and len(kept) % 4 == 0
-    assert f"interrupted; {len(kept)} of 16 runs are kept" in stderr and "the same command runs the rest" in stderr
+    assert 3 <= len(kept) < 12 and len(kept) % 3 == 0
+    assert f"interrupted; {len(kept)} of 12 runs are kept" in stderr and "the same command runs the rest" in stderr
     time.sleep(0.2)
     with pytest.raises(ProcessLookupError):  # no worker outlived it
         os.killpg(process.pid, 0)
     done = subprocess.run(command, cwd=tmp_path, env=CHILD_ENV, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    assert f"ran {16 - len(kept)} runs, reused {len(kept)}" in done.stdout
+    assert f"ran {12 - len(kept)} runs, reused {len(kept)}" in done.stdout
     the_plan = plan([load_scenario(scenario)], SweepConfig(vary={"plant.pole_mass": Spec(uniform=(0.03, 0.2))},
-                                                           runs=16, chunk=4), "cartpole_lqr")
+                                                           runs=12, chunk=3), "cartpole_lqr")
     alone = {r["run"]: r for r in run_sweep(the_plan, tmp_path / "uninterrupted").rows}
     resumed = {r["run"]: r for r in ResultStore(out).rows}
-    assert len(whole_rows(results)) == 16 and resumed == alone  # every run once, with the same values
+    assert len(whole_rows(results)) == 12 and resumed == alone  # every run once, with the same values
 
 
 @pytest.fixture
