@@ -113,3 +113,25 @@ def test_a_read_only_out_is_one_line_before_anything_runs(tmp_path, capsys):
         assert capsys.readouterr() == ("", f"{mount}: cannot write there: Read-only file system\n")
     finally:
         subprocess.run(["umount", str(mount)], check=True)
+
+
+def test_a_run_that_the_runner_reports_interrupted_stops_the_comparison(tmp_path, monkeypatch):
+    """The runner may catch Ctrl-C itself and return the partial run with status ``interrupted``."""
+    from fuzzy_sm.compare import compare
+    from fuzzy_sm.errors import Interrupted
+
+    paths = [scenario(tmp_path, "cartpole_lqr", 0.1, name) for name in ("first", "second", "third")]
+    real_run, ran = runner.run, []
+
+    def interrupted_in_the_second(loaded, out_dir=None, **options):
+        ran.append(loaded.name)
+        outputs = real_run(loaded, out_dir, **options)
+        if loaded.name == "second":
+            outputs.result.status = "interrupted"
+        return outputs
+
+    monkeypatch.setattr(runner, "run", interrupted_in_the_second)
+    with pytest.raises(Interrupted, match=r"interrupted; 1 of 3 runs are finished and kept there.*the same command "
+                                          r"resumes"):
+        compare([load_scenario(p) for p in paths], tmp_path / "out")
+    assert ran == ["first", "second"] and not (tmp_path / "out" / "comparison.md").exists()
