@@ -470,11 +470,15 @@ def fingerprint(p: Plan) -> str:
     """What a sweep's results depend on: its definition and every scenario as validated.
 
     A scenario's comments, description, ``paper:`` and ``expect:`` blocks do not
-    change a run, so editing them keeps a published sweep current.
+    change a run, nor do the ceilings on its size (``simulation.max_steps``,
+    ``max_substeps``: they decide only whether it may run), so editing them keeps a
+    published sweep current.
     """
     digest = hashlib.sha256(p.config.model_dump_json(exclude={"chunk"}).encode())
+    unchanging = {"description": True, "paper": True, "expect": True,
+                  "simulation": {"max_steps": True, "max_substeps": True}}
     for loaded in p.scenarios:
-        digest.update(loaded.config.model_dump_json(exclude={"description", "paper", "expect"}).encode())
+        digest.update(loaded.config.model_dump_json(exclude=unchanging).encode())
     return digest.hexdigest()[:16]
 
 
