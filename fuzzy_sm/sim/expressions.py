@@ -44,6 +44,20 @@ _BINARY = {
 _UNARY = {ast.USub: operator.neg, ast.UAdd: operator.pos}
 _COMPARE = {ast.Lt: np.less, ast.LtE: np.less_equal, ast.Gt: np.greater, ast.GtE: np.greater_equal}
 _MAX_LENGTH = 2000
+#: Deepest accepted nesting of the parsed tree: far beyond any formula of a paper, and
+#: well inside Python's recursion limit, which a 2000-character text can otherwise exceed
+#: (``"-" * 995 + "x1"`` is 996 levels deep).
+MAX_DEPTH = 100
+
+
+def _depth(tree: ast.AST) -> int:
+    """The nesting depth of ``tree``, walked without recursion (so a deep tree cannot overflow the stack)."""
+    deepest, stack = 0, [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + 1) for child in ast.iter_child_nodes(node))
+    return deepest
 
 
 class Expression:
@@ -60,7 +74,11 @@ class Expression:
         try:
             tree = ast.parse(text.strip(), mode="eval")
         except SyntaxError as err:
-            raise ExpressionError(f"cannot parse {text!r}: {err.msg}") from None
+            raise ExpressionError(f"cannot parse {_shown(text)}: {err.msg}") from None
+        except (RecursionError, MemoryError, ValueError):  # the parser's own limits (nesting, huge literals)
+            raise ExpressionError(f"cannot parse {_shown(text)}: too deeply nested or too large") from None
+        if _depth(tree) > MAX_DEPTH:
+            raise ExpressionError(f"expression nested deeper than {MAX_DEPTH} levels")
         self._evaluate = self._build(tree.body)
         self.is_constant = not self.names
 
@@ -73,8 +91,14 @@ class Expression:
     def _build(self, node: ast.AST) -> Callable[[Mapping], object]:
         if isinstance(node, ast.Constant):
             if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
-                raise ExpressionError(f"only numbers are allowed as literals, found {node.value!r}")
-            value = float(node.value)
+                raise ExpressionError(f"only numbers are allowed as literals, found {_shown(repr(node.value), quote=False)}")
+            try:
+                value = float(node.value)
+            except OverflowError:  # an integer of 309 digits or more
+                value = math.inf
+            if not math.isfinite(value):  # that, or 1e999
+                written = ast.get_source_segment(self.text.strip(), node) or ""
+                raise ExpressionError(f"number too large: {_shown(written)}")
             return lambda env: value
         if isinstance(node, ast.Name):
             name = node.id
@@ -98,7 +122,7 @@ class Expression:
         if isinstance(node, ast.Call):
             if not isinstance(node.func, ast.Name) or node.func.id not in FUNCTIONS:
                 what = node.func.id if isinstance(node.func, ast.Name) else ast.unparse(node.func)
-                raise ExpressionError(f"unknown function {what!r} (allowed: {', '.join(sorted(FUNCTIONS))})")
+                raise ExpressionError(f"unknown function {_shown(what)} (allowed: {', '.join(sorted(FUNCTIONS))})")
             if node.keywords or any(isinstance(a, ast.Starred) for a in node.args):
                 raise ExpressionError(f"{node.func.id}() takes positional arguments only")
             function, arity = FUNCTIONS[node.func.id]
@@ -109,7 +133,13 @@ class Expression:
                 (a,) = args
                 return lambda env: function(a(env))
             return lambda env: function(*(a(env) for a in args))
-        raise ExpressionError(f"not allowed in an expression: {ast.unparse(node)!r}")
+        raise ExpressionError(f"not allowed in an expression: {_shown(ast.unparse(node))}")
+
+
+def _shown(text: str, limit: int = 60, quote: bool = True) -> str:
+    """``text`` for a message (quoted unless ``quote`` is false), cut to ``limit`` characters: one short line."""
+    shown = repr(text[:limit]) if quote else text[:limit]
+    return shown if len(text) <= limit else shown + f"... ({len(text)} characters)"
 
 
 def evaluate_constant(text: str) -> float:
@@ -117,5 +147,5 @@ def evaluate_constant(text: str) -> float:
     with np.errstate(all="ignore"):
         value = Expression(text)()
     if not math.isfinite(value):
-        raise ExpressionError(f"{text!r} is not a finite number")
+        raise ExpressionError(f"{_shown(text)} is not a finite number")
     return float(value)
