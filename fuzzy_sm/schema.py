@@ -8,6 +8,7 @@ silently ignored setting. Numbers may be written as constant expressions
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal, Union
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
@@ -23,10 +24,22 @@ class Strict(BaseModel):
 
 
 def _number(value):
+    """A finite float from a number or a constant expression (``.inf``, ``.nan`` and 10**400 are errors).
+
+    Every time, rate, gain and size of a scenario is finite: an infinite one has no
+    meaning here and would only fail later, deep in a run (``round(inf)``).
+    """
     if isinstance(value, bool):
         raise ValueError("expected a number, got a boolean")
-    if isinstance(value, (int, float)):
-        return float(value)
+    if isinstance(value, int):
+        try:
+            return float(value)
+        except OverflowError:  # 309 digits or more
+            raise ValueError("number too large (the largest is about 1.8e308)") from None
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"expected a finite number, got {value}")
+        return value
     if isinstance(value, str):
         try:
             return evaluate_constant(value)
@@ -45,7 +58,7 @@ def _expression_text(value):
     if isinstance(value, bool):
         raise ValueError("expected an expression, got a boolean")
     if isinstance(value, (int, float)):
-        return repr(float(value))
+        return repr(_number(value))
     if not isinstance(value, str):
         raise ValueError(f"expected an expression string, got {type(value).__name__}")
     try:
@@ -107,17 +120,21 @@ class SigmoidSet(Strict):
 
 
 FuzzySet = Annotated[Union[GaussianSet, TriangularSet, SigmoidSet], Field(discriminator="type")]
+#: Ceilings of a fuzzy partition: the seeds use at most 7 sets on 4 inputs.
+MAX_SETS_PER_INPUT, MAX_INPUTS = 100, 16
+SetList = Annotated[list[FuzzySet], Field(min_length=1, max_length=MAX_SETS_PER_INPUT)]
 
 
 class FuzzyPartition(Strict):
     """Fuzzy sets on the inputs of an approximator.
 
     ``sets`` is one list used for every input, or ``per_input`` gives one list per
-    input; ``range`` optionally clips every input first (``[low, high]``).
+    input; ``range`` optionally clips every input first (``[low, high]``). At most
+    ``MAX_SETS_PER_INPUT`` sets per input, and :data:`fuzzy_sm.fuzzy.MAX_RULES` rules in all.
     """
 
-    sets: list[FuzzySet] | None = None
-    per_input: list[list[FuzzySet]] | None = None
+    sets: SetList | None = None
+    per_input: Annotated[list[SetList], Field(min_length=1, max_length=MAX_INPUTS)] | None = None
     range: tuple[Number, Number] | None = None
 
     def build(self, n_inputs: int) -> FuzzyBasis:
