@@ -34,19 +34,32 @@ def locate_model(reference: str, relative_to: Path | None = None) -> Path:
     """Resolve a model reference: a bundled model name (``cartpole``) or a path to an MJCF file.
 
     Relative paths are tried against ``relative_to`` (the scenario's folder), then
-    the current directory.
+    the current directory. A reference the file system cannot even look up (a
+    name too long, ``~nobody/...``) raises :class:`ModelNotFoundError` with the reason.
     """
+    shown = reference if len(reference) <= 80 else f"{reference[:80]}... ({len(reference)} characters)"
     if not reference.endswith(".xml") and "/" not in reference:
         path = MODELS_DIR / f"{reference}.xml"
-        if path.is_file():
+        if _is_file(path, shown):
             return path
-        raise ModelNotFoundError(f"no bundled model {reference!r} (bundled: {', '.join(bundled_models())})")
-    path = Path(reference).expanduser()
+        raise ModelNotFoundError(f"no bundled model {shown!r} (bundled: {', '.join(bundled_models())})")
+    try:
+        path = Path(reference).expanduser()
+    except RuntimeError as err:  # ~user of an unknown user
+        raise ModelNotFoundError(f"{shown}: {err}") from None
     candidates = [path] if path.is_absolute() else [p / path for p in (relative_to, Path.cwd()) if p is not None]
     for candidate in candidates:
-        if candidate.is_file():
+        if _is_file(candidate, shown):
             return candidate.resolve()
-    raise ModelNotFoundError(f"MJCF file not found: {reference}")
+    raise ModelNotFoundError(f"MJCF file not found: {shown}")
+
+
+def _is_file(path: Path, shown: str) -> bool:
+    """``path.is_file()``, with the OS's reason (a file name too long) as a :class:`ModelNotFoundError`."""
+    try:
+        return path.is_file()
+    except OSError as err:
+        raise ModelNotFoundError(f"{shown}: {err.strerror or err}") from None
 
 
 def plant_class(model: mujoco.MjModel) -> type[Plant]:
