@@ -34,7 +34,7 @@ from pydantic import Field
 
 from .._arrays import stack_last, unstack
 from ..fuzzy.type2 import GROUPS, TET2FNN, preset
-from ..schema import NonNegativeNumber, Number, PositiveNumber, Strict
+from ..schema import MAX_SETS_PER_INPUT, NonNegativeNumber, Number, PositiveNumber, Strict
 from .base import Controller, saturate
 
 _D_FLOOR = 1e-3  # |D| is kept at least this (spec §3.2)
@@ -169,7 +169,7 @@ class DecoupledSMC(_DecoupledBase):
 
 class TET2FNNConfig(Strict):
     preset: Literal["normalized", "paper_table2"] = "normalized"
-    sets: int = Field(5, ge=1, description="n_q, sets per input")
+    sets: int = Field(5, ge=1, le=MAX_SETS_PER_INPUT, description="n_q, sets per input (the seed uses 5)")
     input_scales: tuple[PositiveNumber, PositiveNumber, PositiveNumber] = (1.0, 1.0, 1.0)
     learning_rate: NonNegativeNumber | dict[str, NonNegativeNumber] = Field(0.01, description="eta, per group or one")
     clamp: bool | None = Field(None, description="the spec's parameter bounds (default: on for normalized)")

@@ -69,8 +69,10 @@ class SurfaceConfig(Strict):
     """``linear``: s = e_dot + c e; ``terminal``: s = e_dot^(p/q) + c e (odd q, 1 < p/q < 2)."""
 
     kind: Literal["linear", "terminal"] = "linear"
-    p: int = 9
-    q: int = 7
+    #: The exponent p/q of a terminal surface; small integers (the seed's 9/7), bounded so that
+    #: ``e_dot^(p/q)`` stays an odd root of a moderate power.
+    p: int = Field(9, ge=1, le=99)
+    q: int = Field(7, ge=1, le=99)
 
     def build(self, slope: float):
         return LinearSurface(slope) if self.kind == "linear" else TerminalSurface(slope, self.p, self.q)

@@ -119,7 +119,8 @@ class FBSAVSC(_ModelBasedJointControl):
         K1: PerJoint = 30.0
         k2: PerJoint = Field(10.0, description="backstepping gain of the second step")
         gamma: NonNegativeNumber | list[NonNegativeNumber] = Field(20.0, description="rate of theta' = -gamma S zeta")
-        table_points: int = Field(2001, ge=11, description="points of the tabulated Mamdani saturation on [-1, 1]")
+        table_points: int = Field(2001, ge=11, le=1_000_001,
+                                  description="points of the tabulated Mamdani saturation on [-1, 1]")
         nominal: dict[str, Number] = Field(default_factory=dict, description="plant parameters of D_hat, h_hat")
 
     def __init__(self, plant, control_period, slope, boundary_layer, K1, k2, gamma, table_points=2001):

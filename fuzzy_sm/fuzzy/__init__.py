@@ -1,7 +1,7 @@
 """Fuzzy systems: membership functions, the grid fuzzy basis, adaptive approximators, Mamdani tables."""
 
 from .adaptive import AdaptiveApproximators
-from .basis import FuzzyBasis
+from .basis import MAX_RULES, FuzzyBasis
 from .mamdani import Mamdani, Tabulated, seven_set_saturation
 from .membership import FAMILIES, Gaussian, MembershipFunction, Sigmoid, Triangular
 
@@ -10,6 +10,7 @@ __all__ = [
     "FAMILIES",
     "FuzzyBasis",
     "Gaussian",
+    "MAX_RULES",
     "Mamdani",
     "MembershipFunction",
     "Sigmoid",

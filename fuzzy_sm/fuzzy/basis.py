@@ -18,6 +18,7 @@ Everything is batch-first: ``x`` has shape ``(..., n_inputs)`` and the basis
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -28,6 +29,11 @@ from .membership import MembershipFunction
 # with no shoulder sets) would give 0/0; adding this gives xi = 0 there instead of
 # NaN, and changes no sum above 1e-284 (it is far below their last bit).
 _TINY = 1e-300
+
+#: The most rules of a grid: the seeds' largest is 7^4 = 2401 (seed 000). A grid costs
+#: memory and time per rule and step, times the batch of a sweep; beyond this a typo
+#: (``sets: 1.0e12``) would exhaust the memory instead of being an error.
+MAX_RULES = 20_000
 
 
 class FuzzyBasis:
@@ -53,7 +59,10 @@ class FuzzyBasis:
         self.partitions = tuple(tuple(p) for p in partitions)
         self.n_inputs = len(self.partitions)
         self.sizes = tuple(len(p) for p in self.partitions)
-        self.n_rules = int(np.prod(self.sizes))
+        self.n_rules = math.prod(self.sizes)
+        if self.n_rules > MAX_RULES:
+            raise ValueError(f"{' x '.join(map(str, self.sizes))} = {self.n_rules} rules, more than the ceiling "
+                             f"of {MAX_RULES} rules of a fuzzy grid: use fewer sets per input")
         self._max_size = max(self.sizes)
 
         if input_ranges is None:
