@@ -14,6 +14,7 @@ linear design on the very same MuJoCo plant, disturbances and references.
 
 from __future__ import annotations
 
+import warnings
 from typing import Literal
 
 import numpy as np
@@ -26,7 +27,10 @@ from .base import Controller
 
 def _matrix(spec, n: int, name: str) -> np.ndarray:
     """A weight matrix from a scalar (times I), a diagonal (n values) or a full n x n list."""
-    value = np.asarray(spec, dtype=float)
+    try:
+        value = np.asarray(spec, dtype=float)
+    except ValueError:  # rows of different lengths
+        value = np.asarray(spec, dtype=object)
     if value.ndim == 0:
         return value * np.eye(n)
     if value.shape == (n,):
@@ -55,9 +59,16 @@ class LQR(Controller):
         self.A, self.B = plant.linearize()
         self.Q, self.R = _matrix(Q, n, "Q"), _matrix(R, m, "R")
         try:
-            K, _, poles = control.lqr(self.A, self.B, self.Q, self.R)
+            # A design that is only numerically bad (an ill-conditioned Riccati solution)
+            # warns instead of raising: that is a failed design too, not a warning on stderr.
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", RuntimeWarning)
+                warnings.simplefilter("ignore", DeprecationWarning)
+                K, _, poles = control.lqr(self.A, self.B, self.Q, self.R)
         except Exception as err:  # python-control raises several types for unstabilisable designs
-            raise ValueError(f"LQR design failed: {err}") from None
+            raise ValueError(f"LQR design failed: {' '.join(str(err).split())}") from None
+        if not np.all(np.isfinite(K)):
+            raise ValueError("LQR design failed: the gain is not finite")
         self.K = np.asarray(K)
         self.closed_loop_poles = np.asarray(poles)
         names = plant.state_names
