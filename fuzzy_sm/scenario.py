@@ -57,7 +57,16 @@ class ScenarioError(InputError):
 
 
 Vector3 = tuple[Number, Number, Number]
-_NAME = re.compile(r"^[A-Za-z0-9_.-]+$")
+_NAME = re.compile(r"^[A-Za-z0-9_.-]+\Z")
+#: The longest scenario name: it names a folder, and with its files' names must stay within the
+#: file-name limit of common file systems (255 bytes).
+_MAX_NAME = 100
+
+
+def _shown(value, limit: int = 80, quote: bool = True) -> str:
+    """A value as a message shows it: its repr (or the text itself), cut to ``limit`` characters."""
+    text = repr(value) if quote else str(value)
+    return text if len(text) <= limit else text[:limit] + f"... ({len(text)} characters)"
 
 
 # --- schema ----------------------------------------------------------------
@@ -364,16 +373,22 @@ class Scenario(Strict):
     @field_validator("name")
     @classmethod
     def _file_safe(cls, value):
-        if not _NAME.match(value):
-            raise ValueError("expected letters, digits, '_', '-' or '.' only (it names the output folder)")
+        if not _NAME.match(value) or value in (".", ".."):
+            raise ValueError("expected a plain file name: letters, digits, '_', '-' or '.' only, not '.' or '..' "
+                             "(it names the output folder)")
+        if len(value) > _MAX_NAME:
+            raise ValueError(f"expected at most {_MAX_NAME} characters (it names the output folder), got {len(value)}")
         return value
 
     @field_validator("controller")
     @classmethod
     def _controller_type(cls, value):
-        kind = value.get("type")
-        if kind not in CONTROLLERS:
-            raise ValueError(f"unknown controller type {kind!r}; expected one of: {', '.join(sorted(CONTROLLERS))}")
+        known = ", ".join(sorted(CONTROLLERS))
+        if "type" not in value:
+            raise ValueError(f"type: required key is missing; expected one of: {known}")
+        kind = value["type"]
+        if not isinstance(kind, str) or kind not in CONTROLLERS:  # a list or mapping is not even hashable
+            raise ValueError(f"type: unknown controller type {_shown(kind)}; expected one of: {known}")
         return value
 
 
@@ -392,13 +407,16 @@ class LoadedScenario:
 def _field(loc: tuple) -> str:
     """``disturbances[0].d.d1`` from pydantic's location, without the names pydantic gives
     the members of tagged unions (a field right after such a tag is kept: a reference's
-    ``acceleration`` field follows the ``expression`` tag)."""
+    ``acceleration`` field follows the ``expression`` tag) and of plain unions
+    (``function-before[_number(), float]``, ``list[...]``: every one has a bracket)."""
     parts: list[str] = []
     previous_was_tag = False
     for item in loc:
         if isinstance(item, int):
             parts.append(f"[{item}]")
             previous_was_tag = False
+        elif "[" in item:
+            continue
         elif item in _UNION_TAGS and not previous_was_tag:
             previous_was_tag = True
         else:
@@ -434,15 +452,27 @@ def _validation_error(file, err: ValidationError, prefix: str = "") -> ScenarioE
 def load_scenario(path: str | Path, seed: int | None = None) -> LoadedScenario:
     """Read and validate a scenario file's structure (raises :class:`ScenarioError`)."""
     path = Path(path)
-    if not path.is_file():
+    try:
+        found = path.is_file()
+    except OSError as err:  # a name the file system cannot look up (too long): bad input, not a fault
+        raise ScenarioError(path, "", f"cannot look up the file: {err.strerror or err}") from None
+    if not found:
         raise ScenarioError(path, "", "file not found")
-    text = path.read_text()
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise ScenarioError(path, "", f"not UTF-8 text (byte {err.start})") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark is not None else "yaml"
-        raise ScenarioError(path, where, f"not valid YAML ({getattr(err, 'problem', None) or err})") from None
+        reason = " ".join(str(getattr(err, "problem", None) or err).split())
+        raise ScenarioError(path, where, f"not valid YAML ({reason})") from None
+    except ValueError as err:  # PyYAML's own int(): more digits than Python converts (4300)
+        raise ScenarioError(path, "yaml", f"not a usable value: {' '.join(str(err).split())[:120]}") from None
+    except RecursionError:
+        raise ScenarioError(path, "yaml", "nested too deeply") from None
     if not isinstance(data, dict):
         raise ScenarioError(path, "", "expected a YAML mapping of scenario keys at the top level")
     if seed is not None:
@@ -732,9 +762,14 @@ def reference_rms(file: Path, spec: "RmsOf", where: str) -> float:
     controller; the amplitude is measured here, never typed. Runs are cached per
     process (by file contents and signal).
     """
-    path = (file.parent / spec.scenario).resolve()
-    if not path.is_file():
-        raise ScenarioError(file, f"{where}.scenario", f"file not found: {spec.scenario}")
+    try:
+        path = (file.parent / spec.scenario).resolve()
+        found = path.is_file()
+    except (OSError, RuntimeError) as err:  # a name too long to look up, a symlink loop
+        reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
+        raise ScenarioError(file, f"{where}.scenario", f"cannot look up {_shown(spec.scenario)}: {reason}") from None
+    if not found:
+        raise ScenarioError(file, f"{where}.scenario", f"file not found: {_shown(spec.scenario, quote=False)}")
     if path in _RMS_ACTIVE:
         raise ScenarioError(file, f"{where}.scenario", "a scenario cannot take its noise level from itself")
     key = (path, path.read_bytes(), spec.signal)
