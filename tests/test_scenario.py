@@ -146,3 +146,98 @@ def test_documented_example_in_readme_is_valid(root, tmp_path):
     path = tmp_path / "example.yaml"
     path.write_text(example)
     build(load_scenario(path))
+
+
+# --- issue 12: input that used to end in a traceback is one line and exit 2 --------------------
+def cli_in_process(path, tmp_path, capsys) -> tuple[int, list[str]]:
+    """``fuzzy-sm run PATH`` as the command line runs it, in this process: exit code and stderr lines."""
+    from fuzzy_sm.cli import main
+
+    code = main(["run", str(path), "--out", str(tmp_path / "out"), "--no-video"])
+    return code, [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+
+
+def variant_of(scenario, tmp_path, edit):
+    data = yaml.safe_load((SCENARIOS / scenario).read_text())
+    edit(data)
+    path = tmp_path / f"variant_{scenario}"
+    path.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True, width=10**6))
+    return path
+
+
+def set_text(*keys, text):
+    """An edit that writes raw YAML text for one value (what safe_dump cannot produce, such as 5000 digits)."""
+    marker = "__RAW_VALUE__"
+
+    def edit(data):
+        set_key(*keys, value=marker)(data)
+    edit.raw = (marker, text)
+    return edit
+
+
+DEEP_UNARY, DEEP_SUM = "-" * 995 + "x1", "1+" * 999 + "1"
+
+
+@pytest.mark.parametrize("scenario, edit, field, message", [
+    *[("cartpole_hfsmc.yaml", set_key("simulation", key, value=value), f"simulation.{key}", "finite")
+      for key in ("duration", "timestep", "control_period") for value in (float("inf"), float("nan"))],
+    ("arm_vsc.yaml", set_key("disturbances", 0, "torque", "j1", "sample_time", value=float("inf")),
+     "disturbances[0].torque.j1.sample_time", "finite"),
+    ("cartpole_hfsmc.yaml", set_key("controller", "k", value=10**400), "controller.k", "too large"),
+    ("cartpole_hfsmc.yaml", set_text("controller", "k", text="1" * 5000), "yaml", "not a usable value"),
+    ("cartpole_hfsmc.yaml", set_key("controller", "k", value="1" * 400 + "*2"), "controller.k", "too large"),
+    ("cartpole_hfsmc.yaml", set_key("disturbances", 0, "d", "d1", value="1" * 400 + "*x1"),
+     "disturbances[0].d.d1", "too large"),
+    ("cartpole_hfsmc.yaml", set_key("disturbances", 0, "d", "d1", value=DEEP_UNARY), "disturbances[0].d.d1",
+     "nested deeper than 100"),
+    ("cartpole_hfsmc.yaml", set_key("controller", "k", value=DEEP_SUM), "controller.k", "nested deeper than 100"),
+    ("cartpole_hfsmc.yaml", set_key("initial_state", 0, value="(" * 500 + "1" + ")" * 500), "initial_state[0]",
+     "nested"),
+    ("dip_tet2fnn.yaml", set_key("controller", "network", "sets", value=1.0e12), "controller.network.sets",
+     "less than or equal to 100"),
+    ("cartpole_hfsmc.yaml", lambda d: d["controller"]["fuzzy"]["sets"].extend(d["controller"]["fuzzy"]["sets"] * 20),
+     "controller.fuzzy.sets", "at most 100"),
+    ("cartpole_hfsmc.yaml", lambda d: d["controller"]["fuzzy"]["sets"].extend(d["controller"]["fuzzy"]["sets"] * 2),
+     "controller", "ceiling of 20000 rules"),
+    ("cartpole_afhtsmc.yaml", set_key("controller", "surface", "q", value=0), "controller.surface.q",
+     "greater than or equal to 1"),
+    ("cartpole_hfsmc.yaml", set_key("controller", "type", value=[1, 2]), "controller", "unknown controller type [1, 2]"),
+    ("cartpole_hfsmc.yaml", set_key("controller", value=[1, 2]), "controller", "valid dictionary"),
+    ("cartpole_hfsmc.yaml", lambda d: d["controller"].pop("type"), "controller", "type: required key is missing"),
+    ("cartpole_hfsmc.yaml", set_key("plant", "model", value="m" * 300 + ".xml"), "plant.model", "too long"),
+    ("arm_vsc.yaml", set_key("disturbances", 0, "torque", "j1", "rms_of", "scenario", value="s" * 300 + ".yaml"),
+     "disturbances[0].torque.j1.rms_of.scenario", "too long"),
+    ("cartpole_hfsmc.yaml", set_key("name", value=".."), "name", "plain file name"),
+    ("cartpole_hfsmc.yaml", set_key("name", value="."), "name", "plain file name"),
+    ("cartpole_hfsmc.yaml", set_key("name", value="n" * 101), "name", "at most 100 characters"),
+    ("dip_lqr.yaml", set_key("controller", "Q", value=float("inf")), "controller.Q", "finite"),
+    ("dip_lqr.yaml", set_key("controller", "Q", value=-1), "controller", "LQR design failed"),
+    ("dip_lqr.yaml", set_key("controller", "R", value=[[1, 2], [3]]), "controller", "expected a number"),
+])
+def test_once_a_traceback_now_one_line_and_exit_2(tmp_path, capsys, scenario, edit, field, message):
+    path = variant_of(scenario, tmp_path, edit)
+    if hasattr(edit, "raw"):
+        path.write_text(path.read_text().replace(*edit.raw))
+    code, lines = cli_in_process(path, tmp_path, capsys)
+    assert code == 2 and len(lines) == 1, lines
+    assert lines[0].startswith(f"{path}: {field}: ") and message in lines[0], lines[0]
+    assert len(lines[0]) < 400
+
+
+def test_an_expression_that_tries_to_run_code_runs_nothing(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for attempt in ("__import__('os').system('touch PWNED')", "().__class__.__bases__", "lambda: 1",
+                    "[x1 for x1 in (1,)]", "x1.real"):
+        path = variant_of("cartpole_hfsmc.yaml", tmp_path, set_key("disturbances", 0, "d", "d1", value=attempt))
+        code, lines = cli_in_process(path, tmp_path, capsys)
+        assert code == 2 and len(lines) == 1 and "disturbances[0].d.d1" in lines[0], lines
+    assert not list(tmp_path.rglob("PWNED"))
+
+
+def test_a_huge_constant_power_is_not_a_number(tmp_path, capsys):
+    for power in ("9**9**9", "10**10**10"):
+        path = variant_of("cartpole_hfsmc.yaml", tmp_path, set_key("controller", "k", value=power))
+        code, lines = cli_in_process(path, tmp_path, capsys)
+        expected = (f"{path}: controller.k: expected a number or a constant expression such as "
+                    f"'pi/6': {power!r} is not a finite number")
+        assert code == 2 and lines == [expected], lines
