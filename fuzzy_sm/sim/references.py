@@ -53,6 +53,8 @@ class Sine(Signal):
 
     def __call__(self, t):
         angle = self.omega * t + self.phase
+        if not math.isfinite(angle):  # omega t + phase overflowed: math.sin would raise; NaN ends the run
+            return math.nan, math.nan, math.nan
         s, c = math.sin(angle), math.cos(angle)
         a, w = self.amplitude, self.omega
         return self.offset + a * s, a * w * c, -a * w * w * s

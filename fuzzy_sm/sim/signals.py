@@ -57,7 +57,10 @@ class _Held(Signal):
         self.reset()
 
     def prepare(self, timestep):
-        self.hold = max(1, round(self.period / timestep))
+        steps = self.period / timestep
+        if not math.isfinite(steps):  # a period so long (or a bandwidth so narrow) that it overflows
+            raise ValueError(f"the period {self.period} s is too long for time steps of {timestep} s")
+        self.hold = max(1, round(steps))
         if not math.isclose(self.hold * timestep, self.period, rel_tol=1e-9):
             raise ValueError(f"the period {self.period} s is not a whole number of time steps ({timestep} s)")
 
@@ -82,6 +85,8 @@ class _Held(Signal):
 class RandomSteps(_Held):
     def __init__(self, seed, low: float, high: float, period: float):
         self.low, self.high = float(low), float(high)
+        if not math.isfinite(self.high - self.low):  # numpy's uniform() cannot draw from it
+            raise ValueError(f"the range [{self.low}, {self.high}) is wider than a float can hold")
         super().__init__(seed, period)
 
     def draw(self):
@@ -97,7 +102,11 @@ class WhiteNoise(_Held):
     def from_power(cls, seed, power: float, bandwidth: float, mean: float = 0.0) -> "WhiteNoise":
         """Two-sided PSD ``power`` (unit^2/Hz) up to ``bandwidth`` Hz: held for ``1/(2B)``, variance ``2 B power``."""
         sample_time = 1.0 / (2.0 * bandwidth)
-        return cls(seed, math.sqrt(power / sample_time), sample_time, mean)
+        std = math.sqrt(power / sample_time)
+        if not (math.isfinite(sample_time) and math.isfinite(std)):
+            raise ValueError(f"power {power} and bandwidth {bandwidth} Hz give a sample time of {sample_time} s "
+                             f"and a standard deviation of {std}: not finite")
+        return cls(seed, std, sample_time, mean)
 
     @property
     def power(self) -> float:
