@@ -323,7 +323,7 @@ class PaperConfig(Strict):
     seed_file: str
     role: Literal["proposed", "comparison", "rival", "ablation"]  # the paper's controller, its rival, ours
     as_printed: bool = False  # the paper's own design exactly as printed (no correction)
-    seeds: Annotated[int, Field(ge=1)] | None = None  # reproduce a stochastic scenario over this many seeds
+    seeds: Annotated[int, Field(ge=1, le=10_000)] | None = None  # reproduce a stochastic scenario over this many seeds
     claims: list[ClaimConfig] = Field(default_factory=list)
     interpretations: list[str] = Field(default_factory=list)  # what the spec had to choose, for the report
     notes: list[str] = Field(default_factory=list)
@@ -419,8 +419,8 @@ def _field(loc: tuple) -> str:
             continue
         elif item in _UNION_TAGS and not previous_was_tag:
             previous_was_tag = True
-        else:
-            parts.append(("." if parts else "") + str(item))
+        else:  # a key typed with a newline or a control character is shown escaped: one line
+            parts.append(("." if parts else "") + (item if item.isprintable() else repr(item)))
             previous_was_tag = False
     return "".join(parts)
 
@@ -437,7 +437,7 @@ def _message(error: dict) -> str:
         return "required key is missing"
     message = message.removeprefix("Value error, ")
     if error["type"] in ("float_parsing", "float_type", "int_parsing", "int_type") and "input" in error:
-        message += f", got {error['input']!r}"
+        message += f", got {_shown(error['input'])}"
     return message
 
 
@@ -447,6 +447,28 @@ def _validation_error(file, err: ValidationError, prefix: str = "") -> ScenarioE
     if prefix:
         field = prefix + ("." + field if field and not field.startswith("[") else field)
     return ScenarioError(file, field, _message(first))
+
+
+def _unprintable_key(tree, where: str = "") -> str | None:
+    """The field of the first mapping key with a control character in it, if any.
+
+    Keys become field names of one-line messages (plant parameters, channels, joints):
+    a newline in one would split the line. Walked without recursion (YAML nests deep)
+    and each node once (a YAML alias can make a node contain itself: ``a: &x [*x]``).
+    """
+    stack, seen = [(tree, where)], set()
+    while stack:
+        node, where = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else ()
+        for key, value in items:
+            if isinstance(key, str) and not key.isprintable():
+                return (where + "." if where else "") + repr(key)
+            stack.append((value, f"{where}[{key}]" if isinstance(key, int) and isinstance(node, list)
+                          else (where + "." if where else "") + str(key)))
+    return None
 
 
 def load_scenario(path: str | Path, seed: int | None = None) -> LoadedScenario:
@@ -475,6 +497,9 @@ def load_scenario(path: str | Path, seed: int | None = None) -> LoadedScenario:
         raise ScenarioError(path, "yaml", "nested too deeply") from None
     if not isinstance(data, dict):
         raise ScenarioError(path, "", "expected a YAML mapping of scenario keys at the top level")
+    where = _unprintable_key(data)
+    if where is not None:
+        raise ScenarioError(path, where, "a key with an unprintable character (a newline, tab, NUL)")
     if seed is not None:
         data["seed"] = seed
     try:

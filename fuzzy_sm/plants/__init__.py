@@ -37,7 +37,8 @@ def locate_model(reference: str, relative_to: Path | None = None) -> Path:
     the current directory. A reference the file system cannot even look up (a
     name too long, ``~nobody/...``) raises :class:`ModelNotFoundError` with the reason.
     """
-    shown = reference if len(reference) <= 80 else f"{reference[:80]}... ({len(reference)} characters)"
+    shown = reference if reference.isprintable() else repr(reference)  # a NUL or newline stays visible, one line
+    shown = shown if len(shown) <= 80 else f"{shown[:80]}... ({len(shown)} characters)"
     if not reference.endswith(".xml") and "/" not in reference:
         path = MODELS_DIR / f"{reference}.xml"
         if _is_file(path, shown):
