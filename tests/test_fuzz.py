@@ -58,7 +58,7 @@ MALICIOUS = ["__import__('os').system('touch PWNED')", "open('PWNED', 'w').write
              "x1.real", "t.__class__", "lambda: 1", "[i for i in (1, 2)]", "{i: i for i in (1,)}", "9**9**9",
              "10**10**10", "exec('1')", "sin(t)[0]", "sin(t, *x1)", "abs(x=1)", "'abc'", "b'x'", "f'{t}'",
              "x1 if t else 0", "(yield)", "1e999", "-1e999", "x1 = 1", "...", "None", "True + 1"]
-UNICODE = ["θ", "名前", "\u202e", "x₁", "😀", "\u00a0", "e\u0301", "\t", "ﬁ"]
+UNICODE = ["θ", "名前", "\u202e", "x₁", "😀", "\u00a0", "e\u0301", "\t", "ﬁ", "\n", "\x00", "\r\n"]
 LONG_STRINGS = ["x" * 300, "a/" * 200 + "b.xml", "../" * 120 + "x.yaml", "é" * 400, "m" * 5000 + ".xml"]
 RETYPES = ["text", 7, -3, [1, 2], [], {"a": 1}, {}, True, False, None, 0.5, [[1, 2], [3]], "", " "]
 EXTREMES = [1e308, -1e308, 1e-320, 0, 0.0, -1, -0.5, 10**400, -(10**400), 2**63, 2**64 + 1, 1e16]
@@ -84,6 +84,8 @@ TEXT_EDITS = {
     "python tag": lambda text: text + "\nseed: !!python/object/apply:os.system ['touch PWNED']\n",
     "not UTF-8": lambda text: text.replace("name:", "name: \udcff", 1),
     "duplicate anchors": lambda text: "a: &x [1]\nb: *x\n" + text,
+    "recursive alias": lambda text: text + "\nextra: &loop [*loop]\n",
+    "recursive controller": lambda text: text.replace("controller:", "controller: &loop\n  again: *loop", 1),
 }
 
 # needs the run-size limits in build(): the run loop, the output writers and the checks of
@@ -164,7 +166,8 @@ def mutate(rng: random.Random, data: dict) -> str:
     hot = [p for p in HOT_PATHS if p[:-1] in set(paths) | {()}]
     path = rng.choice(hot) if hot and rng.random() < 0.35 else rng.choice(paths)
     parent, key = _get(data, path[:-1]), path[-1]
-    exists = isinstance(parent, dict) and key in parent or isinstance(parent, list) and key < len(parent)
+    exists = (isinstance(parent, dict) and key in parent
+              or isinstance(parent, list) and isinstance(key, int) and key < len(parent))
     if not isinstance(parent, (dict, list)):
         return f"{path}: unchanged (parent not a container)"
     action = rng.random()
@@ -172,7 +175,7 @@ def mutate(rng: random.Random, data: dict) -> str:
         del parent[key]
         return f"{path}: deleted"
     if isinstance(parent, dict) and action < 0.18:
-        new_key = rng.choice(["unknown_key", "θ", "x" * 300, 7, "type", "", "名前"])
+        new_key = rng.choice(["unknown_key", "θ", "x" * 300, 7, "type", "", "名前", "a\nb", "\x00"])
         parent[new_key] = rng.choice(RETYPES + [1.0])
         return f"{path[:-1] + (new_key,)}: added key = {parent[new_key]!r}"[:400]
     kind, value = _value_for(rng, parent[key] if exists else None)

@@ -213,6 +213,13 @@ DEEP_UNARY, DEEP_SUM = "-" * 995 + "x1", "1+" * 999 + "1"
     ("dip_lqr.yaml", set_key("controller", "Q", value=float("inf")), "controller.Q", "finite"),
     ("dip_lqr.yaml", set_key("controller", "Q", value=-1), "controller", "LQR design failed"),
     ("dip_lqr.yaml", set_key("controller", "R", value=[[1, 2], [3]]), "controller", "expected a number"),
+    ("arm_pd.yaml", set_key("variations", 0, "value", value={"type": "random_steps", "low": -1e308, "high": 1e308,
+                                                              "period": 0.001}),
+     "variations[0].value", "wider than a float"),
+    ("cartpole_hfsmc.yaml", set_key("disturbances", 0, "d", "d1",
+                                    value={"type": "white_noise", "power": 1, "bandwidth": 1e-320}),
+     "disturbances[0].d.d1", "not finite"),
+    ("cartpole_hfsmc.yaml", set_key("plant", "a\nb", value=1), "plant.'a\\nb'", "unprintable character"),
 ])
 def test_once_a_traceback_now_one_line_and_exit_2(tmp_path, capsys, scenario, edit, field, message):
     path = variant_of(scenario, tmp_path, edit)
