@@ -79,7 +79,10 @@ class AdaptiveApproximators:
         shape = tuple(batch_shape) + (self.n_functions, self.basis.n_rules)
         self.theta = np.broadcast_to(self.initial[:, None], shape).copy()
         self._step = np.empty(shape)
-        self.norms = np.linalg.norm(self.theta, axis=-1)
+        # An enormous initial value (1e308) overflows the norm to inf: that is the value, not a
+        # fault to warn about (the run's own errstate covers the projections that follow).
+        with np.errstate(over="ignore"):
+            self.norms = np.linalg.norm(self.theta, axis=-1)
 
     def estimate(self, xi: np.ndarray) -> np.ndarray:
         """All estimates ``theta_j^T xi``, shape ``(..., n_functions)``."""
