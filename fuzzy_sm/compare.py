@@ -203,18 +203,18 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
     with_video = video and not seeds  # one video per scenario, not one per seed
     arguments = [(str(scenarios[i].path), seed, str(folder), with_video) for i, seed, folder in tasks]
     outcomes: list = [None] * len(tasks)
-    finished_runs = 0
 
     def interrupted() -> Interrupted:
-        return Interrupted(f"{out_dir}: interrupted; {finished_runs} of {len(tasks)} runs are finished and kept "
+        # Counted on disk once every worker has stopped: a worker may have finished a run
+        # whose result never reached this process.
+        kept = sum(runner.finished(setups[i], folder, with_video, seed) is not None for i, seed, folder in tasks)
+        return Interrupted(f"{out_dir}: interrupted; {kept} of {len(tasks)} runs are finished and kept "
                            "there (the runs in progress are not); the same command resumes, reusing them")
 
     def keep(n: int, outcome, reused: bool) -> None:
-        nonlocal finished_runs
         if outcome[2:] == ("interrupted",):  # the runner caught Ctrl-C and kept the partial run
-            raise interrupted()
+            raise KeyboardInterrupt
         outcomes[n] = outcome[:2]
-        finished_runs += 1
         if on_run:
             on_run(names[tasks[n][0]], tasks[n][1], outcome[0], reused)
 

@@ -1,5 +1,6 @@
 """`fuzzy-sm compare` under what users and machines do: Ctrl-C, names that climb out, unwritable folders."""
 
+import json
 import os
 import signal
 import subprocess
@@ -126,8 +127,10 @@ def test_a_run_that_the_runner_reports_interrupted_stops_the_comparison(tmp_path
     def interrupted_in_the_second(loaded, out_dir=None, **options):
         ran.append(loaded.name)
         outputs = real_run(loaded, out_dir, **options)
-        if loaded.name == "second":
+        if loaded.name == "second":  # as the runner leaves an interrupted run: its stamp says so
             outputs.result.status = "interrupted"
+            stamp = json.loads((outputs.out_dir / "run.json").read_text())
+            (outputs.out_dir / "run.json").write_text(json.dumps({**stamp, "status": "interrupted"}))
         return outputs
 
     monkeypatch.setattr(runner, "run", interrupted_in_the_second)
