@@ -3,7 +3,7 @@
     python benchmarks/sweep_throughput.py [--nsim 64] [--seconds 2] [--full]
 
 1. Closed-loop environment steps per second of the bundled HFSMC scenario run as a
-   batch (``fuzzy_sm.sim.batch.BatchLoop``: state read, reference, the batched
+   batch (``fuzzy_sm.engine.batch.BatchLoop``: state read, reference, the batched
    controller with its adaptive updates, disturbances as wrenches, logging) against
    physics-only stepping of the same model by ``mujoco.batch`` with the same number
    of simulations and threads, in the same process: the ratio is the figure.
@@ -25,8 +25,8 @@ import mujoco
 import numpy as np
 import yaml
 
+from fuzzy_sm.engine.batch import BatchLoop, physics_steps_per_second
 from fuzzy_sm.scenario import LoadedScenario, Scenario, build, load_scenario
-from fuzzy_sm.sim.batch import BatchLoop, physics_steps_per_second
 from fuzzy_sm.sweep import Spec, SweepConfig, plan, run_sweep
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -33,8 +33,8 @@ import numpy as np
 
 from . import runner
 from .errors import InputError, Interrupted
+from .log import Log
 from .scenario import LoadedScenario, Setup, build, load_scenario
-from .sim.loop import Log
 
 
 @dataclass

@@ -25,7 +25,7 @@ import math
 
 import numpy as np
 
-from .sim.loop import Log
+from .log import Log
 
 
 def _trapezoid(y: np.ndarray, t: np.ndarray) -> float:

@@ -13,7 +13,7 @@ matplotlib.use("Agg")  # headless: never needs a display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .sim.loop import RunResult  # noqa: E402
+from .log import RunResult  # noqa: E402
 
 #: Samples a line keeps before it is reduced to its envelope: far more than a figure has pixels.
 MAX_LINE_SAMPLES = 40_000

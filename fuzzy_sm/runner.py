@@ -12,7 +12,7 @@ The folder tells the truth (docs/reliability.md):
   scenario's run (refused unless ``force``, which clears that run's files first);
   files of an earlier run of the same scenario are removed, never left beside new ones;
 * every file is written to a temporary name and renamed into place;
-* the log streams to disk during the run (:mod:`fuzzy_sm.sim.log`) and every output
+* the log streams to disk during the run (:mod:`fuzzy_sm.log`) and every output
   is written from it block by block or a column at a time, so memory stays flat
   in the run's duration;
 * a run that diverges, leaves its model's domain or is interrupted (Ctrl-C) still
@@ -38,10 +38,9 @@ import yaml
 from . import metrics as metrics_module
 from .errors import InputError, Interrupted, MachineError
 from .files import PARTIAL_PREFIX, atomic_path, free_bytes, remove, writable_folder, write_text
+from .log import LogFile, RunResult
 from .provenance import code_version, fingerprint, read_stamp
 from .scenario import LoadedScenario, Setup, build
-from .sim.log import LogFile
-from .sim.loop import RunResult
 
 #: Every file a run writes, in the order it writes them.
 RUN_FILES = ("scenario.yaml", "metrics.json", "trajectory.csv", "plot.png", "phase.png", "video.mp4", "log.npz",

@@ -28,9 +28,10 @@ import yaml
 from pydantic import Discriminator, Field, Tag, ValidationError, field_validator, model_validator
 
 from . import plants as plant_registry
+from .control import CONTROLLERS, Controller
+from .engine.loop import ClosedLoop
 from .errors import InputError
 from .files import available_memory
-from .control import CONTROLLERS, Controller
 from .plants import ModelNotFoundError, ModelStructureError, Plant
 from .schema import ExpressionText, NonNegativeNumber, Number, PositiveNumber, Strict
 from .sim.disturbances import (
@@ -42,7 +43,6 @@ from .sim.disturbances import (
     impulse,
 )
 from .sim.expressions import Expression, ExpressionError
-from .sim.loop import ClosedLoop
 from .sim.references import Constant, ExpressionTrajectory, Reference, Sine
 from .sim.signals import ExpressionSignal, RandomSteps, WhiteNoise
 from .sim.variations import ParameterSchedule, ParameterVariation
@@ -537,7 +537,7 @@ class Setup:
 
 
 def build(loaded: LoadedScenario) -> Setup:
-    """Turn a validated scenario into a ready :class:`~fuzzy_sm.sim.loop.ClosedLoop` (raises :class:`ScenarioError`)."""
+    """Turn a validated scenario into a ready :class:`~fuzzy_sm.engine.loop.ClosedLoop` (raises :class:`ScenarioError`)."""
     cfg, file = loaded.config, loaded.path
 
     def fail(field: str, message: str):

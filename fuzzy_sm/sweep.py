@@ -8,7 +8,7 @@ or a Latin hypercube). Every run gets its own seed, spawned from the scenario's 
 alone with that seed and those values (a test checks it bit for bit).
 
 Runs are grouped into chunks of identical structure, and each chunk runs as one
-:class:`~fuzzy_sm.sim.batch.BatchLoop` (or one by one, where batching is not
+:class:`~fuzzy_sm.engine.batch.BatchLoop` (or one by one, where batching is not
 possible). Results are never lost: each finished chunk is appended to
 ``results.csv`` whole or not at all (one row per run: the swept values, the seed,
 the status and every metric; a full disk cuts the file back, Ctrl-C waits for the
@@ -42,7 +42,7 @@ import numpy as np
 import yaml
 from pydantic import Field, ValidationError, model_validator
 
-from .errors import Interrupted, InputError, MachineError
+from .errors import InputError, Interrupted, MachineError
 from .schema import Number, PositiveNumber, Strict
 
 GRID_KINDS = ("values", "linspace", "logspace")
@@ -259,8 +259,8 @@ def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, 
     objects), builds every run, and steps them together where it can.
     """
     from . import runner
+    from .engine.batch import BatchLoop, NotBatchable, run_one_by_one
     from .scenario import LoadedScenario, Scenario, ScenarioError, build
-    from .sim.batch import BatchLoop, NotBatchable, run_one_by_one
 
     base = yaml.safe_load(scenario_text)
     path = Path(scenario_path)

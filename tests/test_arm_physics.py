@@ -7,9 +7,9 @@ from test_dip_physics import mujoco_trajectory, rk4_trajectory
 
 from fuzzy_sm.plants import TwoLinkArm, load
 from fuzzy_sm.plants.validation import cross_check
+from fuzzy_sm.plants.wrenches import WrenchMap
 from fuzzy_sm.sim.signals import RandomSteps
 from fuzzy_sm.sim.variations import ParameterSchedule, ParameterVariation
-from fuzzy_sm.sim.wrenches import WrenchMap
 
 
 @pytest.fixture

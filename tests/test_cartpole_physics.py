@@ -6,7 +6,7 @@ import pytest
 
 from fuzzy_sm.plants import CartPole, ModelStructureError, apply_parameters, load
 from fuzzy_sm.plants.validation import cross_check, random_states
-from fuzzy_sm.sim.wrenches import WrenchMap
+from fuzzy_sm.plants.wrenches import WrenchMap
 
 # (m_c, m_p, l, g): spec §2.2's three parameter sets, applied to the compiled model.
 PARAMETER_SETS = [(1.0, 0.05, 0.5, 9.8), (1.0, 0.05, 0.5, 9.806), (1.3, 0.4, 0.7, 9.81)]

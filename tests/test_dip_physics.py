@@ -6,7 +6,7 @@ import pytest
 
 from fuzzy_sm.plants import DoublePendulumCart, apply_parameters, load
 from fuzzy_sm.plants.validation import cross_check
-from fuzzy_sm.sim.wrenches import WrenchMap
+from fuzzy_sm.plants.wrenches import WrenchMap
 
 # (m_c, m1, m2, l1, l2, g): the nominal set and others, applied to the compiled model.
 PARAMETER_SETS = [(1.0, 1.0, 1.0, 1.0, 1.0, 9.8), (2.0, 0.5, 1.5, 0.8, 1.2, 9.81), (0.7, 2.5, 0.4, 1.6, 0.5, 9.8)]

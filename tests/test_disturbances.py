@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from fuzzy_sm.plants import load
+from fuzzy_sm.plants.wrenches import WrenchMap
 from fuzzy_sm.sim.disturbances import (
     AccelerationDisturbance,
     BodyWrench,
@@ -14,7 +15,6 @@ from fuzzy_sm.sim.disturbances import (
 )
 from fuzzy_sm.sim.expressions import Expression
 from fuzzy_sm.sim.signals import ExpressionSignal
-from fuzzy_sm.sim.wrenches import WrenchMap
 
 # A spatial chain whose wrench map depends on the configuration: a hinge about z,
 # a slide along the rotating link, then a hinge about the link's own axis.

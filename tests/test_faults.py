@@ -73,7 +73,7 @@ def test_a_read_only_folder_fails_before_the_simulation(tmp_path, capsys, monkey
     scenario = variant(tmp_path, simulation={"duration": 30})
     with mounted_tmpfs(tmp_path / "ro", "size=1m,ro") as folder:
         simulated = []
-        monkeypatch.setattr("fuzzy_sm.sim.loop.ClosedLoop.run", lambda *a, **k: simulated.append(1))
+        monkeypatch.setattr("fuzzy_sm.engine.loop.ClosedLoop.run", lambda *a, **k: simulated.append(1))
         code, err = run_cli(capsys, "run", scenario, "--out", folder / "out")
         assert code == 1 and len(err) == 1, err
         assert "Read-only file system" in err[0] and str(folder / "out") in err[0]

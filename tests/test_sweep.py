@@ -13,8 +13,8 @@ import yaml
 from conftest import ROOT, SCENARIOS, cli
 
 from fuzzy_sm import runner
+from fuzzy_sm.engine.batch import BatchLoop, NotBatchable, stack
 from fuzzy_sm.scenario import LoadedScenario, Scenario, build, load_scenario
-from fuzzy_sm.sim.batch import BatchLoop, NotBatchable, stack
 from fuzzy_sm.sweep import (
     ResultStore,
     Spec,

@@ -14,8 +14,8 @@ from conftest import ROOT, SCENARIOS
 import fuzzy_sm.sweep as sweeps
 from fuzzy_sm.cli import main
 from fuzzy_sm.errors import MachineError
-from fuzzy_sm.sweep import ResultStore, Spec, SweepConfig, plan, run_sweep
 from fuzzy_sm.scenario import load_scenario
+from fuzzy_sm.sweep import ResultStore, Spec, SweepConfig, plan, run_sweep
 
 #: children run this checkout's package whatever their working directory
 CHILD_ENV = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))

@@ -67,7 +67,7 @@ def scaled_error(actual, expected) -> float:
 
 
 def cross_check(model: mujoco.MjModel, plant: Plant, samples: int = 2000, seed: int = 0) -> list[Check]:
-    from ..sim.wrenches import WrenchMap  # the one mechanism the simulations use
+    from .wrenches import WrenchMap  # the one mechanism the simulations use
 
     rng = np.random.default_rng(seed)
     data = mujoco.MjData(model)

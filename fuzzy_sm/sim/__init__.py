@@ -1,1 +1,1 @@
-"""The MuJoCo closed loop, disturbances as body wrenches, references, safe expressions."""
+"""Signals of time and state: safe expressions, references, random signals, disturbances as body wrenches, parameter schedules."""

@@ -15,7 +15,7 @@ steps, band-limited white noise):
 The first two are one mechanism: the generalized force ``tau = M(q) delta_qacc +
 tau_joints`` (``M`` from the analytic plant, ``delta_qacc`` the plant's mapping of
 d onto MuJoCo's coordinates) is realised exactly as body wrenches by
-:class:`fuzzy_sm.sim.wrenches.WrenchMap` (spec cartpole.md §2.3, arm §2.2, DIP §2.3).
+:class:`fuzzy_sm.plants.wrenches.WrenchMap` (spec cartpole.md §2.3, arm §2.2, DIP §2.3).
 
 :class:`DisturbanceSet` evaluates all of them at the state at the start of each
 physics step and overwrites ``xfrc_applied`` (which MuJoCo otherwise keeps from
@@ -33,8 +33,8 @@ import numpy as np
 
 from .._arrays import matvec, unstack
 from ..plants import Plant
+from ..plants.wrenches import WrenchMap
 from .signals import Signal
-from .wrenches import WrenchMap
 
 
 @dataclass

@@ -23,6 +23,10 @@ one column, the group attributes, :meth:`iter_trajectory`, :meth:`save`):
   time, so that a run's memory does not grow with its duration: what a 3000 s run
   holds in RAM is its time column and one column at a time, not its whole log.
 
+A run's outcome, :class:`RunResult`, holds its log, its status (one of
+:data:`STATUSES`) and when and why it stopped. This module imports nothing of the
+package: it is the bottom layer every reader of a log shares.
+
 A :class:`LogRecorder` takes the rows as the closed loop produces them, in blocks
 of a fixed number of rows, and either keeps the blocks (giving a :class:`Log`) or
 appends them to raw files in a folder (giving a :class:`LogFile`). Values are
@@ -35,7 +39,7 @@ from __future__ import annotations
 import shutil
 import zipfile
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -138,8 +142,8 @@ class _Reading:
                         member, {"descr": _DTYPE.str, "fortran_order": False, "shape": shape})
                     for block in self._blocks(group, BLOCK_ROWS):
                         member.write(np.ascontiguousarray(block, dtype=_DTYPE).tobytes())
-            for field, names in self.layout.names_of().items():
-                with archive.open(f"{field}.npy", "w", force_zip64=True) as member:
+            for name_field, names in self.layout.names_of().items():
+                with archive.open(f"{name_field}.npy", "w", force_zip64=True) as member:
                     np.lib.format.write_array(member, np.array(names, dtype=str))
 
 
@@ -212,9 +216,9 @@ class LogFile(_Reading):
         """A finished ``log.npz``, streamed (raises ``OSError``/``ValueError``/``KeyError`` when it is not whole)."""
         with zipfile.ZipFile(path) as archive:
             names = {}
-            for field in NAME_FIELDS:
-                with archive.open(f"{field}.npy") as member:
-                    names[field] = tuple(str(v) for v in np.lib.format.read_array(member))
+            for name_field in NAME_FIELDS:
+                with archive.open(f"{name_field}.npy") as member:
+                    names[name_field] = tuple(str(v) for v in np.lib.format.read_array(member))
             with archive.open("qpos.npy") as member:
                 shape = _read_header(member)[0]
         layout = LogLayout(**names, nq=shape[1])
@@ -358,4 +362,34 @@ class LogRecorder:
             shutil.rmtree(self.folder, ignore_errors=True)
 
 
-__all__ = ["BLOCK_ROWS", "GROUPS", "Log", "LogFile", "LogLayout", "LogRecorder"]
+#: How a run ends: it ran its duration, it diverged (a limit, a non-finite control, MuJoCo
+#: instability), it left its model's domain (a parameter schedule), or it was interrupted (Ctrl-C).
+STATUSES = ("ok", "diverged", "invalid", "interrupted")
+
+
+@dataclass
+class RunResult:
+    log: Log | LogFile
+    status: str  # one of STATUSES
+    diverged_at: float | None = None
+    message: str | None = None
+    wall_time: float = 0.0
+    physics_steps: int = 0
+    timings: dict = field(default_factory=dict)
+    #: When a run that did not finish stopped (diverged, invalid or interrupted); ``None`` if it finished.
+    stopped_at: float | None = None
+
+    def __post_init__(self):
+        if self.stopped_at is None and self.diverged_at is not None:
+            self.stopped_at = self.diverged_at
+
+    @property
+    def diverged(self) -> bool:
+        return self.status == "diverged"
+
+    @property
+    def finished(self) -> bool:
+        return self.status == "ok"
+
+
+__all__ = ["BLOCK_ROWS", "GROUPS", "STATUSES", "Log", "LogFile", "LogLayout", "LogRecorder", "RunResult"]

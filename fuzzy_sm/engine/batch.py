@@ -29,9 +29,9 @@ import mujoco.batch
 import numpy as np
 from pydantic import BaseModel
 
-from .expressions import Expression
-from .loop import Log, RunResult
-from .signals import ExpressionSignal, Signal
+from ..log import Log, RunResult
+from ..sim.expressions import Expression
+from ..sim.signals import ExpressionSignal, Signal
 
 
 class NotBatchable(ValueError):
@@ -126,7 +126,7 @@ def stack(objects: Sequence, where: str = "") -> object:
 class BatchLoop:
     """The closed loops of several built scenarios of identical structure, on one ``mujoco.batch.Batch``.
 
-    Returns one :class:`~fuzzy_sm.sim.loop.RunResult` per run. The logs keep the
+    Returns one :class:`~fuzzy_sm.engine.loop.RunResult` per run. The logs keep the
     states, the control and the controller's ``metric_signals`` (what the metrics
     need), at the control rate. A run that stops (left its limits, a non-finite
     control, MuJoCo unstable) is frozen where it stopped: the batch steps only the
@@ -292,7 +292,7 @@ def _warning_name(counters: np.ndarray) -> str:
 
 
 def run_one_by_one(setups: Sequence) -> list[RunResult]:
-    """The fallback: each run's own :class:`~fuzzy_sm.sim.loop.ClosedLoop`."""
+    """The fallback: each run's own :class:`~fuzzy_sm.engine.loop.ClosedLoop`."""
     return [setup.loop.run() for setup in setups]
 
 

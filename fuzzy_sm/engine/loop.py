@@ -15,7 +15,7 @@ turns non-finite or makes MuJoCo warn (MuJoCo resets an unstable simulation and
 carries on, which would otherwise hide the failure) stops there, keeping every
 sample recorded before it; so does a run whose parameter schedule leaves the
 model's domain (``invalid``) and one interrupted by Ctrl-C (``interrupted``). The
-log lives in memory or streams to disk (:mod:`fuzzy_sm.sim.log`).
+log lives in memory or streams to disk (:mod:`fuzzy_sm.log`).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 import time as _time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
@@ -31,41 +31,13 @@ import numpy as np
 
 from ..control import Controller
 from ..errors import DomainError
+from ..log import STATUSES, Log, LogFile, LogLayout, LogRecorder, RunResult
 from ..plants import Plant
-from .disturbances import DisturbanceSet
-from .log import Log, LogFile, LogLayout, LogRecorder
-from .references import Reference
-from .variations import ParameterSchedule
+from ..sim.disturbances import DisturbanceSet
+from ..sim.references import Reference
+from ..sim.variations import ParameterSchedule
 
-
-#: How a run ends: it ran its duration, it diverged (a limit, a non-finite control, MuJoCo
-#: instability), it left its model's domain (a parameter schedule), or it was interrupted (Ctrl-C).
-STATUSES = ("ok", "diverged", "invalid", "interrupted")
-
-
-@dataclass
-class RunResult:
-    log: Log | LogFile
-    status: str  # one of STATUSES
-    diverged_at: float | None = None
-    message: str | None = None
-    wall_time: float = 0.0
-    physics_steps: int = 0
-    timings: dict = field(default_factory=dict)
-    #: When a run that did not finish stopped (diverged, invalid or interrupted); ``None`` if it finished.
-    stopped_at: float | None = None
-
-    def __post_init__(self):
-        if self.stopped_at is None and self.diverged_at is not None:
-            self.stopped_at = self.diverged_at
-
-    @property
-    def diverged(self) -> bool:
-        return self.status == "diverged"
-
-    @property
-    def finished(self) -> bool:
-        return self.status == "ok"
+__all__ = ["STATUSES", "ClosedLoop", "Log", "LogFile", "RunResult"]
 
 
 class ClosedLoop:
@@ -115,7 +87,7 @@ class ClosedLoop:
         self.controller.reset(())
 
     def layout(self) -> LogLayout:
-        """The names of the log's columns (see :mod:`fuzzy_sm.sim.log`)."""
+        """The names of the log's columns (see :mod:`fuzzy_sm.log`)."""
         plant = self.plant
         return LogLayout(plant.state_names, plant.reference_names, plant.input_names, self.external_names,
                          self.controller.signal_names, self.model.nq)
@@ -124,7 +96,7 @@ class ClosedLoop:
         """Run for the scenario's duration; ``progress(fraction)`` is called about 100 times.
 
         With ``log_folder`` the log streams to raw files there (the result's log is a
-        :class:`~fuzzy_sm.sim.log.LogFile`, and memory stays flat in the duration);
+        :class:`~fuzzy_sm.log.LogFile`, and memory stays flat in the duration);
         without, it is kept in memory. Ctrl-C ends the run as ``status: interrupted``
         and a parameter leaving its domain as ``status: invalid``, each keeping the
         samples recorded before it.
