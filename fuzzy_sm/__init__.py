@@ -6,4 +6,6 @@ Data flow: scenario (``scenario.py``) -> plant (``plants/``) + controller
 video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``).
 """
 
-__version__ = "0.1.0"
+from ._version import __version__
+
+__all__ = ["__version__"]

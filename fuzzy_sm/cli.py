@@ -61,17 +61,23 @@ def _format(value, digits=4) -> str:
 
 
 def metrics_table(document: dict):
+    """The run's metrics: a row per tracked output, a column per metric registered with a ``column``."""
     from rich.markup import escape
     from rich.table import Table
 
+    from .metrics import metrics_of
+
+    columns = [(name, m.column) for name, m in metrics_of("output") if m.column]
     table = Table(title=f"{document['scenario']}: {document['status']}", title_justify="left")
-    for column in ("output", "IAE", "ITAE", "ISE", "RMSE", "settling [s]", "overshoot [%]"):
-        table.add_column(escape(column), justify="right" if column != "output" else "left")
+    table.add_column("output", justify="left")
+    for _, heading in columns:
+        table.add_column(escape(heading), justify="right")
     for name, m in document["outputs"].items():
-        table.add_row(name, *(_format(m[k]) for k in ("iae", "itae", "ise", "rmse", "settling_time", "overshoot")))
+        table.add_row(name, *(_format(m.get(key)) for key, _ in columns))
     control = document["control"]
-    table.caption = (f"control: ISV = {_format(control['isv'])}, max |u| = {_format(control['max_abs'])}, "
-                     f"chattering = {_format(control['chattering'])} per s")
+    table.caption = "control: " + ", ".join(
+        f"{m.label} = {_format(control.get(name))}" + (f" {m.unit}" if m.unit else "")
+        for name, m in metrics_of("control"))
     table.caption_justify = "left"
     return table
 

@@ -46,17 +46,16 @@ class Row:
 
 
 def metric_rows(documents: Sequence[dict]) -> list[Row]:
-    """The table's rows: what every document has, in a reader's order."""
+    """The table's rows: what every document has, in a reader's order (the metrics' ``rank``)."""
+    from .metrics import metrics_of
+
+    def ranked(kind):
+        return sorted(((name, m) for name, m in metrics_of(kind) if m.row), key=lambda item: item[1].rank)
+
     rows = [Row("status", ("status",)), Row("diverged at [s]", ("diverged_at",))]
     for output in documents[0]["outputs"]:
-        rows += [
-            Row(f"{output}: settling time [s]", ("outputs", output, "settling_time"), missing="not settled"),
-            Row(f"{output}: overshoot [%]", ("outputs", output, "overshoot")),
-            Row(f"{output}: max |e|, last window", ("outputs", output, "late_max_error")),
-            Row(f"{output}: IAE", ("outputs", output, "iae")),
-            Row(f"{output}: ITAE", ("outputs", output, "itae")),
-            Row(f"{output}: RMSE", ("outputs", output, "rmse")),
-        ]
+        rows += [Row(f"{output}: {m.row}", ("outputs", output, name), missing=m.missing or "-")
+                 for name, m in ranked("output")]
     shared = set.intersection(*(set(d.get("controller", {})) for d in documents))
     for key in documents[0].get("controller", {}):  # in the order the controller reports them
         if key not in shared or key == "transition_time":  # the latter repeats the first band's entry
@@ -69,12 +68,13 @@ def metric_rows(documents: Sequence[dict]) -> list[Row]:
                      "guard_active_fraction": "guard active (fraction of time)"}.get(key, key)
             rows.append(Row(label, ("controller", key)))
     control = documents[0]["control"]
-    inputs = [k for k, v in control.items() if isinstance(v, dict) and "isv" in v]  # several inputs
-    for name in inputs:
-        rows.append(Row(f"{name}: ISV = int {name}^2 dt", ("control", name, "isv")))
-    rows += [Row("max |u|", ("control", "max_abs")), Row("ISV = int u^2 dt" + (" (sum)" if inputs else ""),
-                                                           ("control", "isv")),
-             Row("chattering [per s]", ("control", "chattering"))]
+    inputs = [k for k, v in control.items() if isinstance(v, dict)]  # several inputs: one entry each
+    for name, m in ranked("control"):
+        if m.input_row:
+            rows += [Row(m.input_row.format(input=k), ("control", k, name), missing=m.missing or "-") for k in inputs]
+    for name, m in ranked("control"):
+        summed = " (sum)" if inputs and m.input_row and m.combine == "sum" else ""
+        rows.append(Row(m.row + summed, ("control", name), missing=m.missing or "-"))
     return rows
 
 

@@ -17,15 +17,23 @@ with the tracking error ``e = x - r``:
 For the control ``u``: ``isv = int u^2 dt`` (integral of squared value, seed 002's
 Table 1), ``max_abs``, and ``chattering``, the total variation ``sum |du|`` per
 second of run.
+
+Each metric is registered in :data:`fuzzy_sm.registry.METRICS` at the end of this
+module, with its labels; the metrics documents, ``compare``'s table, the command
+line's table and the checks of claim paths read the registry, so a metric is named
+in one place. :func:`register_metric` adds one (from a plugin, say).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
 from .log import Log
+from .registry import METRICS
 
 
 def _trapezoid(y: np.ndarray, t: np.ndarray) -> float:
@@ -68,15 +76,20 @@ def overshoot(e) -> float | None:
     return float(max(0.0, opposite.max()) / abs(e[0]) * 100.0)
 
 
-def control_metrics(t, u) -> dict:
-    """ISV, peak and chattering of one input signal."""
+def isv(t, u) -> float:
+    """``int u^2 dt`` of one input."""
+    return _trapezoid(np.square(u), t)
+
+
+def max_abs(u) -> float:
+    return float(np.abs(u).max()) if len(u) else math.nan
+
+
+def chattering(t, u) -> float:
+    """Total variation ``sum |du|`` per second of run."""
     duration = float(t[-1] - t[0]) if len(t) > 1 else 0.0
     variation = float(np.abs(np.diff(u)).sum()) if len(u) > 1 else 0.0
-    return {
-        "isv": _trapezoid(np.square(u), t),
-        "max_abs": float(np.abs(u).max()) if len(u) else math.nan,
-        "chattering": variation / duration if duration > 0 else 0.0,
-    }
+    return variation / duration if duration > 0 else 0.0
 
 
 def late_max_abs(t, e, window: float) -> float | None:
@@ -86,36 +99,112 @@ def late_max_abs(t, e, window: float) -> float | None:
     return float(np.abs(np.asarray(e)[t >= t[-1] - window]).max())
 
 
+@dataclass(frozen=True)
+class MetricContext:
+    """What a metric may need besides its signal: the settling band of the output, the late window."""
+
+    band: float = 0.01
+    late_window: float = 10.0
+
+
+@dataclass(frozen=True)
+class Metric:
+    """A registered metric (see :data:`fuzzy_sm.registry.METRICS`).
+
+    ``kind`` is ``"output"`` (``function(t, e, context)`` of a tracked output's error
+    ``e = x - r``, both ``(n,)``) or ``"control"`` (``function(t, u, context)`` of one
+    input ``(n,)``). ``function`` returns a float, or ``None`` where the metric does
+    not exist (``missing`` says how a table shows that). ``column`` puts it in the
+    command line's table, ``row`` (with ``rank`` for its place) in ``compare``'s
+    (``input_row``, a template of ``{input}``, adds a row per input when there are
+    several); ``combine`` says how a control metric of several inputs adds up (``sum`` or ``max``).
+    """
+
+    kind: str
+    function: Callable
+    label: str
+    column: str | None = None
+    row: str | None = None
+    rank: int = 100
+    missing: str | None = None
+    combine: str = "sum"
+    input_row: str | None = None  # compare's row of one input of several, a template of {input}
+    unit: str = ""  # as the command line's caption shows it after the value
+
+    def __post_init__(self):
+        if self.kind not in ("output", "control"):
+            raise ValueError(f"a metric's kind is 'output' or 'control', not {self.kind!r}")
+        if self.combine not in ("sum", "max"):
+            raise ValueError(f"a control metric combines by 'sum' or 'max', not {self.combine!r}")
+
+
+def register_metric(name: str, function: Callable, *, kind: str = "output", label: str = "", column: str | None = None,
+                    row: str | None = None, rank: int = 100, missing: str | None = None, combine: str = "sum",
+                    input_row: str | None = None, unit: str = "", replace: bool = False) -> Metric:
+    """Add a metric to every run's ``metrics.json`` (and, with ``row``, to ``compare``'s table).
+
+    An output metric appears as ``outputs.<output>.<name>``, a control metric as
+    ``control.<name>`` (and ``control.<input>.<name>`` with several inputs); claims,
+    ``expect`` blocks and sweeps may then name it.
+    """
+    metric = Metric(kind, function, label or name, column, row, rank, missing, combine, input_row, unit)
+    METRICS.register(name, metric, label=metric.label, replace=replace)
+    return metric
+
+
+def metrics_of(kind: str) -> list[tuple[str, Metric]]:
+    """The registered metrics of one kind, in the order of registration (that of ``metrics.json``)."""
+    return [(entry.name, entry.value) for entry in METRICS.entries() if entry.value.kind == kind]
+
+
 def output_metrics(t, e, band: float, late_window: float = 10.0) -> dict:
-    return {
-        "iae": iae(t, e),
-        "itae": itae(t, e),
-        "ise": ise(t, e),
-        "rmse": rmse(e),
-        "settling_time": settling_time(t, e, band),
-        "overshoot": overshoot(e),
-        "late_max_error": late_max_abs(t, e, late_window),
-    }
+    """Every registered output metric of one tracked output's error ``e`` ``(n,)``."""
+    context = MetricContext(band, late_window)
+    return {name: metric.function(t, e, context) for name, metric in metrics_of("output")}
+
+
+def control_metrics(t, u) -> dict:
+    """Every registered control metric of one input ``u`` ``(n,)``."""
+    context = MetricContext()
+    return {name: metric.function(t, u, context) for name, metric in metrics_of("control")}
 
 
 def compute(log: Log, output_names, reference_names, settling_band: dict[str, float], late_window: float = 10.0) -> dict:
     """``{"outputs": {name: {...}}, "control": {...}}`` for a log (see module docstring).
 
-    With several inputs, ``control`` holds the totals (ISV summed, peak and
-    chattering over all inputs) and one entry per input.
+    With several inputs, ``control`` holds the totals (each metric combined over
+    the inputs as it says: ISV and chattering summed, the peak the largest) and one
+    entry per input.
     """
     t = log.t
     outputs = {}
     for output, ref in zip(output_names, reference_names):
         outputs[output] = output_metrics(t, log[output] - log[ref], settling_band[output], late_window)
-    per_input = {name: control_metrics(t, log.u[:, i]) for i, name in enumerate(log.input_names)}
+    per_input = {name: control_metrics(t, log[name]) for name in log.input_names}
     if len(per_input) == 1:
         control = next(iter(per_input.values()))
     else:
-        control = {
-            "isv": sum(m["isv"] for m in per_input.values()),
-            "max_abs": max(m["max_abs"] for m in per_input.values()),
-            "chattering": sum(m["chattering"] for m in per_input.values()),
-            **per_input,
-        }
+        combine = {"sum": sum, "max": max}
+        control = {name: combine[metric.combine](m[name] for m in per_input.values())
+                   for name, metric in metrics_of("control")}
+        control.update(per_input)
     return {"outputs": outputs, "control": control}
+
+
+# The built-in metrics, in the order of metrics.json; `row`/`rank` give compare's table, `column` the CLI's.
+register_metric("iae", lambda t, e, c: iae(t, e), label="IAE", column="IAE", row="IAE", rank=4)
+register_metric("itae", lambda t, e, c: itae(t, e), label="ITAE", column="ITAE", row="ITAE", rank=5)
+register_metric("ise", lambda t, e, c: ise(t, e), label="ISE", column="ISE")
+register_metric("rmse", lambda t, e, c: rmse(e), label="RMSE", column="RMSE", row="RMSE", rank=6)
+register_metric("settling_time", lambda t, e, c: settling_time(t, e, c.band), label="settling time",
+                column="settling [s]", row="settling time [s]", rank=1, missing="not settled")
+register_metric("overshoot", lambda t, e, c: overshoot(e), label="overshoot", column="overshoot [%]",
+                row="overshoot [%]", rank=2)
+register_metric("late_max_error", lambda t, e, c: late_max_abs(t, e, c.late_window), label="max |e|, last window",
+                row="max |e|, last window", rank=3)
+register_metric("isv", lambda t, u, c: isv(t, u), kind="control", label="ISV", row="ISV = int u^2 dt", rank=2,
+                input_row="{input}: ISV = int {input}^2 dt")
+register_metric("max_abs", lambda t, u, c: max_abs(u), kind="control", label="max |u|", row="max |u|", rank=1,
+                combine="max")
+register_metric("chattering", lambda t, u, c: chattering(t, u), kind="control", label="chattering",
+                row="chattering [per s]", rank=3, unit="per s")

@@ -17,15 +17,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-import fuzzy_sm
+from ._version import __version__
 
-PACKAGE = Path(fuzzy_sm.__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parent
 
 
 @functools.cache
 def code_version() -> str:
     digest = hashlib.sha256()
-    digest.update(f"{fuzzy_sm.__version__} mujoco {mujoco.__version__} numpy {np.__version__}".encode())
+    digest.update(f"{__version__} mujoco {mujoco.__version__} numpy {np.__version__}".encode())
     files = sorted(PACKAGE.rglob("*.py")) + sorted((PACKAGE.parent / "models").glob("*.xml"))
     for path in files:
         digest.update(path.relative_to(PACKAGE.parent).as_posix().encode())

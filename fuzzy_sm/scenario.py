@@ -32,6 +32,7 @@ from .control import CONTROLLERS, Controller
 from .engine.loop import ClosedLoop
 from .errors import InputError
 from .files import available_memory
+from .metrics import metrics_of
 from .plants import ModelNotFoundError, ModelStructureError, Plant
 from .schema import ExpressionText, NonNegativeNumber, Number, PositiveNumber, Strict
 from .sim.disturbances import (
@@ -391,12 +392,11 @@ class Scenario(Strict):
     @field_validator("controller")
     @classmethod
     def _controller_type(cls, value):
-        known = ", ".join(sorted(CONTROLLERS))
         if "type" not in value:
-            raise ValueError(f"type: required key is missing; expected one of: {known}")
+            raise ValueError(f"type: required key is missing; expected one of: {', '.join(sorted(CONTROLLERS))}")
         kind = value["type"]
         if not isinstance(kind, str) or kind not in CONTROLLERS:  # a list or mapping is not even hashable
-            raise ValueError(f"type: unknown controller type {_shown(kind)}; expected one of: {known}")
+            raise ValueError(f"type: {CONTROLLERS.unknown(kind)}")
         return value
 
 
@@ -772,25 +772,23 @@ def _check_run_size(sim: SimulationConfig, control_period: float, fail) -> None:
 MEMORY_PER_SAMPLE = 200
 
 
-_OUTPUT_METRICS = {"iae", "itae", "ise", "rmse", "settling_time", "overshoot", "late_max_error"}
-_CONTROL_METRICS = {"isv", "max_abs", "chattering"}
-
-
 def _metric_path_problem(metric: str, plant: Plant) -> str | None:
     """Why ``metric`` is not a path into this plant's ``metrics.json`` (``None`` if it is)."""
+    output_metrics = {name for name, _ in metrics_of("output")}
+    control_metrics = {name for name, _ in metrics_of("control")}
     parts = metric.split(".")
-    top = {"status", "diverged_at", "simulated_time", "outputs", "control", "controller"}
+    top = {"status", "diverged_at", "stopped_at", "simulated_time", "outputs", "control", "controller"}
     if parts[0] not in top:
         return f"expected a path into metrics.json starting with one of: {', '.join(sorted(top))}"
     if parts[0] == "outputs":
-        if len(parts) != 3 or parts[1] not in plant.output_names or parts[2] not in _OUTPUT_METRICS:
-            return (f"expected outputs.<{'|'.join(plant.output_names)}>.<{'|'.join(sorted(_OUTPUT_METRICS))}>")
+        if len(parts) != 3 or parts[1] not in plant.output_names or parts[2] not in output_metrics:
+            return (f"expected outputs.<{'|'.join(plant.output_names)}>.<{'|'.join(sorted(output_metrics))}>")
     if parts[0] == "control":
         inputs = set(plant.input_names) if plant.n_inputs > 1 else set()
-        ok = (len(parts) == 2 and parts[1] in _CONTROL_METRICS) or (
-            len(parts) == 3 and parts[1] in inputs and parts[2] in _CONTROL_METRICS)
+        ok = (len(parts) == 2 and parts[1] in control_metrics) or (
+            len(parts) == 3 and parts[1] in inputs and parts[2] in control_metrics)
         if not ok:
-            return f"expected control.<{'|'.join(sorted(_CONTROL_METRICS))}>" + (
+            return f"expected control.<{'|'.join(sorted(control_metrics))}>" + (
                 f" or control.<{'|'.join(plant.input_names)}>.<metric>" if inputs else "")
     if parts[0] == "controller" and len(parts) != 2:
         return "expected controller.<metric>"

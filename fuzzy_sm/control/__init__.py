@@ -1,5 +1,10 @@
-"""Controllers, one module per family, behind the small interface of :mod:`.base`."""
+"""Controllers, one module per family, behind the small interface of :mod:`.base`.
 
+Each module registers its controllers' ``controller.type`` names in
+:data:`fuzzy_sm.registry.CONTROLLERS`; a plugin registers its own the same way.
+"""
+
+from ..registry import CONTROLLERS  # filled by the modules below as they are imported
 from .arm_smc import AFSMC, ArmSMC
 from .base import Controller
 from .decoupled import DecoupledSMC, TET2FNNControl, zero_dynamics
@@ -7,22 +12,6 @@ from .hierarchical import HierarchicalFuzzySMC, HierarchicalSMC, zero_dynamics_p
 from .linear import LQR, ComputedTorquePD
 from .surfaces import LinearSurface, TerminalSurface, real_power
 from .vsc import FBSAVSC, VSC
-
-#: ``controller.type`` in a scenario -> controller class (one class may serve several types).
-CONTROLLERS: dict[str, type[Controller]] = {
-    "hsmc": HierarchicalSMC,
-    "hfsmc": HierarchicalFuzzySMC,
-    "afhsmc": HierarchicalFuzzySMC,
-    "afhtsmc": HierarchicalFuzzySMC,
-    "lqr": LQR,
-    "computed_torque_pd": ComputedTorquePD,
-    "smc": ArmSMC,
-    "afsmc": AFSMC,
-    "vsc": VSC,
-    "fbsa_vsc": FBSAVSC,
-    "dsmc": DecoupledSMC,
-    "tet2fnn": TET2FNNControl,
-}
 
 __all__ = [
     "AFSMC",

@@ -34,6 +34,7 @@ import numpy as np
 from pydantic import Field
 
 from ..fuzzy import FuzzyBasis, Gaussian
+from ..registry import CONTROLLERS
 from ..schema import Number, PositiveNumber, Strict, per_subsystem
 from .base import Controller, TracksOutputs, saturate
 
@@ -181,3 +182,7 @@ class AFSMC(_IntegralSurface):
             ("fuzzy consequents theta (Fig. 5)", self.signal_names[3 * n : 5 * n]),
             ("uncertainty bounds E_hat (Fig. 6)", self.signal_names[5 * n :]),
         ]
+
+# ``controller.type`` names of this module's controllers (fuzzy_sm.registry).
+CONTROLLERS.register("smc", ArmSMC)
+CONTROLLERS.register("afsmc", AFSMC)

@@ -34,6 +34,7 @@ from pydantic import Field
 
 from .._arrays import stack_last, unstack
 from ..fuzzy.type2 import GROUPS, TET2FNN, preset
+from ..registry import CONTROLLERS
 from ..schema import MAX_SETS_PER_INPUT, NonNegativeNumber, Number, PositiveNumber, Strict
 from .base import Controller, saturate
 
@@ -239,3 +240,7 @@ class TET2FNNControl(_DecoupledBase):
     def plot_panels(self):
         return super().plot_panels() + [("control parts: network and compensator", ("u_nn", "u_rc")),
                                         ("compensator gain Xi_hat", ("Xi_hat",))]
+
+# ``controller.type`` names of this module's controllers (fuzzy_sm.registry).
+CONTROLLERS.register("dsmc", DecoupledSMC)
+CONTROLLERS.register("tet2fnn", TET2FNNControl)

@@ -47,6 +47,7 @@ from pydantic import Field, model_validator
 
 from .._arrays import stack_last, unstack
 from ..fuzzy import AdaptiveApproximators
+from ..registry import CONTROLLERS
 from ..schema import FuzzyPartition, NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
 from .base import Controller
 from .surfaces import LinearSurface, TerminalSurface
@@ -324,3 +325,9 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
 
     def plot_panels(self):
         return super().plot_panels() + [("estimated gains b_hat", ("b_hat1", "b_hat2"))]
+
+# ``controller.type`` names of this module's controllers (fuzzy_sm.registry).
+CONTROLLERS.register("hsmc", HierarchicalSMC)
+CONTROLLERS.register("hfsmc", HierarchicalFuzzySMC)
+CONTROLLERS.register("afhsmc", HierarchicalFuzzySMC)
+CONTROLLERS.register("afhtsmc", HierarchicalFuzzySMC)

@@ -21,6 +21,7 @@ import numpy as np
 from pydantic import Field
 
 from .._arrays import matvec
+from ..registry import CONTROLLERS
 from ..schema import NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
 from .base import Controller
 
@@ -132,3 +133,7 @@ class ComputedTorquePD(Controller):
 
     def plot_panels(self):
         return [("tracking errors e = x - r", self.signal_names)]
+
+# ``controller.type`` names of this module's controllers (fuzzy_sm.registry).
+CONTROLLERS.register("lqr", LQR)
+CONTROLLERS.register("computed_torque_pd", ComputedTorquePD)

@@ -30,6 +30,7 @@ from pydantic import Field
 
 from .._arrays import matvec
 from ..fuzzy import FuzzyBasis, Triangular, seven_set_saturation
+from ..registry import CONTROLLERS
 from ..schema import NonNegativeNumber, Number, Strict, per_subsystem
 from .base import Controller, TracksOutputs, saturate
 
@@ -165,3 +166,7 @@ class FBSAVSC(_ModelBasedJointControl):
                 ("position errors e = q - q_d [rad]", self.signal_names[n : 2 * n]),
                 ("fuzzy saturation alpha(S/phi)", self.signal_names[2 * n : 3 * n]),
                 ("adaptive fuzzy estimate theta^T zeta", self.signal_names[3 * n : 4 * n])]
+
+# ``controller.type`` names of this module's controllers (fuzzy_sm.registry).
+CONTROLLERS.register("vsc", VSC)
+CONTROLLERS.register("fbsa_vsc", FBSAVSC)

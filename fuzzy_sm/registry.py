@@ -1,0 +1,113 @@
+"""One registry per concept: the names a scenario may use, and what each name means.
+
+The module that defines a thing registers it, beside its definition::
+
+    from fuzzy_sm.registry import CONTROLLERS
+    CONTROLLERS.register("hfsmc", HierarchicalFuzzySMC, label="hierarchical fuzzy SMC (paper 001)")
+
+Everything that needs the list of things (the scenario schema's checks, the
+command line's messages, ``compare``'s tables, ``sweep``'s metric columns) reads
+the registry, so adding a thing is one module and one registration. Users add
+theirs the same way, from a plugin (:mod:`fuzzy_sm.plugins`): a file passed with
+``--plugin``, or a package installed with a ``fuzzy_sm.plugins`` entry point. A
+scenario file itself never names importable code.
+
+A :class:`Registry` reads like a mapping from name to the registered object
+(``"hfsmc" in CONTROLLERS``, ``CONTROLLERS["hfsmc"]``, ``sorted(CONTROLLERS)``), in
+the order of registration.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from .errors import InputError
+
+_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+@dataclass(frozen=True)
+class Entry:
+    """A registered thing: its name, the object, a human label and the module that registered it."""
+
+    name: str
+    value: Any
+    label: str
+    module: str
+    details: Mapping[str, Any]
+
+
+class RegistryError(InputError):
+    """An invalid registration (a bad name, or a name taken by something else)."""
+
+
+class Registry(Mapping):
+    """Names of one concept (``concept`` is how messages call them: "controller type")."""
+
+    def __init__(self, concept: str):
+        self.concept = concept
+        self._entries: dict[str, Entry] = {}
+
+    def register(self, name: str, value: Any, *, label: str = "", replace: bool = False, **details) -> Any:
+        """Register ``value`` under ``name`` and return it (usable as a decorator's last step).
+
+        ``details`` are concept-specific fields (a metric's kind, its table label).
+        Registering the same object twice is harmless; another object under a taken
+        name needs ``replace=True``.
+        """
+        if not isinstance(name, str) or not _NAME.match(name):
+            raise RegistryError(f"a {self.concept} name must be a Python-like identifier, got {name!r}")
+        old = self._entries.get(name)
+        if old is not None and old.value is not value and not replace:
+            raise RegistryError(f"{self.concept} {name!r} is already registered by {old.module}; "
+                                "pass replace=True to replace it")
+        module = getattr(value, "__module__", None) or "?"
+        self._entries[name] = Entry(name, value, label or getattr(value, "title", "") or name, module, dict(details))
+        return value
+
+    def unregister(self, name: str) -> None:
+        self._entries.pop(name, None)
+
+    def entry(self, name: str) -> Entry:
+        try:
+            return self._entries[name]
+        except (KeyError, TypeError):  # an unhashable name from a hostile file is just unknown
+            raise KeyError(name) from None
+
+    def entries(self) -> list[Entry]:
+        return list(self._entries.values())
+
+    def unknown(self, name: Any) -> str:
+        """The message for a name that is not registered: what is, and how to add one."""
+        shown = repr(name) if len(repr(name)) <= 80 else repr(name)[:80] + "..."
+        return (f"unknown {self.concept} {shown}; expected one of: {', '.join(sorted(self._entries))} "
+                f"(a plugin adds more: --plugin FILE)")
+
+    def __getitem__(self, name: str) -> Any:
+        return self.entry(name).value
+
+    def __contains__(self, name: object) -> bool:
+        try:
+            return name in self._entries
+        except TypeError:
+            return False
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(list(self._entries))
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def __repr__(self) -> str:
+        return f"<Registry of {len(self)} {self.concept}s: {', '.join(self._entries)}>"
+
+
+#: ``controller.type`` -> a :class:`~fuzzy_sm.control.base.Controller` subclass.
+CONTROLLERS = Registry("controller type")
+#: Metric name -> a :class:`~fuzzy_sm.metrics.Metric` (of the tracked outputs or of the control).
+METRICS = Registry("metric")
+
+__all__ = ["CONTROLLERS", "METRICS", "Entry", "Registry", "RegistryError"]
