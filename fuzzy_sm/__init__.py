@@ -7,5 +7,8 @@ video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``)
 """
 
 from ._version import __version__
+from .metrics import register_metric
+from .plugins import load_plugin
+from .registry import register_controller
 
-__all__ = ["__version__"]
+__all__ = ["__version__", "load_plugin", "register_controller", "register_metric"]

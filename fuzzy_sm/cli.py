@@ -400,6 +400,12 @@ def command_doctor(args) -> int:
 def make_parser() -> argparse.ArgumentParser:
     parser = _ArgumentParser(prog="fuzzy-sm", description=__doc__.split("\n\n")[0])
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_ArgumentParser)
+    # Every command takes plugins: files or modules that register controllers, metrics, ... (fuzzy_sm.plugins).
+    with_plugins = _ArgumentParser(add_help=False)
+    with_plugins.add_argument("--plugin", action="append", default=[], metavar="FILE_OR_MODULE",
+                              help="load a plugin that registers controllers or metrics (repeatable)")
+    original_add_parser = commands.add_parser
+    commands.add_parser = lambda *a, **k: original_add_parser(*a, parents=[with_plugins], **k)
 
     run = commands.add_parser("run", help="run a scenario: metrics, trajectory, plot and video")
     run.add_argument("scenario", type=Path, help="scenario YAML file")
@@ -461,6 +467,9 @@ def main(argv: list[str] | None = None) -> int:
     """Run one command; every failure ends as one line on stderr and its exit code (module docstring)."""
     args = make_parser().parse_args(argv)
     try:
+        from .plugins import load_all
+
+        load_all(args.plugin)
         return args.handler(args)
     except FuzzySmError as err:
         print(err, file=sys.stderr)

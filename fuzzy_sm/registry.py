@@ -105,9 +105,25 @@ class Registry(Mapping):
         return f"<Registry of {len(self)} {self.concept}s: {', '.join(self._entries)}>"
 
 
+def register_controller(controller: type, name: str | None = None, *, replace: bool = False) -> type:
+    """Make a controller class usable as ``controller.type`` in scenarios (and return it).
+
+    ``controller`` subclasses :class:`fuzzy_sm.control.Controller` (its docstring is the
+    contract) and has a pydantic ``Config`` whose ``type`` field takes ``name``
+    (default: the class name in lower case). See ``docs/examples/my_controller.py``.
+    """
+    missing = [a for a in ("Config", "from_config", "reset", "compute") if not hasattr(controller, a)]
+    if missing:
+        raise RegistryError(f"{getattr(controller, '__name__', controller)!r} is not a controller: it has no "
+                            f"{', '.join(missing)} (subclass fuzzy_sm.control.Controller)")
+    if "type" not in getattr(controller.Config, "model_fields", {}):
+        raise RegistryError(f"{controller.__name__}.Config needs a field `type` (the name scenarios give)")
+    return CONTROLLERS.register(name or controller.__name__.lower(), controller, replace=replace)
+
+
 #: ``controller.type`` -> a :class:`~fuzzy_sm.control.base.Controller` subclass.
 CONTROLLERS = Registry("controller type")
 #: Metric name -> a :class:`~fuzzy_sm.metrics.Metric` (of the tracked outputs or of the control).
 METRICS = Registry("metric")
 
-__all__ = ["CONTROLLERS", "METRICS", "Entry", "Registry", "RegistryError"]
+__all__ = ["CONTROLLERS", "METRICS", "Entry", "Registry", "RegistryError", "register_controller"]

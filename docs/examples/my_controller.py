@@ -1,0 +1,67 @@
+"""A plugin: a sliding-mode controller and a metric of your own, for any fully actuated plant.
+
+Run it on the bundled two-link arm, with no edit to fuzzy_sm::
+
+    fuzzy-sm run docs/examples/my_controller.yaml --plugin docs/examples/my_controller.py
+
+or from Python: ``fuzzy_sm.load_plugin("docs/examples/my_controller.py")``.
+
+The controller's contract (:class:`fuzzy_sm.control.Controller`): it sees the paper's
+state ``x`` ``(..., n_states)``, the time and the reference sample (``value``, ``rate``,
+``acceleration``, each ``(..., n_outputs)``), never MuJoCo, and returns ``u``
+``(..., n_inputs)``, held over one control period. Everything is batch-first: a
+single run is a batch of shape ``()``, a sweep a batch of ``(B,)``.
+"""
+
+from typing import Literal
+
+import numpy as np
+
+from fuzzy_sm import register_controller, register_metric
+from fuzzy_sm.control import Controller
+from fuzzy_sm.control.base import TracksOutputs, saturate
+from fuzzy_sm.schema import PositiveNumber, Strict, per_subsystem
+
+
+class BoundaryLayerSMC(TracksOutputs, Controller):
+    """u = -(k sat(s / phi) + d s) on the surface s = lambda e + e_dot, per joint."""
+
+    title = "boundary-layer SMC (a plugin)"
+
+    class Config(Strict):  # the scenario's `controller:` block, validated; `type` names the controller
+        type: Literal["boundary_layer_smc"]
+        lam: PositiveNumber | list[PositiveNumber]
+        k: PositiveNumber | list[PositiveNumber]
+        d: PositiveNumber | list[PositiveNumber] = 10.0
+        phi: PositiveNumber = 0.05
+
+    def __init__(self, plant, control_period, lam, k, d, phi):
+        super().__init__(plant, control_period)
+        n = len(plant.output_names)
+        self.lam, self.k, self.d = (np.array(per_subsystem(v, n)) for v in (lam, k, d))
+        self.phi = phi
+        self._init_tracking(plant)
+        self.signal_names = tuple(f"s{i + 1}" for i in range(n))  # logged, plotted, in trajectory.csv
+
+    @classmethod
+    def from_config(cls, config, plant, control_period):
+        return cls(plant, control_period, config.lam, config.k, config.d, config.phi)
+
+    def reset(self, batch_shape=()):
+        self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
+
+    def compute(self, t, x, reference):
+        e, e_dot = self.errors(x, reference)
+        s = self.lam * e + e_dot
+        self.signals = s
+        return -(self.k * saturate(s / self.phi) + self.d * s)
+
+    def plot_panels(self):
+        return [("sliding surfaces", self.signal_names)]
+
+
+register_controller(BoundaryLayerSMC, "boundary_layer_smc")
+
+# A metric of every tracked output's error e (n,): the mean of |e|, shown in compare's table too.
+register_metric("mean_abs_error", lambda t, e, context: float(np.mean(np.abs(e))) if len(e) else None,
+                label="mean |e|", row="mean |e|", rank=7)

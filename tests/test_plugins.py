@@ -1,0 +1,97 @@
+"""Plugins: a controller and a metric of a user's own, from a file outside the package, with no edit to it."""
+
+import json
+
+import pytest
+import yaml
+from conftest import ROOT, cli
+
+from fuzzy_sm import plugins, register_controller
+from fuzzy_sm.errors import InputError
+from fuzzy_sm.registry import CONTROLLERS, METRICS, RegistryError
+from fuzzy_sm.scenario import ScenarioError, build, load_scenario
+
+EXAMPLE = ROOT / "docs" / "examples"
+
+
+def short_example(tmp_path, duration=0.3):
+    data = yaml.safe_load((EXAMPLE / "my_controller.yaml").read_text())
+    data["simulation"]["duration"] = duration
+    data["outputs"] = {"plot": False, "video": {"enabled": False}}
+    path = tmp_path / "my_controller.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.fixture
+def clean_registries():
+    """Registrations a test makes in this process are undone after it."""
+    controllers, metrics = set(CONTROLLERS), set(METRICS)
+    loaded = list(plugins._loaded)
+    yield
+    for name in set(CONTROLLERS) - controllers:
+        CONTROLLERS.unregister(name)
+    for name in set(METRICS) - metrics:
+        METRICS.unregister(name)
+    plugins._loaded[:] = loaded
+
+
+def test_a_user_controller_and_metric_run_from_the_cli_with_a_plugin_file(tmp_path):
+    scenario = short_example(tmp_path)
+    out = tmp_path / "out"
+    done = cli("run", scenario, "--plugin", EXAMPLE / "my_controller.py", "--out", out, "--no-video")
+    assert done.returncode == 0, done.stderr
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["status"] == "ok"
+    assert metrics["outputs"]["x1"]["mean_abs_error"] > 0  # the plugin's metric, beside the built-in ones
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    assert "s1" in header and "s2" in header  # the plugin controller's own signals are logged
+
+
+def test_without_the_plugin_the_type_is_unknown_in_one_line_naming_the_option(tmp_path):
+    done = cli("run", short_example(tmp_path), "--out", tmp_path / "out", "--no-video")
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1, done.stderr
+    assert "unknown controller type 'boundary_layer_smc'" in lines[0] and "--plugin" in lines[0]
+
+
+def test_a_user_controller_from_python(tmp_path, clean_registries):
+    plugins.load_plugin(EXAMPLE / "my_controller.py")
+    assert "boundary_layer_smc" in CONTROLLERS and "mean_abs_error" in METRICS
+    result = build(load_scenario(short_example(tmp_path))).loop.run()
+    assert result.status == "ok" and len(result.log) == 3000
+    plugins.load_plugin(EXAMPLE / "my_controller.py")  # a second load is harmless
+
+
+def test_a_plugin_that_fails_to_load_is_one_line(tmp_path, clean_registries):
+    broken = tmp_path / "broken.py"
+    broken.write_text("raise RuntimeError('no\\nluck')\n")
+    with pytest.raises(InputError, match=r"broken.py: --plugin: loading it failed: RuntimeError: no luck"):
+        plugins.load_plugin(broken)
+    done = cli("run", short_example(tmp_path), "--plugin", broken, "--out", tmp_path / "out")
+    assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr
+    with pytest.raises(InputError, match="file not found"):
+        plugins.load_plugin(tmp_path / "missing.py")
+    with pytest.raises(InputError, match="neither a .py file nor a module"):
+        plugins.load_plugin("no_such_module_here")
+
+
+def test_registrations_are_checked(clean_registries):
+    class NotAController:
+        pass
+
+    with pytest.raises(RegistryError, match="is not a controller"):
+        register_controller(NotAController)
+    with pytest.raises(RegistryError, match="already registered"):
+        CONTROLLERS.register("lqr", NotAController)
+    with pytest.raises(RegistryError, match="identifier"):
+        CONTROLLERS.register("no spaces", NotAController)
+
+
+def test_a_scenario_never_names_code(tmp_path):
+    data = yaml.safe_load(short_example(tmp_path).read_text())
+    data["controller"]["type"] = "docs.examples.my_controller.BoundaryLayerSMC"
+    path = tmp_path / "dotted.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(ScenarioError, match="unknown controller type"):
+        load_scenario(path)
