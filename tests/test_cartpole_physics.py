@@ -62,7 +62,7 @@ def test_mujoco_qacc_equals_printed_formulas_of_seed_001(params):
     assert worst <= 1e-10
 
 
-def test_seed_000_printed_f1_differs_only_by_its_centripetal_typo():
+def test_paper_000_printed_f1_differs_only_by_its_centripetal_typo():
     # Paper 000 (36) prints m_p L (full length) where the derivation has m_p L/2 (spec §1.2, A11).
     _, plant = cartpole(1.0, 0.05, 0.5, 9.806)
     x = np.random.default_rng(3).uniform(-1, 1, (100, 4))

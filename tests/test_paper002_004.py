@@ -15,16 +15,16 @@ GOLDEN_004 = {"arm_vsc": (17.36, 1.692), "arm_fbsa_vsc": (0.128, 0.474), "arm_vs
 
 
 @pytest.fixture(scope="module")
-def seed002(tmp_path_factory):
+def paper002(tmp_path_factory):
     scenarios = [load_scenario(SCENARIOS / f"{name}.yaml") for name in ("arm_smc", "arm_afsmc")]
-    comparison = compare(scenarios, tmp_path_factory.mktemp("seed002"), seeds=10, jobs=2)  # the README's command
+    comparison = compare(scenarios, tmp_path_factory.mktemp("paper002"), seeds=10, jobs=2)  # the README's command
     return {r.setup.scenario.name: r for r in comparison.results}
 
 
 @pytest.fixture(scope="module")
-def seed004(tmp_path_factory):
+def paper004(tmp_path_factory):
     scenarios = [load_scenario(SCENARIOS / f"{n}.yaml") for n in ("arm_vsc", "arm_fbsa_vsc", "arm_vsc_noiseless")]
-    comparison = compare(scenarios, tmp_path_factory.mktemp("seed004"))
+    comparison = compare(scenarios, tmp_path_factory.mktemp("paper004"))
     return {r.setup.scenario.name: r for r in comparison.results}
 
 
@@ -36,44 +36,44 @@ def means(result, joint):
 
 
 @pytest.mark.slow  # ten seeds of two controllers
-def test_every_seed_is_stable_and_tracks(seed002):
-    for result in seed002.values():
+def test_every_seed_is_stable_and_tracks(paper002):
+    for result in paper002.values():
         assert result.seeds == list(range(10))
         assert all(run["status"] == "ok" for run in result.runs)
     # spec T-C1 / T-C2: |e| over [1, 3] s
-    for run in seed002["arm_afsmc"].runs:
+    for run in paper002["arm_afsmc"].runs:
         assert max(run["outputs"][o]["late_max_error"] for o in ("x1", "x2")) < 0.01
-    for run in seed002["arm_smc"].runs:
+    for run in paper002["arm_smc"].runs:
         assert max(run["outputs"][o]["late_max_error"] for o in ("x1", "x2")) < 0.06
 
 
 @pytest.mark.slow  # ten seeds of two controllers
-def test_afsmc_beats_smc_on_iae_and_itae_for_both_joints(seed002):
+def test_afsmc_beats_smc_on_iae_and_itae_for_both_joints(paper002):
     for joint in (1, 2):
-        afsmc, smc = means(seed002["arm_afsmc"], joint), means(seed002["arm_smc"], joint)
+        afsmc, smc = means(paper002["arm_afsmc"], joint), means(paper002["arm_smc"], joint)
         assert afsmc[0] < smc[0], f"IAE joint {joint}"
         assert afsmc[1] < smc[1] / 2, f"ITAE joint {joint}"
 
 
 @pytest.mark.slow  # ten seeds of two controllers
-def test_seed002_golden_metrics(seed002):
+def test_paper002_golden_metrics(paper002):
     for name, joints in GOLDEN_002.items():
         for joint, expected in joints.items():
-            assert means(seed002[name], joint) == pytest.approx(expected, rel=1e-3), (name, joint)
+            assert means(paper002[name], joint) == pytest.approx(expected, rel=1e-3), (name, joint)
 
 
 @pytest.mark.slow  # ten seeds of two controllers
-def test_afsmc_adaptive_states_evolve_as_the_spec_measured(seed002):
-    log = seed002["arm_afsmc"].log  # seed 0
+def test_afsmc_adaptive_states_evolve_as_the_spec_measured(paper002):
+    log = paper002["arm_afsmc"].log  # seed 0
     E1, E2 = log["E_hat1"], log["E_hat2"]
     assert (E1[1:] <= E1[:-1]).all() and (E2[1:] <= E2[:-1]).all()  # E_hat is non-increasing (rho non-decreasing)
     assert -450 <= E1[-1] <= -300 and -150 <= E2[-1] <= -100  # spec T-C1
 
 
 @pytest.mark.slow  # ten seeds of two controllers
-def test_readme_seed002_table(seed002, root):
+def test_readme_seed002_table(paper002, root):
     for name, label in (("arm_afsmc", "AFSMC"), ("arm_smc", "SMC")):
-        m = seed002[name].metrics
+        m = paper002[name].metrics
         lines = [line for line in (root / "README.md").read_text().splitlines() if line.startswith(f"| ours: {label} |")]
         assert len(lines) == 2
         for joint, line in zip((1, 2), lines):
@@ -84,8 +84,8 @@ def test_readme_seed002_table(seed002, root):
             assert line == f"| ours: {label} | {joint} | " + " | ".join(cells) + " |"
 
 
-def test_fbsa_vsc_overshoots_less_than_vsc_on_both_joints(seed004):
-    overshoot = {name: tuple(r.metrics["outputs"][o]["overshoot"] for o in ("x1", "x2")) for name, r in seed004.items()}
+def test_fbsa_vsc_overshoots_less_than_vsc_on_both_joints(paper004):
+    overshoot = {name: tuple(r.metrics["outputs"][o]["overshoot"] for o in ("x1", "x2")) for name, r in paper004.items()}
     for joint in (0, 1):
         assert overshoot["arm_fbsa_vsc"][joint] < overshoot["arm_vsc"][joint]
     assert 10 <= overshoot["arm_vsc"][0] <= 22  # spec T-D2
@@ -94,19 +94,19 @@ def test_fbsa_vsc_overshoots_less_than_vsc_on_both_joints(seed004):
         assert overshoot[name] == pytest.approx(expected, abs=5e-3), name
 
 
-def test_both_are_stable_under_the_noise_load(seed004):
+def test_both_are_stable_under_the_noise_load(paper004):
     for name in ("arm_vsc", "arm_fbsa_vsc"):
-        result = seed004[name]
+        result = paper004[name]
         assert result.status == "ok"
         assert max(result.metrics["outputs"][o]["late_max_error"] for o in ("x1", "x2")) < 0.05
         noise = result.log["noise_j1"]
         assert noise.std() > 1.0  # the load really acted
 
 
-def test_noise_is_40_percent_of_the_undisturbed_control_amplitude(seed004):
+def test_noise_is_40_percent_of_the_undisturbed_control_amplitude(paper004):
     import numpy as np
 
-    reference = seed004["arm_vsc_noiseless"].log
+    reference = paper004["arm_vsc_noiseless"].log
     setup = build(load_scenario(SCENARIOS / "arm_vsc.yaml"))
     (torque,) = setup.loop.disturbances.torques
     for dof, joint in ((0, "tau1"), (1, "tau2")):
@@ -114,9 +114,9 @@ def test_noise_is_40_percent_of_the_undisturbed_control_amplitude(seed004):
         assert torque.channels[dof].period == pytest.approx(0.01)
 
 
-def test_readme_seed004_table(seed004, root):
+def test_readme_seed004_table(paper004, root):
     order = ("arm_vsc", "arm_fbsa_vsc", "arm_vsc_noiseless")
-    m = {name: seed004[name].metrics for name in order}
+    m = {name: paper004[name].metrics for name in order}
     rows = readme_table(root, "overshoot, joint 1")
     assert rows["overshoot, joint 1"][1:] == [f"{m[n]['outputs']['x1']['overshoot']:.4g} %" for n in order]
     assert rows["overshoot, joint 2"][1:] == [f"{m[n]['outputs']['x2']['overshoot']:.4g} %" for n in order]
