@@ -9,23 +9,16 @@ are on disk), 130 interrupted (Ctrl-C; finished work is kept).
 
 from __future__ import annotations
 
+import argparse
 import os
 import sys
+import time
+from pathlib import Path
 
-# MuJoCo chooses its OpenGL backend when it is first imported: decide before any
-# fuzzy_sm module imports it. EGL renders on the CPU through Mesa here; the
-# renderer falls back to OSMesa by itself unless the user chose a backend.
-if "MUJOCO_GL" in os.environ:
-    os.environ.setdefault("FUZZY_SM_GL_CHOSEN_BY_USER", "1")
-else:
-    os.environ["MUJOCO_GL"] = "egl"
-    os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-
-import argparse  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-from .errors import (  # noqa: E402
+# MuJoCo chooses its OpenGL backend when it is first imported: the package's
+# __init__ has chosen it already (fuzzy_sm/_gl.py), before any module of ours imports mujoco.
+from ._gl import chosen_by_user
+from .errors import (
     EXIT_BAD_INPUT,
     EXIT_DIVERGED,
     EXIT_FAILURE,
@@ -377,8 +370,8 @@ def command_doctor(args) -> int:
     console.print(f"python       {sys.version.split()[0]}")
     console.print(f"mujoco       {mujoco.__version__}")
     console.print(f"numpy        {numpy.__version__}")
-    user_gl = os.environ.get("FUZZY_SM_GL_CHOSEN_BY_USER") == "1"
-    console.print(f"MUJOCO_GL    {os.environ['MUJOCO_GL']} ({'set by you' if user_gl else 'default; osmesa is the fallback'})")
+    backend = os.environ.get("MUJOCO_GL", "(unset: mujoco was imported first)")
+    console.print(f"MUJOCO_GL    {backend} ({'set by you' if chosen_by_user() else 'default; osmesa is the fallback'})")
     working = []
     for backend in ("egl", "osmesa"):
         ok, detail = _probe_backend(backend)

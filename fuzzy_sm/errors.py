@@ -57,3 +57,11 @@ class DomainError(FuzzySmError, ValueError):
     """
 
     exit_code = EXIT_DIVERGED
+
+
+class VideoError(MachineError):
+    """No video could be made here: no OpenGL backend renders, or no ffmpeg encodes.
+
+    ``fuzzy-sm run`` reports it as one line and exits 1 after writing every other
+    output; the Python API raises it.
+    """

@@ -1,13 +1,13 @@
 """Headless MP4 video of a run: offscreen MuJoCo rendering streamed to ffmpeg.
 
-Frames are taken at the video's frame rate from the control-rate log (the sample
+Frames (uint8 ``(height, width, 3)``) are taken at the video's frame rate from the control-rate log (the sample
 at or before each frame time), not at every physics step, and written one by one
 to the encoder, so memory does not grow with the length of the run.
 
 OpenGL backend: MuJoCo picks it from ``MUJOCO_GL`` when ``mujoco`` is first
-imported. The CLI sets ``MUJOCO_GL=egl`` (Mesa renders it on the CPU) unless the
-user set it; if EGL cannot render here, the video is rendered again in a child
-process with ``MUJOCO_GL=osmesa``. A user's own ``MUJOCO_GL`` is always honoured.
+imported. ``import fuzzy_sm`` sets ``MUJOCO_GL=egl`` (Mesa renders it on the CPU)
+unless the user set it (:mod:`fuzzy_sm._gl`); if EGL cannot render here, the video
+is rendered again in a child process with ``MUJOCO_GL=osmesa``. A user's own ``MUJOCO_GL`` is always honoured.
 """
 
 from __future__ import annotations
@@ -21,6 +21,9 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+
+from ._gl import chosen_by_user
+from .errors import VideoError
 
 FALLBACK_BACKEND = "osmesa"
 
@@ -42,7 +45,7 @@ def _mediapy():
 
     executable = ffmpeg_executable()
     if executable is None:
-        raise RuntimeError("no ffmpeg found (install imageio-ffmpeg, or put ffmpeg on PATH)")
+        raise VideoError("no ffmpeg found (install imageio-ffmpeg, or put ffmpeg on PATH)")
     mediapy.set_ffmpeg(executable)
     return mediapy
 
@@ -56,39 +59,101 @@ def frame_indices(t: np.ndarray, fps: float) -> np.ndarray:
     return np.clip(np.searchsorted(t, times + 1e-12, side="right") - 1, 0, len(t) - 1)
 
 
+class _Frames:
+    """The frames of a run at ``fps``, rendered one by one as they are iterated, ``(height, width, 3)`` uint8 each.
+
+    The renderer is created here, so a backend that cannot render fails before
+    anything is written; :meth:`close` frees it.
+    """
+
+    def __init__(self, model: mujoco.MjModel, t: np.ndarray, qpos: np.ndarray, *, fps: int, width: int,
+                 height: int, camera: str | None):
+        model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
+        model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+        self.model, self.qpos, self.camera = model, qpos, camera
+        self.data = mujoco.MjData(model)
+        self.indices = frame_indices(t, fps)
+        self.renderer = mujoco.Renderer(model, height=height, width=width)
+
+    def __len__(self) -> int:
+        return len(self.indices)
+
+    def __iter__(self):
+        for index in self.indices:
+            self.data.qpos[:] = self.qpos[index]
+            mujoco.mj_forward(self.model, self.data)
+            self.renderer.update_scene(self.data, camera=self.camera if self.camera is not None else -1)
+            yield self.renderer.render()
+
+    def close(self) -> None:
+        self.renderer.close()
+
+
 def render_video(model: mujoco.MjModel, t: np.ndarray, qpos: np.ndarray, path: Path, *, fps: int,
                  width: int, height: int, camera: str | None) -> int:
     """Render ``qpos`` samples at ``fps`` into an MP4 at ``path``; returns the number of frames."""
     mediapy = _mediapy()
-    model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
-    model.vis.global_.offheight = max(model.vis.global_.offheight, height)
-    data = mujoco.MjData(model)
-    indices = frame_indices(t, fps)
-    renderer = mujoco.Renderer(model, height=height, width=width)
+    frames = _Frames(model, t, qpos, fps=fps, width=width, height=height, camera=camera)
     try:
         with mediapy.VideoWriter(str(path), shape=(height, width), fps=fps) as writer:
-            for index in indices:
-                data.qpos[:] = qpos[index]
-                mujoco.mj_forward(model, data)
-                renderer.update_scene(data, camera=camera if camera is not None else -1)
-                writer.add_image(renderer.render())
+            for frame in frames:
+                writer.add_image(frame)
     finally:
-        renderer.close()
-    return len(indices)
+        frames.close()
+    return len(frames)
+
+
+def render_frames(model: mujoco.MjModel, t: np.ndarray, qpos: np.ndarray, *, fps: int, width: int, height: int,
+                  camera: str | None) -> np.ndarray:
+    """The frames of :func:`render_video` in memory: uint8 ``(frames, height, width, 3)``."""
+    frames = _Frames(model, t, qpos, fps=fps, width=width, height=height, camera=camera)
+    try:
+        out = np.empty((len(frames), height, width, 3), dtype=np.uint8)
+        for k, frame in enumerate(frames):
+            out[k] = frame
+    finally:
+        frames.close()
+    return out
 
 
 def render_video_anywhere(model, t, qpos, path, *, fps, width, height, camera) -> tuple[int, str]:
     """:func:`render_video` with the current backend, falling back to OSMesa in a child process.
 
-    Returns ``(frames, backend)``.
+    Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.VideoError` when neither renders.
     """
+    def here():
+        return render_video(model, t, qpos, path, fps=fps, width=width, height=height, camera=camera)
+
+    frames, backend = _anywhere(here, model, t, qpos, path, fps=fps, width=width, height=height, camera=camera)
+    return frames, backend
+
+
+def render_frames_anywhere(model, t, qpos, *, fps, width, height, camera) -> tuple[np.ndarray, str]:
+    """:func:`render_frames` with the current backend, falling back to OSMesa in a child process.
+
+    Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.VideoError` when neither renders.
+    """
+    def here():
+        return render_frames(model, t, qpos, fps=fps, width=width, height=height, camera=camera)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        target = Path(tmp) / "frames.npy"  # where the child process leaves them
+        frames, backend = _anywhere(here, model, t, qpos, target, fps=fps, width=width, height=height,
+                                    camera=camera)
+        if backend == FALLBACK_BACKEND and not isinstance(frames, np.ndarray):
+            frames = np.load(target)
+    return frames, backend
+
+
+def _anywhere(render_here, model, t, qpos, path, *, fps, width, height, camera):
+    """``(render_here(), backend)``, or, when this backend cannot render and the user did not choose it,
+    ``(frames written to path by a child process with OSMesa, "osmesa")``."""
     backend = os.environ.get("MUJOCO_GL", "")
-    chosen_by_user = os.environ.get("FUZZY_SM_GL_CHOSEN_BY_USER") == "1"
     try:
-        return render_video(model, t, qpos, path, fps=fps, width=width, height=height, camera=camera), backend or "default"
+        return render_here(), backend or "default"
     except Exception as err:  # GL context creation fails with many exception types
-        if chosen_by_user or backend == FALLBACK_BACKEND:
-            raise RuntimeError(f"rendering with MUJOCO_GL={backend or '(unset)'} failed: {err}") from None
+        if chosen_by_user() or backend == FALLBACK_BACKEND:
+            raise VideoError(f"rendering with MUJOCO_GL={backend or '(unset)'} failed: {err}") from None
         first_error = err
     with tempfile.TemporaryDirectory() as tmp:
         model_file, arrays = Path(tmp) / "model.mjb", Path(tmp) / "frames.npz"
@@ -100,17 +165,23 @@ def render_video_anywhere(model, t, qpos, path, *, fps, width, height, camera) -
         done = subprocess.run(command, env=env, capture_output=True, text=True)
     if done.returncode != 0:
         detail = (done.stderr.strip().splitlines() or ["?"])[-1]
-        raise RuntimeError(f"rendering failed with MUJOCO_GL={backend} ({first_error}) and {FALLBACK_BACKEND} ({detail})")
+        raise VideoError(f"rendering failed with MUJOCO_GL={backend} ({first_error}) and {FALLBACK_BACKEND} ({detail})")
     return int(done.stdout.strip() or 0), FALLBACK_BACKEND
 
 
 def _main(argv: list[str]) -> int:
+    """The fallback child: render into ``path``, an MP4, or an ``.npy`` of the frames."""
     model_file, arrays, path, fps, width, height, camera = argv
     model = mujoco.MjModel.from_binary_path(model_file)
+    options = dict(fps=int(fps), width=int(width), height=int(height), camera=camera or None)
     with np.load(arrays) as data:
-        frames = render_video(model, data["t"], data["qpos"], Path(path), fps=int(fps), width=int(width),
-                              height=int(height), camera=camera or None)
-    print(frames)
+        if path.endswith(".npy"):
+            frames = render_frames(model, data["t"], data["qpos"], **options)
+            np.save(path, frames)
+            count = len(frames)
+        else:
+            count = render_video(model, data["t"], data["qpos"], Path(path), **options)
+    print(count)
     return 0
 
 
