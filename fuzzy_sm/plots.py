@@ -12,6 +12,7 @@ import matplotlib
 matplotlib.use("Agg")  # headless: never needs a display
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 from .sim.loop import RunResult  # noqa: E402
 
@@ -40,7 +41,11 @@ def envelope(*series: np.ndarray, max_samples: int = MAX_LINE_SAMPLES) -> np.nda
     return np.unique(np.concatenate(keep))
 
 
-def plot_run(result: RunResult, plant, controller, path: Path, title: str) -> Path:
+def run_figure(result: RunResult, plant, controller, title: str) -> Figure:
+    """The figure of one run: a panel per tracked output (with its reference), per controller panel, per input.
+
+    Returns a pyplot figure (the caller saves, shows or closes it); a diverged run is marked in red.
+    """
     log = result.log
     panels: list[tuple[str, list[tuple[str, str, dict]]]] = []
     for output, ref, description in zip(
@@ -72,6 +77,12 @@ def plot_run(result: RunResult, plant, controller, path: Path, title: str) -> Pa
     status = f"DIVERGED at t = {result.diverged_at:.3f} s" if result.diverged else "ok"
     fig.suptitle(f"{title} ({status})", fontsize=11, color="red" if result.diverged else "black")
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.35 / fig.get_size_inches()[1]))  # room for the title
+    return fig
+
+
+def plot_run(result: RunResult, plant, controller, path: Path, title: str) -> Path:
+    """:func:`run_figure` saved to ``path`` (``plot.png`` of a run folder)."""
+    fig = run_figure(result, plant, controller, title)
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
@@ -142,7 +153,7 @@ def plot_comparison(runs, path: Path, title: str, late_window: float = 10.0, ban
     return path
 
 
-def plot_phase(result: RunResult, plant, path: Path, title: str) -> Path:
+def phase_figure(result: RunResult, plant, title: str) -> Figure:
     """Phase portraits: the rate error against the error of every tracked output (seed 002's Figs. 9, 11)."""
     log = result.log
     outputs = plant.output_names
@@ -166,6 +177,12 @@ def plot_phase(result: RunResult, plant, path: Path, title: str) -> Path:
             ax.legend(fontsize=8)
     fig.suptitle(f"{title}: phase portraits", fontsize=11)
     fig.tight_layout()
+    return fig
+
+
+def plot_phase(result: RunResult, plant, path: Path, title: str) -> Path:
+    """:func:`phase_figure` saved to ``path`` (``phase.png`` of a run folder)."""
+    fig = phase_figure(result, plant, title)
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path

@@ -36,7 +36,7 @@ import numpy as np
 import yaml
 
 from . import metrics as metrics_module
-from .errors import InputError, Interrupted, MachineError
+from .errors import InputError, Interrupted, MachineError, VideoError
 from .files import PARTIAL_PREFIX, atomic_path, free_bytes, remove, writable_folder, write_text
 from .provenance import code_version, fingerprint, read_stamp
 from .scenario import LoadedScenario, Setup, build
@@ -196,6 +196,20 @@ def _size(n: float) -> str:
     return f"{n:.3g} TB"
 
 
+def start_folder(setup: Setup, out_dir: Path | None = None, force: bool = False) -> Path:
+    """Check ``out_dir`` (default ``runs/<name>/``) and the disk, and write ``scenario.yaml`` into it.
+
+    What :func:`run` does before simulating, and what :func:`write_outputs` expects
+    to have been done. Raises :class:`~fuzzy_sm.errors.MachineError` (cannot write,
+    too little disk) and :class:`~fuzzy_sm.errors.InputError` (another scenario's run).
+    """
+    name = setup.scenario.name
+    out_dir = prepare_folder(Path(out_dir) if out_dir is not None else Path("runs") / name, name, force)
+    check_disk(setup, out_dir)
+    write_text(out_dir / "scenario.yaml", setup.scenario.text)
+    return out_dir
+
+
 def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = True,
         progress: Callable[[float], None] | None = None,
         on_stage: Callable[[str], None] | None = None, force: bool = False) -> RunOutputs:
@@ -207,23 +221,34 @@ def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = Tr
     others and raises :class:`~fuzzy_sm.errors.Interrupted`.
     """
     setup = build(loaded)
-    out_dir = prepare_folder(Path(out_dir) if out_dir is not None else Path("runs") / loaded.name, loaded.name, force)
-    check_disk(setup, out_dir)
-    write_text(out_dir / "scenario.yaml", loaded.text)
+    out_dir = start_folder(setup, out_dir, force)
     log_folder = out_dir / LOG_FOLDER
     try:
         result = setup.loop.run(progress, log_folder=log_folder)
-        outputs = RunOutputs(setup, result, metrics_document(setup, result), out_dir)
-        outputs.files["scenario"] = out_dir / "scenario.yaml"
-        try:
-            _write_outputs(outputs, video and result.status != "interrupted", on_stage)
-        except KeyboardInterrupt:
-            raise Interrupted(f"{out_dir}: interrupted while writing the outputs; the folder has no run.json "
-                              "(incomplete): run the same command again") from None
+        return write_outputs(setup, result, out_dir, video=video, on_stage=on_stage)
     except OSError as err:  # the streamed log could not be written
         raise MachineError.from_os_error(err, log_folder, "cannot write the log") from None
     finally:
         remove([log_folder])
+
+
+def write_outputs(setup: Setup, result: RunResult, out_dir: Path, *, video: bool = True,
+                  on_stage: Callable[[str], None] | None = None, metrics: dict | None = None) -> RunOutputs:
+    """Write every output of a simulated run into a folder made ready by :func:`start_folder`.
+
+    ``metrics`` is :func:`metrics_document` of the run when the caller has it. A
+    streamed log is replaced in ``result`` by the written ``log.npz`` (its raw files
+    are about to go); a log in memory stays. A video that cannot be made is noted in
+    ``video_error`` and the other outputs are still written. Ctrl-C while writing
+    raises :class:`~fuzzy_sm.errors.Interrupted`, leaving the folder without ``run.json``.
+    """
+    outputs = RunOutputs(setup, result, metrics if metrics is not None else metrics_document(setup, result), out_dir)
+    outputs.files["scenario"] = out_dir / "scenario.yaml"
+    try:
+        _write_outputs(outputs, video and result.status != "interrupted", on_stage)
+    except KeyboardInterrupt:
+        raise Interrupted(f"{out_dir}: interrupted while writing the outputs; the folder has no run.json "
+                          "(incomplete): run the same command again") from None
     return outputs
 
 
@@ -250,7 +275,8 @@ def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], N
     # The log (exact, for reuse by `fuzzy-sm compare`) and, last, the stamp that marks the folder finished.
     with atomic_path(out_dir / "log.npz") as temporary:
         result.log.save(temporary)
-    result.log = LogFile.open(out_dir / "log.npz")  # the streamed files are about to go
+    if isinstance(result.log, LogFile) and result.log.folder is not None:
+        result.log = LogFile.open(out_dir / "log.npz")  # the streamed files are about to go
     outputs.files["log"] = out_dir / "log.npz"
     write_text(out_dir / "run.json", json.dumps({**stamp(setup), "video": "video" in outputs.files,
                                                  "status": result.status}, indent=2) + "\n")
@@ -269,5 +295,5 @@ def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) ->
                 setup.model, log.t, log.qpos, temporary, fps=cfg.fps, width=cfg.width, height=cfg.height,
                 camera=setup.camera)
         outputs.files["video"] = path
-    except RuntimeError as err:
+    except VideoError as err:
         outputs.video_error = str(err)
