@@ -33,7 +33,8 @@ import numpy as np
 
 from . import runner
 from .errors import InputError, Interrupted
-from .scenario import LoadedScenario, Setup, build, load_scenario
+from .scenario import LoadedScenario, Setup, build
+from .scenario_data import load_scenario_text
 from .sim.loop import Log
 
 
@@ -145,14 +146,15 @@ class ScenarioResult:
     runs: list[dict] = field(default_factory=list)  # metrics.json of every seed
 
 
-def _run_one(path: str, seed: int | None, out_dir: str, video: bool):
-    """One run, here or in a worker process: ship paths and seeds, return plain data (never MuJoCo objects).
+def _run_one(text: str, path: str, seed: int | None, out_dir: str, video: bool):
+    """One run, here or in a worker process: ship scenario text, paths and seeds, return plain data (never
+    MuJoCo objects). The text, not the file, is run: a scenario changed in Python has no file of its own.
 
     Returns ``(metrics, log, status)``; status ``interrupted`` is a run that Ctrl-C stopped.
     """
     # An earlier stamp must not vouch for outputs that this run, if stopped, leaves half rewritten.
     (Path(out_dir) / "run.json").unlink(missing_ok=True)
-    outputs = runner.run(load_scenario(path, seed=seed), Path(out_dir), video=video)
+    outputs = runner.run(load_scenario_text(text, path, seed=seed), Path(out_dir), video=video)
     return outputs.metrics, outputs.result.log, outputs.result.status
 
 
@@ -201,7 +203,7 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
             tasks.append((i, None, out_dir / loaded.name))
     ensure_writable_folder(out_dir)
     with_video = video and not seeds  # one video per scenario, not one per seed
-    arguments = [(str(scenarios[i].path), seed, str(folder), with_video) for i, seed, folder in tasks]
+    arguments = [(scenarios[i].text, str(scenarios[i].path), seed, str(folder), with_video) for i, seed, folder in tasks]
     outcomes: list = [None] * len(tasks)
 
     def interrupted() -> Interrupted:
