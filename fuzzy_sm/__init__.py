@@ -3,7 +3,17 @@
 Data flow: scenario (``scenario.py``) -> plant (``plants/``) + controller
 (``control/``) + disturbances and references (``sim/``) -> closed loop
 (``sim/loop.py``) -> log -> metrics (``metrics.py``), plots (``plots.py``) and
-video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``).
+video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``),
+``api.py`` for Python:
+
+* :func:`load` a scenario (bundled name or path) -> :class:`Scenario`, changed with
+  :meth:`Scenario.replace`;
+* :func:`simulate` it in memory -> :class:`Run` (arrays, ``run["S"]``, ``metrics``,
+  ``plot()``, ``video()``, ``save(folder)``);
+* :func:`compare` and :func:`sweep`, as ``fuzzy-sm compare`` and ``fuzzy-sm sweep``.
+
+``fuzzy_sm.compare`` and ``fuzzy_sm.sweep`` are also the modules of those commands;
+calling them calls :func:`fuzzy_sm.api.compare` and :func:`fuzzy_sm.api.sweep`.
 """
 
 # MuJoCo reads MUJOCO_GL when it is first imported: choose before any module of ours imports it.
@@ -12,3 +22,32 @@ from ._gl import choose_backend as _choose_gl_backend
 _choose_gl_backend()
 
 __version__ = "0.1.0"
+
+import types as _types  # noqa: E402
+from importlib import import_module as _import_module  # noqa: E402
+
+from . import api as _api  # noqa: E402
+from .api import Run, Scenario, SweepResult, bundled_scenarios, load, scenarios_folder, simulate  # noqa: E402
+
+
+class _CallableModule(_types.ModuleType):
+    """A module that is also the API function of its name.
+
+    ``fuzzy_sm.compare`` and ``fuzzy_sm.sweep`` name modules that the CLI and the tests
+    import (``from fuzzy_sm import sweep as sweeps``); the API wants them callable too
+    (``fuzzy_sm.compare([a, b])``). A plain function bound here would be replaced by the
+    module, or would replace it for ``import fuzzy_sm.sweep as sweeps``.
+    """
+
+    def __call__(self, *args, **kwargs):
+        return getattr(_api, self.__name__.rpartition(".")[2])(*args, **kwargs)
+
+
+for _name in ("compare", "sweep"):
+    _import_module(f"{__name__}.{_name}").__class__ = _CallableModule
+compare = _import_module(f"{__name__}.compare")
+sweep = _import_module(f"{__name__}.sweep")
+del _name
+
+__all__ = ["Run", "Scenario", "SweepResult", "__version__", "bundled_scenarios", "compare", "load",
+           "scenarios_folder", "simulate", "sweep"]

@@ -203,7 +203,8 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
             tasks.append((i, None, out_dir / loaded.name))
     ensure_writable_folder(out_dir)
     with_video = video and not seeds  # one video per scenario, not one per seed
-    arguments = [(scenarios[i].text, str(scenarios[i].path), seed, str(folder), with_video) for i, seed, folder in tasks]
+    arguments = [(scenarios[i].text, str(scenarios[i].path), seed, str(folder), with_video)
+                 for i, seed, folder in tasks]
     outcomes: list = [None] * len(tasks)
 
     def interrupted() -> Interrupted:

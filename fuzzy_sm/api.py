@@ -1,0 +1,315 @@
+"""The Python API: load a scenario, change it, simulate it in memory, look at the run.
+
+>>> import fuzzy_sm
+>>> scenario = fuzzy_sm.load("cartpole_hfsmc")                          # a bundled scenario, or a path
+>>> lighter = scenario.replace({"plant.pole_mass": 0.03, "simulation.duration": 5})
+>>> run = fuzzy_sm.simulate(lighter)                                     # nothing is written
+>>> run.metrics["outputs"]["x1"]["settling_time"], run.x.shape           # doctest: +SKIP
+
+:func:`simulate` gives exactly the numbers of ``fuzzy-sm run`` (bit for bit: the
+same code runs, only the log stays in memory), and :meth:`Run.save` writes the
+same folder. :func:`compare` and :func:`sweep` run what ``fuzzy-sm compare`` and
+``fuzzy-sm sweep`` run. Errors are the project's own
+(:mod:`fuzzy_sm.errors`): a bad scenario or value raises
+:class:`~fuzzy_sm.scenario.ScenarioError` with the one line the command line
+prints, a fault of the machine :class:`~fuzzy_sm.errors.MachineError`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from . import compare as _comparing
+from . import sweep as _sweeping
+from .api_run import Run
+from .scenario import LoadedScenario, ScenarioError, build, load_scenario
+from .scenario_data import load_scenario_data
+
+__all__ = ["Run", "Scenario", "SweepResult", "bundled_scenarios", "compare", "load", "scenarios_folder",
+           "simulate", "sweep"]
+
+
+def scenarios_folder() -> Path:
+    """The folder of the bundled scenarios (``scenarios/`` beside the package, in a source checkout)."""
+    return Path(__file__).resolve().parents[1] / "scenarios"
+
+
+def bundled_scenarios() -> list[str]:
+    """Names of the bundled scenarios, for :func:`load` (sorted)."""
+    return sorted(p.stem for p in scenarios_folder().glob("*.yaml"))
+
+
+class Scenario:
+    """A validated scenario: what a scenario file says, ready to :func:`simulate`.
+
+    Attributes
+    ----------
+    name : str
+        The scenario's ``name`` (its run folder is ``runs/<name>/``).
+    config : fuzzy_sm.scenario.Scenario
+        The validated pydantic model of every key (``config.plant.parameters``,
+        ``config.simulation.duration``, ...).
+    text : str
+        The YAML text it was read from, or for a changed copy the YAML of the
+        changed data (what ``scenario.yaml`` and the fingerprints of a run record).
+    path : pathlib.Path
+        The file it was read from; a changed copy keeps its original's, so that
+        relative paths in it (``plant.model``, ``rms_of.scenario``) resolve from there.
+    """
+
+    def __init__(self, loaded: LoadedScenario):
+        self.loaded = loaded  # the internal form every runner takes
+
+    name = property(lambda self: self.loaded.name)
+    config = property(lambda self: self.loaded.config)
+    text = property(lambda self: self.loaded.text)
+    path = property(lambda self: self.loaded.path)
+
+    def __repr__(self) -> str:
+        return f"<fuzzy_sm.Scenario {self.name!r} from {self.path}>"
+
+    def replace(self, changes: Mapping[str, object] | None = None, **keyword) -> "Scenario":
+        """A validated copy with some values changed; this scenario is unchanged.
+
+        Parameters
+        ----------
+        changes : mapping of str to value, optional
+            Dotted paths, the same as ``fuzzy-sm sweep --vary``: ``"plant.pole_mass"``,
+            ``"controller.bounds.d_min"``, ``"disturbances[0].scale"``,
+            ``"initial_state[0]"``, ``"simulation.duration"``. A value is anything
+            the scenario file could hold there (a number, a string expression such
+            as ``"-pi/6"``, a list, a mapping); numpy scalars and arrays are accepted.
+        **keyword
+            Top-level keys, e.g. ``seed=3`` or ``limits={...}``; applied after ``changes``.
+
+        Returns
+        -------
+        Scenario
+            The changed copy: ``text`` is the YAML of the changed data (comments
+            are not kept), ``path`` the original's.
+
+        Raises
+        ------
+        fuzzy_sm.scenario.ScenarioError
+            A path that leads nowhere, or a value the scenario cannot take: the
+            one line ``fuzzy-sm run`` would print for the same value in the file.
+        """
+        data = yaml.safe_load(self.text)
+        for dotted, value in {**(changes or {}), **keyword}.items():
+            try:
+                _sweeping.set_path(data, dotted, _plain(value))
+            except _sweeping.SweepError as err:
+                raise ScenarioError(self.path, "", str(err)) from None
+        changed = load_scenario_data(data, self.path)
+        build(changed)  # what only building checks (a negative mass, a model that does not compile) fails here
+        return Scenario(changed)
+
+
+def _plain(value):
+    """``value`` with numpy scalars and arrays (and tuples) made plain Python, as YAML holds them."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, Mapping):
+        return {k: _plain(v) for k, v in value.items()}
+    return value
+
+
+ScenarioLike = Scenario | LoadedScenario | str | Path
+
+
+def load(name_or_path: ScenarioLike) -> Scenario:
+    """Read and validate a scenario: a bundled one by name, or a YAML file.
+
+    Parameters
+    ----------
+    name_or_path : str or pathlib.Path
+        A bundled scenario's name (``"cartpole_hfsmc"``, see :func:`bundled_scenarios`):
+        a string without a folder separator and without a ``.yaml``/``.yml`` suffix;
+        or the path of a scenario file (any :class:`~pathlib.Path`, or a string with
+        a separator or that suffix). A :class:`Scenario` is returned as it is.
+
+    Returns
+    -------
+    Scenario
+
+    Raises
+    ------
+    fuzzy_sm.scenario.ScenarioError
+        No such bundled scenario or file, or a file that is not a valid scenario
+        (``FILE: FIELD: what was expected``).
+    """
+    if isinstance(name_or_path, Scenario):
+        return name_or_path
+    if isinstance(name_or_path, LoadedScenario):
+        return Scenario(name_or_path)
+    text = str(name_or_path)
+    is_name = isinstance(name_or_path, str) and "/" not in text and "\\" not in text \
+        and not text.endswith((".yaml", ".yml"))
+    if not is_name:
+        return Scenario(load_scenario(Path(name_or_path)))
+    path = scenarios_folder() / f"{text}.yaml"
+    if not path.is_file():
+        raise ScenarioError(text, "", f"no bundled scenario of that name; expected one of: "
+                                      f"{', '.join(bundled_scenarios())} (or the path of a scenario file)")
+    return Scenario(load_scenario(path))
+
+
+def simulate(scenario: ScenarioLike, seed: int | None = None) -> Run:
+    """Build and run a scenario in memory; nothing is written.
+
+    Parameters
+    ----------
+    scenario : Scenario, str or pathlib.Path
+        A scenario, or what :func:`load` takes.
+    seed : int, optional
+        Overrides the scenario's ``seed`` (as ``fuzzy-sm run --seed``).
+
+    Returns
+    -------
+    Run
+        The run, whatever its ``status`` (``ok``, ``diverged``, ``invalid``,
+        ``interrupted`` by Ctrl-C): a diverged run is a result, not an error.
+
+    Raises
+    ------
+    fuzzy_sm.scenario.ScenarioError
+        A scenario that cannot be built.
+    """
+    scenario = load(scenario)
+    if seed is not None:
+        scenario = scenario.replace(seed=seed)
+    setup = build(scenario.loaded)
+    return Run(setup, setup.loop.run())
+
+
+def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *, video: bool = False,
+            seeds: int | None = None, jobs: int = 1, fresh: bool = False,
+            on_run: Callable[[str, int | None, dict, bool], None] | None = None) -> _comparing.Comparison:
+    """Run several scenarios and write their comparison, as ``fuzzy-sm compare`` does.
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario, str or pathlib.Path
+        Two or more scenarios (what :func:`load` takes), with different names.
+    out : str or pathlib.Path, optional
+        The folder (default ``runs/compare_<a>_vs_<b>/``): each run in ``out/<name>/``,
+        and ``comparison.md``, ``comparison.csv``, ``comparison.png`` (and
+        ``comparison.mp4`` with ``video``).
+    video : bool
+        Render each run's video and the tiled comparison video.
+    seeds : int, optional
+        Run stochastic scenarios over seeds ``0 .. seeds-1`` and report mean ± std.
+    jobs : int
+        Independent runs in this many processes.
+    fresh : bool
+        Rerun runs whose folders are already up to date (they are reused otherwise).
+    on_run : callable, optional
+        ``on_run(name, seed, metrics, reused)`` as each run finishes.
+
+    Returns
+    -------
+    fuzzy_sm.compare.Comparison
+        ``results`` (per scenario: ``metrics``, ``log``, ``status``), ``table``
+        (the markdown table) and ``files`` (kind -> path).
+
+    Raises
+    ------
+    fuzzy_sm.scenario.ScenarioError
+        A scenario that cannot be built, or two with the same name.
+    fuzzy_sm.errors.MachineError
+        ``out`` cannot be written.
+    fuzzy_sm.errors.Interrupted
+        Ctrl-C; the finished runs are kept and reused by the same call.
+    """
+    loaded = [load(s).loaded for s in scenarios]
+    names = [s.name for s in loaded]
+    if len(set(names)) != len(names):
+        raise ScenarioError(loaded[0].path, "name", "two scenarios share a name (their output folders would collide)")
+    folder = Path(out) if out is not None else Path("runs") / ("compare_" + "_vs_".join(names))
+    return _comparing.compare(loaded, folder, video=video, seeds=seeds, jobs=jobs, fresh=fresh, on_run=on_run)
+
+
+@dataclass
+class SweepResult:
+    """What :func:`sweep` ran: ``rows`` (one dict per run: the swept values, ``status``
+    and every metric, as in ``results.csv``), the ``summary`` text and the files written."""
+
+    rows: list[dict]
+    summary: str
+    files: dict[str, Path]
+
+
+def sweep(scenarios: ScenarioLike | Sequence[ScenarioLike], vary: Mapping[str, str] | None = None, *,
+          out: str | Path | None = None, runs: int | None = None, method: str | None = None,
+          metrics: Sequence[str] | None = None, jobs: int = 1, fresh: bool = False,
+          on_chunk: Callable[[int, int, float], None] | None = None) -> SweepResult:
+    """A robustness sweep, as ``fuzzy-sm sweep``: many variants of one or more scenarios.
+
+    Parameters
+    ----------
+    scenarios : Scenario, str, pathlib.Path, or a sequence of them
+        What :func:`load` takes; several scenarios are swept over the same design.
+    vary : mapping of str to str, optional
+        Dotted path -> ``KIND(ARGS)``, as ``--vary``: ``{"plant.pole_mass":
+        "uniform(0.03,0.2)", "controller.bounds.d_min": "values(0.1,0.3)"}``.
+        Default: the first scenario's ``sweep:`` block.
+    out : str or pathlib.Path, optional
+        The sweep folder (default ``runs/sweeps/<name>/``): ``results.csv``,
+        ``sweep.json``, ``summary.md``, ``sweep.png``.
+    runs : int, optional
+        Random draws (per grid point).
+    method : {"random", "lhs"}, optional
+        Plain random draws or a Latin hypercube.
+    metrics : sequence of str, optional
+        Paths into ``metrics.json`` to summarise and plot (``outputs.x1.iae``).
+    jobs : int
+        Chunks in this many processes.
+    fresh : bool
+        Discard the folder's earlier results (they are resumed otherwise).
+    on_chunk : callable, optional
+        ``on_chunk(done, total, elapsed_seconds)`` after each chunk.
+
+    Returns
+    -------
+    SweepResult
+
+    Raises
+    ------
+    fuzzy_sm.errors.InputError
+        A bad path or distribution, no ``sweep:`` block and no ``vary``, or a
+        folder holding another sweep (:class:`~fuzzy_sm.sweep.SweepError`).
+    fuzzy_sm.errors.Interrupted
+        Ctrl-C; finished chunks are kept and the same call runs the rest.
+    """
+    many = isinstance(scenarios, Sequence) and not isinstance(scenarios, str)
+    loaded = [load(s).loaded for s in (scenarios if many else [scenarios])]
+    name = "_".join(s.name for s in loaded)
+    config = loaded[0].config.sweep
+    if vary:
+        specs = dict(_sweeping.parse_vary(f"{path}={spec}") for path, spec in vary.items())
+        base = config.model_dump(exclude={"vary"}) if config else {}
+        config = _sweeping.SweepConfig(**base, vary={k: v.model_dump(exclude_none=True) for k, v in specs.items()})
+    if config is None:
+        raise _sweeping.SweepError(f"{loaded[0].path}: no `sweep:` block and no vary: nothing to vary")
+    updates = {k: v for k, v in (("runs", runs), ("method", method), ("metrics", list(metrics or []))) if v}
+    config = config.model_copy(update=updates)
+    plan = _sweeping.plan(loaded, config, name)
+    folder = Path(out) if out is not None else Path("runs") / "sweeps" / name
+    store = _sweeping.run_sweep(plan, folder, jobs=jobs, fresh=fresh, on_chunk=on_chunk)
+    chosen = config.metrics or _sweeping.default_metrics(store.columns or [])
+    text = _sweeping.summary(store, plan, chosen)
+    if chosen:
+        text += "\n" + _sweeping.ordering_text(store, plan, chosen[0])
+    (folder / "summary.md").write_text(text)
+    files = {"results": store.path, "summary": folder / "summary.md",
+             "plot": _sweeping.plot(store, plan, chosen, folder / "sweep.png")}
+    return SweepResult(store.rows, text, files)
