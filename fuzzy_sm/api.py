@@ -28,7 +28,7 @@ from . import compare as _comparing
 from . import sweep as _sweeping
 from .api_run import Run
 from .scenario import LoadedScenario, ScenarioError, build, load_scenario
-from .scenario_data import load_scenario_data
+from .scenario_data import load_scenario_data, load_scenario_text
 
 __all__ = ["Run", "Scenario", "SweepResult", "bundled_scenarios", "compare", "load", "scenarios_folder",
            "simulate", "sweep"]
@@ -171,7 +171,8 @@ def simulate(scenario: ScenarioLike, seed: int | None = None) -> Run:
     scenario : Scenario, str or pathlib.Path
         A scenario, or what :func:`load` takes.
     seed : int, optional
-        Overrides the scenario's ``seed`` (as ``fuzzy-sm run --seed``).
+        Overrides the scenario's ``seed`` as ``fuzzy-sm run --seed`` does: the text
+        is kept, and ``metrics["seed"]`` and a saved ``run.json`` record the seed.
 
     Returns
     -------
@@ -184,10 +185,10 @@ def simulate(scenario: ScenarioLike, seed: int | None = None) -> Run:
     fuzzy_sm.scenario.ScenarioError
         A scenario that cannot be built.
     """
-    scenario = load(scenario)
+    loaded = load(scenario).loaded
     if seed is not None:
-        scenario = scenario.replace(seed=seed)
-    setup = build(scenario.loaded)
+        loaded = load_scenario_text(loaded.text, loaded.path, seed=seed)
+    setup = build(loaded)
     return Run(setup, setup.loop.run())
 
 

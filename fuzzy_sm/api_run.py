@@ -12,7 +12,6 @@ from . import runner
 from .errors import VideoError
 from .files import atomic_path
 from .scenario import Setup
-from .sim.log import Log
 from .sim.loop import RunResult
 
 

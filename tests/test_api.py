@@ -80,7 +80,8 @@ def test_replace_changes_dotted_paths_and_top_level_keys_and_nothing_else(short)
     assert changed.config.initial_state[0] == pytest.approx(-np.pi / 8)
     assert yaml.safe_load(changed.text)["plant"]["pole_mass"] == 0.1 and changed.path == short.path
     assert short.config.seed == 0 and short.config.plant.parameters == {}
-    assert fuzzy_sm.simulate(short, seed=3).metrics["seed"] == 3
+    reseeded = fuzzy_sm.simulate(short, seed=3)  # as `fuzzy-sm run --seed 3`: the text stays the file's
+    assert reseeded.metrics["seed"] == 3 and reseeded.scenario.text == short.text
 
 
 @pytest.mark.parametrize("changes, message", [
@@ -126,7 +127,7 @@ def test_plot_video_and_save_video(tmp_path, short_run):
     plt.close(figure)
     frames = short_run.video(fps=5, width=64, height=48)
     # t = 0, 0.2, ..., 1.8: the last sample is at 1.999 s
-    assert frames.dtype == np.uint8 and frames.shape == (10, 48, 64, 3) and frames.any() and frames.any()
+    assert frames.dtype == np.uint8 and frames.shape == (10, 48, 64, 3) and frames.any()
     path = short_run.save_video(tmp_path / "v.mp4", fps=5, width=64, height=48)
     assert path.stat().st_size > 0
 
