@@ -2,13 +2,56 @@
 
 Data flow: scenario (``scenario.py``) -> plant (``plants/``) + controller
 (``control/``) + disturbances and references (``sim/``) -> closed loop
-(``sim/loop.py``) -> log -> metrics (``metrics.py``), plots (``plots.py``) and
-video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``).
+(``engine/``) -> log (``log.py``) -> metrics (``metrics.py``), plots (``plots.py``) and
+video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``),
+``api.py`` for Python:
+
+* :func:`load` a scenario (bundled name or path) -> :class:`Scenario`, changed with
+  :meth:`Scenario.replace`;
+* :func:`simulate` it in memory -> :class:`Run` (arrays, ``run["S"]``, ``metrics``,
+  ``plot()``, ``video()``, ``save(folder)``);
+* :func:`compare` and :func:`sweep`, as ``fuzzy-sm compare`` and ``fuzzy-sm sweep``;
+* :func:`register_controller`, :func:`register_metric` and :func:`load_plugin` add
+  your own (:mod:`fuzzy_sm.registry`, :mod:`fuzzy_sm.plugins`).
+
+``fuzzy_sm.compare`` and ``fuzzy_sm.sweep`` are also the modules of those commands;
+calling them calls :func:`fuzzy_sm.api.compare` and :func:`fuzzy_sm.api.sweep`.
 """
 
-from ._version import __version__
-from .metrics import register_metric
-from .plugins import load_plugin
-from .registry import register_controller
+# MuJoCo reads MUJOCO_GL when it is first imported: choose before any module of ours imports it.
+from ._gl import choose_backend as _choose_gl_backend
 
-__all__ = ["__version__", "load_plugin", "register_controller", "register_metric"]
+_choose_gl_backend()
+
+import types as _types  # noqa: E402
+from importlib import import_module as _import_module  # noqa: E402
+
+from . import api as _api  # noqa: E402
+from ._version import __version__  # noqa: E402
+from .api import Run, Scenario, SweepResult, bundled_scenarios, load, scenarios_folder, simulate  # noqa: E402
+from .metrics import register_metric  # noqa: E402
+from .plugins import load_plugin  # noqa: E402
+from .registry import register_controller  # noqa: E402
+
+
+class _CallableModule(_types.ModuleType):
+    """A module that is also the API function of its name.
+
+    ``fuzzy_sm.compare`` and ``fuzzy_sm.sweep`` name modules that the CLI and the tests
+    import (``from fuzzy_sm import sweep as sweeps``); the API wants them callable too
+    (``fuzzy_sm.compare([a, b])``). A plain function bound here would be replaced by the
+    module, or would replace it for ``import fuzzy_sm.sweep as sweeps``.
+    """
+
+    def __call__(self, *args, **kwargs):
+        return getattr(_api, self.__name__.rpartition(".")[2])(*args, **kwargs)
+
+
+for _name in ("compare", "sweep"):
+    _import_module(f"{__name__}.{_name}").__class__ = _CallableModule
+compare = _import_module(f"{__name__}.compare")
+sweep = _import_module(f"{__name__}.sweep")
+del _name
+
+__all__ = ["Run", "Scenario", "SweepResult", "__version__", "bundled_scenarios", "compare", "load", "load_plugin",
+           "register_controller", "register_metric", "scenarios_folder", "simulate", "sweep"]

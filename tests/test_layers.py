@@ -12,15 +12,15 @@ PACKAGE = Path(__file__).resolve().parents[1] / "fuzzy_sm"
 
 #: From the bottom up. A component is a top-level module or subpackage of fuzzy_sm.
 LAYERS = [
-    ("core", {"errors", "_arrays", "_version", "log", "files", "registry", "plugins"}),  # import nothing above
+    ("core", {"errors", "_arrays", "_version", "_gl", "log", "files", "registry", "plugins"}),  # import nothing above
     ("models", {"fuzzy", "plants", "metrics"}),  # fuzzy systems, analytic plants, metric definitions
     ("signals and configuration", {"sim", "schema"}),  # expressions, references, disturbances; config blocks
     ("controllers", {"control"}),
     ("engine", {"engine"}),  # the closed loop and the batch
     ("outputs", {"plots", "render", "provenance"}),  # read a log
-    ("scenario", {"scenario"}),  # YAML -> everything below
+    ("scenario", {"scenario", "scenario_data"}),  # YAML -> everything below
     ("runs and reports", {"runner", "compare", "sweep", "reproduce"}),
-    ("front", {"cli", "__main__", "__init__"}),
+    ("front", {"api", "api_run", "cli", "__main__", "__init__"}),
 ]
 
 
