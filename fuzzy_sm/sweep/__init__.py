@@ -42,8 +42,8 @@ import numpy as np
 import yaml
 from pydantic import Field, ValidationError, model_validator
 
-from .errors import Interrupted, InputError, MachineError
-from .schema import Number, PositiveNumber, Strict
+from ..errors import Interrupted, InputError, MachineError
+from ..schema import Number, PositiveNumber, Strict
 
 GRID_KINDS = ("values", "linspace", "logspace")
 RANDOM_KINDS = ("uniform", "loguniform", "normal")
@@ -119,7 +119,7 @@ class SweepFile(SweepConfig):
 
 def load_sweep_file(path: Path) -> tuple[str, SweepConfig, list]:
     """A sweep file: its name, its definition and its scenarios (paths relative to the file)."""
-    from .scenario import ScenarioError, _validation_error, load_scenario
+    from ..scenario import ScenarioError, _validation_error, load_scenario
 
     path = Path(path)
     try:
@@ -153,7 +153,7 @@ _CALL = re.compile(r"^\s*([A-Za-z0-9_.\[\]]+)\s*=\s*([a-z]+)\((.*)\)\s*$")
 
 def parse_vary(text: str) -> tuple[str, Spec]:
     """``plant.pole_mass=uniform(0.03,0.2)`` -> ``("plant.pole_mass", Spec(uniform=(0.03, 0.2)))``."""
-    from .schema import _number
+    from ..schema import _number
 
     match = _CALL.match(text)
     if not match:
@@ -258,9 +258,9 @@ def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, 
     This is what a Ray worker executes: it receives the scenario's text (never MuJoCo
     objects), builds every run, and steps them together where it can.
     """
-    from . import runner
-    from .scenario import LoadedScenario, Scenario, ScenarioError, build
-    from .sim.batch import BatchLoop, NotBatchable, run_one_by_one
+    from .. import runner
+    from ..scenario import LoadedScenario, Scenario, ScenarioError, build
+    from ..sim.batch import BatchLoop, NotBatchable, run_one_by_one
 
     base = yaml.safe_load(scenario_text)
     path = Path(scenario_path)
@@ -441,7 +441,7 @@ def plan(scenarios: Sequence, config: SweepConfig, name: str) -> Plan:
     normal draw) is recorded as ``invalid`` when its chunk runs; but when none of the
     first few variants builds, the sweep itself is wrong (a misspelt path) and is refused.
     """
-    from .scenario import LoadedScenario, Scenario, ScenarioError, _validation_error, build
+    from ..scenario import LoadedScenario, Scenario, ScenarioError, _validation_error, build
 
     rows, run = [], 0
     for index, loaded in enumerate(scenarios):
@@ -492,7 +492,7 @@ def _chunk_size(loaded, requested: int | None, pending: int, workers: int) -> in
     """
     if requested:
         return requested
-    from .scenario import build
+    from ..scenario import build
 
     setup = build(loaded)
     columns = setup.plant.n_states + setup.plant.n_inputs + len(setup.controller.metric_signals)
