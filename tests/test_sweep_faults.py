@@ -133,12 +133,12 @@ def test_a_full_disk_leaves_the_results_whole_and_is_one_line(tmp_path, monkeypa
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
         real_write_all(fd, data)
 
-    monkeypatch.setattr(sweeps, "_write_all", disk_fills_in_the_second_chunk)
+    monkeypatch.setattr(sweeps.store, "_write_all", disk_fills_in_the_second_chunk)
     assert main(arguments) == 1
     stderr = capsys.readouterr().err
     assert stderr == f"{out / 'results.csv'}: cannot save the finished runs: No space left on device\n"
     assert [r[0] for r in whole_rows(out / "results.csv")] == ["0", "1"]  # the first chunk, whole
-    monkeypatch.setattr(sweeps, "_write_all", real_write_all)  # space again: the same command finishes
+    monkeypatch.setattr(sweeps.store, "_write_all", real_write_all)  # space again: the same command finishes
     assert main(arguments) == 0
     assert sorted(int(r[0]) for r in whole_rows(out / "results.csv")) == list(range(6))
 
@@ -151,7 +151,7 @@ def test_a_full_disk_while_widening_the_header_keeps_the_old_file(tmp_path, monk
     def full(fd, data):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(sweeps, "_write_all", full)
+    monkeypatch.setattr(sweeps.store, "_write_all", full)
     with pytest.raises(MachineError, match="No space left on device"):
         store.append([{"run": 1, "status": "ok", "x": 2.5}])
     assert (tmp_path / "results.csv").read_bytes() == before and not (tmp_path / "results.csv.partial").exists()

@@ -21,13 +21,10 @@ MuJoCo objects.
 from __future__ import annotations
 
 import contextlib
-import csv
-import io
 import json
 import math
 import os
 import signal
-import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -55,20 +52,18 @@ from .definition import (
     set_path,
     variant,
 )
+from .store import (
+    ResultStore,
+    _ctrl_c_deferred,
+    _flatten,
+    _read_json,
+    _write_all,
+    _write_file,
+    ensure_writable_folder,
+)
 
 
 # --- running chunks ------------------------------------------------------------------
-def _flatten(document: dict, prefix: str = "") -> dict[str, object]:
-    flat = {}
-    for key, value in document.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            flat.update(_flatten(value, name + "."))
-        elif isinstance(value, (int, float, str)) or value is None:
-            flat[name] = value
-    return flat
-
-
 def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, int, dict]], nthread: int = 0) -> list[dict]:
     """Run one chunk: ``rows`` of ``(run, seed, overrides)`` of one scenario. Plain data in, plain data out.
 
@@ -105,142 +100,6 @@ def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, 
         out.append({"run": run, "scenario": setup.scenario.name, "seed": seed, **overrides, "engine": engine,
                     **_flatten(document)})
     return out
-
-
-# --- results that are never lost --------------------------------------------------------
-class ResultStore:
-    """``results.csv``: appended one chunk per write, whole or not at all; a torn last line (killed mid-write)
-    is dropped on reopen. A machine fault (a full or read-only disk) is a :class:`MachineError`."""
-
-    def __init__(self, folder: Path):
-        self.folder = Path(folder)
-        self.path = self.folder / "results.csv"
-        self.columns: list[str] | None = None
-        self.rows: list[dict] = []
-        if self.path.exists():
-            self._recover()
-
-    def _recover(self) -> None:
-        try:
-            raw = self.path.read_bytes()
-            if raw and not raw.endswith(b"\n"):  # a write cut short: keep the complete lines only
-                raw = raw[: raw.rfind(b"\n") + 1]
-                with self.path.open("r+b") as handle:
-                    handle.truncate(len(raw))
-        except OSError as err:
-            raise MachineError.from_os_error(err, self.path) from None
-        reader = csv.DictReader(io.StringIO(raw.decode()))
-        self.columns = reader.fieldnames
-        self.rows = [row for row in reader if None not in row.values() and len(row) == len(self.columns or [])]
-
-    @property
-    def done(self) -> set[int]:
-        return {int(r["run"]) for r in self.rows}
-
-    def append(self, rows: list[dict]) -> None:
-        """Save one chunk's rows; Ctrl-C meanwhile waits until they are saved (or not at all, on a fault)."""
-        if not rows:
-            return
-        keys = list(dict.fromkeys(k for r in rows for k in r))
-        new_columns = [k for k in keys if k not in (self.columns or [])]
-        rows = [{k: str("" if row.get(k) is None else row.get(k)) for k in keys} for row in rows]
-        with _ctrl_c_deferred():
-            try:
-                if self.columns is not None and new_columns:
-                    # Another scenario (or an invalid run's short row) brought columns the header lacks: widen
-                    # the file once, written aside and renamed over it, so that a kill leaves one whole file.
-                    columns = self.columns + new_columns
-                    earlier = [{k: r.get(k, "") for k in columns} for r in self.rows]
-                    self._write(columns, earlier + rows, replace=True)
-                    self.columns, self.rows = columns, earlier
-                else:
-                    self._write(self.columns or keys, rows, replace=False)
-                    self.columns = self.columns or keys
-            except OSError as err:
-                raise MachineError.from_os_error(err, self.path, "cannot save the finished runs") from None
-            self.rows += [{k: r.get(k, "") for k in self.columns} for r in rows]
-
-    def _write(self, columns: list[str], rows: list[dict], replace: bool) -> None:
-        buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=columns, restval="", lineterminator="\n")
-        if replace or not self.path.exists() or self.path.stat().st_size == 0:
-            writer.writeheader()
-        writer.writerows(rows)
-        data = buffer.getvalue().encode()
-        if replace:
-            partial = self.path.with_suffix(".csv.partial")
-            try:
-                _write_file(partial, data, os.O_TRUNC)
-                os.replace(partial, self.path)
-            except OSError:
-                partial.unlink(missing_ok=True)
-                raise
-        else:
-            _write_file(self.path, data, os.O_APPEND)
-
-
-def _write_file(path: Path, data: bytes, mode: int) -> None:
-    """Write ``data`` to ``path`` (appended or truncated, by ``mode``) and fsync it; on a fault (a full
-    disk, say) the file is cut back to its size before, so that it never ends in half a chunk."""
-    fd = os.open(path, os.O_WRONLY | os.O_CREAT | mode, 0o644)
-    try:
-        size = os.fstat(fd).st_size
-        try:
-            _write_all(fd, data)
-            os.fsync(fd)
-        except OSError:
-            with contextlib.suppress(OSError):
-                os.ftruncate(fd, size)
-            raise
-    finally:
-        os.close(fd)
-
-
-def _write_all(fd: int, data: bytes) -> None:
-    """``os.write`` until every byte is written (a regular file may take fewer on a nearly full disk)."""
-    view = memoryview(data)
-    while view:
-        view = view[os.write(fd, view):]
-
-
-@contextlib.contextmanager
-def _ctrl_c_deferred():
-    """Hold Ctrl-C until the block ends, then raise it: what the block writes is written whole.
-
-    Only the main thread receives signals (and may set their handlers); elsewhere this does nothing.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught = []
-    previous = signal.signal(signal.SIGINT, lambda number, frame: caught.append((number, frame)))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-        if caught and callable(previous):
-            previous(*caught[0])  # the default handler raises KeyboardInterrupt
-
-
-def ensure_writable_folder(folder: Path) -> Path:
-    """Create ``folder`` and write and remove a probe file in it, before anything is simulated.
-
-    A read-only disk, a file in the way or a missing permission is a :class:`MachineError`
-    naming the path and the OS's reason.
-    """
-    folder = Path(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise MachineError.from_os_error(err, folder, "cannot create the folder") from None
-    probe = folder / f".fuzzy-sm-probe-{os.getpid()}"
-    try:
-        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644))
-        probe.unlink()
-    except OSError as err:
-        raise MachineError.from_os_error(err, folder, "cannot write there") from None
-    return folder
-
 
 def _chunk_size(loaded, requested: int | None, pending: int, workers: int) -> int:
     """Runs per batch: what was asked, or at most 64, at least four chunks per worker, logs of at most 256 MB.
@@ -319,15 +178,6 @@ def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, n
         raise Interrupted(f"{store.path}: interrupted; {len(store.done)} of {total} runs are kept there (the chunks in "
                           "progress were discarded); the same command runs the rest") from None
     return store
-
-
-def _read_json(path: Path) -> dict:
-    """A JSON file written by an earlier sweep, or ``{}`` if it is not one (then it counts as another sweep's)."""
-    try:
-        document = json.loads(path.read_text())
-    except ValueError:
-        return {}
-    return document if isinstance(document, dict) else {}
 
 
 @contextlib.contextmanager
