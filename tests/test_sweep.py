@@ -260,7 +260,7 @@ def test_a_failing_worker_loses_nothing_the_others_finished(tmp_path, monkeypatc
     path = short_sweep(tmp_path, duration=0.3)
     the_plan = plan([load_scenario(path)], SweepConfig(vary={"plant.pole_mass": Spec(uniform=(0.03, 0.2))},
                                                        runs=8, chunk=2), "failing")
-    monkeypatch.setattr(sweeps, "execute_chunk", _chunk_that_fails_on_run_3)  # the workers are forked
+    monkeypatch.setattr(sweeps.execution, "execute_chunk", _chunk_that_fails_on_run_3)  # the workers are forked
     with pytest.raises(RuntimeError, match="a worker failed"):
         run_sweep(the_plan, tmp_path / "out", jobs=2)
     done = ResultStore(tmp_path / "out").done

@@ -108,7 +108,7 @@ def read_only_mount(tmp_path):
 
 def test_an_unwritable_out_is_one_line_before_anything_runs(tmp_path, read_only_mount, monkeypatch, capsys):
     scenario = cartpole(tmp_path, 0.2)
-    monkeypatch.setattr(sweeps, "execute_chunk", None)  # nothing may run
+    monkeypatch.setattr(sweeps.execution, "execute_chunk", None)  # nothing may run
     a_file = tmp_path / "a_file"
     a_file.write_text("not a folder\n")
     for out, reason in ((read_only_mount, "cannot write there: Read-only file system"),
@@ -168,7 +168,7 @@ def test_a_worker_that_fails_with_a_bug_keeps_the_finished_chunks_and_says_so_in
             raise RuntimeError("a bug\nover two lines")
         return real(text, path, rows, nthread)
 
-    monkeypatch.setattr(sweeps, "execute_chunk", fails_on_run_2)
+    monkeypatch.setattr(sweeps.execution, "execute_chunk", fails_on_run_2)
     assert main(["sweep", str(scenario), "--out", str(out), "--runs", "4", "--vary",
                  "plant.pole_mass=uniform(0.03,0.2)", "--chunk", "2"]) == 1
     assert capsys.readouterr().err == (f"sweep stopped: RuntimeError: a bug over two lines; 2 finished runs are kept "
