@@ -128,76 +128,92 @@ def plot(store: ResultStore, p: Plan, metrics: Sequence[str], path: Path) -> Pat
     width = max(len(params), (len(names) + (1 if len(names) == 2 else 0)) if heat else 1)
     fig, axes = plt.subplots(n_rows, width, figsize=(4.6 * width, 3.3 * n_rows), squeeze=False)
     for row, metric in enumerate(metrics):
-        for column, param in enumerate(params):
-            ax = axes[row, column]
-            for i, name in enumerate(names):
-                rows = [r for r in store.rows if r["scenario"] == name and r["status"] != "invalid"]
-                x = np.array([_float(r[param]) for r in rows], dtype=float)
-                y = np.array([_float(r.get(metric)) if r["status"] == "ok" else np.nan for r in rows], dtype=float)
-                ax.scatter(x, y, s=18, color=colors[i % len(colors)], label=name, alpha=0.8)
-                failed = np.array([r["status"] != "ok" for r in rows])
-                if failed.any():
-                    top = np.nanmax(y) if np.isfinite(y).any() else 1.0
-                    ax.scatter(x[failed], np.full(failed.sum(), top), marker="x", color=colors[i % len(colors)],
-                               s=40, label=f"{name}: diverged")
-            if p.config.vary[param].logarithmic:
-                ax.set_xscale("log")
-            ax.set_xlabel(param)
-            ax.set_ylabel(metric)
-            ax.grid(True, alpha=0.3)
-            if column == 0:
-                ax.legend(fontsize=7)
-        for column in range(len(params), axes.shape[1]):
-            axes[row, column].axis("off")
+        _metric_row(axes[row], store, p, metric, names, colors)
     if heat:
-        px, py = params[:2]
-        for column, name in enumerate(names):
-            ax = axes[-1, column]
-            rows = [r for r in store.rows if r["scenario"] == name and r["status"] != "invalid"]
-            xs = sorted({_float(r[px]) for r in rows})
-            ys = sorted({_float(r[py]) for r in rows})
-            if len(xs) > 12 or len(ys) > 12:  # random draws: bin them
-                xs = list(np.quantile([_float(r[px]) for r in rows], np.linspace(0, 1, 9)))
-                ys = list(np.quantile([_float(r[py]) for r in rows], np.linspace(0, 1, 9)))
-                index = lambda v, edges: min(int(np.searchsorted(edges, v, side="right")) - 1, len(edges) - 2)  # noqa: E731
-                shape = (len(ys) - 1, len(xs) - 1)
-            else:
-                index = lambda v, values: values.index(v)  # noqa: E731
-                shape = (len(ys), len(xs))
-            ok, count = np.zeros(shape), np.zeros(shape)
-            for r in rows:
-                i, j = index(_float(r[py]), ys), index(_float(r[px]), xs)
-                count[i, j] += 1
-                ok[i, j] += r["status"] == "ok"
-            with np.errstate(invalid="ignore"):
-                image = ax.imshow(ok / count, origin="lower", vmin=0, vmax=1, cmap="RdYlGn", aspect="auto")
-            ax.set_xticks(range(shape[1]), [f"{v:.3g}" for v in xs[: shape[1]]], rotation=45, fontsize=7)
-            ax.set_yticks(range(shape[0]), [f"{v:.3g}" for v in ys[: shape[0]]], fontsize=7)
-            ax.set_xlabel(px)
-            ax.set_ylabel(py)
-            ax.set_title(f"{name}: success rate", fontsize=9)
-            fig.colorbar(image, ax=ax, fraction=0.046)
-        for column in range(len(names), axes.shape[1]):
-            axes[-1, column].axis("off")
+        _success_maps(fig, axes[-1], store, params[:2], names)
     points = paired(store, p, metrics[0]) if metrics else None
     if points and len(params) >= 2 and heat:  # where the first scenario is the lower one, over the first two axes
-        px, py = params[:2]
-        xs, ys = sorted({e[px] for e in points}), sorted({e[py] for e in points})
-        if len(xs) <= 12 and len(ys) <= 12 and axes.shape[1] > len(names):
-            ax = axes[-1, len(names)]
-            ax.axis("on")
-            grid = np.full((len(ys), len(xs)), np.nan)
-            for e in points:
-                if e["holds"] is not None:
-                    grid[ys.index(e[py]), xs.index(e[px])] = 1.0 if e["holds"] else 0.0
-            ax.imshow(grid, origin="lower", vmin=0, vmax=1, cmap="coolwarm_r", aspect="auto")
-            ax.set_xticks(range(len(xs)), [f"{v:.3g}" for v in xs], rotation=45, fontsize=7)
-            ax.set_yticks(range(len(ys)), [f"{v:.3g}" for v in ys], fontsize=7)
-            ax.set_xlabel(px)
-            ax.set_ylabel(py)
-            ax.set_title(f"blue: {names[0]} lower\n({metrics[0]})", fontsize=8)
+        _ordering_map(axes[-1], points, params[:2], names, metrics[0])
     fig.suptitle(f"sweep {p.name}: {len(store.rows)} runs", fontsize=11)
     fig.tight_layout(rect=(0, 0, 1, 1 - 0.3 / fig.get_size_inches()[1]))
     fig.savefig(path, dpi=100)
     plt.close(fig)
     return path
+
+
+def _metric_row(axes, store: ResultStore, p: Plan, metric: str, names: list[str], colors: list) -> None:
+    """One row of the figure: ``metric`` against each swept value, every scenario, diverged runs marked on top."""
+    params = list(p.config.vary)
+    for column, param in enumerate(params):
+        ax = axes[column]
+        for i, name in enumerate(names):
+            rows = [r for r in store.rows if r["scenario"] == name and r["status"] != "invalid"]
+            x = np.array([_float(r[param]) for r in rows], dtype=float)
+            y = np.array([_float(r.get(metric)) if r["status"] == "ok" else np.nan for r in rows], dtype=float)
+            ax.scatter(x, y, s=18, color=colors[i % len(colors)], label=name, alpha=0.8)
+            failed = np.array([r["status"] != "ok" for r in rows])
+            if failed.any():
+                top = np.nanmax(y) if np.isfinite(y).any() else 1.0
+                ax.scatter(x[failed], np.full(failed.sum(), top), marker="x", color=colors[i % len(colors)],
+                           s=40, label=f"{name}: diverged")
+        if p.config.vary[param].logarithmic:
+            ax.set_xscale("log")
+        ax.set_xlabel(param)
+        ax.set_ylabel(metric)
+        ax.grid(True, alpha=0.3)
+        if column == 0:
+            ax.legend(fontsize=7)
+    for column in range(len(params), len(axes)):
+        axes[column].axis("off")
+
+
+def _success_maps(fig, axes, store: ResultStore, axis_params: list[str], names: list[str]) -> None:
+    """The last row: each scenario's success rate over the first two swept values (binned, for random draws)."""
+    px, py = axis_params
+    for column, name in enumerate(names):
+        ax = axes[column]
+        rows = [r for r in store.rows if r["scenario"] == name and r["status"] != "invalid"]
+        xs = sorted({_float(r[px]) for r in rows})
+        ys = sorted({_float(r[py]) for r in rows})
+        if len(xs) > 12 or len(ys) > 12:  # random draws: bin them
+            xs = list(np.quantile([_float(r[px]) for r in rows], np.linspace(0, 1, 9)))
+            ys = list(np.quantile([_float(r[py]) for r in rows], np.linspace(0, 1, 9)))
+            index = lambda v, edges: min(int(np.searchsorted(edges, v, side="right")) - 1, len(edges) - 2)  # noqa: E731
+            shape = (len(ys) - 1, len(xs) - 1)
+        else:
+            index = lambda v, values: values.index(v)  # noqa: E731
+            shape = (len(ys), len(xs))
+        ok, count = np.zeros(shape), np.zeros(shape)
+        for r in rows:
+            i, j = index(_float(r[py]), ys), index(_float(r[px]), xs)
+            count[i, j] += 1
+            ok[i, j] += r["status"] == "ok"
+        with np.errstate(invalid="ignore"):
+            image = ax.imshow(ok / count, origin="lower", vmin=0, vmax=1, cmap="RdYlGn", aspect="auto")
+        ax.set_xticks(range(shape[1]), [f"{v:.3g}" for v in xs[: shape[1]]], rotation=45, fontsize=7)
+        ax.set_yticks(range(shape[0]), [f"{v:.3g}" for v in ys[: shape[0]]], fontsize=7)
+        ax.set_xlabel(px)
+        ax.set_ylabel(py)
+        ax.set_title(f"{name}: success rate", fontsize=9)
+        fig.colorbar(image, ax=ax, fraction=0.046)
+    for column in range(len(names), len(axes)):
+        axes[column].axis("off")
+
+
+def _ordering_map(axes, points: list[dict], axis_params: list[str], names: list[str], metric: str) -> None:
+    """Beside the success maps, for a grid: where the first scenario's ``metric`` is the lower one."""
+    px, py = axis_params
+    xs, ys = sorted({e[px] for e in points}), sorted({e[py] for e in points})
+    if len(xs) <= 12 and len(ys) <= 12 and len(axes) > len(names):
+        ax = axes[len(names)]
+        ax.axis("on")
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for e in points:
+            if e["holds"] is not None:
+                grid[ys.index(e[py]), xs.index(e[px])] = 1.0 if e["holds"] else 0.0
+        ax.imshow(grid, origin="lower", vmin=0, vmax=1, cmap="coolwarm_r", aspect="auto")
+        ax.set_xticks(range(len(xs)), [f"{v:.3g}" for v in xs], rotation=45, fontsize=7)
+        ax.set_yticks(range(len(ys)), [f"{v:.3g}" for v in ys], fontsize=7)
+        ax.set_xlabel(px)
+        ax.set_ylabel(py)
+        ax.set_title(f"blue: {names[0]} lower\n({metric})", fontsize=8)
