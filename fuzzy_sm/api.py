@@ -189,7 +189,7 @@ def simulate(scenario: ScenarioLike, seed: int | None = None) -> Run:
     if seed is not None:
         loaded = load_scenario_text(loaded.text, loaded.path, seed=seed)
     setup = build(loaded)
-    return Run(setup, setup.loop.run())
+    return Run(setup, setup.loop.run(), Scenario(loaded))
 
 
 def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *, video: bool = False,

@@ -52,8 +52,9 @@ class Run:
         The built plant, controller and closed loop (internal).
     """
 
-    def __init__(self, setup: Setup, result: RunResult):
+    def __init__(self, setup: Setup, result: RunResult, scenario=None):
         self.setup, self.result = setup, result
+        self._scenario = scenario  # the fuzzy_sm.Scenario it ran (given by simulate)
 
     # --- the log ---------------------------------------------------------------
     log = property(lambda self: self.result.log)
@@ -101,9 +102,8 @@ class Run:
 
     @property
     def scenario(self):
-        from .api import Scenario
-
-        return Scenario(self.setup.scenario)
+        """The :class:`fuzzy_sm.Scenario` that ran."""
+        return self._scenario
 
     @cached_property
     def metrics(self) -> dict:

@@ -34,7 +34,7 @@ from .errors import InputError
 from .files import available_memory
 from .metrics import metrics_of
 from .plants import ModelNotFoundError, ModelStructureError, Plant
-from .schema import ExpressionText, NonNegativeNumber, Number, PositiveNumber, Strict
+from .schema import ExpressionText, NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig
 from .sim.disturbances import (
     AccelerationDisturbance,
     BodyWrench,
@@ -47,7 +47,6 @@ from .sim.expressions import Expression, ExpressionError
 from .sim.references import Constant, ExpressionTrajectory, Reference, Sine
 from .sim.signals import ExpressionSignal, RandomSteps, WhiteNoise
 from .sim.variations import ParameterSchedule, ParameterVariation
-from .sweep import SweepConfig
 
 
 class ScenarioError(InputError):

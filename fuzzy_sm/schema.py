@@ -9,9 +9,11 @@ silently ignored setting. Numbers may be written as constant expressions
 from __future__ import annotations
 
 import math
+from statistics import NormalDist
 from typing import Annotated, Literal, Union
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, Field
+import numpy as np
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, model_validator
 
 from .fuzzy import FuzzyBasis, Gaussian, Sigmoid, Triangular
 from .sim.expressions import Expression, ExpressionError, evaluate_constant
@@ -147,3 +149,64 @@ class FuzzyPartition(Strict):
             [[s.build() for s in p] for p in partitions],
             None if self.range is None else [tuple(self.range)] * n_inputs,
         )
+
+
+# --- the `sweep:` block of a scenario (its runs are fuzzy_sm.sweep's) ---------------
+GRID_KINDS = ("values", "linspace", "logspace")
+RANDOM_KINDS = ("uniform", "loguniform", "normal")
+
+
+class Spec(Strict):
+    """One varied field: exactly one of the grid or random kinds."""
+
+    values: list[Number] | None = None
+    linspace: tuple[Number, Number, int] | None = None
+    logspace: tuple[PositiveNumber, PositiveNumber, int] | None = None  # from a to b (the values, not exponents)
+    uniform: tuple[Number, Number] | None = None
+    loguniform: tuple[PositiveNumber, PositiveNumber] | None = None
+    normal: tuple[Number, PositiveNumber] | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self):
+        given = [k for k in GRID_KINDS + RANDOM_KINDS if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"expected exactly one of {', '.join(GRID_KINDS + RANDOM_KINDS)}")
+        return self
+
+    @property
+    def kind(self) -> str:
+        return next(k for k in GRID_KINDS + RANDOM_KINDS if getattr(self, k) is not None)
+
+    @property
+    def args(self) -> tuple:
+        return tuple(getattr(self, self.kind))
+
+    @property
+    def logarithmic(self) -> bool:
+        return self.kind in ("logspace", "loguniform")
+
+    def grid(self) -> list[float]:
+        if self.kind == "values":
+            return [float(v) for v in self.values]
+        a, b, n = self.args
+        return list(np.linspace(a, b, n) if self.kind == "linspace" else np.geomspace(a, b, n))
+
+    def from_unit(self, u: np.ndarray) -> np.ndarray:
+        """Values from uniform draws ``u`` in (0, 1) (the inverse CDF)."""
+        a, b = self.args
+        if self.kind == "uniform":
+            return a + (b - a) * u
+        if self.kind == "loguniform":
+            return np.exp(np.log(a) + (np.log(b) - np.log(a)) * u)
+        inverse_cdf = NormalDist(a, b).inv_cdf  # the standard library's, no dependency for one function
+        return np.array([inverse_cdf(float(v)) for v in np.ravel(u)]).reshape(np.shape(u))
+
+
+class SweepConfig(Strict):
+    """A ``sweep:`` block (in a scenario, or with ``scenarios:`` a sweep file of its own)."""
+
+    vary: dict[str, Spec]
+    runs: Annotated[int, Field(ge=1)] | None = None  # random draws (per grid point, if there is a grid)
+    method: Literal["random", "lhs"] = "random"
+    metrics: list[str] = Field(default_factory=list)  # what the plots show (default: chosen per controller)
+    chunk: Annotated[int, Field(ge=1)] | None = None

@@ -108,7 +108,7 @@ def read_only_mount(tmp_path):
 
 def test_an_unwritable_out_is_one_line_before_anything_runs(tmp_path, read_only_mount, monkeypatch, capsys):
     scenario = cartpole(tmp_path, 0.2)
-    monkeypatch.setattr(sweeps, "execute_chunk", None)  # nothing may run
+    monkeypatch.setattr(sweeps.execution, "execute_chunk", None)  # nothing may run
     a_file = tmp_path / "a_file"
     a_file.write_text("not a folder\n")
     for out, reason in ((read_only_mount, "cannot write there: Read-only file system"),
@@ -133,12 +133,12 @@ def test_a_full_disk_leaves_the_results_whole_and_is_one_line(tmp_path, monkeypa
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
         real_write_all(fd, data)
 
-    monkeypatch.setattr(sweeps, "_write_all", disk_fills_in_the_second_chunk)
+    monkeypatch.setattr(sweeps.store, "_write_all", disk_fills_in_the_second_chunk)
     assert main(arguments) == 1
     stderr = capsys.readouterr().err
     assert stderr == f"{out / 'results.csv'}: cannot save the finished runs: No space left on device\n"
     assert [r[0] for r in whole_rows(out / "results.csv")] == ["0", "1"]  # the first chunk, whole
-    monkeypatch.setattr(sweeps, "_write_all", real_write_all)  # space again: the same command finishes
+    monkeypatch.setattr(sweeps.store, "_write_all", real_write_all)  # space again: the same command finishes
     assert main(arguments) == 0
     assert sorted(int(r[0]) for r in whole_rows(out / "results.csv")) == list(range(6))
 
@@ -151,7 +151,7 @@ def test_a_full_disk_while_widening_the_header_keeps_the_old_file(tmp_path, monk
     def full(fd, data):
         raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
 
-    monkeypatch.setattr(sweeps, "_write_all", full)
+    monkeypatch.setattr(sweeps.store, "_write_all", full)
     with pytest.raises(MachineError, match="No space left on device"):
         store.append([{"run": 1, "status": "ok", "x": 2.5}])
     assert (tmp_path / "results.csv").read_bytes() == before and not (tmp_path / "results.csv.partial").exists()
@@ -168,7 +168,7 @@ def test_a_worker_that_fails_with_a_bug_keeps_the_finished_chunks_and_says_so_in
             raise RuntimeError("a bug\nover two lines")
         return real(text, path, rows, nthread)
 
-    monkeypatch.setattr(sweeps, "execute_chunk", fails_on_run_2)
+    monkeypatch.setattr(sweeps.execution, "execute_chunk", fails_on_run_2)
     assert main(["sweep", str(scenario), "--out", str(out), "--runs", "4", "--vary",
                  "plant.pole_mass=uniform(0.03,0.2)", "--chunk", "2"]) == 1
     assert capsys.readouterr().err == (f"sweep stopped: RuntimeError: a bug over two lines; 2 finished runs are kept "
