@@ -95,3 +95,29 @@ def test_a_scenario_never_names_code(tmp_path):
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ScenarioError, match="unknown controller type"):
         load_scenario(path)
+
+
+def test_worker_processes_load_the_plugins_of_the_run(tmp_path):
+    """A worker started fresh (not forked) has only the built-in types until it loads the run's plugins."""
+    code = ("from fuzzy_sm.registry import CONTROLLERS\n"
+            "from fuzzy_sm.sweep.execution import _start_worker\n"
+            "assert 'boundary_layer_smc' not in CONTROLLERS\n"
+            f"_start_worker(None, ({str(EXAMPLE / 'my_controller.py')!r},))\n"
+            "assert 'boundary_layer_smc' in CONTROLLERS\n")
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+
+
+def test_a_comparison_in_two_processes_runs_plugin_controllers(tmp_path):
+    first = short_example(tmp_path)
+    data = yaml.safe_load(first.read_text())
+    data["name"], data["controller"]["k"] = "stiffer", [80, 40]
+    second = tmp_path / "stiffer.yaml"
+    second.write_text(yaml.safe_dump(data, sort_keys=False))
+    done = cli("compare", first, second, "--jobs", "2", "--no-video", "--out", tmp_path / "out",
+               "--plugin", EXAMPLE / "my_controller.py")
+    assert done.returncode == 0, done.stderr
+    assert "x1: mean \\|e\\|" in (tmp_path / "out" / "comparison.md").read_text()  # the plugin's metric, in the table

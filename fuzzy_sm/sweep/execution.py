@@ -154,7 +154,11 @@ def worker_pool(jobs: int, initializer: Callable[[], None] | None = None):
     """
     from concurrent.futures import ProcessPoolExecutor
 
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=_start_worker, initargs=(initializer,))
+    from ..plugins import loaded
+
+    # The workers load this process's plugins too: a forked worker inherits its registries,
+    # a spawned one (another start method, another OS) would not.
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=_start_worker, initargs=(initializer, loaded()))
     try:
         yield pool
     except BaseException:
@@ -164,10 +168,21 @@ def worker_pool(jobs: int, initializer: Callable[[], None] | None = None):
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _start_worker(initializer: Callable[[], None] | None) -> None:
+def _start_worker(initializer: Callable[[], None] | None, plugin_specs: tuple[str, ...] = ()) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    from ..plugins import load_all
+
+    load_all(plugin_specs)
     if initializer is not None:
         initializer()
+
+
+def _execute_with_plugins(plugin_specs: tuple[str, ...], *payload) -> list[dict]:
+    """:func:`execute_chunk` in a Ray worker, after loading the plugins the sweep was started with."""
+    from ..plugins import load_all
+
+    load_all(plugin_specs)
+    return execute_chunk(*payload)
 
 
 def _end_workers(pool) -> None:
@@ -227,8 +242,10 @@ def _ray_workers(address: str | None) -> int:
 
 def _run_on_ray(payloads, address: str | None, finished) -> None:
     ray = _ray(address)
-    remote = ray.remote(num_cpus=1)(execute_chunk)
-    pending = [remote.remote(*payload, 1) for payload in payloads]
+    from ..plugins import loaded
+
+    remote = ray.remote(num_cpus=1)(_execute_with_plugins)
+    pending = [remote.remote(loaded(), *payload, 1) for payload in payloads]
 
     def outcomes():
         nonlocal pending
