@@ -125,5 +125,18 @@ def register_controller(controller: type, name: str | None = None, *, replace: b
 CONTROLLERS = Registry("controller type")
 #: Metric name -> a :class:`~fuzzy_sm.metrics.Metric` (of the tracked outputs or of the control).
 METRICS = Registry("metric")
+#: A model's ``<mujoco model="...">`` name -> the :class:`~fuzzy_sm.plants.base.Plant` subclass that realises it.
+PLANTS = Registry("plant model")
 
-__all__ = ["CONTROLLERS", "METRICS", "Entry", "Registry", "RegistryError", "register_controller"]
+
+def register_plant(plant: type, *, replace: bool = False) -> type:
+    """Make an analytic plant class the model of MJCF files named ``plant.model_name`` (and return it)."""
+    name = getattr(plant, "model_name", None)
+    if not isinstance(name, str) or not hasattr(plant, "from_model"):
+        raise RegistryError(f"{getattr(plant, '__name__', plant)!r} is not a plant: it needs a `model_name` "
+                            "and `from_model` (subclass fuzzy_sm.plants.Plant)")
+    return PLANTS.register(name, plant, label=getattr(plant, "__doc__", "") and plant.__doc__.strip().splitlines()[0],
+                           replace=replace)
+
+__all__ = ["CONTROLLERS", "METRICS", "PLANTS", "Entry", "Registry", "RegistryError", "register_controller",
+           "register_plant"]

@@ -121,3 +121,25 @@ def test_a_comparison_in_two_processes_runs_plugin_controllers(tmp_path):
                "--plugin", EXAMPLE / "my_controller.py")
     assert done.returncode == 0, done.stderr
     assert "x1: mean \\|e\\|" in (tmp_path / "out" / "comparison.md").read_text()  # the plugin's metric, in the table
+
+
+def test_a_user_plant_class_realises_models_of_its_name(tmp_path, clean_registries):
+    from fuzzy_sm.plants import CartPole, load
+    from fuzzy_sm.registry import PLANTS, register_plant
+
+    class MyCartPole(CartPole):
+        """The bundled cart-pole's equations under another model name."""
+
+        model_name = "my_cartpole"
+
+    xml = (ROOT / "models" / "cartpole.xml").read_text()
+    path = tmp_path / "mine.xml"
+    path.write_text(xml.replace('model="cartpole"', 'model="my_cartpole"', 1))
+    register_plant(MyCartPole)
+    try:
+        model, plant, _ = load(str(path))
+        assert isinstance(plant, MyCartPole) and plant.n_states == 4
+    finally:
+        PLANTS.unregister("my_cartpole")
+    with pytest.raises(RegistryError, match="is not a plant"):
+        register_plant(object)

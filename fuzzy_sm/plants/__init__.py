@@ -11,6 +11,7 @@ from pathlib import Path
 
 import mujoco
 
+from ..registry import PLANTS  # filled by the plant modules below as they are imported
 from .base import ModelStructureError, Parameter, Plant, model_name
 from .cartpole import CartPole
 from .double_pendulum import DoublePendulumCart
@@ -19,7 +20,6 @@ from .two_link_arm import TwoLinkArm
 #: The bundled MJCF files (``models/`` at the top of the repository).
 MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 
-PLANTS: dict[str, type[Plant]] = {cls.model_name: cls for cls in (CartPole, DoublePendulumCart, TwoLinkArm)}
 
 
 class ModelNotFoundError(FileNotFoundError):
@@ -68,7 +68,7 @@ def plant_class(model: mujoco.MjModel) -> type[Plant]:
     if name not in PLANTS:
         raise ModelStructureError(
             f"no analytic plant for model {name!r} (known: {', '.join(sorted(PLANTS))}); "
-            "the <mujoco model=...> name selects it"
+            "the <mujoco model=...> name selects it (a plugin adds more: --plugin FILE)"
         )
     return PLANTS[name]
 

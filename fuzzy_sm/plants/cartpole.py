@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 
 from .._arrays import stack_last, unstack
+from ..registry import register_plant
 from .base import (
     ModelStructureError,
     Parameter,
@@ -211,3 +212,6 @@ class CartPole(Plant):
     def disturbance_to_qacc(self, d):
         # d1 adds to theta'' (MuJoCo's qacc[1]), d2 to x'' (qacc[0]): spec §2.3.
         return np.asarray(d, dtype=float)[..., ::-1]
+
+
+register_plant(CartPole)  # the analytic model of MJCF files of its model_name (fuzzy_sm.registry)

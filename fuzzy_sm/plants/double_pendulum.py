@@ -25,6 +25,7 @@ import mujoco
 import numpy as np
 
 from .._arrays import stack_last, unstack
+from ..registry import register_plant
 from .base import ModelStructureError, Parameter, Plant, axis_inertia, model_name, require
 
 _SLIDE_AXIS = np.array([1.0, 0.0, 0.0])
@@ -206,3 +207,6 @@ class DoublePendulumCart(Plant):
         # (d1, d2, d3) add to (x1'', x3'', x5''): qacc = (x5'', x1'', x3'' - x1''), spec §2.3.
         d1, d2, d3 = unstack(np.asarray(d, dtype=float))
         return stack_last(d3, d1, d2 - d1)
+
+
+register_plant(DoublePendulumCart)  # the analytic model of MJCF files of its model_name (fuzzy_sm.registry)

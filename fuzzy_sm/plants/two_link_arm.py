@@ -33,6 +33,7 @@ import mujoco
 import numpy as np
 
 from .._arrays import stack_last, unstack
+from ..registry import register_plant
 from .base import ModelStructureError, Parameter, Plant, axis_inertia, model_name, require
 
 _HINGE_AXIS = np.array([0.0, -1.0, 0.0])
@@ -202,3 +203,6 @@ class TwoLinkArm(Plant):
 
     def disturbance_to_qacc(self, d):
         return np.asarray(d, dtype=float)
+
+
+register_plant(TwoLinkArm)  # the analytic model of MJCF files of its model_name (fuzzy_sm.registry)
