@@ -49,6 +49,7 @@ class Row:
 def metric_rows(documents: Sequence[dict]) -> list[Row]:
     """The table's rows: what every document has, in a reader's order (the metrics' ``rank``)."""
     from .metrics import metrics_of
+    from .registry import METRICS
 
     def ranked(kind):
         return sorted(((name, m) for name, m in metrics_of(kind) if m.row), key=lambda item: item[1].rank)
@@ -69,7 +70,8 @@ def metric_rows(documents: Sequence[dict]) -> list[Row]:
                      "guard_active_fraction": "guard active (fraction of time)"}.get(key, key)
             rows.append(Row(label, ("controller", key)))
     control = documents[0]["control"]
-    inputs = [k for k, v in control.items() if isinstance(v, dict)]  # several inputs: one entry each
+    # several inputs: one entry each (a metric's own value may be a dict too: mean and std over seeds)
+    inputs = [k for k, v in control.items() if isinstance(v, dict) and k not in METRICS]
     for name, m in ranked("control"):
         if m.input_row:
             rows += [Row(m.input_row.format(input=k), ("control", k, name), missing=m.missing or "-") for k in inputs]

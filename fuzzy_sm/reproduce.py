@@ -226,9 +226,9 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
     figures.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(report.plot, figures / "comparison.png")
     lines = [
-        f"# Seed {report.paper_id}: {report.title}",
+        f"# Paper {report.paper_id}: {report.title}",
         "",
-        f"{report.citation}. Seed text: `../shared/seeds/{report.seed_file}`.",
+        f"{report.citation}.",
         "",
         "This page is written by `fuzzy-sm reproduce --paper " + report.paper_id + "`; every number on it comes from",
         "that run or from a scenario's `paper:` block. Do not edit it by hand.",

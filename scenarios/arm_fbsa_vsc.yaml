@@ -1,15 +1,15 @@
-# Seed 004 on the two-link arm (spec arm_and_continuum.md §6.2-§6.4): the fuzzy
+# Paper 004 on the two-link arm (spec arm_and_continuum.md §6.2-§6.4): the fuzzy
 # backstepping adaptive VSC stepping to [pi/4, pi/4] under the same band-limited
 # white-noise torque load as scenarios/arm_vsc.yaml (the paper: 0 % overshoot vs 16 %).
 name: arm_fbsa_vsc
 description: >
-  FBSA-VSC of seed 004 (Mamdani saturation, adaptive fuzzy estimator, backstepping) stepping the arm from rest at [0, 0] to [pi/4, pi/4]
+  FBSA-VSC of paper 004 (Mamdani saturation, adaptive fuzzy estimator, backstepping) stepping the arm from rest at [0, 0] to [pi/4, pi/4]
   under a band-limited white-noise torque load of 40 % of the input amplitude;
   nominal model with masses 20 % low, friction unknown to the controller.
 seed: 0
 
 plant:
-  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; seed 002's friction included (spec §6.4)
+  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; paper 002's friction included (spec §6.4)
 
 controller:
   type: fbsa_vsc

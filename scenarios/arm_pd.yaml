@@ -1,4 +1,4 @@
-# Computed-torque PD baseline for the two-link arm, on seed 002's task (Sharkawy &
+# Computed-torque PD baseline for the two-link arm, on paper 002's task (Sharkawy &
 # Salman 2011): the linear yardstick of SMC and AFSMC on the same MuJoCo plant,
 # with the paper's randomly varying link masses, friction and load torque.
 # Spec: ../shared/spec/arm_and_continuum.md §1-§3.
@@ -6,7 +6,7 @@ name: arm_pd
 description: >
   Computed-torque PD with the nominal (mean) masses tracking x_d1 = 1.2 sin(pi t/2)
   and x_d2 = 1.6 sin(pi t), while MuJoCo's link masses jump randomly every
-  millisecond (m1 in [2, 4] kg, m2 in [1, 4] kg), seed 002's friction acts on both
+  millisecond (m1 in [2, 4] kg, m2 in [1, 4] kg), paper 002's friction acts on both
   joints and a random load T_d2 in [0, 7] N m acts on joint 2.
 seed: 0
 
@@ -25,7 +25,7 @@ reference:
   x1: {type: sine, amplitude: 1.2, omega: "pi/2"}
   x2: {type: sine, amplitude: 1.6, omega: "pi"}
 
-variations:                    # seed 002: m1 = 2 + 2 rand, m2 = 1 + 3 rand, redrawn every T_r = 1 ms (spec §1.3)
+variations:                    # paper 002: m1 = 2 + 2 rand, m2 = 1 + 3 rand, redrawn every T_r = 1 ms (spec §1.3)
   - parameter: link1_mass
     value: {type: random_steps, low: 2, high: 4, period: 0.001}
   - parameter: link2_mass

@@ -1,9 +1,9 @@
-# Seed 002 (Sharkawy & Salman 2011): the classical SMC comparison controller on the
+# Paper 002 (Sharkawy & Salman 2011): the classical SMC comparison controller on the
 # two-link arm, with the paper's randomly varying link masses, friction and load.
 # Spec: ../shared/spec/arm_and_continuum.md §1-§4. Compare scenarios/arm_afsmc.yaml.
 name: arm_smc
 description: >
-  Classical SMC of seed 002: integral sliding surface, equivalent control with
+  Classical SMC of paper 002: integral sliding surface, equivalent control with
   M_hat = 5 I and the printed crude f_hat = 0.5 x' + [2, 1], hitting gain K = 70.
   Tracks x_d1 = 1.2 sin(pi t/2), x_d2 = 1.6 sin(pi t) while MuJoCo's masses jump
   every millisecond, friction acts and a random load loads joint 2.
@@ -27,7 +27,7 @@ reference:
   x1: {type: sine, amplitude: 1.2, omega: "pi/2"}
   x2: {type: sine, amplitude: 1.6, omega: "pi"}
 
-variations:                    # seed 002: m1 = 2 + 2 rand, m2 = 1 + 3 rand, redrawn every T_r = 1 ms (spec §1.3)
+variations:                    # paper 002: m1 = 2 + 2 rand, m2 = 1 + 3 rand, redrawn every T_r = 1 ms (spec §1.3)
   - parameter: link1_mass
     value: {type: random_steps, low: 2, high: 4, period: 0.001}
   - parameter: link2_mass

@@ -1,15 +1,15 @@
-# Seed 004 on the two-link arm (spec arm_and_continuum.md §6.3-§6.4): the classical
+# Paper 004 on the two-link arm (spec arm_and_continuum.md §6.3-§6.4): the classical
 # VSC stepping to [pi/4, pi/4] under a band-limited white-noise torque load.
 # Compare scenarios/arm_fbsa_vsc.yaml (the paper: 16 % overshoot vs 0 %).
 name: arm_vsc
 description: >
-  Classical VSC of seed 004 stepping the arm from rest at [0, 0] to [pi/4, pi/4]
+  Classical VSC of paper 004 stepping the arm from rest at [0, 0] to [pi/4, pi/4]
   under a band-limited white-noise torque load of 40 % of the input amplitude;
   nominal model with masses 20 % low, friction unknown to the controller.
 seed: 0
 
 plant:
-  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; seed 002's friction included (spec §6.4)
+  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; paper 002's friction included (spec §6.4)
 
 controller:
   type: vsc

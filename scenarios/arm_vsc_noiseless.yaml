@@ -1,14 +1,14 @@
-# Seed 004's step on the two-link arm (spec arm_and_continuum.md §6.4), classical VSC,
+# Paper 004's step on the two-link arm (spec arm_and_continuum.md §6.4), classical VSC,
 # without the noise load: the reference run whose control amplitude sizes the load
 # of scenarios/arm_vsc.yaml and arm_fbsa_vsc.yaml ("40 % of the input amplitude").
 name: arm_vsc_noiseless
 description: >
-  Classical VSC of seed 004 stepping the arm from rest at [0, 0] to [pi/4, pi/4]:
+  Classical VSC of paper 004 stepping the arm from rest at [0, 0] to [pi/4, pi/4]:
   nominal model with masses 20 % low, friction unknown to the controller, no noise.
 seed: 0
 
 plant:
-  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; seed 002's friction included (spec §6.4)
+  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; paper 002's friction included (spec §6.4)
 
 controller:
   type: vsc

@@ -1,9 +1,9 @@
-# Seed 001 (Chiang & Yeh, FUZZ-IEEE 2014): hierarchical fuzzy sliding-mode control
+# Paper 001 (Chiang & Yeh, FUZZ-IEEE 2014): hierarchical fuzzy sliding-mode control
 # regulating the cart-pole to the origin under the paper's disturbances.
 # Spec: ../shared/spec/cartpole.md §3-§4 (settings), §7 (reference numbers).
 name: cartpole_hfsmc
 description: >
-  HFSMC of seed 001 on the MuJoCo cart-pole, from a pole 30 degrees off upright,
+  HFSMC of paper 001 on the MuJoCo cart-pole, from a pole 30 degrees off upright,
   with the paper's disturbances d1 = 1.5 x2^2, d2 = x1^2 x2 applied as body
   wrenches. a1 = -1.1: the printed +1.1 has unstable zero dynamics (spec §3.7).
 seed: 0

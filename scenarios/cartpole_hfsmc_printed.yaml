@@ -1,11 +1,11 @@
-# Seed 001 exactly as printed: a1 = +1.1. With the printed plant every a1 > 0 gives
+# Paper 001 exactly as printed: a1 = +1.1. With the printed plant every a1 > 0 gives
 # the sliding manifold unstable zero dynamics (spec cartpole.md §3.7): this run is
 # expected to diverge (spec §7: |x1| > 3 rad at about 1.1 s), and `fuzzy-sm run`
 # exits with code 3, keeping the partial outputs.
 # Spec: ../shared/spec/cartpole.md §3-§4 (settings), §7 (reference numbers).
 name: cartpole_hfsmc_printed
 description: >
-  HFSMC of seed 001 with the printed hierarchy coefficient a1 = +1.1, which
+  HFSMC of paper 001 with the printed hierarchy coefficient a1 = +1.1, which
   diverges in physics; compare scenarios/cartpole_hfsmc.yaml (a1 = -1.1).
 seed: 0
 
@@ -15,7 +15,7 @@ plant:
 controller:
   type: hfsmc
   surface_slopes: [4, 1]   # c1 (pole), c2 (cart): s_i = e_dot_i + c_i e_i
-  a1: 1.1                  # as printed in seed 001: unstable zero dynamics, diverges (spec §3.7)
+  a1: 1.1                  # as printed in paper 001: unstable zero dynamics, diverges (spec §3.7)
   k: 10                    # k_2
   boundary_layer: 0.03     # eps of sat(S/eps), paper eq. (61)
   learning_rates: {f: 0.5, b: 0.5, rho: 0.5, w: 0.2}

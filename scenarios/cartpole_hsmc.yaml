@@ -1,10 +1,10 @@
-# Model-based baseline for seed 001: the same hierarchical layered law as HFSMC
+# Model-based baseline for paper 001: the same hierarchical layered law as HFSMC
 # (spec cartpole.md §3.4), but with the plant's true f and b instead of learned
 # fuzzy estimates, and a fixed switching gain. What HFSMC's learning can at best
 # approach; compare with scenarios/cartpole_hfsmc.yaml.
 name: cartpole_hsmc
 description: >
-  Model-based hierarchical SMC (true f, b) on the seed-001 regulation task, with
+  Model-based hierarchical SMC (true f, b) on the paper-001 regulation task, with
   the same surfaces, a1 = -1.1, k = 10 and disturbances as cartpole_hfsmc.
 seed: 0
 

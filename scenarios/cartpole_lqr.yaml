@@ -1,9 +1,9 @@
-# LQR baseline for the cart-pole, on seed 001's regulation task: the linear
+# LQR baseline for the cart-pole, on paper 001's regulation task: the linear
 # yardstick of HFSMC on the same MuJoCo plant, initial state and disturbances.
 name: cartpole_lqr
 description: >
   LQR on the linearisation about upright (python-control) regulating the
-  cart-pole from a pole 30 degrees off upright, with seed 001's disturbances
+  cart-pole from a pole 30 degrees off upright, with paper 001's disturbances
   d1 = 1.5 x2^2, d2 = x1^2 x2 applied as body wrenches.
 seed: 0
 

@@ -1,4 +1,4 @@
-# Seed 003's ablation: scenarios/dip_tet2fnn.yaml with the network switched off, the
+# Paper 003's ablation: scenarios/dip_tet2fnn.yaml with the network switched off, the
 # adaptive robust compensator alone. What does the TET2FNN add? Spec §6.
 name: dip_compensator_only
 description: >

@@ -1,4 +1,4 @@
-# LQR baseline for the double inverted pendulum on a cart (seed 003's plant): the
+# LQR baseline for the double inverted pendulum on a cart (paper 003's plant): the
 # linear yardstick of the decoupled sliding-mode controllers on the same MuJoCo
 # plant. Spec: ../shared/spec/double_pendulum.md §1 (plant), §2 (MJCF), §5 (disturbance).
 name: dip_lqr

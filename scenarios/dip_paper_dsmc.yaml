@@ -1,4 +1,4 @@
-# Seed 003 (Pham & Mai 2026) as printed: the decoupled surface with the paper's switch
+# Paper 003 (Pham & Mai 2026) as printed: the decoupled surface with the paper's switch
 # between the cart and pole 2, its printed gains, from its printed initial state
 # 60 / 10 degrees. The spec shows this surface has zero dynamics with a root in the
 # right half-plane in both modes (spec double_pendulum.md §3.3): the poles are

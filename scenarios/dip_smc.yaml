@@ -1,4 +1,4 @@
-# Seed 003 (Pham & Mai 2026): the classical decoupled SMC comparison controller on the
+# Paper 003 (Pham & Mai 2026): the classical decoupled SMC comparison controller on the
 # double inverted pendulum on a cart, with the project's corrected surface.
 # Spec: ../shared/spec/double_pendulum.md §3 (3.2, 3.4, 3.5), §5, §6.
 name: dip_smc

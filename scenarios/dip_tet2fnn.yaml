@@ -1,4 +1,4 @@
-# Seed 003 (Pham & Mai 2026): the TSK elliptic type-2 fuzzy brain-imitated neural
+# Paper 003 (Pham & Mai 2026): the TSK elliptic type-2 fuzzy brain-imitated neural
 # network (TET2FNN) with the adaptive robust compensator, model-free, on the corrected
 # decoupled surface. Spec: ../shared/spec/double_pendulum.md §3.4, §3.6, §4, §5, §6.
 # Compare scenarios/dip_compensator_only.yaml (the same without the network).

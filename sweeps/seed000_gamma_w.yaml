@@ -1,4 +1,4 @@
-# Where does seed 000's claim "AFHTSMC settles faster than AFHSMC" hold?
+# Where does paper 000's claim "AFHTSMC settles faster than AFHSMC" hold?
 #
 # The paper prints neither the learning rate gamma_w of the switching gain w_hat nor
 # the guard D_min (the guard is not in the paper at all). The spec reports the ordering
