@@ -27,8 +27,7 @@ import yaml
 from . import compare as _comparing
 from . import sweep as _sweeping
 from .api_run import Run
-from .scenario import LoadedScenario, ScenarioError, build, load_scenario
-from .scenario_data import load_scenario_data, load_scenario_text
+from .scenario import LoadedScenario, ScenarioError, build, load_scenario, load_scenario_data, load_scenario_text
 
 __all__ = ["Run", "Scenario", "SweepResult", "bundled_scenarios", "compare", "load", "scenarios_folder",
            "simulate", "sweep"]

@@ -34,8 +34,7 @@ import numpy as np
 from . import runner
 from .errors import InputError, Interrupted
 from .log import Log
-from .scenario import LoadedScenario, Setup, build
-from .scenario_data import load_scenario_text
+from .scenario import LoadedScenario, Setup, build, load_scenario_text
 
 
 @dataclass

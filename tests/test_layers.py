@@ -18,7 +18,7 @@ LAYERS = [
     ("controllers", {"control"}),
     ("engine", {"engine"}),  # the closed loop and the batch
     ("outputs", {"plots", "render", "provenance"}),  # read a log
-    ("scenario", {"scenario", "scenario_data"}),  # YAML -> everything below
+    ("scenario", {"scenario"}),  # YAML -> everything below
     ("runs and reports", {"runner", "compare", "sweep", "reproduce"}),
     ("front", {"api", "api_run", "cli", "__main__", "__init__"}),
 ]
