@@ -31,7 +31,7 @@ from ._version import __version__  # noqa: E402
 from .api import Run, Scenario, SweepResult, bundled_scenarios, load, scenarios_folder, simulate  # noqa: E402
 from .metrics import register_metric  # noqa: E402
 from .plugins import load_plugin  # noqa: E402
-from .registry import register_controller  # noqa: E402
+from .registry import register_controller, register_disturbance, register_reference, register_signal  # noqa: E402
 
 
 class _CallableModule(_types.ModuleType):
@@ -54,4 +54,5 @@ sweep = _import_module(f"{__name__}.sweep")
 del _name
 
 __all__ = ["Run", "Scenario", "SweepResult", "__version__", "bundled_scenarios", "compare", "load", "load_plugin",
-           "register_controller", "register_metric", "scenarios_folder", "simulate", "sweep"]
+           "register_controller", "register_disturbance", "register_metric", "register_reference",
+           "register_signal", "scenarios_folder", "simulate", "sweep"]

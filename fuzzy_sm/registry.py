@@ -50,6 +50,8 @@ class Registry(Mapping):
     def __init__(self, concept: str):
         self.concept = concept
         self._entries: dict[str, Entry] = {}
+        #: Counts the changes (a registration, a removal): what is built from the registry is cached on it.
+        self.version = 0
 
     def register(self, name: str, value: Any, *, label: str = "", replace: bool = False, **details) -> Any:
         """Register ``value`` under ``name`` and return it (usable as a decorator's last step).
@@ -66,10 +68,12 @@ class Registry(Mapping):
                                 "pass replace=True to replace it")
         module = getattr(value, "__module__", None) or "?"
         self._entries[name] = Entry(name, value, label or getattr(value, "title", "") or name, module, dict(details))
+        self.version += 1
         return value
 
     def unregister(self, name: str) -> None:
-        self._entries.pop(name, None)
+        if self._entries.pop(name, None) is not None:
+            self.version += 1
 
     def entry(self, name: str) -> Entry:
         try:
@@ -121,9 +125,59 @@ def register_controller(controller: type, name: str | None = None, *, replace: b
     return CONTROLLERS.register(name or controller.__name__.lower(), controller, replace=replace)
 
 
+def _register_kind(registry: "Registry", config: type, build, name: str | None, label: str, replace: bool,
+                   **details) -> type:
+    """Register a scenario kind: ``config`` (a pydantic model whose ``type`` field is ``Literal[name]``) and ``build``."""
+    field = getattr(config, "model_fields", {}).get("type")
+    if field is None:
+        raise RegistryError(f"{getattr(config, '__name__', config)!r} is not a {registry.concept} config: it needs a "
+                            "pydantic field `type: Literal[NAME]` (the name scenarios give)")
+    if not callable(build):
+        raise RegistryError(f"the builder of {registry.concept} {name or config.__name__!r} is not callable")
+    if name is None:
+        choices = getattr(field.annotation, "__args__", ())
+        if len(choices) != 1 or not isinstance(choices[0], str):
+            raise RegistryError(f"{config.__name__}.type is not a Literal of one name: pass name=")
+        name = choices[0]
+    return registry.register(name, config, label=label or (config.__doc__ or "").strip().split("\n")[0],
+                             replace=replace, build=build, **details)
+
+
+def register_disturbance(config: type, build, name: str | None = None, *, label: str = "",
+                         replace: bool = False) -> type:
+    """Make a disturbance kind usable as ``disturbances[i].type`` in scenarios (and return ``config``).
+
+    ``config`` is a pydantic model (subclass :class:`fuzzy_sm.schema.Strict`) whose ``type``
+    field is ``Literal[name]``; ``build(spec, context, where, index)`` returns the runtime
+    disturbance (see :class:`fuzzy_sm.scenario.BuildContext` and ``docs/examples/my_disturbance.py``).
+    """
+    return _register_kind(DISTURBANCES, config, build, name, label, replace)
+
+
+def register_reference(config: type, build, name: str | None = None, *, label: str = "",
+                       replace: bool = False) -> type:
+    """Make a reference kind usable as ``reference.<output>.type``; ``build(spec, context, where)`` returns a trajectory."""
+    return _register_kind(REFERENCES, config, build, name, label, replace)
+
+
+def register_signal(config: type, build, name: str | None = None, *, label: str = "", random: bool = True,
+                    replace: bool = False) -> type:
+    """Make a signal kind usable as ``{type: name, ...}`` wherever a signal goes; ``build(spec, seed, context, where)``
+    returns the signal (``seed`` is its own :class:`numpy.random.SeedSequence`)."""
+    return _register_kind(SIGNALS, config, build, name, label, replace, random=random)
+
+
 #: ``controller.type`` -> a :class:`~fuzzy_sm.control.base.Controller` subclass.
 CONTROLLERS = Registry("controller type")
 #: Metric name -> a :class:`~fuzzy_sm.metrics.Metric` (of the tracked outputs or of the control).
 METRICS = Registry("metric")
+#: ``disturbances[i].type`` -> its pydantic config class; ``details["build"]`` makes the runtime disturbance.
+DISTURBANCES = Registry("disturbance type")
+#: ``reference.<output>.type`` -> its pydantic config class; ``details["build"]`` makes the trajectory.
+REFERENCES = Registry("reference type")
+#: A signal's ``type`` -> its pydantic config class; ``details["build"]`` makes the signal
+#: (a plain expression string is a signal too, and needs no registration).
+SIGNALS = Registry("signal type")
 
-__all__ = ["CONTROLLERS", "METRICS", "Entry", "Registry", "RegistryError", "register_controller"]
+__all__ = ["CONTROLLERS", "DISTURBANCES", "METRICS", "REFERENCES", "SIGNALS", "Entry", "Registry", "RegistryError",
+           "register_controller", "register_disturbance", "register_reference", "register_signal"]

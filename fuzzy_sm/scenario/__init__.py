@@ -11,10 +11,15 @@ prints as one line ``FILE: FIELD: what was expected``:
    needs the model: parameter, body and camera names, the variables used in
    expressions, the length of the initial state (:mod:`.building`).
 
-``rms_of`` noise levels are measured on other scenarios' runs (:mod:`.noise_levels`).
+``rms_of`` noise levels are measured on other scenarios' runs before the build
+(:mod:`.noise_levels`). Disturbance, reference and signal kinds are registered
+(:data:`fuzzy_sm.registry.DISTURBANCES`, ``REFERENCES``, ``SIGNALS``) by
+:mod:`.disturbances`, :mod:`.references` and :mod:`.signals`, each beside its
+config and builder; the schema's :class:`Scenario` model is made from the registries.
 """
 
 from .building import MEMORY_PER_SAMPLE, Setup, build
+from .context import BuildContext
 from .errors import ScenarioError, _shown
 from .loading import (
     LoadedScenario,
@@ -26,8 +31,15 @@ from .loading import (
     load_scenario_data,
     load_scenario_text,
 )
-from .noise_levels import reference_rms
-from .schema import MAX_STEPS, MAX_SUBSTEPS, Scenario
+from .noise_levels import measure_levels, reference_rms, rms_references
+from .schema import MAX_STEPS, MAX_SUBSTEPS, ScenarioFields, scenario_model, validate_scenario
 
-__all__ = ["MAX_STEPS", "MAX_SUBSTEPS", "MEMORY_PER_SAMPLE", "LoadedScenario", "Scenario", "ScenarioError", "Setup",
-           "build", "load_scenario", "load_scenario_data", "load_scenario_text", "reference_rms"]
+__all__ = ["MAX_STEPS", "MAX_SUBSTEPS", "MEMORY_PER_SAMPLE", "BuildContext", "LoadedScenario", "Scenario", "ScenarioError",
+           "ScenarioFields", "Setup", "build", "load_scenario", "load_scenario_data", "load_scenario_text",
+           "measure_levels", "reference_rms", "rms_references", "scenario_model", "validate_scenario"]
+
+
+def __getattr__(name: str):
+    if name == "Scenario":  # the model of the kinds registered now (a plugin may add kinds)
+        return scenario_model()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

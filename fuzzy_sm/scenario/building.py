@@ -1,11 +1,14 @@
-"""Building a run from a validated scenario: the model, the plant, the controller, the reference,
-the disturbances, the variations, the limits and the outputs (raises :class:`ScenarioError`)."""
+"""Building a run from a validated scenario, one section at a time: the plant, the simulation, the
+controller, the reference, the disturbances, the variations, the limits and the outputs (raises
+:class:`ScenarioError`). References, disturbances and signals are built by their registered kinds
+(:data:`~fuzzy_sm.registry.REFERENCES`, ``DISTURBANCES``, ``SIGNALS``), from a :class:`BuildContext`.
+"""
 
 from __future__ import annotations
 
 import copy
 import math
-import zlib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,33 +22,15 @@ from ..engine.loop import ClosedLoop
 from ..files import available_memory
 from ..metrics import metrics_of
 from ..plants import ModelNotFoundError, ModelStructureError, Plant
-from ..sim.disturbances import (
-    AccelerationDisturbance,
-    BodyWrench,
-    DisturbanceSet,
-    JointTorque,
-    Window,
-    impulse,
-)
-from ..sim.expressions import Expression, ExpressionError
-from ..sim.references import Constant, ExpressionTrajectory, Reference, Sine
-from ..sim.signals import ExpressionSignal, RandomSteps, WhiteNoise
+from ..registry import DISTURBANCES, REFERENCES
+from ..sim.disturbances import AccelerationDisturbance, DisturbanceSet
+from ..sim.references import Constant, Reference
 from ..sim.variations import ParameterSchedule, ParameterVariation
+from .context import BuildContext
 from .errors import ScenarioError
 from .loading import LoadedScenario, _validation_error
-from .schema import (
-    AccelerationConfig,
-    BodyForceConfig,
-    ConstantReference,
-    JointTorqueConfig,
-    LimitConfig,
-    RandomStepsConfig,
-    RmsOf,
-    Scenario,
-    SimulationConfig,
-    SineReference,
-    WhiteNoiseConfig,
-)
+from .noise_levels import measure_levels, rms_references
+from .schema import LimitConfig, SimulationConfig
 
 
 @dataclass
@@ -66,16 +51,49 @@ class Setup:
     dependencies: tuple[Path, ...] = ()
 
 
-def build(loaded: LoadedScenario) -> Setup:
-    """Turn a validated scenario into a ready :class:`~fuzzy_sm.engine.loop.ClosedLoop` (raises :class:`ScenarioError`)."""
-    from . import noise_levels as _noise_levels
+def build(loaded: LoadedScenario, levels: Mapping[str, float] | None = None) -> Setup:
+    """Turn a validated scenario into a ready :class:`~fuzzy_sm.engine.loop.ClosedLoop` (raises :class:`ScenarioError`).
 
+    ``levels`` are its ``rms_of`` noise levels by field; by default they are measured first
+    (:func:`~fuzzy_sm.scenario.noise_levels.measure_levels`, which runs the scenarios they name).
+    """
     cfg, file = loaded.config, loaded.path
 
     def fail(field: str, message: str):
         raise ScenarioError(file, field, message)
 
-    # plant and model
+    if levels is None:
+        levels = measure_levels(loaded, _run)
+    model_path, model, plant_cls, plant = _plant(cfg, file, fail)
+    control_period = _simulation(cfg.simulation, model, fail)
+    controller = _controller(cfg, file, model, plant_cls, control_period, fail)
+    if len(cfg.initial_state) != plant.n_states:
+        fail("initial_state", f"expected {plant.n_states} values ({', '.join(plant.state_names)}), got {len(cfg.initial_state)}")
+    context = BuildContext(file, model, plant, cfg.simulation.timestep, cfg.seed, levels)
+    reference = _reference(cfg, context)
+    disturbance_set = _disturbances(cfg, context)
+    schedule = _variations(cfg, context, plant_cls)
+    limits = _limits(cfg, plant, fail)
+    bands, camera = _outputs(cfg, plant, model, fail)
+
+    sim = cfg.simulation
+    loop = ClosedLoop(model, plant, controller, reference, disturbance_set, np.array(cfg.initial_state),
+                      sim.duration, control_period, limits, schedule)
+    if not math.isclose(loop.n_control * loop.control_period, sim.duration, rel_tol=1e-9):
+        fail("simulation.duration", f"expected a whole number of control periods ({loop.control_period} s)")
+    _claims(cfg, plant, fail)
+    dependencies = (model_path, *(file.parent / r.scenario for r in rms_references(cfg).values()))
+    return Setup(loaded, model, model_path, plant, controller, loop, bands, camera, bool(context.random),
+                 tuple(Path(d).resolve() for d in dependencies))
+
+
+def _run(loaded: LoadedScenario):
+    """The whole run of a scenario whose logged signal sizes another's noise."""
+    return build(loaded).loop.run()
+
+
+def _plant(cfg, file: Path, fail):
+    """The model, compiled with the scenario's plant parameters, and its analytic plant."""
     try:
         model_path = plant_registry.locate_model(cfg.plant.model, file.parent)
     except ModelNotFoundError as err:
@@ -98,8 +116,11 @@ def build(loaded: LoadedScenario) -> Setup:
         plant = plant_cls.from_model(model)
     except ModelStructureError as err:
         fail("plant.model", f"{model_path.name} does not realise the analytic {plant_cls.model_name}: {err}")
+    return model_path, model, plant_cls, plant
 
-    sim = cfg.simulation
+
+def _simulation(sim: SimulationConfig, model: mujoco.MjModel, fail) -> float:
+    """Set the model's time step and integrator; the control period, checked."""
     control_period = sim.control_period or sim.timestep
     _check_run_size(sim, control_period, fail)
     model.opt.timestep = sim.timestep
@@ -107,8 +128,10 @@ def build(loaded: LoadedScenario) -> Setup:
     ratio = control_period / sim.timestep
     if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
         fail("simulation.control_period", f"expected a whole multiple of the time step {sim.timestep}")
+    return control_period
 
-    # controller
+
+def _controller(cfg, file: Path, model, plant_cls, control_period: float, fail) -> Controller:
     controller_cls = CONTROLLERS[cfg.controller["type"]]
     try:
         controller_config = controller_cls.Config.model_validate(cfg.controller)
@@ -126,114 +149,53 @@ def build(loaded: LoadedScenario) -> Setup:
     controller_model = copy.deepcopy(model)
     plant_registry.apply_parameters(controller_model, plant_cls, nominal)
     try:
-        controller = controller_cls.from_config(controller_config, plant_cls.from_model(controller_model), control_period)
+        return controller_cls.from_config(controller_config, plant_cls.from_model(controller_model), control_period)
     except ValueError as err:
         fail("controller", str(err))
 
-    # initial state and reference
-    if len(cfg.initial_state) != plant.n_states:
-        fail("initial_state", f"expected {plant.n_states} values ({', '.join(plant.state_names)}), got {len(cfg.initial_state)}")
-    signals = []
+
+def _reference(cfg, context: BuildContext) -> Reference:
+    """One trajectory per tracked output (default: constant zero), each built by its registered kind."""
+    outputs = context.plant.output_names
     for key in cfg.reference:
-        if key not in plant.output_names:
-            fail(f"reference.{key}", f"not a tracked output; expected one of: {', '.join(plant.output_names)}")
-    for output in plant.output_names:
+        if key not in outputs:
+            context.fail(f"reference.{key}", f"not a tracked output; expected one of: {', '.join(outputs)}")
+    signals = []
+    for output in outputs:
         spec = cfg.reference.get(output)
         if spec is None:
             signals.append(Constant())
-        elif isinstance(spec, ConstantReference):
-            signals.append(Constant(spec.value, spec.time, spec.initial))
-        elif isinstance(spec, SineReference):
-            signals.append(Sine(spec.amplitude, spec.omega, spec.phase, spec.offset))
         else:
-            exprs = {}
-            for part in ("value", "rate", "acceleration"):
-                try:
-                    exprs[part] = Expression(getattr(spec, part), ("t",))
-                except ExpressionError as err:
-                    fail(f"reference.{output}.{part}", str(err))
-            signals.append(ExpressionTrajectory(**exprs))
-    reference = Reference(signals)
+            signals.append(REFERENCES.entry(spec.type).details["build"](spec, context, f"reference.{output}"))
+    return Reference(signals)
 
-    # disturbances
-    variables = ("t",) + plant.state_names
 
-    random_signals = []
-
-    def signal(spec, where: str):
-        """A signal from its configuration; random ones get a generator keyed by their place in the file."""
-        seed = np.random.SeedSequence(cfg.seed, spawn_key=(zlib.crc32(where.encode()),))
-        try:
-            if isinstance(spec, str):
-                return ExpressionSignal(Expression(spec, variables))
-            random_signals.append(where)
-            if isinstance(spec, RandomStepsConfig):
-                built = RandomSteps(seed, spec.low, spec.high, spec.period)
-            elif spec.power is not None:
-                built = WhiteNoise.from_power(seed, spec.power, spec.bandwidth, spec.mean)
-            else:
-                std = spec.std if spec.rms_of is None else _noise_levels.reference_rms(file, spec.rms_of, f"{where}.rms_of")
-                built = WhiteNoise(seed, std, spec.sample_time, spec.mean)
-            built.prepare(sim.timestep)
-            return built
-        except ScenarioError:
-            raise  # from a referenced scenario: already one line with its own file and field
-        except (ExpressionError, ValueError) as err:
-            fail(where, str(err))
-
+def _disturbances(cfg, context: BuildContext) -> DisturbanceSet:
+    """Every disturbance, built by its registered kind."""
     disturbances = []
     for i, spec in enumerate(cfg.disturbances):
-        where = f"disturbances[{i}]"
-        window = Window(*spec.window) if getattr(spec, "window", None) else Window()
-        if isinstance(spec, AccelerationConfig):
-            channels = {}
-            for key, text in spec.d.items():
-                if key not in plant.disturbance_names:
-                    fail(f"{where}.d.{key}", f"unknown channel; expected one of: {', '.join(plant.disturbance_names)}")
-                channels[plant.disturbance_names.index(key)] = signal(text, f"{where}.d.{key}")
-            disturbances.append(AccelerationDisturbance(channels, window, spec.name or "d", spec.scale))
-            continue
-        if isinstance(spec, JointTorqueConfig):
-            channels, names = {}, {}
-            for joint, text in spec.torque.items():
-                index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
-                if index < 0:
-                    joints = [model.joint(j).name for j in range(model.njnt)]
-                    fail(f"{where}.torque.{joint}", f"no joint {joint!r}; expected one of: {', '.join(joints)}")
-                dof = int(model.jnt_dofadr[index])
-                channels[dof], names[dof] = signal(text, f"{where}.torque.{joint}"), joint
-            disturbances.append(JointTorque(channels, names, window, spec.name or f"torque{i + 1}", spec.scale))
-            continue
-        body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, spec.body)
-        if body <= 0:
-            names = [model.body(b).name for b in range(1, model.nbody)]
-            fail(f"{where}.body", f"no body {spec.body!r} in the model; expected one of: {', '.join(names)}")
-        point = None if spec.point is None else np.array(spec.point)
-        if isinstance(spec, BodyForceConfig):
-            disturbances.append(BodyWrench(body, np.array(spec.force), np.array(spec.torque), point, spec.frame,
-                                           window, spec.name or f"push{i + 1}", spec.scale))
-        else:
-            kick = impulse(body, np.array(spec.impulse), np.array(spec.angular_impulse), spec.time,
-                           spec.duration or sim.timestep, sim.timestep, point, spec.frame, spec.name or f"impulse{i + 1}")
-            kick.scale = spec.scale
-            disturbances.append(kick)
+        disturbances.append(DISTURBANCES.entry(spec.type).details["build"](spec, context, f"disturbances[{i}]", i))
     names = [d.name for d in disturbances if not isinstance(d, AccelerationDisturbance)]
     if len(set(names)) != len(names):
-        fail("disturbances", "two disturbances share a name")
-    disturbance_set = DisturbanceSet(model, plant, disturbances, sim.timestep)
+        context.fail("disturbances", "two disturbances share a name")
+    return DisturbanceSet(context.model, context.plant, disturbances, context.timestep)
 
-    # time-varying parameters
+
+def _variations(cfg, context: BuildContext, plant_cls) -> ParameterSchedule | None:
+    """Plant parameters that change during the run."""
     variations = []
     for i, spec in enumerate(cfg.variations):
         if spec.parameter not in plant_cls.parameters:
-            fail(f"variations[{i}].parameter",
-                 f"unknown plant parameter {spec.parameter!r}; expected one of: {', '.join(plant_cls.parameters)}")
-        variations.append(ParameterVariation(spec.parameter, signal(spec.value, f"variations[{i}].value")))
+            context.fail(f"variations[{i}].parameter",
+                         f"unknown plant parameter {spec.parameter!r}; expected one of: {', '.join(plant_cls.parameters)}")
+        variations.append(ParameterVariation(spec.parameter, context.signal(spec.value, f"variations[{i}].value")))
     if len({v.name for v in variations}) != len(variations):
-        fail("variations", "a parameter is varied twice")
-    schedule = ParameterSchedule(model, plant, variations, sim.timestep) if variations else None
+        context.fail("variations", "a parameter is varied twice")
+    return ParameterSchedule(context.model, context.plant, variations, context.timestep) if variations else None
 
-    # limits that end a run
+
+def _limits(cfg, plant: Plant, fail) -> list[tuple]:
+    """State bounds that end a run."""
     limits = []
     for key, bound in cfg.limits.items():
         if key not in plant.state_names:
@@ -245,8 +207,11 @@ def build(loaded: LoadedScenario) -> Setup:
         if not high > low:
             fail(f"limits.{key}", "expected a positive bound or [low, high] with high > low")
         limits.append((plant.state_names.index(key), key, low, high, reason))
+    return limits
 
-    # metrics and outputs
+
+def _outputs(cfg, plant: Plant, model, fail) -> tuple[dict[str, float], str | None]:
+    """The settling bands of the metrics and the video's camera."""
     band = cfg.metrics.settling_band
     if isinstance(band, dict):
         for key in band:
@@ -261,22 +226,17 @@ def build(loaded: LoadedScenario) -> Setup:
         fail("outputs.video.camera", f"no camera {camera!r}; expected one of: {', '.join(cameras) or '(none)'}")
     if camera is None and model.ncam:
         camera = model.camera(0).name
+    return bands, camera
 
-    loop = ClosedLoop(model, plant, controller, reference, disturbance_set, np.array(cfg.initial_state),
-                      sim.duration, control_period, limits, schedule)
-    if not math.isclose(loop.n_control * loop.control_period, sim.duration, rel_tol=1e-9):
-        fail("simulation.duration", f"expected a whole number of control periods ({loop.control_period} s)")
-    # metric paths of the paper and expect blocks
+
+def _claims(cfg, plant: Plant, fail) -> None:
+    """The metric paths of the paper and expect blocks."""
     claims = [(f"paper.claims[{i}].metric", c.metric) for i, c in enumerate(cfg.paper.claims)] if cfg.paper else []
     claims += [(f"expect[{i}].metric", e.metric) for i, e in enumerate(cfg.expect)]
     for where, metric in claims:
         problem = _metric_path_problem(metric, plant)
         if problem:
             fail(where, problem)
-
-    dependencies = (model_path, *(file.parent / r.scenario for r in _rms_references(cfg)))
-    return Setup(loaded, model, model_path, plant, controller, loop, bands, camera, bool(random_signals),
-                 tuple(Path(d).resolve() for d in dependencies))
 
 
 def _check_run_size(sim: SimulationConfig, control_period: float, fail) -> None:
@@ -325,16 +285,3 @@ def _metric_path_problem(metric: str, plant: Plant) -> str | None:
     if parts[0] == "controller" and len(parts) != 2:
         return "expected controller.<metric>"
     return None
-
-
-def _rms_references(cfg: Scenario) -> list["RmsOf"]:
-    """Every ``rms_of`` of the scenario: the runs whose results size its noise."""
-    found = []
-    channels = [d.d if isinstance(d, AccelerationConfig) else d.torque for d in cfg.disturbances
-                if isinstance(d, (AccelerationConfig, JointTorqueConfig))]
-    specs = [spec for group in channels for spec in group.values()] + [v.value for v in cfg.variations]
-    for spec in specs:
-        if isinstance(spec, WhiteNoiseConfig) and spec.rms_of is not None:
-            found.append(spec.rms_of)
-    return found
-

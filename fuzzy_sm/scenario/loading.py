@@ -9,12 +9,12 @@ import yaml
 from pydantic import ValidationError
 
 from .errors import ScenarioError, _shown
-from .schema import Scenario
+from .schema import ScenarioFields, union_tags, validate_scenario
 
 
 @dataclass
 class LoadedScenario:
-    config: Scenario
+    config: ScenarioFields  # an instance of the Scenario model (fuzzy_sm.scenario.schema.scenario_model)
     path: Path
     text: str
 
@@ -29,6 +29,7 @@ def _field(loc: tuple) -> str:
     ``acceleration`` field follows the ``expression`` tag) and of plain unions
     (``function-before[_number(), float]``, ``list[...]``: every one has a bracket)."""
     parts: list[str] = []
+    tags = union_tags()
     previous_was_tag = False
     for item in loc:
         if isinstance(item, int):
@@ -36,7 +37,7 @@ def _field(loc: tuple) -> str:
             previous_was_tag = False
         elif "[" in item:
             continue
-        elif item in _UNION_TAGS and not previous_was_tag:
+        elif item in tags and not previous_was_tag:
             previous_was_tag = True
         else:  # a key typed with a newline or a control character is shown escaped: one line
             parts.append(("." if parts else "") + (item if item.isprintable() else repr(item)))
@@ -44,8 +45,6 @@ def _field(loc: tuple) -> str:
     return "".join(parts)
 
 
-_UNION_TAGS = {"acceleration", "joint_torque", "body_force", "impulse", "constant", "sine", "expression",
-               "gaussian", "triangular", "sigmoid", "random_steps", "white_noise"}
 
 
 def _message(error: dict) -> str:
@@ -54,6 +53,9 @@ def _message(error: dict) -> str:
         return "unknown key"
     if error["type"] == "missing":
         return "required key is missing"
+    if error["type"] in ("union_tag_invalid", "signal") and error["loc"][:1] in (("disturbances",), ("reference",),
+                                                                                ("variations",)):
+        return message + " (a plugin adds more: --plugin FILE)"  # an unknown type of a registered kind
     message = message.removeprefix("Value error, ")
     if error["type"] in ("float_parsing", "float_type", "int_parsing", "int_type") and "input" in error:
         message += f", got {_shown(error['input'])}"
@@ -122,7 +124,7 @@ def load_scenario(path: str | Path, seed: int | None = None) -> LoadedScenario:
     if seed is not None:
         data["seed"] = seed
     try:
-        config = Scenario.model_validate(data)
+        config = validate_scenario(data)
     except ValidationError as err:
         raise _validation_error(path, err) from None
     return LoadedScenario(config, path, text)
@@ -146,7 +148,7 @@ def load_scenario_text(text: str, path: str | Path, seed: int | None = None) -> 
     if seed is not None:
         data["seed"] = seed
     try:
-        config = Scenario.model_validate(data)
+        config = validate_scenario(data)
     except ValidationError as err:
         raise _validation_error(path, err) from None
     return LoadedScenario(config, path, text)

@@ -1,26 +1,68 @@
-"""Noise levels measured on another scenario's run (``rms_of``)."""
+"""Noise levels measured on other scenarios' runs (``rms_of``), as a step before the build.
+
+:func:`measure_levels` finds every ``rms_of`` of a scenario, runs the scenarios they
+name and returns the levels by field; :func:`~fuzzy_sm.scenario.build` takes them
+(and measures them itself when it is not given them).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from pydantic import BaseModel
 
-from .building import build
 from .errors import ScenarioError, _shown
-from .loading import load_scenario
-from .schema import RmsOf
+from .loading import LoadedScenario, load_scenario
+from .signals import RmsOf
+
+
+def rms_references(config: BaseModel) -> dict[str, RmsOf]:
+    """Every ``rms_of`` of a scenario, by its field (``disturbances[0].torque.j1.rms_of``), in file order.
+
+    Walks the validated models (of any registered kind) without recursion, each node once.
+    """
+    found: dict[str, RmsOf] = {}
+    stack, seen = [(config, "")], set()
+    while stack:
+        node, where = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if isinstance(node, RmsOf):
+            found[where] = node
+            continue
+        if isinstance(node, BaseModel):
+            items = [(name, getattr(node, name)) for name in type(node).model_fields]
+        elif isinstance(node, dict):
+            items = [(str(key), value) for key, value in node.items()]
+        elif isinstance(node, (list, tuple)):
+            items = [(f"[{i}]", value) for i, value in enumerate(node)]
+        else:
+            continue
+        children = [(value, where + key if key.startswith("[") else (where + "." if where else "") + key)
+                    for key, value in items if isinstance(value, (BaseModel, dict, list, tuple))]
+        stack.extend(reversed(children))
+    return found
+
+
+def measure_levels(loaded: LoadedScenario, run: Callable) -> dict[str, float]:
+    """The level of every ``rms_of`` of ``loaded``, by its field; ``run(loaded)`` runs a named scenario."""
+    return {where: reference_rms(loaded.path, spec, where, run)
+            for where, spec in rms_references(loaded.config).items()}
 
 _RMS_CACHE: dict[tuple, float] = {}
 _RMS_ACTIVE: set[Path] = set()
 
 
-def reference_rms(file: Path, spec: "RmsOf", where: str) -> float:
+def reference_rms(file: Path, spec: RmsOf, where: str, run: Callable | None = None) -> float:
     """``fraction * RMS`` of a logged signal over the whole run of another scenario.
 
     Seed 004 sizes its noise load as 40 % of the input amplitude of the undisturbed
     controller; the amplitude is measured here, never typed. Runs are cached per
-    process (by file contents and signal).
+    process (by file contents and signal). ``run(loaded)`` runs the named scenario
+    (default: build and run it).
     """
     try:
         path = (file.parent / spec.scenario).resolve()
@@ -36,7 +78,7 @@ def reference_rms(file: Path, spec: "RmsOf", where: str) -> float:
     if key not in _RMS_CACHE:
         _RMS_ACTIVE.add(path)
         try:
-            result = build(load_scenario(path)).loop.run()
+            result = (run or _build_and_run)(load_scenario(path))
         finally:
             _RMS_ACTIVE.discard(path)
         if spec.signal not in result.log:
@@ -46,3 +88,8 @@ def reference_rms(file: Path, spec: "RmsOf", where: str) -> float:
         _RMS_CACHE[key] = float(np.sqrt(np.mean(np.square(result.log[spec.signal]))))
     return spec.fraction * _RMS_CACHE[key]
 
+
+def _build_and_run(loaded: LoadedScenario):
+    from .building import build  # building measures levels with this module: the import is one way at load time
+
+    return build(loaded).loop.run()

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import re
-from typing import Annotated, Any, Literal, Union
+from typing import Annotated, Any, ClassVar, Literal, Union
 
-from pydantic import Discriminator, Field, Tag, field_validator, model_validator
+from pydantic import Field, create_model, field_validator, model_validator
 
 from ..control import CONTROLLERS
-from ..schema import ExpressionText, NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig
+from ..registry import DISTURBANCES, REFERENCES, SIGNALS
+from ..schema import NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig
+from . import disturbances as _disturbances, references as _references  # noqa: F401 -- they register the built-in kinds
+from .signals import SignalConfig, signal_type, with_signals
 
-Vector3 = tuple[Number, Number, Number]
 #: Default ceilings of ``simulation.max_steps`` and ``simulation.max_substeps``.
 MAX_STEPS, MAX_SUBSTEPS = 10_000_000, 10_000
 _NAME = re.compile(r"^[A-Za-z0-9_.-]+\Z")
@@ -74,162 +76,6 @@ class MetricsConfig(Strict):
     transition_bands: Annotated[list[PositiveNumber], Field(min_length=1)] = [0.05, 0.01]
     #: Length of the final window of the "late" metrics (max |e|, max |S| over the last seconds).
     late_window: PositiveNumber = 10.0
-
-
-class WindowFields(Strict):
-    name: str | None = None
-    window: tuple[NonNegativeNumber, Number] | None = None
-    scale: Number = 1.0  # multiplies the disturbance: a single number to sweep its amplitude
-
-    @field_validator("window")
-    @classmethod
-    def _ordered(cls, value):
-        if value is not None and not value[1] > value[0]:
-            raise ValueError("expected [start, end] with end > start")
-        return value
-
-
-class RandomStepsConfig(Strict):
-    """Uniform on [low, high), held for ``period`` seconds (seed 002's ``rand`` signals)."""
-
-    type: Literal["random_steps"]
-    low: Number
-    high: Number
-    period: PositiveNumber
-
-    @model_validator(mode="after")
-    def _ordered(self):
-        if not self.high > self.low:
-            raise ValueError("expected high > low")
-        return self
-
-
-class RmsOf(Strict):
-    """The RMS of a logged signal of another scenario's run (seed 004: "40 % of the input amplitude")."""
-
-    scenario: str  # path, relative to this scenario file
-    signal: str  # a column of its trajectory, e.g. tau1
-    fraction: PositiveNumber = 1.0
-
-
-class WhiteNoiseConfig(Strict):
-    """Band-limited white noise: ``power`` (two-sided PSD, unit^2/Hz) and ``bandwidth`` (Hz), or
-    ``std`` and ``sample_time`` (s), where ``std`` may be ``rms_of`` another run's signal."""
-
-    type: Literal["white_noise"]
-    power: PositiveNumber | None = None
-    bandwidth: PositiveNumber | None = None
-    std: NonNegativeNumber | None = None
-    rms_of: RmsOf | None = None
-    sample_time: PositiveNumber | None = None
-    mean: Number = 0.0
-
-    @model_validator(mode="after")
-    def _one_parameterisation(self):
-        by_power = self.power is not None and self.bandwidth is not None
-        by_std = (self.std is not None) != (self.rms_of is not None) and self.sample_time is not None
-        given = sum(v is not None for v in (self.power, self.bandwidth, self.std, self.rms_of, self.sample_time))
-        if by_power == by_std or given != 2:
-            raise ValueError("give either power and bandwidth, or sample_time and one of std, rms_of")
-        return self
-
-
-def _signal_kind(value):
-    if isinstance(value, (str, int, float)) and not isinstance(value, bool):
-        return "expression"
-    return value.get("type") if isinstance(value, dict) else None
-
-
-#: A signal: an expression of t and the state, or a random signal (chosen by its form,
-#: so that an error is reported against the kind of signal that was meant).
-SignalConfig = Annotated[
-    Union[
-        Annotated[ExpressionText, Tag("expression")],
-        Annotated[RandomStepsConfig, Tag("random_steps")],
-        Annotated[WhiteNoiseConfig, Tag("white_noise")],
-    ],
-    Discriminator(_signal_kind, custom_error_type="signal",
-                  custom_error_message="expected an expression or a signal {type: random_steps | white_noise, ...}"),
-]
-
-
-class AccelerationConfig(WindowFields):
-    """The papers' acceleration disturbances: ``d1: "1.5*x2**2"`` (signals of t, x1..xn)."""
-
-    type: Literal["acceleration"]
-    d: dict[str, SignalConfig]
-
-
-class JointTorqueConfig(WindowFields):
-    """A generalized force on named joints (N m on a hinge, N on a slide), realised as body wrenches."""
-
-    type: Literal["joint_torque"]
-    torque: dict[str, SignalConfig]
-
-
-class VariationConfig(Strict):
-    """A named plant parameter that changes during the run (seed 002's random masses)."""
-
-    parameter: str
-    value: SignalConfig
-
-
-class BodyForceConfig(WindowFields):
-    """A force and/or torque on a named body: a push."""
-
-    type: Literal["body_force"]
-    body: str
-    force: Vector3 = (0.0, 0.0, 0.0)
-    torque: Vector3 = (0.0, 0.0, 0.0)
-    point: Vector3 | None = None  # in the body frame; default: the centre of mass
-    frame: Literal["world", "body"] = "world"
-
-
-class ImpulseConfig(Strict):
-    """An impulse (N s) and/or angular impulse (N m s) on a body, spread over ``duration``."""
-
-    type: Literal["impulse"]
-    name: str | None = None
-    scale: Number = 1.0
-    body: str
-    time: NonNegativeNumber
-    impulse: Vector3 = (0.0, 0.0, 0.0)
-    angular_impulse: Vector3 = (0.0, 0.0, 0.0)
-    duration: PositiveNumber | None = None  # default: one physics step
-    point: Vector3 | None = None
-    frame: Literal["world", "body"] = "world"
-
-
-DisturbanceConfig = Annotated[
-    Union[AccelerationConfig, JointTorqueConfig, BodyForceConfig, ImpulseConfig], Field(discriminator="type")
-]
-
-
-class ConstantReference(Strict):
-    type: Literal["constant"]
-    value: Number = 0.0
-    time: NonNegativeNumber = 0.0  # a step at this time ...
-    initial: Number = 0.0  # ... from this value
-
-
-class SineReference(Strict):
-    type: Literal["sine"]
-    amplitude: Number
-    omega: Number = 1.0
-    phase: Number = 0.0
-    offset: Number = 0.0
-
-
-class ExpressionReference(Strict):
-    type: Literal["expression"]
-    value: ExpressionText
-    rate: ExpressionText
-    acceleration: ExpressionText
-
-
-ReferenceConfig = Annotated[
-    Union[ConstantReference, SineReference, ExpressionReference], Field(discriminator="type")
-]
 
 
 class ClaimConfig(Strict):
@@ -298,8 +144,18 @@ class LimitConfig(Strict):
     reason: str | None = None  # said when the limit ends a run, e.g. "fallen"
 
 
-class Scenario(Strict):
-    """The whole scenario file (README, "Scenario format")."""
+class VariationConfig(Strict):
+    """A named plant parameter that changes during the run (seed 002's random masses)."""
+
+    signal_fields: ClassVar[tuple[str, ...]] = ("value",)
+    parameter: str
+    value: SignalConfig
+
+
+
+class ScenarioFields(Strict):
+    """The whole scenario file (README, "Scenario format"); :func:`scenario_model` types its
+    ``reference``, ``disturbances`` and ``variations`` by the registered kinds."""
 
     name: str
     description: str = ""
@@ -307,10 +163,11 @@ class Scenario(Strict):
     plant: PlantConfig
     controller: dict[str, Any]
     initial_state: list[Number]
-    reference: dict[str, ReferenceConfig] = Field(default_factory=dict)
-    disturbances: list[DisturbanceConfig] = Field(default_factory=list)
+    #: ``reference``, ``disturbances`` and ``variations`` are typed by :func:`scenario_model`.
+    reference: dict[str, Any] = Field(default_factory=dict)
+    disturbances: list[Any] = Field(default_factory=list)
     #: Plant parameters that change during the run.
-    variations: list[VariationConfig] = Field(default_factory=list)
+    variations: list[Any] = Field(default_factory=list)
     simulation: SimulationConfig
     #: State bounds that end a run as diverged: ``x1: 1.5708`` (|x1| <= 1.5708), ``x1: [low, high]``,
     #: or ``x1: {bound: ..., reason: "pole 1 fell"}``.
@@ -344,3 +201,52 @@ class Scenario(Strict):
             raise ValueError(f"type: {CONTROLLERS.unknown(kind)}")
         return value
 
+
+def _versions() -> tuple[int, int, int]:
+    return DISTURBANCES.version, REFERENCES.version, SIGNALS.version
+
+
+_MODELS: dict[tuple[int, int, int], type[ScenarioFields]] = {}
+
+
+def _kinds(registry, signal) -> Any:
+    """The union of a registry's config classes, told apart by ``type``."""
+    members = tuple(with_signals(entry.value, signal) for entry in registry.entries())
+    return Annotated[Union[members], Field(discriminator="type")] if len(members) > 1 else members[0]
+
+
+def scenario_model() -> type[ScenarioFields]:
+    """The :class:`Scenario` model of the kinds registered now (rebuilt when a registry changes)."""
+    key = _versions()
+    if key not in _MODELS:
+        signal = signal_type() if SIGNALS.version != _BUILT_IN[2] else SignalConfig
+        _MODELS.clear()
+        _MODELS[key] = create_model(
+            "Scenario", __base__=ScenarioFields, __module__=__name__, __doc__=ScenarioFields.__doc__,
+            reference=(dict[str, _kinds(REFERENCES, signal)], Field(default_factory=dict)),
+            disturbances=(list[_kinds(DISTURBANCES, signal)], Field(default_factory=list)),
+            variations=(list[with_signals(VariationConfig, signal)], Field(default_factory=list)),
+        )
+    return _MODELS[key]
+
+
+def validate_scenario(data: Any) -> ScenarioFields:
+    """A scenario's mapping validated against the kinds registered now (raises pydantic's ``ValidationError``)."""
+    return scenario_model().model_validate(data)
+
+
+def union_tags() -> set[str]:
+    """The names pydantic gives the members of the schema's tagged unions (left out of error fields)."""
+    from ..schema import FuzzySet
+
+    fuzzy = {member.model_fields["type"].annotation.__args__[0] for member in FuzzySet.__origin__.__args__}
+    return {"expression", *DISTURBANCES, *REFERENCES, *SIGNALS, *fuzzy}
+
+
+_BUILT_IN = _versions()
+
+
+def __getattr__(name: str):
+    if name == "Scenario":  # the model of the kinds registered now
+        return scenario_model()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -179,7 +179,7 @@ def plan(scenarios: Sequence, config: SweepConfig, name: str) -> Plan:
     normal draw) is recorded as ``invalid`` when its chunk runs; but when none of the
     first few variants builds, the sweep itself is wrong (a misspelt path) and is refused.
     """
-    from ..scenario import LoadedScenario, Scenario, ScenarioError, _validation_error, build
+    from ..scenario import LoadedScenario, ScenarioError, _validation_error, build, validate_scenario
 
     rows, run = [], 0
     for index, loaded in enumerate(scenarios):
@@ -190,7 +190,7 @@ def plan(scenarios: Sequence, config: SweepConfig, name: str) -> Plan:
         for overrides, seed in list(zip(values, seeds, strict=True))[:5]:
             data = variant(base, overrides, seed)
             try:
-                build(LoadedScenario(Scenario.model_validate(data), loaded.path, yaml.safe_dump(data)))
+                build(LoadedScenario(validate_scenario(data), loaded.path, yaml.safe_dump(data)))
                 break
             except ValidationError as err:
                 first_error = first_error or _validation_error(loaded.path, err)

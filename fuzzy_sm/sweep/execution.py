@@ -36,7 +36,7 @@ def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, 
     """
     from .. import runner
     from ..engine.batch import BatchLoop, NotBatchable, run_one_by_one
-    from ..scenario import LoadedScenario, Scenario, ScenarioError, build
+    from ..scenario import LoadedScenario, ScenarioError, build, validate_scenario
 
     base = yaml.safe_load(scenario_text)
     path = Path(scenario_path)
@@ -44,7 +44,7 @@ def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, 
     for run, seed, overrides in rows:
         data = variant(base, overrides, seed)
         try:  # validated when planned; building checks what validation cannot (a positive mass, ...)
-            setups.append(build(LoadedScenario(Scenario.model_validate(data), path,
+            setups.append(build(LoadedScenario(validate_scenario(data), path,
                                                yaml.safe_dump(data, sort_keys=False))))
             built.append((run, seed, overrides))
         except (ScenarioError, ValidationError) as err:
