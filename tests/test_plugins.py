@@ -1,4 +1,5 @@
-"""Plugins: a controller and a metric of a user's own, from a file outside the package, with no edit to it."""
+"""Plugins: a controller, a metric and a disturbance kind of a user's own, from a file outside the package,
+with no edit to it."""
 
 import json
 
@@ -8,7 +9,7 @@ from conftest import ROOT, cli
 
 from fuzzy_sm import plugins, register_controller
 from fuzzy_sm.errors import InputError
-from fuzzy_sm.registry import CONTROLLERS, METRICS, RegistryError
+from fuzzy_sm.registry import CONTROLLERS, DISTURBANCES, METRICS, RegistryError
 from fuzzy_sm.scenario import ScenarioError, build, load_scenario
 
 EXAMPLE = ROOT / "docs" / "examples"
@@ -26,13 +27,12 @@ def short_example(tmp_path, duration=0.3):
 @pytest.fixture
 def clean_registries():
     """Registrations a test makes in this process are undone after it."""
-    controllers, metrics = set(CONTROLLERS), set(METRICS)
+    before = [(registry, set(registry)) for registry in (CONTROLLERS, METRICS, DISTURBANCES)]
     loaded = list(plugins._loaded)
     yield
-    for name in set(CONTROLLERS) - controllers:
-        CONTROLLERS.unregister(name)
-    for name in set(METRICS) - metrics:
-        METRICS.unregister(name)
+    for registry, names in before:
+        for name in set(registry) - names:
+            registry.unregister(name)
     plugins._loaded[:] = loaded
 
 
@@ -95,3 +95,58 @@ def test_a_scenario_never_names_code(tmp_path):
     path.write_text(yaml.safe_dump(data))
     with pytest.raises(ScenarioError, match="unknown controller type"):
         load_scenario(path)
+
+
+def short_disturbance_example(tmp_path, duration=0.3):
+    data = yaml.safe_load((EXAMPLE / "my_disturbance.yaml").read_text())
+    data["simulation"]["duration"] = duration
+    data["outputs"] = {"plot": False, "video": {"enabled": False}}
+    path = tmp_path / "my_disturbance.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def test_a_user_disturbance_kind_runs_from_the_cli_with_a_plugin_file(tmp_path):
+    out = tmp_path / "out"
+    done = cli("run", short_disturbance_example(tmp_path), "--plugin", EXAMPLE / "my_disturbance.py", "--out", out,
+               "--no-video")
+    assert done.returncode == 0, done.stderr
+    assert json.loads((out / "metrics.json").read_text())["status"] == "ok"
+    header = (out / "trajectory.csv").read_text().splitlines()[0].split(",")
+    assert "sine_push1_force" in header  # the plugin's disturbance is logged like a built-in push
+
+
+def test_without_the_plugin_the_disturbance_type_is_unknown_in_one_line_naming_the_option(tmp_path):
+    done = cli("run", short_disturbance_example(tmp_path), "--out", tmp_path / "out", "--no-video")
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1, done.stderr
+    assert "disturbances[0]" in lines[0] and "'sine_push'" in lines[0] and "--plugin" in lines[0]
+
+
+def test_a_user_disturbance_kind_from_python(tmp_path, clean_registries):
+    plugins.load_plugin(EXAMPLE / "my_disturbance.py")
+    assert "sine_push" in DISTURBANCES
+    result = build(load_scenario(short_disturbance_example(tmp_path, duration=1.0))).loop.run()
+    assert result.status == "ok" and len(result.log) == 1000
+    force = result.log["sine_push1_force"]
+    assert 0.45 < force.max() <= 0.5 and force[0] == 0.0  # 0.5 N sin(2 pi t): zero at t = 0, its peak at 0.25 s
+
+
+def test_a_user_disturbance_kind_is_validated_like_a_built_in_one(tmp_path, clean_registries):
+    plugins.load_plugin(EXAMPLE / "my_disturbance.py")
+    data = yaml.safe_load(short_disturbance_example(tmp_path).read_text())
+    data["disturbances"][0]["frequency"] = -1
+    data["disturbances"][0]["colour"] = "red"
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(ScenarioError, match=r"bad.yaml: disturbances\[0\]\.frequency: .*greater than 0"):
+        load_scenario(path)
+    data["disturbances"][0]["frequency"] = 1
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(ScenarioError, match=r"bad.yaml: disturbances\[0\]\.colour: unknown key"):
+        load_scenario(path)
+    del data["disturbances"][0]["colour"]
+    data["disturbances"][0]["body"] = "wheel"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(ScenarioError, match=r"disturbances\[0\]\.body: no body 'wheel'"):
+        build(load_scenario(path))

@@ -95,6 +95,8 @@ class BodyWrench:
     window: Window = field(default_factory=Window)
     name: str = "push"
     scale: float = 1.0  # multiplies force and torque (a sweepable amplitude)
+    #: Multiplies the wrench at every step: a signal of t and the state (``None``: constant).
+    amplitude: Signal | None = None
 
     @property
     def needs_kinematics(self) -> bool:
@@ -139,7 +141,7 @@ class DisturbanceSet:
         self.wrenches = [d for d in disturbances if isinstance(d, BodyWrench)]
         for d in disturbances:
             d.window.prepare(timestep)
-            for signal in getattr(d, "channels", {}).values():
+            for signal in _signals_of(d):
                 signal.prepare(timestep)
         self.map = WrenchMap(model) if (self.accelerations or self.torques) else None
         self.needs_kinematics = any(d.needs_kinematics for d in disturbances) or (
@@ -151,6 +153,7 @@ class DisturbanceSet:
         self.log_names: tuple[str, ...] = (
             plant.disturbance_names[: self.n_channels] + torque_names + tuple(f"{d.name}_force" for d in self.wrenches)
         )
+        self._modulated = any(d.amplitude is not None for d in self.wrenches)
         self._environment: dict = {}
         self.reset()
 
@@ -160,8 +163,8 @@ class DisturbanceSet:
 
     def reset(self, batch_shape: tuple[int, ...] = ()) -> None:
         """Restart every random signal from its seed (a new run), for a batch of the given shape."""
-        for d in self.accelerations + self.torques:
-            for signal in d.channels.values():
+        for d in self.accelerations + self.torques + self.wrenches:
+            for signal in _signals_of(d):
                 signal.reset()
         self._values = np.zeros(tuple(batch_shape) + (len(self.log_names),))
         self._tau = np.zeros(tuple(batch_shape) + (self.model.nv,))
@@ -183,10 +186,11 @@ class DisturbanceSet:
                 raise ValueError("a disturbance at a point or in a body frame needs one simulation's kinematics")
             mujoco.mj_kinematics(self.model, data)
             mujoco.mj_comPos(self.model, data)
-        if self.map is not None:
-            env = self._environment
+        env = self._environment
+        if self.map is not None or self._modulated:
             env["t"] = t
             env.update(zip(self.plant.state_names, unstack(x)))
+        if self.map is not None:
             tau, active = self._tau, False
             if self.accelerations:
                 d = values[..., : self.n_channels]
@@ -217,6 +221,15 @@ class DisturbanceSet:
         for i, disturbance in enumerate(self.wrenches):
             if disturbance.window.contains(step):
                 wrench = disturbance.wrench(data)
+                if disturbance.amplitude is not None:
+                    wrench = np.expand_dims(disturbance.amplitude.value(step, t, env), -1) * wrench
                 xfrc[..., disturbance.body, :] += wrench
                 values[..., offset + i] = np.sqrt((wrench[..., :3] ** 2).sum(axis=-1))
         return values
+
+
+def _signals_of(disturbance) -> list[Signal]:
+    """The signals a disturbance evaluates: its channels, or a wrench's amplitude."""
+    signals = list(getattr(disturbance, "channels", {}).values())
+    amplitude = getattr(disturbance, "amplitude", None)
+    return signals + ([amplitude] if amplitude is not None else [])
