@@ -5,6 +5,12 @@ The module that defines a thing registers it, beside its definition::
     from fuzzy_sm.registry import CONTROLLERS
     CONTROLLERS.register("hfsmc", HierarchicalFuzzySMC, label="hierarchical fuzzy SMC (paper 001)")
 
+Scenario kinds (``DISTURBANCES``, ``REFERENCES``, ``SIGNALS``) register a pydantic
+config class, whose ``type`` field takes the name, with its builder in
+``details["build"]`` (:func:`register_disturbance` and its siblings check both); the
+scenario schema is made from these registries, so a plugin's kind validates like a
+built-in one (:mod:`fuzzy_sm.scenario.schema`).
+
 Everything that needs the list of things (the scenario schema's checks, the
 command line's messages, ``compare``'s tables, ``sweep``'s metric columns) reads
 the registry, so adding a thing is one module and one registration. Users add

@@ -9,7 +9,7 @@ from conftest import ROOT, cli
 
 from fuzzy_sm import plugins, register_controller
 from fuzzy_sm.errors import InputError
-from fuzzy_sm.registry import CONTROLLERS, DISTURBANCES, METRICS, RegistryError
+from fuzzy_sm.registry import CONTROLLERS, DISTURBANCES, METRICS, REFERENCES, SIGNALS, RegistryError
 from fuzzy_sm.scenario import ScenarioError, build, load_scenario
 
 EXAMPLE = ROOT / "docs" / "examples"
@@ -27,7 +27,7 @@ def short_example(tmp_path, duration=0.3):
 @pytest.fixture
 def clean_registries():
     """Registrations a test makes in this process are undone after it."""
-    before = [(registry, set(registry)) for registry in (CONTROLLERS, METRICS, DISTURBANCES)]
+    before = [(registry, set(registry)) for registry in (CONTROLLERS, METRICS, DISTURBANCES, REFERENCES, SIGNALS)]
     loaded = list(plugins._loaded)
     yield
     for registry, names in before:
@@ -150,3 +150,48 @@ def test_a_user_disturbance_kind_is_validated_like_a_built_in_one(tmp_path, clea
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     with pytest.raises(ScenarioError, match=r"disturbances\[0\]\.body: no body 'wheel'"):
         build(load_scenario(path))
+
+
+def test_signal_and_reference_kinds_registered_in_python_validate_and_run(tmp_path, clean_registries):
+    from typing import Literal
+
+    from fuzzy_sm import register_reference, register_signal
+    from fuzzy_sm.schema import Number, Strict
+    from fuzzy_sm.sim.references import Constant
+    from fuzzy_sm.sim.signals import Signal
+
+    class Ramp(Signal):
+        def __init__(self, slope):
+            self.slope = slope
+
+        def value(self, step, t, environment):
+            return self.slope * t
+
+    class RampConfig(Strict):
+        type: Literal["ramp"]
+        slope: Number
+
+    class HoldConfig(Strict):
+        type: Literal["hold"]
+        at: Number
+
+    register_signal(RampConfig, lambda spec, seed, context, where: Ramp(spec.slope), random=False)
+    register_reference(HoldConfig, lambda spec, context, where: Constant(spec.at))
+    data = yaml.safe_load(short_disturbance_example(tmp_path).read_text())
+    data["disturbances"] = [{"type": "acceleration", "d": {"d1": {"type": "ramp", "slope": 0.1}}}]
+    data["reference"] = {"x3": {"type": "hold", "at": 0.01}}
+    path = tmp_path / "ramp.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    setup = build(load_scenario(path))
+    result = setup.loop.run()
+    assert result.status == "ok" and not setup.stochastic
+    assert result.log["d1"][-1] == pytest.approx(0.1 * 0.299)
+    data["disturbances"][0]["d"]["d1"]["slope"] = "steep"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(ScenarioError, match=r"ramp.yaml: disturbances\[0\]\.d\.d1\.slope: "):
+        load_scenario(path)
+    data["disturbances"][0]["d"]["d1"] = {"type": "pink"}
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(ScenarioError, match=r"d1: expected an expression or a signal \{type: random_steps \| "
+                                            r"white_noise \| ramp, \.\.\.\} \(a plugin adds more: --plugin FILE\)"):
+        load_scenario(path)
