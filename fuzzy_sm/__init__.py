@@ -1,6 +1,6 @@
 """fuzzy_sm: a MuJoCo physics-validated testbed for fuzzy sliding-mode control.
 
-Data flow: scenario (``scenario.py``) -> plant (``plants/``) + controller
+Data flow: scenario (``scenario/``) -> plant (``plants/``) + controller
 (``control/``) + disturbances and references (``sim/``) -> closed loop
 (``engine/``) -> log (``log.py``) -> metrics (``metrics.py``), plots (``plots.py``) and
 video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``),

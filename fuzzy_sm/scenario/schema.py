@@ -9,7 +9,7 @@ from pydantic import Field, create_model, field_validator, model_validator
 
 from ..control import CONTROLLERS
 from ..registry import DISTURBANCES, REFERENCES, SIGNALS
-from ..schema import NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig
+from ..schema import FuzzySet, NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig
 from . import disturbances as _disturbances, references as _references  # noqa: F401 -- they register the built-in kinds
 from .signals import SignalConfig, signal_type, with_signals
 
@@ -237,8 +237,6 @@ def validate_scenario(data: Any) -> ScenarioFields:
 
 def union_tags() -> set[str]:
     """The names pydantic gives the members of the schema's tagged unions (left out of error fields)."""
-    from ..schema import FuzzySet
-
     fuzzy = {member.model_fields["type"].annotation.__args__[0] for member in FuzzySet.__origin__.__args__}
     return {"expression", *DISTURBANCES, *REFERENCES, *SIGNALS, *fuzzy}
 
