@@ -1,6 +1,6 @@
 """fuzzy_sm: a MuJoCo physics-validated testbed for fuzzy sliding-mode control.
 
-Data flow: scenario (``scenario.py``) -> plant (``plants/``) + controller
+Data flow: scenario (``scenario/``) -> plant (``plants/``) + controller
 (``control/``) + disturbances and references (``sim/``) -> closed loop
 (``engine/``) -> log (``log.py``) -> metrics (``metrics.py``), plots (``plots.py``) and
 video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``),
@@ -31,7 +31,13 @@ from ._version import __version__  # noqa: E402
 from .api import Run, Scenario, SweepResult, bundled_scenarios, load, scenarios_folder, simulate  # noqa: E402
 from .metrics import register_metric  # noqa: E402
 from .plugins import load_plugin  # noqa: E402
-from .registry import register_controller, register_plant  # noqa: E402
+from .registry import (  # noqa: E402
+    register_controller,
+    register_disturbance,
+    register_plant,
+    register_reference,
+    register_signal,
+)
 
 
 class _CallableModule(_types.ModuleType):
@@ -54,4 +60,5 @@ sweep = _import_module(f"{__name__}.sweep")
 del _name
 
 __all__ = ["Run", "Scenario", "SweepResult", "__version__", "bundled_scenarios", "compare", "load", "load_plugin",
-           "register_controller", "register_metric", "register_plant", "scenarios_folder", "simulate", "sweep"]
+           "register_controller", "register_disturbance", "register_metric", "register_plant", "register_reference",
+           "register_signal", "scenarios_folder", "simulate", "sweep"]

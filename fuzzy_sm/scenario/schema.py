@@ -1,0 +1,250 @@
+"""The scenario file's schema: pydantic models of every block (README, "Scenario format")."""
+
+from __future__ import annotations
+
+import re
+from typing import Annotated, Any, ClassVar, Literal, Union
+
+from pydantic import Field, create_model, field_validator, model_validator
+
+from ..control import CONTROLLERS
+from ..registry import DISTURBANCES, REFERENCES, SIGNALS
+from ..schema import FuzzySet, NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig
+from . import disturbances as _disturbances, references as _references  # noqa: F401 -- they register the built-in kinds
+from .signals import SignalConfig, signal_type, with_signals
+
+#: Default ceilings of ``simulation.max_steps`` and ``simulation.max_substeps``.
+MAX_STEPS, MAX_SUBSTEPS = 10_000_000, 10_000
+_NAME = re.compile(r"^[A-Za-z0-9_.-]+\Z")
+#: The longest scenario name: it names a folder, and with its files' names must stay within the
+#: file-name limit of common file systems (255 bytes).
+_MAX_NAME = 100
+
+
+class PlantConfig(Strict):
+    """``model``: a bundled model name or an MJCF path; every other key is a named plant parameter."""
+
+    model_config = Strict.model_config | {"extra": "allow"}
+    model: str
+
+    @model_validator(mode="after")
+    def _numeric_parameters(self):
+        from ..schema import _number
+
+        for key, value in (self.model_extra or {}).items():
+            try:
+                self.model_extra[key] = _number(value)
+            except ValueError as err:
+                raise ValueError(f"{key}: {err}") from None
+        return self
+
+    @property
+    def parameters(self) -> dict[str, float]:
+        return dict(self.model_extra or {})
+
+
+class SimulationConfig(Strict):
+    duration: PositiveNumber
+    timestep: PositiveNumber = 0.001
+    control_period: PositiveNumber | None = None  # default: the time step
+    integrator: Literal["Euler", "RK4", "implicit", "implicitfast"] = "RK4"
+    #: Ceilings on the size of a run, checked before it starts (docs/reliability.md): physics
+    #: steps in all (10^7: 10^4 s at 1 ms, hours of wall time) and per control period.
+    #: They catch a typo such as ``timestep: 1.0e-12``; raise them for a run that really needs more.
+    max_steps: Annotated[int, Field(gt=0)] = MAX_STEPS
+    max_substeps: Annotated[int, Field(gt=0)] = MAX_SUBSTEPS
+
+
+class VideoConfig(Strict):
+    enabled: bool = True
+    fps: Annotated[int, Field(gt=0, le=240)] = 30
+    width: Annotated[int, Field(ge=16, le=3840)] = 640
+    height: Annotated[int, Field(ge=16, le=2160)] = 360
+    camera: str | None = None  # default: the model's first camera
+
+
+class OutputsConfig(Strict):
+    video: VideoConfig = Field(default_factory=VideoConfig)
+    plot: bool = True
+    csv: bool = True
+
+
+class MetricsConfig(Strict):
+    #: Band of the settling time (last time |e| exceeds it): one value, or one per output.
+    settling_band: PositiveNumber | dict[str, PositiveNumber] = 0.01
+    #: Bands of a sliding-mode controller's transition time (last time |S| exceeds it).
+    transition_bands: Annotated[list[PositiveNumber], Field(min_length=1)] = [0.05, 0.01]
+    #: Length of the final window of the "late" metrics (max |e|, max |S| over the last seconds).
+    late_window: PositiveNumber = 10.0
+
+
+class ClaimConfig(Strict):
+    """A number the paper reports for this scenario's controller, and where it comes from.
+
+    ``metric`` is a path into ``metrics.json`` (``outputs.x1.iae``, ``controller.transition_time``,
+    ``control.tau1.isv``, ``status``). The paper's number times ``scale`` is in the
+    metric's SI unit (Table 1 of seed 002 prints IAE x 10^-2: ``value: 2.80, scale: 0.01``).
+    A claim is either a value (reproduced within ``tolerance``, relative, or
+    ``abs_tolerance``), a bound (``at_most`` / ``at_least``) or a status (``equals: ok``).
+    """
+
+    metric: str
+    label: str
+    source: str  # "Table 1", "Fig. 8", "text, Section 4"
+    value: Number | None = None
+    at_most: Number | None = None
+    at_least: Number | None = None
+    equals: str | None = None
+    scale: PositiveNumber = 1.0
+    unit: str = ""
+    tolerance: PositiveNumber = 0.25
+    abs_tolerance: PositiveNumber | None = None
+
+    @model_validator(mode="after")
+    def _one_kind(self):
+        if sum(v is not None for v in (self.value, self.at_most, self.at_least, self.equals)) != 1:
+            raise ValueError("a claim needs exactly one of value, at_most, at_least, equals")
+        return self
+
+
+class PaperSweepConfig(Strict):
+    """A robustness sweep that tests one of the paper's claims, and where its results are published."""
+
+    file: str  # the sweep file, relative to this scenario
+    results: str  # its published results folder (``fuzzy-sm sweep FILE --out RESULTS``), relative to this scenario
+
+
+class PaperConfig(Strict):
+    """Which paper this scenario reproduces, and what that paper reports for it."""
+
+    id: Annotated[str, Field(pattern=r"^\d{3}$")]  # the seed: "000" ... "004"
+    title: str
+    citation: str
+    seed_file: str
+    role: Literal["proposed", "comparison", "rival", "ablation"]  # the paper's controller, its rival, ours
+    as_printed: bool = False  # the paper's own design exactly as printed (no correction)
+    seeds: Annotated[int, Field(ge=1, le=10_000)] | None = None  # reproduce a stochastic scenario over this many seeds
+    claims: list[ClaimConfig] = Field(default_factory=list)
+    interpretations: list[str] = Field(default_factory=list)  # what the spec had to choose, for the report
+    notes: list[str] = Field(default_factory=list)
+    sweeps: list[PaperSweepConfig] = Field(default_factory=list)  # shown in the paper's report
+
+
+class ExpectConfig(Strict):
+    """Our own measured reference value of a metric, pinned by the regression tests."""
+
+    metric: str
+    value: Number | str | None
+    tolerance: NonNegativeNumber = 0.0  # absolute
+    rel_tolerance: NonNegativeNumber = 0.0
+
+
+class LimitConfig(Strict):
+    bound: Number | tuple[Number, Number]
+    reason: str | None = None  # said when the limit ends a run, e.g. "fallen"
+
+
+class VariationConfig(Strict):
+    """A named plant parameter that changes during the run (seed 002's random masses)."""
+
+    signal_fields: ClassVar[tuple[str, ...]] = ("value",)
+    parameter: str
+    value: SignalConfig
+
+
+
+class ScenarioFields(Strict):
+    """The whole scenario file (README, "Scenario format"); :func:`scenario_model` types its
+    ``reference``, ``disturbances`` and ``variations`` by the registered kinds."""
+
+    name: str
+    description: str = ""
+    seed: Annotated[int, Field(ge=0)] = 0
+    plant: PlantConfig
+    controller: dict[str, Any]
+    initial_state: list[Number]
+    #: ``reference``, ``disturbances`` and ``variations`` are typed by :func:`scenario_model`.
+    reference: dict[str, Any] = Field(default_factory=dict)
+    disturbances: list[Any] = Field(default_factory=list)
+    #: Plant parameters that change during the run.
+    variations: list[Any] = Field(default_factory=list)
+    simulation: SimulationConfig
+    #: State bounds that end a run as diverged: ``x1: 1.5708`` (|x1| <= 1.5708), ``x1: [low, high]``,
+    #: or ``x1: {bound: ..., reason: "pole 1 fell"}``.
+    limits: dict[str, Number | tuple[Number, Number] | LimitConfig] = Field(default_factory=dict)
+    metrics: MetricsConfig = Field(default_factory=MetricsConfig)
+    outputs: OutputsConfig = Field(default_factory=OutputsConfig)
+    #: The paper this scenario reproduces (used by `fuzzy-sm reproduce`).
+    paper: PaperConfig | None = None
+    #: Our own reference values, checked by the regression tests.
+    expect: list[ExpectConfig] = Field(default_factory=list)
+    #: A robustness sweep of this scenario (`fuzzy-sm sweep`).
+    sweep: SweepConfig | None = None
+
+    @field_validator("name")
+    @classmethod
+    def _file_safe(cls, value):
+        if not _NAME.match(value) or value in (".", ".."):
+            raise ValueError("expected a plain file name: letters, digits, '_', '-' or '.' only, not '.' or '..' "
+                             "(it names the output folder)")
+        if len(value) > _MAX_NAME:
+            raise ValueError(f"expected at most {_MAX_NAME} characters (it names the output folder), got {len(value)}")
+        return value
+
+    @field_validator("controller")
+    @classmethod
+    def _controller_type(cls, value):
+        if "type" not in value:
+            raise ValueError(f"type: required key is missing; expected one of: {', '.join(sorted(CONTROLLERS))}")
+        kind = value["type"]
+        if not isinstance(kind, str) or kind not in CONTROLLERS:  # a list or mapping is not even hashable
+            raise ValueError(f"type: {CONTROLLERS.unknown(kind)}")
+        return value
+
+
+def _versions() -> tuple[int, int, int]:
+    return DISTURBANCES.version, REFERENCES.version, SIGNALS.version
+
+
+_MODELS: dict[tuple[int, int, int], type[ScenarioFields]] = {}
+
+
+def _kinds(registry, signal) -> Any:
+    """The union of a registry's config classes, told apart by ``type``."""
+    members = tuple(with_signals(entry.value, signal) for entry in registry.entries())
+    return Annotated[Union[members], Field(discriminator="type")] if len(members) > 1 else members[0]
+
+
+def scenario_model() -> type[ScenarioFields]:
+    """The :class:`Scenario` model of the kinds registered now (rebuilt when a registry changes)."""
+    key = _versions()
+    if key not in _MODELS:
+        signal = signal_type() if SIGNALS.version != _BUILT_IN[2] else SignalConfig
+        _MODELS.clear()
+        _MODELS[key] = create_model(
+            "Scenario", __base__=ScenarioFields, __module__=__name__, __doc__=ScenarioFields.__doc__,
+            reference=(dict[str, _kinds(REFERENCES, signal)], Field(default_factory=dict)),
+            disturbances=(list[_kinds(DISTURBANCES, signal)], Field(default_factory=list)),
+            variations=(list[with_signals(VariationConfig, signal)], Field(default_factory=list)),
+        )
+    return _MODELS[key]
+
+
+def validate_scenario(data: Any) -> ScenarioFields:
+    """A scenario's mapping validated against the kinds registered now (raises pydantic's ``ValidationError``)."""
+    return scenario_model().model_validate(data)
+
+
+def union_tags() -> set[str]:
+    """The names pydantic gives the members of the schema's tagged unions (left out of error fields)."""
+    fuzzy = {member.model_fields["type"].annotation.__args__[0] for member in FuzzySet.__origin__.__args__}
+    return {"expression", *DISTURBANCES, *REFERENCES, *SIGNALS, *fuzzy}
+
+
+_BUILT_IN = _versions()
+
+
+def __getattr__(name: str):
+    if name == "Scenario":  # the model of the kinds registered now
+        return scenario_model()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
