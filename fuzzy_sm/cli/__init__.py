@@ -1,0 +1,122 @@
+"""``fuzzy-sm``: run scenarios, validate models, check the installation.
+
+Exit codes (:mod:`fuzzy_sm.errors`): 0 success, 1 a failure of the machine (no
+renderer, a read-only or full disk: one line with the path and the OS's reason),
+2 bad input (one line ``FILE: FIELD: what was expected``, no traceback), 3 the run
+diverged or left its model's domain (a result, not an error: its partial outputs
+are on disk), 130 interrupted (Ctrl-C; finished work is kept).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+# MuJoCo chooses its OpenGL backend when it is first imported: the package's
+# __init__ has chosen it already (fuzzy_sm/_gl.py), before any module of ours imports mujoco.
+from ..errors import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, FuzzySmError, MachineError
+from .batches import command_reproduce, command_sweep
+from .checks import _probe_backend, command_doctor, command_validate
+from .common import metrics_table
+from .runs import command_compare, command_run
+
+
+class _ArgumentParser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own usage errors are bad input too
+        self.print_usage(sys.stderr)
+        print(f"fuzzy-sm: {message}", file=sys.stderr)
+        raise SystemExit(EXIT_BAD_INPUT)
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = _ArgumentParser(prog="fuzzy-sm", description=__doc__.split("\n\n")[0])
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=_ArgumentParser)
+    # Every command takes plugins: files or modules that register controllers, metrics, ... (fuzzy_sm.plugins).
+    with_plugins = _ArgumentParser(add_help=False)
+    with_plugins.add_argument("--plugin", action="append", default=[], metavar="FILE_OR_MODULE",
+                              help="load a plugin that registers controllers or metrics (repeatable)")
+    original_add_parser = commands.add_parser
+    commands.add_parser = lambda *a, **k: original_add_parser(*a, parents=[with_plugins], **k)
+
+    run = commands.add_parser("run", help="run a scenario: metrics, trajectory, plot and video")
+    run.add_argument("scenario", type=Path, help="scenario YAML file")
+    run.add_argument("--out", type=Path, default=None, help="output folder (default: runs/<name>/)")
+    run.add_argument("--no-video", action="store_true", help="skip the MP4")
+    run.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
+    run.add_argument("--force", action="store_true",
+                     help="replace another scenario's run in the output folder (only its run files are removed)")
+    run.set_defaults(handler=command_run)
+
+    compare = commands.add_parser("compare", help="run several scenarios and compare them side by side")
+    compare.add_argument("scenarios", type=Path, nargs="+", help="scenario YAML files")
+    compare.add_argument("--out", type=Path, default=None, help="output folder (default: runs/compare_<a>_vs_<b>/)")
+    compare.add_argument("--no-video", action="store_true", help="skip the MP4 of each run")
+    compare.add_argument("--seed", type=int, default=None, help="override every scenario's seed")
+    compare.add_argument("--seeds", type=int, default=None, metavar="N",
+                         help="run stochastic scenarios over seeds 0..N-1, report mean ± std")
+    compare.add_argument("--jobs", type=int, default=1, metavar="J", help="run independent runs in J processes")
+    compare.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
+    compare.set_defaults(handler=command_compare)
+
+    reproduce = commands.add_parser("reproduce", help="rerun every paper's scenarios and rewrite docs/reproduction/")
+    reproduce.add_argument("--paper", default="all", help="000 ... 004, or all (default)")
+    reproduce.add_argument("--jobs", type=int, default=1, metavar="J", help="run independent runs in J processes")
+    reproduce.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
+    reproduce.add_argument("--docs", type=Path, default=None, help="where to write (default: docs/reproduction/)")
+    reproduce.add_argument("--runs", type=Path, default=None, help="run folders (default: runs/reproduce/)")
+    reproduce.add_argument("--scenarios", type=Path, default=None, help=argparse.SUPPRESS)
+    reproduce.set_defaults(handler=command_reproduce)
+
+    sweep = commands.add_parser("sweep", help="a robustness sweep: many variants on mujoco.batch (or Ray)")
+    sweep.add_argument("files", type=Path, nargs="+", help="scenario files (with --vary or a sweep: block), or a sweep file")
+    sweep.add_argument("--vary", action="append", default=[], metavar="PATH=KIND(ARGS)",
+                       help="e.g. plant.pole_mass=uniform(0.03,0.2); kinds: values linspace logspace uniform loguniform normal")
+    sweep.add_argument("--runs", type=int, default=None, help="random draws (per grid point)")
+    sweep.add_argument("--method", choices=["random", "lhs"], default=None, help="plain random draws or a Latin hypercube")
+    sweep.add_argument("--metric", action="append", default=[], help="metric paths to plot (repeatable)")
+    sweep.add_argument("--out", type=Path, default=None, help="sweep folder (default: runs/sweeps/<name>/)")
+    sweep.add_argument("--chunk", type=int, default=None, help="runs per batch (default: by memory)")
+    sweep.add_argument("--backend", choices=["local", "ray"], default="local")
+    sweep.add_argument("--address", default=None, help="Ray cluster address (default: start a local Ray)")
+    sweep.add_argument("--jobs", type=int, default=1, help="local: chunks in J processes")
+    sweep.add_argument("--threads", type=int, default=0, help="mujoco.batch threads (0: all CPUs)")
+    sweep.add_argument("--fresh", action="store_true", help="discard the folder's earlier results")
+    sweep.set_defaults(handler=command_sweep)
+
+    validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")
+    validate.add_argument("model", help="bundled model name (e.g. cartpole) or MJCF path")
+    validate.add_argument("--samples", type=int, default=2000, help="random states (default 2000)")
+    validate.add_argument("--seed", type=int, default=0)
+    validate.set_defaults(handler=command_validate)
+
+    doctor = commands.add_parser("doctor", help="MuJoCo version, working GL backends, ffmpeg")
+    doctor.set_defaults(handler=command_doctor)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run one command; every failure ends as one line on stderr and its exit code (module docstring)."""
+    args = make_parser().parse_args(argv)
+    try:
+        from ..plugins import load_all
+
+        load_all(args.plugin)
+        return args.handler(args)
+    except FuzzySmError as err:
+        print(err, file=sys.stderr)
+        return err.exit_code
+    except OSError as err:  # a machine fault no command caught nearer its cause: still one line
+        print(MachineError.from_os_error(err), file=sys.stderr)
+        return EXIT_FAILURE
+    except KeyboardInterrupt:  # commands that keep partial work handle it themselves, nearer the work
+        print("fuzzy-sm: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+__all__ = ["_probe_backend", "command_compare", "command_doctor", "command_reproduce", "command_run", "command_sweep",
+           "command_validate", "main", "make_parser", "metrics_table"]
+
+
+if __name__ == "__main__":
+    sys.exit(main())

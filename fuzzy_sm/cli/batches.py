@@ -1,0 +1,142 @@
+"""``fuzzy-sm reproduce`` and ``fuzzy-sm sweep``: many runs, with progress and resumable results."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_OK, FuzzySmError
+from .common import _console
+
+
+def command_reproduce(args) -> int:
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from ..reproduce import bundled_papers, run_paper, write_report, write_summary
+    from ..scenario import ScenarioError, build
+
+    console = _console()
+    root = Path(__file__).resolve().parents[2]  # the repository: scenarios/ and docs/reproduction/
+    scenarios_dir = args.scenarios or root / "scenarios"
+    docs = args.docs or root / "docs" / "reproduction"
+    try:
+        papers = bundled_papers(scenarios_dir)
+        chosen = sorted(papers) if args.paper == "all" else [args.paper]
+        for paper_id in chosen:
+            if paper_id not in papers:
+                print(f"fuzzy-sm reproduce: --paper: no bundled scenario reproduces paper {paper_id!r}; "
+                      f"expected one of: {', '.join(sorted(papers))}, all", file=sys.stderr)
+                return EXIT_BAD_INPUT
+        totals = {}
+        for paper_id in chosen:
+            runs = 0
+            for loaded in papers[paper_id]:
+                seeds = max((s.config.paper.seeds or 0 for s in papers[paper_id]), default=0)
+                runs += seeds if seeds and build(loaded).stochastic else 1
+            totals[paper_id] = runs
+    except ScenarioError as err:
+        print(err, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                        console=console, disable=not console.is_terminal)
+    written = []
+    with progress:
+        for paper_id in chosen:
+            task = progress.add_task(f"paper {paper_id}", total=totals[paper_id])
+
+            def finished(name, seed, metrics, reused, task=task):
+                progress.advance(task)
+                if seed is None or seed == 0:
+                    state = "diverged" if metrics["status"] == "diverged" else "ok"
+                    progress.console.print(f"  {name}: {state}" + (" (reused)" if reused else ""))
+
+            report = run_paper(paper_id, papers[paper_id], args.runs or Path("runs") / "reproduce", jobs=args.jobs,
+                               fresh=args.fresh, on_run=finished)
+            written.append(write_report(report, docs))
+            progress.console.print(f"paper {paper_id}: [bold]{report.verdict}[/] ({report.detail})")
+    written.append(write_summary(docs))
+    for path in written:
+        console.print(f"  wrote {path}")
+    return EXIT_OK
+
+
+def command_sweep(args) -> int:
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    from .. import sweep as sweeps
+    from ..scenario import ScenarioError, load_scenario
+
+    console = _console()
+    try:
+        files = list(args.files)
+        if sweeps.is_sweep_file(files[0]):
+            if len(files) > 1:
+                raise sweeps.SweepError("give one sweep file, or scenario files")
+            name, config, scenarios = sweeps.load_sweep_file(files[0])
+        else:
+            scenarios = [load_scenario(path) for path in files]
+            name = "_".join(s.name for s in scenarios)
+            config = scenarios[0].config.sweep
+        if args.vary:
+            vary = dict(sweeps.parse_vary(v) for v in args.vary)
+            base = config.model_dump(exclude={"vary"}) if config else {}
+            config = sweeps.SweepConfig(**base, vary={k: v.model_dump(exclude_none=True) for k, v in vary.items()})
+        if config is None:
+            raise sweeps.SweepError(f"{files[0]}: no `sweep:` block and no --vary: nothing to vary")
+        updates = {k: v for k, v in (("runs", args.runs), ("method", args.method), ("chunk", args.chunk)) if v}
+        if args.metric:
+            updates["metrics"] = args.metric
+        config = config.model_copy(update=updates)
+        the_plan = sweeps.plan(scenarios, config, name)
+    except (ScenarioError, sweeps.SweepError) as err:
+        print(err, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    folder = args.out or Path("runs") / "sweeps" / name
+    sweeps.ensure_writable_folder(folder)  # a read-only disk, a file in the way: one line before any run
+    progress = Progress(TextColumn("sweep {task.description}"), BarColumn(), MofNCompleteColumn(),
+                        TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
+                        console=console, disable=not console.is_terminal)
+    with progress:
+        task = progress.add_task(name, total=len(the_plan.rows), rate="")
+        def chunk_done(done, total, elapsed):
+            rate = (done - start_done[0]) / elapsed if elapsed > 0 else 0.0
+            progress.update(task, completed=done, rate=f"{rate:.2f} runs/s")
+            if not console.is_terminal:
+                console.print(f"  {done} of {total} runs ({rate:.2f} runs/s)")
+
+        from ..sweep import ResultStore
+
+        start_done = [len(ResultStore(folder).done) if (folder / "results.csv").exists() and not args.fresh else 0]
+        progress.update(task, completed=start_done[0])
+        try:
+            store = sweeps.run_sweep(the_plan, folder, backend=args.backend, jobs=args.jobs, nthread=args.threads,
+                                     address=args.address, fresh=args.fresh, on_chunk=chunk_done)
+        except FuzzySmError:
+            raise  # bad input, a fault of the disk, Ctrl-C: one line and its exit code, from main
+        except Exception as err:  # a bug in a worker: what the others finished is already saved
+            reason = " ".join(str(err).split())
+            print(f"sweep stopped: {type(err).__name__}: {reason}; {len(ResultStore(folder).done)} finished runs "
+                  f"are kept in {folder / 'results.csv'}, and the same command runs the rest", file=sys.stderr)
+            return EXIT_FAILURE
+    columns = store.columns or []
+    metrics = config.metrics or sweeps.default_metrics(columns)
+    text = sweeps.summary(store, the_plan, metrics)
+    if metrics:
+        text += "\n" + sweeps.ordering_text(store, the_plan, metrics[0])
+    (folder / "summary.md").write_text(text)
+    figure = sweeps.plot(store, the_plan, metrics, folder / "sweep.png")
+    console.print(text)
+    invalid = sum(r["status"] == "invalid" for r in store.rows)
+    console.print(f"ran {len(the_plan.rows) - start_done[0]} runs, reused {start_done[0]} from an earlier invocation"
+                  + (f"; {invalid} runs drew values that make an invalid scenario (see summary)" if invalid else ""))
+    for kind, path in (("results", store.path), ("summary", folder / "summary.md"), ("plot", figure)):
+        console.print(f"  {kind:<8} {path}")
+    return EXIT_OK
+

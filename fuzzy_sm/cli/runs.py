@@ -1,0 +1,87 @@
+"""``fuzzy-sm run`` and ``fuzzy-sm compare``."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK
+from .common import _console, _LazyProgress, metrics_table
+
+
+def command_run(args) -> int:
+    from .. import runner
+    from ..scenario import load_scenario
+
+    console = _console()
+    loaded = load_scenario(args.scenario, seed=args.seed)
+    progress = _LazyProgress(console, f"simulating {loaded.name}")
+    try:
+        outputs = runner.run(loaded, args.out, video=not args.no_video, progress=progress, on_stage=progress.stage,
+                             force=args.force)
+    finally:
+        progress.close()
+    result = outputs.result
+    if result.status == "interrupted":
+        print(f"{args.scenario}: {result.message}; partial outputs kept in {outputs.out_dir}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    console.print(metrics_table(outputs.metrics))
+    steps_per_second = result.physics_steps / result.wall_time if result.wall_time > 0 else float("nan")
+    console.print(f"simulated {outputs.metrics['simulated_time']:.3f} s in {result.wall_time:.2f} s "
+                  f"({steps_per_second:,.0f} physics steps/s)")
+    for kind, path in outputs.files.items():
+        extra = f" ({outputs.video_frames} frames, MUJOCO_GL={outputs.video_backend})" if kind == "video" else ""
+        console.print(f"  {kind:<10} {path}{extra}")
+    code = EXIT_OK
+    if outputs.video_error:
+        print(f"{args.scenario}: outputs.video: {outputs.video_error}", file=sys.stderr)
+        code = EXIT_FAILURE
+    if result.status in ("diverged", "invalid"):
+        what = "diverged" if result.diverged else "left its model's domain"
+        print(f"{args.scenario}: {what}: {result.message}; partial outputs kept in {outputs.out_dir}", file=sys.stderr)
+        return EXIT_DIVERGED
+    return code
+
+
+def command_compare(args) -> int:
+    from rich.markup import escape
+    from rich.table import Table
+
+    from ..compare import compare, table_cells
+    from ..scenario import ScenarioError, build, load_scenario
+
+    console = _console()
+    try:
+        scenarios = [load_scenario(path, seed=args.seed) for path in args.scenarios]
+        for loaded in scenarios:
+            build(loaded)  # every file is checked before the first run starts
+    except ScenarioError as err:
+        print(err, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    names = [s.name for s in scenarios]
+    if len(set(names)) != len(names):
+        print("fuzzy-sm compare: two scenarios share a name (their output folders would collide)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    out = args.out or Path("runs") / ("compare_" + "_vs_".join(names))
+    from ..sweep import ensure_writable_folder
+
+    ensure_writable_folder(out)  # a read-only disk, a file in the way: one line before any run
+
+    def finished(name, seed, metrics, reused):
+        state = f"diverged at {metrics['diverged_at']:.3f} s" if metrics["status"] == "diverged" else "ok"
+        console.print(f"  {name}{'' if seed is None else f' seed {seed}'}: {state}" + (" (reused)" if reused else ""))
+
+    console.print(f"running {len(scenarios)} scenarios into {out}/" + (f" over seeds 0-{args.seeds - 1}" if args.seeds else ""))
+    comparison = compare(scenarios, out, video=not args.no_video, seeds=args.seeds, jobs=args.jobs, fresh=args.fresh,
+                         on_run=finished)
+    table = Table(title=" vs ".join(names), title_justify="left")
+    table.add_column("metric")
+    for name in names:
+        table.add_column(name, justify="right")
+    for row in table_cells(names, [r.metrics for r in comparison.results]):
+        table.add_row(*(escape(c) for c in row))
+    console.print(table)
+    for kind, path in comparison.files.items():
+        console.print(f"  {kind:<10} {path}")
+    return EXIT_OK
+
