@@ -1,4 +1,4 @@
-"""A plugin: a sliding-mode controller and a metric of your own, for any fully actuated plant.
+"""A plugin: a fuzzy sliding-mode controller and a metric of your own, for any fully actuated plant.
 
 Run it on the bundled two-link arm, with no edit to fuzzy_sm::
 
@@ -19,14 +19,20 @@ import numpy as np
 
 from fuzzy_sm import register_controller, register_metric
 from fuzzy_sm.control import Controller
-from fuzzy_sm.control.base import TracksOutputs, saturate
+from fuzzy_sm.control.base import TracksOutputs
+from fuzzy_sm.fuzzy import FuzzyBasis, Gaussian
 from fuzzy_sm.schema import PositiveNumber, Strict, per_subsystem
 
 
 class BoundaryLayerSMC(TracksOutputs, Controller):
-    """u = -(k sat(s / phi) + d s) on the surface s = lambda e + e_dot, per joint."""
+    """A fuzzy SMC: per joint, u = -(k f(s / phi) + d s) on the surface s = lambda e + e_dot.
 
-    title = "boundary-layer SMC (a plugin)"
+    f is a five-rule fuzzy system of the scaled surface z = s / phi (Gaussian sets
+    NB, NS, ZE, PS, PB; singleton consequents -1, -0.5, 0, 0.5, 1; centre-average
+    defuzzification): a smooth switching term in place of sign(s).
+    """
+
+    title = "fuzzy boundary-layer SMC (a plugin)"
 
     class Config(Strict):  # the scenario's `controller:` block, validated; `type` names the controller
         type: Literal["boundary_layer_smc"]
@@ -40,6 +46,8 @@ class BoundaryLayerSMC(TracksOutputs, Controller):
         n = len(plant.output_names)
         self.lam, self.k, self.d = (np.array(per_subsystem(v, n)) for v in (lam, k, d))
         self.phi = phi
+        self.rules = FuzzyBasis([[Gaussian(c, 0.4) for c in (-1.0, -0.5, 0.0, 0.5, 1.0)]])  # xi(z) (..., 5)
+        self.consequents = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
         self._init_tracking(plant)
         self.signal_names = tuple(f"s{i + 1}" for i in range(n))  # logged, plotted, in trajectory.csv
 
@@ -51,10 +59,12 @@ class BoundaryLayerSMC(TracksOutputs, Controller):
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
-        e, e_dot = self.errors(x, reference)
+        e, e_dot = self.errors(x, reference)  # (..., n_outputs) each
         s = self.lam * e + e_dot
+        z = np.clip(s / self.phi, -1.0, 1.0)[..., None]  # (..., n_outputs, 1): one fuzzy input per joint
+        switching = self.rules(z) @ self.consequents  # (..., n_outputs)
         self.signals = s
-        return -(self.k * saturate(s / self.phi) + self.d * s)
+        return -(self.k * switching + self.d * s)
 
     def plot_panels(self):
         return [("sliding surfaces", self.signal_names)]

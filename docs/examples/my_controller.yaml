@@ -2,7 +2,7 @@
 #   fuzzy-sm run docs/examples/my_controller.yaml --plugin docs/examples/my_controller.py
 name: my_controller
 description: >
-  A boundary-layer SMC from a plugin tracking x_d1 = 1.2 sin(pi t/2)
+  A fuzzy boundary-layer SMC from a plugin tracking x_d1 = 1.2 sin(pi t/2)
   and x_d2 = 1.6 sin(pi t), while MuJoCo's link masses jump randomly every
   millisecond (m1 in [2, 4] kg, m2 in [1, 4] kg), paper 002's friction acts on both
   joints and a random load T_d2 in [0, 7] N m acts on joint 2.
