@@ -62,9 +62,18 @@ def _metric_value(store: ResultStore, row: dict, metric: str) -> float | None:
     if row["status"] != "ok":
         return None
     value = _float(row.get(metric))
-    never = metric in (store.columns or []) and row.get(metric) == "" and (
-        "settling_time" in metric or "transition_time" in metric)
+    never = metric in (store.columns or []) and row.get(metric) == "" and _never_comes(metric)
     return math.inf if never else value
+
+
+def _never_comes(metric: str) -> bool:
+    """Whether an empty ``metric`` is a time that never came (``inf``: not settled), not a missing value."""
+    from ..metrics import METRICS  # the registry, filled by the metrics module
+
+    name = metric.rsplit(".", 1)[-1]
+    if name in METRICS:
+        return METRICS[name].missing is not None  # e.g. settling_time, "not settled"
+    return name.startswith("transition_time")  # the sliding-mode controllers' own settling times of |S|
 
 
 def paired(store: ResultStore, p: Plan, metric: str) -> list[dict] | None:
