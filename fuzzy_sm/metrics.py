@@ -14,7 +14,7 @@ with the tracking error ``e = x - r``:
 * ``late_max_error``: ``max |e|`` over the last ``late_window`` seconds (10 s by
   default): the residual error once transients are over.
 
-For the control ``u``: ``isv = int u^2 dt`` (integral of squared value, seed 002's
+For the control ``u``: ``isv = int u^2 dt`` (integral of squared value, paper 002's
 Table 1), ``max_abs``, and ``chattering``, the total variation ``sum |du|`` per
 second of run.
 

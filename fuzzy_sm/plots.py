@@ -1,6 +1,6 @@
 """The plot of a run: tracked outputs against their references, the controller's
 internal signals, and the control, on one time axis (the panels a reader of
-seed 001 expects: x1, x3, s1 and s2, S, u).
+paper 001 expects: x1, x3, s1 and s2, S, u).
 """
 
 from __future__ import annotations
@@ -89,7 +89,7 @@ def plot_run(result: RunResult, plant, controller, path: Path, title: str) -> Pa
 
 
 def plot_comparison(runs, path: Path, title: str, late_window: float = 10.0, bands=(0.05, 0.01)) -> Path:
-    """Several runs overlaid on a common time axis (seed 000's Figures 6-9 for a pair).
+    """Several runs overlaid on a common time axis (paper 000's Figures 6-9 for a pair).
 
     ``runs`` is a list of ``(label, RunResult, plant, controller)``. Rows: every
     tracked output against its reference, ``|S|`` of the top sliding surface on a
@@ -154,7 +154,7 @@ def plot_comparison(runs, path: Path, title: str, late_window: float = 10.0, ban
 
 
 def phase_figure(result: RunResult, plant, title: str) -> Figure:
-    """Phase portraits: the rate error against the error of every tracked output (seed 002's Figs. 9, 11)."""
+    """Phase portraits: the rate error against the error of every tracked output (paper 002's Figs. 9, 11)."""
     log = result.log
     outputs = plant.output_names
     fig, axes = plt.subplots(1, len(outputs), figsize=(4.2 * len(outputs), 3.9), squeeze=False)

@@ -19,7 +19,7 @@ from fuzzy_sm.scenario import ScenarioError
 
 @pytest.fixture(scope="module")
 def short():
-    """Seed 001's bundled run, 2 s of it (every test here runs it or a variant)."""
+    """Paper 001's bundled run, 2 s of it (every test here runs it or a variant)."""
     return fuzzy_sm.load("cartpole_hfsmc").replace({"simulation.duration": 2})
 
 

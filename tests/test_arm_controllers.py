@@ -1,4 +1,4 @@
-"""Pieces of the arm controllers of seeds 002 and 004: each test fails if a sign is flipped."""
+"""Pieces of the arm controllers of papers 002 and 004: each test fails if a sign is flipped."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""The two-link arm equals seed 002's Appendix A in MuJoCo (spec arm_and_continuum.md §1, §2, §7)."""
+"""The two-link arm equals paper 002's Appendix A in MuJoCo (spec arm_and_continuum.md §1, §2, §7)."""
 
 import mujoco
 import numpy as np

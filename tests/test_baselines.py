@@ -69,7 +69,7 @@ def test_arm_pd_tracks_seed_002_trajectories_under_random_masses(tmp_path):
     log = outputs.result.log
     assert outputs.result.status == "ok"
     assert max(late_rmse(log)) < 0.02
-    # the masses really jumped every millisecond within seed 002's ranges, and the load acted
+    # the masses really jumped every millisecond within paper 002's ranges, and the load acted
     m1, m2 = log["link1_mass"], log["link2_mass"]
     assert 2 <= m1.min() and m1.max() < 4 and 1 <= m2.min() and m2.max() < 4
     assert len(np.unique(m1)) > 2500

@@ -20,7 +20,7 @@ def cartpole(mc, mp, l, g):
 
 
 def printed_001(x, u, mc, mp, l, g):
-    """Seed 001 eq. (62) exactly as printed (L = half-length)."""
+    """Paper 001 eq. (62) exactly as printed (L = half-length)."""
     x1, x2 = x[..., 0], x[..., 1]
     mt = mc + mp
     delta = 4 / 3 * mt - mp * np.cos(x1) ** 2

@@ -1,4 +1,4 @@
-"""Closed-loop runs in MuJoCo: the bundled seed-001 scenarios (spec cartpole.md §7, §9.9)."""
+"""Closed-loop runs in MuJoCo: the bundled paper-001 scenarios (spec cartpole.md §7, §9.9)."""
 
 import json
 
@@ -40,7 +40,7 @@ def test_metrics_document_has_the_promised_shape(bundled_run):
     assert set(metrics["control"]) == {"isv", "max_abs", "chattering"}
     assert metrics["controller"]["transition_time"] == metrics["controller"]["transition_time_0.05"]
     assert metrics["controller"]["transition_time"] == pytest.approx(0.825, abs=1e-9)
-    assert metrics["controller"]["guard_active_fraction"] == 0.0  # spec §7: the guard never acts in seed 001
+    assert metrics["controller"]["guard_active_fraction"] == 0.0  # spec §7: the guard never acts in paper 001
 
 
 def test_regulation_meets_the_issue_bounds(bundled_run):

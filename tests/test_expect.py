@@ -8,7 +8,7 @@ from fuzzy_sm.compare import lookup
 from fuzzy_sm.scenario import build, load_scenario
 
 BUNDLED = sorted(SCENARIOS.glob("*.yaml"))
-# The 100 s seed-000 runs take ~10 s each: slow; everything else runs in the default suite.
+# The 100 s paper-000 runs take ~10 s each: slow; everything else runs in the default suite.
 HEAVY = {"cartpole_afhtsmc.yaml", "cartpole_afhsmc.yaml"}
 
 

@@ -24,7 +24,7 @@ def test_membership_values():
     z = np.array([-2.0, -1.5, 0.0, 2.0, 3.0])
     assert Gaussian(-1.5, SIGMA_001)(-1.5) == 1.0
     np.testing.assert_allclose(Gaussian(-1.5, SIGMA_001)(z), np.exp(-(z + 1.5) ** 2), rtol=1e-13)
-    # seed 001's shoulders: NB = 1/(1 + exp(5 (z + 2))), PB = 1/(1 + exp(-5 (z - 2)))
+    # paper 001's shoulders: NB = 1/(1 + exp(5 (z + 2))), PB = 1/(1 + exp(-5 (z - 2)))
     np.testing.assert_allclose(Sigmoid(-2, -5)(z), 1 / (1 + np.exp(5 * (z + 2))), rtol=1e-14)
     np.testing.assert_allclose(Sigmoid(2, 5)(z), 1 / (1 + np.exp(-5 * (z - 2))), rtol=1e-14)
     assert Sigmoid(2, 5)(2.0) == 0.5
@@ -44,7 +44,7 @@ def test_membership_rejects_degenerate_parameters(bad):
 
 
 def naive_basis(partitions, x):
-    """The textbook form of seed 001 eq. (6)-(8): product over inputs, normalised over all rules."""
+    """The textbook form of paper 001 eq. (6)-(8): product over inputs, normalised over all rules."""
     products = np.array([np.prod([partitions[i][k](x[i]) for i, k in enumerate(rule)])
                          for rule in itertools.product(*(range(len(p)) for p in partitions))])
     return products / products.sum()

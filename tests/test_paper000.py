@@ -1,4 +1,4 @@
-"""Seed 000 in MuJoCo: AFHTSMC against AFHSMC, 100 s of tracking (spec cartpole.md §5, §7, §9.9)."""
+"""Paper 000 in MuJoCo: AFHTSMC against AFHSMC, 100 s of tracking (spec cartpole.md §5, §7, §9.9)."""
 
 import numpy as np
 import pytest

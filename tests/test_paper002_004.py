@@ -1,4 +1,4 @@
-"""Seeds 002 and 004 on the two-link arm, in MuJoCo (spec arm_and_continuum.md §4, §6, tests T-C*, T-D*)."""
+"""Papers 002 and 004 on the two-link arm, in MuJoCo (spec arm_and_continuum.md §4, §6, tests T-C*, T-D*)."""
 
 import pytest
 from conftest import SCENARIOS, readme_table

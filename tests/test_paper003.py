@@ -1,4 +1,4 @@
-"""Seed 003 on the double inverted pendulum: decoupled SMC, the TET2FNN, and what the network adds.
+"""Paper 003 on the double inverted pendulum: decoupled SMC, the TET2FNN, and what the network adds.
 
 Spec double_pendulum.md §3, §4, §6, §7 (tests 6-10).
 """

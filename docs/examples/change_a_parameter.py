@@ -2,7 +2,7 @@
 
     python docs/examples/change_a_parameter.py [FOLDER]
 
-Seed 001's cart-pole HFSMC as bundled, and the same with a pole four times heavier,
+Paper 001's cart-pole HFSMC as bundled, and the same with a pole four times heavier,
 each simulated for 3 s in memory; prints a metric of each, saves a plot comparing
 them into FOLDER (default: a new temporary folder) and renders a short video of the
 heavier run (written into FOLDER when one is given).

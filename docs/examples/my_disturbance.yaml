@@ -2,7 +2,7 @@
 #   fuzzy-sm run docs/examples/my_disturbance.yaml --plugin docs/examples/my_disturbance.py
 name: my_disturbance
 description: >
-  HFSMC of seed 001 on the MuJoCo cart-pole, from a pole 30 degrees off upright,
+  HFSMC of paper 001 on the MuJoCo cart-pole, from a pole 30 degrees off upright,
   while a plugin's sine_push shakes the cart with 0.5 N at 1 Hz.
 seed: 0
 

@@ -1,4 +1,4 @@
-"""Seed 002 (Sharkawy & Salman 2011): classical SMC and adaptive fuzzy SMC of a robot arm.
+"""Paper 002 (Sharkawy & Salman 2011): classical SMC and adaptive fuzzy SMC of a robot arm.
 
 Spec arm_and_continuum.md §4. Both use, per joint, the integral sliding surface
 (paper eqs. 3, 12, 13)::
@@ -75,9 +75,9 @@ class _IntegralSurface(TracksOutputs, Controller):
 
 
 class ArmSMC(_IntegralSurface):
-    """Classical SMC of seed 002 (spec §4.2)."""
+    """Classical SMC of paper 002 (spec §4.2)."""
 
-    title = "SMC: classical sliding-mode control (seed 002)"
+    title = "SMC: classical sliding-mode control (paper 002)"
 
     class Config(Strict):
         type: Literal["smc"]
@@ -129,9 +129,9 @@ class AFSMCInitial(Strict):
 
 
 class AFSMC(_IntegralSurface):
-    """Adaptive fuzzy SMC of seed 002 (spec §4.3): no model knowledge at all."""
+    """Adaptive fuzzy SMC of paper 002 (spec §4.3): no model knowledge at all."""
 
-    title = "AFSMC: adaptive fuzzy sliding-mode control (seed 002)"
+    title = "AFSMC: adaptive fuzzy sliding-mode control (paper 002)"
 
     class Config(Strict):
         type: Literal["afsmc"]

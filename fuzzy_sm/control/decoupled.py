@@ -1,4 +1,4 @@
-"""Decoupled sliding-mode control of the double inverted pendulum on a cart (seed 003).
+"""Decoupled sliding-mode control of the double inverted pendulum on a cart (paper 003).
 
 Spec double_pendulum.md §3 (framework) and §4 (the network). Regulation to the
 origin, ``e = x``. Three subsystem surfaces, folded into one through an
@@ -42,7 +42,7 @@ _D_FLOOR = 1e-3  # |D| is kept at least this (spec §3.2)
 
 
 class SurfaceConfig(Strict):
-    """Seed 003's decoupled surface: the printed switch or the corrected summed saturation."""
+    """Paper 003's decoupled surface: the printed switch or the corrected summed saturation."""
 
     kind: Literal["paper", "summed"] = "summed"
     c1: PositiveNumber = 23.0
@@ -118,7 +118,7 @@ class _DecoupledBase(Controller):
     def __init__(self, plant, control_period, surface: SurfaceConfig):
         super().__init__(plant, control_period)
         if getattr(plant, "model_name", None) != "double_pendulum_cart":
-            raise ValueError("the decoupled controllers of seed 003 are written for the double pendulum on a cart")
+            raise ValueError("the decoupled controllers of paper 003 are written for the double pendulum on a cart")
         self.surface = DecoupledSurface(surface)
         self.signal_names = ("s1", "s2", "s_cart", "lambda", "D")
 
@@ -132,9 +132,9 @@ class _DecoupledBase(Controller):
 
 
 class DecoupledSMC(_DecoupledBase):
-    """Seed 003's classical decoupled SMC (spec §3.5), on the paper's or the corrected surface."""
+    """Paper 003's classical decoupled SMC (spec §3.5), on the paper's or the corrected surface."""
 
-    title = "decoupled SMC (seed 003)"
+    title = "decoupled SMC (paper 003)"
 
     class Config(Strict):
         type: Literal["dsmc"]
@@ -146,7 +146,7 @@ class DecoupledSMC(_DecoupledBase):
     def __init__(self, plant, control_period, surface, K, boundary_layer):
         super().__init__(plant, control_period, surface)
         self.K, self.phi = float(K), float(boundary_layer)
-        self.title = f"decoupled SMC, {surface.kind} surface (seed 003)"
+        self.title = f"decoupled SMC, {surface.kind} surface (paper 003)"
 
     @classmethod
     def from_config(cls, config, plant, control_period):
@@ -185,9 +185,9 @@ class CompensatorConfig(Strict):
 
 
 class TET2FNNControl(_DecoupledBase):
-    """Seed 003's controller: the TET2FNN plus the adaptive robust compensator, model-free."""
+    """Paper 003's controller: the TET2FNN plus the adaptive robust compensator, model-free."""
 
-    title = "TET2FNN + robust compensator (seed 003)"
+    title = "TET2FNN + robust compensator (paper 003)"
 
     class Config(Strict):
         type: Literal["tet2fnn"]
@@ -211,7 +211,7 @@ class TET2FNNControl(_DecoupledBase):
         self.sign = float(ds_du_sign)
         self.signal_names = self.signal_names[:4] + ("u_nn", "u_rc", "Xi_hat")
         if not use_nn:
-            self.title = "robust compensator only (seed 003's ablation)"
+            self.title = "robust compensator only (paper 003's ablation)"
 
     @classmethod
     def from_config(cls, config, plant, control_period):

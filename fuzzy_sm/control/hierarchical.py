@@ -7,9 +7,9 @@ between its members (spec §3: "one class covers all three controllers"):
 type       what                                        surface    estimates
 =========  ==========================================  =========  ==========
 hsmc       model-based baseline                        either     true f, b
-hfsmc      seed 001, regulation (Chiang & Yeh 2014)     linear     fuzzy
-afhsmc     seed 000's comparison, tracking             linear     fuzzy
-afhtsmc    seed 000 (Vaghei & Farshidianfar)            terminal   fuzzy
+hfsmc      paper 001, regulation (Chiang & Yeh 2014)     linear     fuzzy
+afhsmc     paper 000's comparison, tracking             linear     fuzzy
+afhtsmc    paper 000 (Vaghei & Farshidianfar)            terminal   fuzzy
 =========  ==========================================  =========  ==========
 
 HFSMC is AFHSMC with ``r = 0``: both names select the same law.
@@ -20,7 +20,7 @@ its factor ``phi_i = ds_i/de_dot_i`` and its equivalent-control term ``q_i``):
 
 * hierarchy ``S = a1 s1 + s2`` (§3.3, n = 2),
 * equivalent controls ``u_eq_i = -(q_i(e_dot_i) + f_i - r_ddot_i + k_s sat(s_i/eps)) / b_i``
-  (§3.4; ``q = c e_dot`` linear, ``(c/gamma) e_dot^(5/7)`` terminal; ``k_s`` is seed 000's
+  (§3.4; ``q = c e_dot`` linear, ``(c/gamma) e_dot^(5/7)`` terminal; ``k_s`` is paper 000's
   per-subsystem reaching term, 0 for the linear controllers),
 * the layered law, the form the spec verified, with the guard::
 
@@ -29,7 +29,7 @@ its factor ``phi_i = ds_i/de_dot_i`` and its equivalent-control term ``q_i``):
       u   = u_eq1 + u_eq2 - [a1 b1 u_eq2 + b2 u_eq1 + k S + eta sat(S/eps)] / D_g
 
 The guard is **not in the papers** (ambiguity A2): with ``a1 < 0`` the estimate ``D``
-is a difference of two positive estimates and can cross zero; seed 000's scenario
+is a difference of two positive estimates and can cross zero; paper 000's scenario
 diverges without it (spec §3.7, §7).
 
 Sign of ``a1`` (A1): on the printed plant the sliding manifold has stable zero
@@ -113,7 +113,7 @@ class _CommonConfig(Strict):
     surface_slopes: list[PositiveNumber] = Field(description="c_i of the subsystem surfaces, pole first")
     a1: Number = Field(description="hierarchy coefficient of S = a1 s1 + s2 (negative: spec §3.7)")
     k: NonNegativeNumber = Field(description="top-surface gain k (k_2)")
-    reaching_gain: NonNegativeNumber = Field(0.0, description="k_s of k_s sat(s_i/eps) in u_eq_i (seed 000)")
+    reaching_gain: NonNegativeNumber = Field(0.0, description="k_s of k_s sat(s_i/eps) in u_eq_i (paper 000)")
     boundary_layer: PositiveNumber = Field(0.03, description="eps of sat(./eps)")
     surface: SurfaceConfig | None = None  # default: terminal for afhtsmc, linear otherwise
 
@@ -233,27 +233,27 @@ class HierarchicalSMC(Controller):
 
 
 class HierarchicalFuzzySMC(HierarchicalSMC):
-    """Adaptive fuzzy hierarchical SMC: HFSMC (seed 001), AFHSMC and AFHTSMC (seed 000).
+    """Adaptive fuzzy hierarchical SMC: HFSMC (paper 001), AFHSMC and AFHTSMC (paper 000).
 
     Six approximators ``f_hat_i, b_hat_i, rho_hat_i = theta^T xi(x)`` share one fuzzy
-    basis on the full state. Adaptive laws (spec §3.5; seed 001 eqs. (34)-(37) with
-    ``|S|``, ``|A_r|`` as ambiguity A5; the terminal factor ``phi_r`` of seed 000, A9)::
+    basis on the full state. Adaptive laws (spec §3.5; paper 001 eqs. (34)-(37) with
+    ``|S|``, ``|A_r|`` as ambiguity A5; the terminal factor ``phi_r`` of paper 000, A9)::
 
         theta_f_r'   = gamma_f   S   A_r  phi_r xi(x)
         theta_b_r'   = gamma_b   S   A_r  phi_r xi(x) u
         theta_rho_r' = gamma_rho |S| |A_r| phi_r xi(x)
-        w_hat'       = gamma_w |S|   (minus delta_w |S| w_hat once |w_hat| >= N_w, seed 000 eq. (19))
+        w_hat'       = gamma_w |S|   (minus delta_w |S| w_hat once |w_hat| >= N_w, paper 000 eq. (19))
 
     ``phi_r = 1`` for linear surfaces; ``(9/7)|e_dot_r|^(2/7)`` for the terminal one,
-    where it is required (without it seed 000's scenario diverges, spec §3.5). Seed 000
-    prints no learning laws at all ("as in [19, 20]"): these are seed 001's laws with
+    where it is required (without it paper 000's scenario diverges, spec §3.5). Paper 000
+    prints no learning laws at all ("as in [19, 20]"): these are paper 001's laws with
     that factor. Projection onto ``||theta|| <= N`` and ``theta_b >= delta`` (§3.5).
     """
 
     TITLES = {
-        "hfsmc": "HFSMC: hierarchical fuzzy SMC (seed 001)",
-        "afhsmc": "AFHSMC: adaptive fuzzy hierarchical SMC (seed 000's comparison)",
-        "afhtsmc": "AFHTSMC: adaptive fuzzy hierarchical terminal SMC (seed 000)",
+        "hfsmc": "HFSMC: hierarchical fuzzy SMC (paper 001)",
+        "afhsmc": "AFHSMC: adaptive fuzzy hierarchical SMC (paper 000's comparison)",
+        "afhtsmc": "AFHTSMC: adaptive fuzzy hierarchical terminal SMC (paper 000)",
     }
     title = TITLES["hfsmc"]
 

@@ -12,12 +12,12 @@ A surface supplies the three things the hierarchical law needs of it:
 
 Linear (HFSMC, AFHSMC): ``s = e_dot + c e``, ``phi = 1``, term ``c e_dot``.
 
-Nonsingular terminal (AFHTSMC, seed 000 eq. (5)): ``s = e_dot^(p/q) + c e`` with odd
+Nonsingular terminal (AFHTSMC, paper 000 eq. (5)): ``s = e_dot^(p/q) + c e`` with odd
 ``q`` and ``1 < p/q < 2`` (``9/7``), ``phi = (p/q) |e_dot|^((p-q)/q)``, term
 ``(c q/p) e_dot^((2q-p)/q)`` (``(c/gamma) e_dot^(5/7)``): from ``s_dot = 0``,
 ``c e_dot / (gamma e_dot^(gamma-1)) = (c/gamma) e_dot^(2-gamma)``. Only positive powers
 of ``e_dot`` appear, so nothing is singular as ``e_dot -> 0`` (spec §3.9). The
-conventional terminal surface ``e_dot + c e^(q/p)`` (seed 000 eq. (2)) would need
+conventional terminal surface ``e_dot + c e^(q/p)`` (paper 000 eq. (2)) would need
 ``|e|^(-2/9)`` and is not implemented.
 """
 

@@ -1,4 +1,4 @@
-"""Seed 004: classical variable-structure control and fuzzy backstepping adaptive VSC.
+"""Paper 004: classical variable-structure control and fuzzy backstepping adaptive VSC.
 
 Spec arm_and_continuum.md §6 (on the two-link arm, §6.4). The paper's control
 equations are badly garbled; the structure kept by the spec, per joint, with
@@ -16,7 +16,7 @@ unknown):
       I = q_ddot_d - lambda e_dot - k2 S - e                 (two-step backstepping, z2 = S)
       theta' = -gamma S zeta(S)                              (7 normalised triangles of S/phi)
 
-  with ``alpha`` seed 004's seven-rule Mamdani table replacing the saturation
+  with ``alpha`` paper 004's seven-rule Mamdani table replacing the saturation
   (:func:`fuzzy_sm.fuzzy.seven_set_saturation`, tabulated). The printed ``+K sgn``
   and ``+gamma S zeta`` belong to the opposite error sign (ambiguities A19, A21).
 """
@@ -61,9 +61,9 @@ class _ModelBasedJointControl(TracksOutputs, Controller):
 
 
 class VSC(_ModelBasedJointControl):
-    """Classical VSC of seed 004 (spec §6.1)."""
+    """Classical VSC of paper 004 (spec §6.1)."""
 
-    title = "VSC: classical variable-structure control (seed 004)"
+    title = "VSC: classical variable-structure control (paper 004)"
 
     class Config(Strict):
         type: Literal["vsc"]
@@ -109,9 +109,9 @@ class VSC(_ModelBasedJointControl):
 
 
 class FBSAVSC(_ModelBasedJointControl):
-    """Fuzzy backstepping adaptive VSC of seed 004 (spec §6.2)."""
+    """Fuzzy backstepping adaptive VSC of paper 004 (spec §6.2)."""
 
-    title = "FBSA-VSC: fuzzy backstepping adaptive VSC (seed 004)"
+    title = "FBSA-VSC: fuzzy backstepping adaptive VSC (paper 004)"
 
     class Config(Strict):
         type: Literal["fbsa_vsc"]

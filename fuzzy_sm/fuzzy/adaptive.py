@@ -1,13 +1,13 @@
 """Adaptive fuzzy approximators g_hat(x) = theta^T xi(x) with projection.
 
-Several approximators usually share one basis xi(x) (seed 001 learns f_i, b_i and
+Several approximators usually share one basis xi(x) (paper 001 learns f_i, b_i and
 rho_i for every subsystem from the same rule grid), so one
 :class:`AdaptiveApproximators` holds a stack of parameter vectors, one row per
 approximated function, shape ``(..., n_functions, n_rules)``. The estimate of
 all of them is a single matrix-vector product and the adaptive step a single
 rank-one update.
 
-Projection (L.-X. Wang; seed 001 eqs. (38)-(43); spec cartpole.md §3.5), in the
+Projection (L.-X. Wang; paper 001 eqs. (38)-(43); spec cartpole.md §3.5), in the
 discrete form used for every reference number of the spec: after each explicit
 Euler step, rows with a floor ``delta`` are clipped element-wise to ``>= delta``
 and a row whose norm exceeds its radius ``N`` is rescaled back to norm ``N``

@@ -2,7 +2,7 @@
 
 A rule base that contains every combination of one set per input (the "grid"),
 with singleton fuzzifier, product inference and centre-average defuzzification,
-has the fuzzy basis functions (seed 001 eq. (6)-(8), spec cartpole.md §3.1)
+has the fuzzy basis functions (paper 001 eq. (6)-(8), spec cartpole.md §3.1)
 
     xi_l(x) = prod_i mu_{i,k_i(l)}(x_i) / sum_l' prod_i mu_{i,k_i(l')}(x_i).
 
@@ -30,7 +30,7 @@ from .membership import MembershipFunction
 # NaN, and changes no sum above 1e-284 (it is far below their last bit).
 _TINY = 1e-300
 
-#: The most rules of a grid: the seeds' largest is 7^4 = 2401 (seed 000). A grid costs
+#: The most rules of a grid: the papers' largest is 7^4 = 2401 (paper 000). A grid costs
 #: memory and time per rule and step, times the batch of a sweep; beyond this a typo
 #: (``sets: 1.0e12``) would exhaust the memory instead of being an error.
 MAX_RULES = 20_000
@@ -46,7 +46,7 @@ class FuzzyBasis:
     input_ranges:
         Optional ``(low, high)`` per input (or ``None`` for no clipping). Inputs
         are clipped to their range first, so that the outer sets act as shoulders
-        (spec cartpole.md §5: seed 000 clips to [-3, 3]).
+        (spec cartpole.md §5: paper 000 clips to [-3, 3]).
     """
 
     def __init__(

@@ -12,7 +12,7 @@ sigmoid         center, slope (-slope)           exp(-log(1 + exp(w))) = 1 / (1 
 
 That lets :class:`fuzzy_sm.fuzzy.FuzzyBasis` evaluate every set of every input
 with one affine step and one call per family. The logistic is written with
-``logaddexp``, which never overflows (seed 001's shoulders see arguments of
+``logaddexp``, which never overflows (paper 001's shoulders see arguments of
 hundreds when a state runs away) and keeps full relative accuracy in its tails.
 """
 
@@ -48,8 +48,8 @@ class MembershipFunction:
 class Gaussian(MembershipFunction):
     """``exp(-((z - center) / sigma)**2 / 2)``.
 
-    Seed 001's NM..PM sets ``exp(-(z - c)**2)`` are ``sigma = 1/sqrt(2)``
-    (spec cartpole.md §4, ambiguity A4); seed 002 uses this form directly.
+    Paper 001's NM..PM sets ``exp(-(z - c)**2)`` are ``sigma = 1/sqrt(2)``
+    (spec cartpole.md §4, ambiguity A4); paper 002 uses this form directly.
     """
 
     center: float
@@ -71,7 +71,7 @@ class Gaussian(MembershipFunction):
 
 @dataclass(frozen=True)
 class Triangular(MembershipFunction):
-    """``max(0, 1 - |z - center| / half_width)``: seed 000's seven sets (spec §5)."""
+    """``max(0, 1 - |z - center| / half_width)``: paper 000's seven sets (spec §5)."""
 
     center: float
     half_width: float
@@ -94,7 +94,7 @@ class Triangular(MembershipFunction):
 class Sigmoid(MembershipFunction):
     """Logistic shoulder ``1 / (1 + exp(-slope (z - center)))``.
 
-    Seed 001's NB is ``slope = -5, center = -2`` and PB ``slope = 5, center = 2``.
+    Paper 001's NB is ``slope = -5, center = -2`` and PB ``slope = 5, center = 2``.
     """
 
     center: float

@@ -1,4 +1,4 @@
-"""TSK elliptic type-2 fuzzy brain-imitated neural network (TET2FNN) of seed 003.
+"""TSK elliptic type-2 fuzzy brain-imitated neural network (TET2FNN) of paper 003.
 
 Spec double_pendulum.md §4. Shapes are explicit: ``n_p`` inputs, ``n_q`` sets per
 input, ``n_k`` outputs; one forward pass and one gradient cost O(n_k n_p n_q). The

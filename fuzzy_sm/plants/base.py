@@ -116,7 +116,7 @@ class Plant(ABC):
 
     def passive_force(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray | None:
         """Generalized force of the plant's own joint effects that MJCF cannot express
-        (seed 002's configuration-dependent friction), ``(..., nv)``; ``None`` if none.
+        (paper 002's configuration-dependent friction), ``(..., nv)``; ``None`` if none.
 
         The closed loop writes it into ``data.qfrc_applied`` every physics step: it is
         part of the plant, not a disturbance.

@@ -1,10 +1,10 @@
-"""Cart-pole of seeds 001 and 000: spec cartpole.md §1 (equations) and §2 (MJCF).
+"""Cart-pole of papers 001 and 000: spec cartpole.md §1 (equations) and §2 (MJCF).
 
 Paper state ``x = (x1, x2, x3, x4) = (theta, theta_dot, x, x_dot)``: pole angle from
 the upward vertical (positive = leaning toward -x), its rate, cart position and
 velocity. MuJoCo's coordinates are ``q = (x, theta)`` (slider, then hinge).
 
-SIMO form (seed 001 eq. (62), spec §1.2)::
+SIMO form (paper 001 eq. (62), spec §1.2)::
 
     x2' = f1(x) + b1(x) u + d1        x4' = f2(x) + b2(x) u + d2
 
@@ -205,7 +205,7 @@ class CartPole(Plant):
         return stack_last(self.gear * unstack(u)[0], 0.0)
 
     def paper_qacc(self, qpos, qvel, u):
-        """Seed 001 eq. (62) (``f + b u``, spec §1.2), in MuJoCo's order ``(x'', theta'')``."""
+        """Paper 001 eq. (62) (``f + b u``, spec §1.2), in MuJoCo's order ``(x'', theta'')``."""
         f, b = self.control_affine(self.observe(qpos, qvel))
         return self.disturbance_to_qacc(f + b * np.asarray(u, dtype=float)[..., :1])
 

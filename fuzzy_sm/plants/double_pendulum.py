@@ -1,4 +1,4 @@
-"""Double inverted pendulum on a cart of seed 003: spec double_pendulum.md §1 (equations), §2 (MJCF).
+"""Double inverted pendulum on a cart of paper 003: spec double_pendulum.md §1 (equations), §2 (MJCF).
 
 Paper state ``x = (x1, ..., x6)``: pole 1's angle from the upward vertical and its
 rate, pole 2's *absolute* angle and its rate, the cart position and velocity.
@@ -141,7 +141,7 @@ class DoublePendulumCart(Plant):
     def control_affine(self, x):
         """``(f, b)``, each ``(..., 3)`` ordered (pole 1, pole 2, cart): ``x2' = f1 + b1 u``, ...
 
-        Seed 003 eq. (13) with the minus signs the OCR lost restored (spec §1.2).
+        Paper 003 eq. (13) with the minus signs the OCR lost restored (spec §1.2).
         """
         x1, x2, x3, x4, _, _ = unstack(x)
         mc, m1, m2, l1, l2, g = self.cart_mass, self.m1, self.m2, self.l1, self.l2, self.gravity

@@ -1,11 +1,11 @@
-"""Two-link planar arm of seed 002: spec arm_and_continuum.md §1 (equations), §2 (MJCF).
+"""Two-link planar arm of paper 002: spec arm_and_continuum.md §1 (equations), §2 (MJCF).
 
 Paper coordinates ``x = (x1, x2)``: link 1's angle from the horizontal
 (counter-clockwise positive) and link 2's angle relative to link 1; MuJoCo's
 ``qpos`` is the same. The state here is ``(x1, x2, x1_dot, x2_dot)``.
 
 Point masses ``m1`` at the elbow and ``m2`` at the tip on massless links of lengths
-``l1, l2``, in a vertical plane. Seed 002's equation (1) and Appendix A::
+``l1, l2``, in a vertical plane. Paper 002's equation (1) and Appendix A::
 
     M(x) x'' + C(x, x') x' + G(x) + F_d(x) x' + F_s(x') + T_d = tau
 
@@ -20,7 +20,7 @@ The Lagrangian form here adds the rotational inertias ``I1, I2`` of the two link
 bodies (MuJoCo needs them positive; 1e-12 in the bundled model) to ``M``, so it
 equals MuJoCo to rounding; Appendix A is its ``I = 0`` case (``paper_qacc``).
 
-The friction coefficients are seed 002's, stored in the MJCF as ``<custom>``
+The friction coefficients are paper 002's, stored in the MJCF as ``<custom>``
 numerics (``viscous_friction``, ``coulomb_friction``) so that every number of the
 plant lives in the model file. MJCF has no joint friction of this form, so the
 closed loop applies ``-(F_d x' + F_s)`` through ``qfrc_applied`` (the plant's own
@@ -73,7 +73,7 @@ def _set_length(link: str):
 
 
 class TwoLinkArm(Plant):
-    """Analytic two-link planar arm with seed 002's friction (spec arm §1.2-§1.3)."""
+    """Analytic two-link planar arm with paper 002's friction (spec arm §1.2-§1.3)."""
 
     model_name = "two_link_arm"
     state_names = ("x1", "x2", "x1_dot", "x2_dot")
@@ -133,7 +133,7 @@ class TwoLinkArm(Plant):
         require(np.allclose(model.body_pos[link2], (l1, 0, 0)), "link 2 must start at link 1's mass (l1 0 0)")
         for name, values in (("damping", model.dof_damping), ("armature", model.dof_armature),
                              ("frictionloss", model.dof_frictionloss), ("stiffness", model.jnt_stiffness)):
-            require(not np.any(values), f"joint {name} must be 0 (seed 002's friction is applied by the plant)")
+            require(not np.any(values), f"joint {name} must be 0 (paper 002's friction is applied by the plant)")
         require(np.allclose(model.opt.gravity[:2], 0) and model.opt.gravity[2] < 0, "gravity must point along -z")
         require(model.nu == 2 and list(model.actuator_trnid[:, 0]) == [j1, j2]
                 and np.all(model.actuator_gainprm[:, 0] == 1.0) and not model.actuator_ctrllimited.any(),
@@ -181,7 +181,7 @@ class TwoLinkArm(Plant):
         return stack_last(-2 * h * v1 * v2 - h * v2 * v2, h * v1 * v1) + self.gravity_force(qpos)
 
     def friction_force(self, qpos, qvel):
-        """``F_d(x) x' + F_s(x')`` of seed 002 (it opposes motion: the plant applies its negative)."""
+        """``F_d(x) x' + F_s(x')`` of paper 002 (it opposes motion: the plant applies its negative)."""
         x1, x2 = unstack(qpos)
         v1, v2 = unstack(qvel)
         kv, kc = self.viscous, self.coulomb  # (2,), or (batch, 2) in a sweep
@@ -197,7 +197,7 @@ class TwoLinkArm(Plant):
         return self.gear * np.asarray(u, dtype=float)
 
     def paper_qacc(self, qpos, qvel, u):
-        """Seed 002 eq. (1) with Appendix A (point masses, I = 0), friction included, T_d = 0."""
+        """Paper 002 eq. (1) with Appendix A (point masses, I = 0), friction included, T_d = 0."""
         rhs = self.actuator_force(u) - self.bias_force(qpos, qvel) - self.friction_force(qpos, qvel)
         return np.linalg.solve(self.mass_matrix(qpos, inertia=False), rhs[..., None])[..., 0]
 

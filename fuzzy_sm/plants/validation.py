@@ -7,7 +7,7 @@ Each check reports its worst error over all samples, measured as
 for large ones (accelerations of a light link reach 1e3).
 
 * ``paper``: ``qacc`` after ``mj_forward`` vs the paper's printed equations
-  (``f + b u`` of the SIMO papers, Appendix A of seed 002), where the plant has them;
+  (``f + b u`` of the SIMO papers, Appendix A of paper 002), where the plant has them;
 * ``lagrange``: vs ``M(q)^-1 (B u - bias + passive)``;
 * ``mass``: ``mj_fullM`` vs ``M(q)``; ``bias``: ``qfrc_bias`` vs ``bias(q, qdot)``;
 * ``disturbance``: the papers' acceleration disturbance d written as body wrenches
@@ -15,7 +15,7 @@ for large ones (accelerations of a light link reach 1e3).
 * ``applyft``: the generalized force of those wrenches, computed independently by
   ``mj_applyFT``, equals ``tau = M(q) delta``.
 
-The plant's passive joint forces (seed 002's friction) are applied through
+The plant's passive joint forces (paper 002's friction) are applied through
 ``qfrc_applied`` in every check, as in a simulation.
 """
 

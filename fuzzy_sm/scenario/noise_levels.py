@@ -59,7 +59,7 @@ _RMS_ACTIVE: set[Path] = set()
 def reference_rms(file: Path, spec: RmsOf, where: str, run: Callable | None = None) -> float:
     """``fraction * RMS`` of a logged signal over the whole run of another scenario.
 
-    Seed 004 sizes its noise load as 40 % of the input amplitude of the undisturbed
+    Paper 004 sizes its noise load as 40 % of the input amplitude of the undisturbed
     controller; the amplitude is measured here, never typed. Runs are cached per
     process (by file contents and signal). ``run(loaded)`` runs the named scenario
     (default: build and run it).

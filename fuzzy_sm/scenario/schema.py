@@ -83,7 +83,7 @@ class ClaimConfig(Strict):
 
     ``metric`` is a path into ``metrics.json`` (``outputs.x1.iae``, ``controller.transition_time``,
     ``control.tau1.isv``, ``status``). The paper's number times ``scale`` is in the
-    metric's SI unit (Table 1 of seed 002 prints IAE x 10^-2: ``value: 2.80, scale: 0.01``).
+    metric's SI unit (Table 1 of paper 002 prints IAE x 10^-2: ``value: 2.80, scale: 0.01``).
     A claim is either a value (reproduced within ``tolerance``, relative, or
     ``abs_tolerance``), a bound (``at_most`` / ``at_least``) or a status (``equals: ok``).
     """
@@ -145,7 +145,7 @@ class LimitConfig(Strict):
 
 
 class VariationConfig(Strict):
-    """A named plant parameter that changes during the run (seed 002's random masses)."""
+    """A named plant parameter that changes during the run (paper 002's random masses)."""
 
     signal_fields: ClassVar[tuple[str, ...]] = ("value",)
     parameter: str

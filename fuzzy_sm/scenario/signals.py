@@ -13,7 +13,7 @@ from ..sim.signals import RandomSteps, WhiteNoise
 
 
 class RandomStepsConfig(Strict):
-    """Uniform on [low, high), held for ``period`` seconds (seed 002's ``rand`` signals)."""
+    """Uniform on [low, high), held for ``period`` seconds (paper 002's ``rand`` signals)."""
 
     type: Literal["random_steps"]
     low: Number
@@ -28,7 +28,7 @@ class RandomStepsConfig(Strict):
 
 
 class RmsOf(Strict):
-    """The RMS of a logged signal of another scenario's run (seed 004: "40 % of the input amplitude")."""
+    """The RMS of a logged signal of another scenario's run (paper 004: "40 % of the input amplitude")."""
 
     scenario: str  # path, relative to this scenario file
     signal: str  # a column of its trajectory, e.g. tau1

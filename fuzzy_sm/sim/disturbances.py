@@ -6,8 +6,8 @@ steps, band-limited white noise):
 
 * :class:`AccelerationDisturbance`: the papers' ``d_i(x, t)``, added to the
   acceleration of the paper's i-th second-order coordinate;
-* :class:`JointTorque`: a generalized force on named joints (seed 002's ``T_d``,
-  seed 004's noise load);
+* :class:`JointTorque`: a generalized force on named joints (paper 002's ``T_d``,
+  paper 004's noise load);
 * :class:`BodyWrench`: a force and/or torque on a named body, optionally at a
   point of the body (``torque += (p - com) x F``) and in the body's frame: a push.
   An impulse is a body wrench of given ``integral F dt`` spread over a short window.

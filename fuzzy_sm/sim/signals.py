@@ -5,13 +5,13 @@ the time and the current state. Three kinds:
 
 * :class:`ExpressionSignal`: a safe expression of ``t`` and the state (``"0.0873*sin(t)"``);
 * :class:`RandomSteps`: piecewise constant, uniform on ``[low, high)``, redrawn
-  every ``period`` starting at the signal's first step (seed 002's random masses
+  every ``period`` starting at the signal's first step (paper 002's random masses
   and ``T_d``: MATLAB ``rand`` held over a resampling period);
 * :class:`WhiteNoise`: band-limited white noise in the sense of Simulink's block of
   that name: Gaussian samples held for ``sample_time``, of variance
   ``power / sample_time``, so that the two-sided power spectral density is ``power``
   at low frequency; with a ``bandwidth`` B the sample time is ``1/(2B)``
-  (seed 004's torque load). It can also be given by its ``std`` directly.
+  (paper 004's torque load). It can also be given by its ``std`` directly.
 
 Random signals draw from their own ``numpy.random.Generator``, spawned from the
 scenario seed (:class:`numpy.random.SeedSequence`): the same scenario and seed

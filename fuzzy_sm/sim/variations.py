@@ -1,6 +1,6 @@
 """Time-varying plant parameters: named parameters of the plant changed during a run.
 
-Seed 002 varies its link masses randomly at every resampling instant (spec arm
+Paper 002 varies its link masses randomly at every resampling instant (spec arm
 §1.3). A :class:`ParameterSchedule` evaluates one :mod:`signal <fuzzy_sm.sim.signals>`
 per varied parameter at every physics step and, when a value changes, writes it
 into the compiled ``MjModel`` (MuJoCo rebuilds the composite inertia from
