@@ -91,3 +91,21 @@ def test_compare_rejects_bad_input_before_running_anything(tmp_path, root):
     done = cli("compare", root / "scenarios" / "cartpole_hfsmc.yaml", bad, "--out", tmp_path / "out")
     assert done.returncode == 2 and done.stderr.startswith(f"{bad}: ")
     assert not (tmp_path / "out").exists()
+
+
+def test_version_names_the_package_and_mujoco():
+    import mujoco
+
+    from fuzzy_sm import __version__
+
+    done = cli("--version")
+    assert done.returncode == 0 and done.stdout.startswith(f"fuzzy-sm {__version__} (MuJoCo {mujoco.__version__}")
+
+
+def test_list_reads_the_registries_and_the_bundled_files(root):
+    done = cli("list")
+    assert done.returncode == 0, done.stderr
+    for name in ("cartpole_hfsmc", "two_link_arm", "afhtsmc", "joint_torque", "sine", "white_noise", "iae", "004"):
+        assert name in done.stdout, name
+    plugin = cli("list", "controllers", "--plugin", root / "docs" / "examples" / "my_controller.py")
+    assert "boundary_layer_smc" in plugin.stdout and "white_noise" not in plugin.stdout

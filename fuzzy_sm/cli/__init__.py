@@ -19,6 +19,7 @@ from ..errors import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, FuzzySmErro
 from .batches import command_reproduce, command_sweep
 from .checks import _probe_backend, command_doctor, command_validate
 from .common import metrics_table
+from .listing import KINDS, command_list, version_text
 from .runs import command_compare, command_run
 
 
@@ -31,6 +32,7 @@ class _ArgumentParser(argparse.ArgumentParser):
 
 def make_parser() -> argparse.ArgumentParser:
     parser = _ArgumentParser(prog="fuzzy-sm", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--version", action="version", version=argparse.SUPPRESS)
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_ArgumentParser)
     # Every command takes plugins: files or modules that register controllers, metrics, ... (fuzzy_sm.plugins).
     with_plugins = _ArgumentParser(add_help=False)
@@ -90,6 +92,10 @@ def make_parser() -> argparse.ArgumentParser:
     validate.add_argument("--seed", type=int, default=0)
     validate.set_defaults(handler=command_validate)
 
+    listing = commands.add_parser("list", help="the bundled scenarios, models, papers and the registered types")
+    listing.add_argument("kind", nargs="?", choices=KINDS, help="what to list (default: everything)")
+    listing.set_defaults(handler=command_list)
+
     doctor = commands.add_parser("doctor", help="MuJoCo version, working GL backends, ffmpeg")
     doctor.set_defaults(handler=command_doctor)
     return parser
@@ -97,6 +103,11 @@ def make_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; every failure ends as one line on stderr and its exit code (module docstring)."""
+    if argv is None:
+        argv = sys.argv[1:]
+    if list(argv)[:1] == ["--version"]:  # said before anything heavy is imported or any plugin loaded
+        print(version_text())
+        return 0
     args = make_parser().parse_args(argv)
     try:
         from ..plugins import load_all
@@ -114,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
-__all__ = ["_probe_backend", "command_compare", "command_doctor", "command_reproduce", "command_run", "command_sweep",
+__all__ = ["_probe_backend", "command_compare", "command_list", "command_doctor", "command_reproduce", "command_run", "command_sweep",
            "command_validate", "main", "make_parser", "metrics_table"]
 
 

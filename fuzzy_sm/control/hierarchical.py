@@ -329,5 +329,6 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
 # ``controller.type`` names of this module's controllers (fuzzy_sm.registry).
 CONTROLLERS.register("hsmc", HierarchicalSMC)
 CONTROLLERS.register("hfsmc", HierarchicalFuzzySMC)
-CONTROLLERS.register("afhsmc", HierarchicalFuzzySMC)
-CONTROLLERS.register("afhtsmc", HierarchicalFuzzySMC)
+CONTROLLERS.register("afhsmc", HierarchicalFuzzySMC, label="AFHSMC: adaptive fuzzy hierarchical SMC (paper 000)")
+CONTROLLERS.register("afhtsmc", HierarchicalFuzzySMC,
+                     label="AFHTSMC: adaptive fuzzy hierarchical terminal SMC (paper 000)")
