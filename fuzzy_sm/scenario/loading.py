@@ -105,29 +105,7 @@ def load_scenario(path: str | Path, seed: int | None = None) -> LoadedScenario:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as err:
         raise ScenarioError(path, "", f"not UTF-8 text (byte {err.start})") from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as err:
-        mark = getattr(err, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else "yaml"
-        reason = " ".join(str(getattr(err, "problem", None) or err).split())
-        raise ScenarioError(path, where, f"not valid YAML ({reason})") from None
-    except ValueError as err:  # PyYAML's own int(): more digits than Python converts (4300)
-        raise ScenarioError(path, "yaml", f"not a usable value: {' '.join(str(err).split())[:120]}") from None
-    except RecursionError:
-        raise ScenarioError(path, "yaml", "nested too deeply") from None
-    if not isinstance(data, dict):
-        raise ScenarioError(path, "", "expected a YAML mapping of scenario keys at the top level")
-    where = _unprintable_key(data)
-    if where is not None:
-        raise ScenarioError(path, where, "a key with an unprintable character (a newline, tab, NUL)")
-    if seed is not None:
-        data["seed"] = seed
-    try:
-        config = validate_scenario(data)
-    except ValidationError as err:
-        raise _validation_error(path, err) from None
-    return LoadedScenario(config, path, text)
+    return load_scenario_text(text, path, seed)
 
 
 def load_scenario_text(text: str, path: str | Path, seed: int | None = None) -> LoadedScenario:
@@ -139,7 +117,14 @@ def load_scenario_text(text: str, path: str | Path, seed: int | None = None) -> 
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:
-        raise ScenarioError(path, "yaml", f"not valid YAML ({' '.join(str(err).split())})") from None
+        mark = getattr(err, "problem_mark", None)
+        where = f"line {mark.line + 1}" if mark is not None else "yaml"
+        reason = " ".join(str(getattr(err, "problem", None) or err).split())
+        raise ScenarioError(path, where, f"not valid YAML ({reason})") from None
+    except ValueError as err:  # PyYAML's own int(): more digits than Python converts (4300)
+        raise ScenarioError(path, "yaml", f"not a usable value: {' '.join(str(err).split())[:120]}") from None
+    except RecursionError:
+        raise ScenarioError(path, "yaml", "nested too deeply") from None
     if not isinstance(data, dict):
         raise ScenarioError(path, "", "expected a YAML mapping of scenario keys at the top level")
     where = _unprintable_key(data)
