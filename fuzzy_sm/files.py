@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from .errors import MachineError
+from .errors import InputError, MachineError
 
 #: Prefix of every temporary file or folder of ours: what a folder check may remove as stale.
 PARTIAL_PREFIX = ".partial-"
@@ -78,15 +78,19 @@ def writable_folder(folder: Path) -> Path:
     """Create ``folder`` (and its parents) and prove it writable by writing a probe file.
 
     Checked before a simulation, so that a read-only disk, an existing file in the
-    way or a path under a file fails in a second, not after the whole run.
+    way or a path under a file fails in a second, not after the whole run: a
+    :class:`MachineError` naming the path, what failed and the OS's reason.
     """
     folder = Path(folder)
     try:
-        if folder.exists() and not folder.is_dir():
-            raise MachineError(f"{folder}: cannot write there: it is a file, not a folder")
         folder.mkdir(parents=True, exist_ok=True)
-        probe = partial_path(folder / "probe")
-        probe.write_bytes(b"")
+    except OSError as err:
+        raise MachineError.from_os_error(err, folder, "cannot create the folder") from None
+    except ValueError as err:  # a path no file system takes (an embedded NUL): bad input
+        raise InputError(f"{str(folder)!r}: not a usable folder name ({err})") from None
+    probe = folder / f"{PARTIAL_PREFIX}probe-{os.getpid()}"
+    try:
+        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644))
         probe.unlink()
     except OSError as err:
         raise MachineError.from_os_error(err, folder, "cannot write there") from None

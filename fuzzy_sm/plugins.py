@@ -43,7 +43,10 @@ def load_plugin(spec: str | Path) -> ModuleType:
     text = str(spec)
     path = Path(text)
     as_file = text.endswith(".py") or "/" in text or "\\" in text
-    key = str(path.resolve()) if as_file else text
+    try:
+        key = str(path.resolve()) if as_file else text
+    except (OSError, RuntimeError, ValueError) as err:  # a name too long, a symlink loop, a NUL
+        raise InputError(f"{text!r}: --plugin: cannot look up the file: {err}") from None
     if key in _loaded and _module_name(key, as_file) in sys.modules:
         return sys.modules[_module_name(key, as_file)]
     if as_file:

@@ -232,3 +232,10 @@ def test_a_300_s_run_needs_about_the_memory_of_a_30_s_run(tmp_path):
 def test_cli_prints_no_traceback_for_a_missing_scenario():
     done = cli("run", "no_such_scenario.yaml")
     assert done.returncode == 2 and "Traceback" not in done.stderr
+
+
+def test_a_path_no_file_system_takes_is_one_line(tmp_path, capsys):
+    scenario = variant(tmp_path, simulation={"duration": 0.05})
+    for args in (["--out", "a\x00b"], ["--plugin", "x\x00.py"]):
+        code, err = run_cli(capsys, "run", scenario, *args)
+        assert code == 2 and len(err) == 1 and "embedded null byte" in err[0], err

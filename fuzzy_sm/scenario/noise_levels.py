@@ -67,7 +67,7 @@ def reference_rms(file: Path, spec: RmsOf, where: str, run: Callable | None = No
     try:
         path = (file.parent / spec.scenario).resolve()
         found = path.is_file()
-    except (OSError, RuntimeError) as err:  # a name too long to look up, a symlink loop
+    except (OSError, RuntimeError, ValueError) as err:  # a name too long to look up, a symlink loop, a NUL
         reason = err.strerror if isinstance(err, OSError) and err.strerror else str(err)
         raise ScenarioError(file, f"{where}.scenario", f"cannot look up {_shown(spec.scenario)}: {reason}") from None
     if not found:

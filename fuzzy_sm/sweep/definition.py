@@ -60,6 +60,8 @@ def load_sweep_file(path: Path) -> tuple[str, SweepConfig, list]:
         scenarios = [load_scenario((path.parent / s).resolve()) for s in definition.scenarios]
     except ScenarioError as err:
         raise SweepError(f"{path}: scenarios: {err}") from None
+    except (OSError, RuntimeError, ValueError) as err:  # a name too long, a symlink loop, a NUL
+        raise SweepError(f"{path}: scenarios: cannot look up a scenario: {err}") from None
     config = SweepConfig(**definition.model_dump(exclude={"name", "description", "scenarios"}))
     return definition.name, config, scenarios
 

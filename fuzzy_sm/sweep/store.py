@@ -19,6 +19,7 @@ import threading
 from pathlib import Path
 
 from ..errors import MachineError
+from ..files import writable_folder
 
 
 class ResultStore:
@@ -135,24 +136,8 @@ def _ctrl_c_deferred():
             previous(*caught[0])  # the default handler raises KeyboardInterrupt
 
 
-def ensure_writable_folder(folder: Path) -> Path:
-    """Create ``folder`` and write and remove a probe file in it, before anything is simulated.
-
-    A read-only disk, a file in the way or a missing permission is a :class:`MachineError`
-    naming the path and the OS's reason.
-    """
-    folder = Path(folder)
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise MachineError.from_os_error(err, folder, "cannot create the folder") from None
-    probe = folder / f".fuzzy-sm-probe-{os.getpid()}"
-    try:
-        os.close(os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644))
-        probe.unlink()
-    except OSError as err:
-        raise MachineError.from_os_error(err, folder, "cannot write there") from None
-    return folder
+#: Create a folder and prove it writable before anything is simulated (one check for runs, sweeps, comparisons).
+ensure_writable_folder = writable_folder
 
 
 def _read_json(path: Path) -> dict:
