@@ -266,6 +266,12 @@ class LogFile(_Reading):
             raise ValueError(f"{self.npz.name}: {group} is not a C-order float64 array of {self._n} rows")
         return _Closing(member, archive)
 
+    def verify(self) -> None:
+        """Read every array to its end, so that a zip member's CRC is checked (raises when the file is not whole)."""
+        for group in GROUPS[1:]:
+            for _ in self._blocks(group, 1 << 16):
+                pass
+
     def to_memory(self) -> Log:
         return Log(self.t, *(getattr(self, g) for g in GROUPS[1:]), *self.layout.names_of().values())
 

@@ -130,9 +130,7 @@ def finished(setup: Setup, out_dir: Path, video: bool, seed: int | None = None) 
     try:
         metrics = json.loads((out_dir / "metrics.json").read_text())
         log = LogFile.open(out_dir / "log.npz")
-        for group in ("x", "reference", "u", "disturbance", "signals", "qpos"):
-            for _ in log._blocks(group, 1 << 16):  # reading to the end checks every member's CRC
-                pass
+        log.verify()
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, zlib.error):
         return None
     if not isinstance(metrics, dict) or metrics.get("status") != recorded.get("status"):
