@@ -121,23 +121,16 @@ def _get(tree, path):
     return tree
 
 
+#: The kinds of mutation whose value is drawn from a pool as it stands.
+_POOLS = {"retype": RETYPES, "extreme": EXTREMES, "non_finite": NON_FINITE, "size": SIZES,
+          "long_string": LONG_STRINGS, "deep_expression": DEEP_EXPRESSIONS, "malicious": MALICIOUS}
+
+
 def _value_for(rng: random.Random, old) -> tuple[str, object]:
     kind = rng.choice(["retype", "extreme", "non_finite", "size", "long_string", "deep_expression",
                        "malicious", "unicode", "grow_list", "empty", "nested"])
-    if kind == "retype":
-        return kind, copy.deepcopy(rng.choice(RETYPES))
-    if kind == "extreme":
-        return kind, rng.choice(EXTREMES)
-    if kind == "non_finite":
-        return kind, rng.choice(NON_FINITE)
-    if kind == "size":
-        return kind, rng.choice(SIZES)
-    if kind == "long_string":
-        return kind, rng.choice(LONG_STRINGS)
-    if kind == "deep_expression":
-        return kind, rng.choice(DEEP_EXPRESSIONS)
-    if kind == "malicious":
-        return kind, rng.choice(MALICIOUS)
+    if kind in _POOLS:
+        return kind, copy.deepcopy(rng.choice(_POOLS[kind]))
     if kind == "unicode":
         return kind, rng.choice(UNICODE) + (old if isinstance(old, str) else "")
     if kind == "grow_list":

@@ -15,11 +15,12 @@ from fuzzy_sm.scenario import ScenarioError, build, load_scenario
 EXAMPLE = ROOT / "docs" / "examples"
 
 
-def short_example(tmp_path, duration=0.3):
-    data = yaml.safe_load((EXAMPLE / "my_controller.yaml").read_text())
+def short_example(tmp_path, duration=0.3, example="my_controller"):
+    """A copy of ``docs/examples/<example>.yaml`` cut to ``duration`` seconds, without plots or video."""
+    data = yaml.safe_load((EXAMPLE / f"{example}.yaml").read_text())
     data["simulation"]["duration"] = duration
     data["outputs"] = {"plot": False, "video": {"enabled": False}}
-    path = tmp_path / "my_controller.yaml"
+    path = tmp_path / f"{example}.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
 
@@ -146,12 +147,7 @@ def test_a_user_plant_class_realises_models_of_its_name(tmp_path, clean_registri
 
 
 def short_disturbance_example(tmp_path, duration=0.3):
-    data = yaml.safe_load((EXAMPLE / "my_disturbance.yaml").read_text())
-    data["simulation"]["duration"] = duration
-    data["outputs"] = {"plot": False, "video": {"enabled": False}}
-    path = tmp_path / "my_disturbance.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+    return short_example(tmp_path, duration, example="my_disturbance")
 
 
 def test_a_user_disturbance_kind_runs_from_the_cli_with_a_plugin_file(tmp_path):
