@@ -1,13 +1,12 @@
 """Performance metrics of a run, computed from the control-rate log.
 
-Integrals use the trapezoidal rule over the logged samples. Per tracked output,
-with the tracking error ``e = x - r``:
+Integrals use the trapezoidal rule over the logged samples (docs/metrics.md §1).
+Per tracked output, with the tracking error ``e = x - r``:
 
 * ``iae = int |e| dt``, ``itae = int t |e| dt``, ``ise = int e^2 dt``,
   ``rmse = sqrt(mean(e^2))`` (over the samples);
-* ``settling_time``: the last time ``|e|`` exceeds the band (spec cartpole.md §7,
-  "ts(|z| < tol)"); ``0`` if it never does, ``None`` if it still does at the
-  last sample (not settled);
+* ``settling_time``: the last time ``|e|`` exceeds the band (docs/metrics.md §2);
+  ``0`` if it never does, ``None`` if it still does at the last sample (not settled);
 * ``overshoot``: how far the error goes past zero on the opposite side of its
   initial value, in % of ``|e(0)|``. For a set-point step this is the classical
   overshoot; ``None`` when ``e(0) = 0``;

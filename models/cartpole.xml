@@ -1,7 +1,7 @@
 <!--
-  Cart-pole of seeds 001 (HFSMC) and 000 (AFHTSMC): spec cartpole.md §2.1.
+  Cart-pole of papers 001 (HFSMC) and 000 (AFHTSMC): docs/models/cartpole.md §4.
 
-  The dynamic part is exactly the spec's model: a slider along +x carrying the
+  The dynamic part is exactly the model of docs/models/cartpole.md §2: a slider along +x carrying the
   cart, a hinge about -y carrying a uniform pole of half-length l (centre of
   mass at z = l, inertia m_p l^2 / 3 about it), no damping, armature, friction,
   limits or contacts. Every visual geom is massless and non-colliding, so the
@@ -10,7 +10,7 @@
   The analytic plant (fuzzy_sm/plants/cartpole.py) reads m_c, m_p, l, the pole
   inertia and g from this file once compiled: edit the numbers here, not there.
   Hinge axis 0 -1 0: positive theta leans the pole toward -x (the papers' sign
-  convention, spec §1.1); with 0 1 0 the signs of b1 and f2 flip.
+  convention, docs/models/cartpole.md §1); with 0 1 0 the signs of b1 and f2 flip.
 -->
 <mujoco model="cartpole">
   <compiler angle="radian" inertiafromgeom="false" autolimits="true"/>

@@ -1,11 +1,11 @@
 <!--
-  Double inverted pendulum on a cart of seed 003: spec double_pendulum.md §2.1.
+  Double inverted pendulum on a cart of paper 003: docs/models/double_pendulum.md §4.
 
-  The dynamic part is exactly the spec's model: a cart on a slider along +x, two
+  The dynamic part is exactly the model of docs/models/double_pendulum.md §2: a cart on a slider along +x, two
   hinges about +y (positive angles tilt toward +x), and two point masses on
   massless rods: each pole body's frame sits at its hinge and its <inertial> at
   its tip. MuJoCo needs a positive rotational inertia; 1e-9 keeps the printed
-  point-mass equations within 1.4e-7 of MuJoCo, and the analytic Lagrangian reads
+  point-mass equations within 1e-5 of MuJoCo (docs/models/double_pendulum.md §7), and the analytic Lagrangian reads
   it from here, so it matches to rounding. No damping, armature, friction, limits
   or contacts. Every visual geom is massless and non-colliding.
 

@@ -1,5 +1,5 @@
 <!--
-  Two-link planar arm of seed 002: spec arm_and_continuum.md §2.1.
+  Two-link planar arm of paper 002: docs/models/two_link_arm.md §4.
 
   The arm moves in the world x-z plane under gravity -z. Both hinges turn about
   0 -1 0, so a positive angle turns +x toward +z (counter-clockwise, lifting);
@@ -7,7 +7,7 @@
   massless with a point mass at its far end: link1's <inertial> at (l1, 0, 0),
   link2 (starting at link 1's mass) with its <inertial> at (l2, 0, 0). MuJoCo needs
   positive inertias: 1e-12 changes M by about 2e-12. No damping, armature, limits
-  or contacts; seed 002's friction F_d(x) x' + F_s sgn(x') is not expressible in
+  or contacts; paper 002's friction F_d(x) x' + F_s sgn(x') is not expressible in
   MJCF, so its coefficients are stored below as <numeric> data and the plant
   applies it through qfrc_applied (fuzzy_sm/plants/two_link_arm.py).
   Every visual geom is massless and non-colliding.
@@ -19,7 +19,7 @@
   </option>
 
   <custom>
-    <!-- seed 002 §4: F_d(x) = diag(5 cos x1, 3 cos x2) [N m s/rad], F_s = (1.8, 1.2) sgn(x') [N m] -->
+    <!-- paper 002 §4: F_d(x) = diag(5 cos x1, 3 cos x2) [N m s/rad], F_s = (1.8, 1.2) sgn(x') [N m] -->
     <numeric name="viscous_friction" data="5 3"/>
     <numeric name="coulomb_friction" data="1.8 1.2"/>
   </custom>

@@ -1,4 +1,4 @@
-"""The two-link arm equals paper 002's Appendix A in MuJoCo (spec arm_and_continuum.md §1, §2, §7)."""
+"""The two-link arm equals paper 002's Appendix A in MuJoCo (docs/models/two_link_arm.md §2-§7)."""
 
 import mujoco
 import numpy as np
@@ -32,7 +32,7 @@ def test_parameters_come_from_the_model(arm):
 
 
 def test_mass_matrix_bias_and_qacc_with_random_masses(arm):
-    # T-A1, T-A2, T-A3: mj_fullM = M, qfrc_bias = C x' + G, qacc with motors, friction and couples
+    # docs/models/two_link_arm.md §7: mj_fullM = M, qfrc_bias = C x' + G, qacc with motors, friction and couples
     model, _ = arm
     rng = np.random.default_rng(0)
     data = mujoco.MjData(model)
@@ -50,12 +50,12 @@ def test_mass_matrix_bias_and_qacc_with_random_masses(arm):
         mujoco.mj_fullM(model, data, full)
         appendix_M = plant.mass_matrix(qpos, inertia=False)
         worst["mass"] = max(worst["mass"], np.abs(full - appendix_M).max())
-        coriolis = plant.coriolis_matrix(qpos, qvel) @ qvel  # compare C x', never C itself (spec §1.2)
+        coriolis = plant.coriolis_matrix(qpos, qvel) @ qvel  # compare C x', never C itself (docs/models/two_link_arm.md §2)
         worst["bias"] = max(worst["bias"], np.abs(data.qfrc_bias - coriolis - plant.gravity_force(qpos)).max())
         printed = np.linalg.solve(appendix_M, tau - coriolis - plant.gravity_force(qpos)
                                   - plant.friction_force(qpos, qvel) + load_torque)
         worst["qacc"] = max(worst["qacc"], (np.abs(data.qacc - printed) / np.maximum(1, np.abs(printed))).max())
-    assert worst["mass"] < 1e-10  # spec: 2.0e-12 with inertia 1e-12
+    assert worst["mass"] < 1e-10  # the links' inertia 1e-12 adds 2e-12 to M11
     assert worst["bias"] < 1e-10
     assert worst["qacc"] < 1e-9  # relative
 
@@ -66,8 +66,8 @@ def test_validate_checks_pass(arm):
         assert check.passed, check
 
 
-def test_load_torque_couples_match_the_spec_and_mj_applyft(arm):
-    # T-A4: Q = [0, -T_d2] as a couple -T_d2 a on link2 and +T_d2 a on link1, a = (0, -1, 0)
+def test_load_torque_couples_match_the_layout_and_mj_applyft(arm):
+    # docs/models/two_link_arm.md §5: Q = [0, -T_d2] as a couple -T_d2 a on link2 and +T_d2 a on link1, a = (0, -1, 0)
     model, _ = arm
     data = mujoco.MjData(model)
     data.qpos[:] = [0.4, -0.9]
@@ -89,7 +89,7 @@ def test_friction_opposes_motion(arm):
 
 
 def test_two_seconds_open_loop_mujoco_equals_analytic_rk4(arm):
-    # T-A5 (2 s here, and driven): MuJoCo RK4 vs the analytic RK4 from 15 degrees, without friction
+    # docs/models/two_link_arm.md §7 (2 s, driven): MuJoCo RK4 vs the analytic RK4 from 15 degrees, without friction
     model, _ = arm
     for name in ("viscous_friction", "coulomb_friction"):
         model.numeric(name).data[:] = 0.0

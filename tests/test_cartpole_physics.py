@@ -1,4 +1,4 @@
-"""The analytic cart-pole equals MuJoCo (spec cartpole.md §1-§2, tests §9.1-§9.4)."""
+"""The analytic cart-pole equals MuJoCo (docs/models/cartpole.md §2-§7)."""
 
 import mujoco
 import numpy as np
@@ -8,7 +8,7 @@ from fuzzy_sm.plants import CartPole, ModelStructureError, apply_parameters, loa
 from fuzzy_sm.plants.validation import cross_check, random_states
 from fuzzy_sm.plants.wrenches import WrenchMap
 
-# (m_c, m_p, l, g): spec §2.2's three parameter sets, applied to the compiled model.
+# (m_c, m_p, l, g): the three parameter sets of docs/models/cartpole.md §7, applied to the compiled model.
 PARAMETER_SETS = [(1.0, 0.05, 0.5, 9.8), (1.0, 0.05, 0.5, 9.806), (1.3, 0.4, 0.7, 9.81)]
 SAMPLES = 2000
 
@@ -63,7 +63,7 @@ def test_mujoco_qacc_equals_printed_formulas_of_seed_001(params):
 
 
 def test_paper_000_printed_f1_differs_only_by_its_centripetal_typo():
-    # Paper 000 (36) prints m_p L (full length) where the derivation has m_p L/2 (spec §1.2, A11).
+    # Paper 000 (36) prints m_p L (full length) where the derivation has m_p L/2 (docs/models/cartpole.md §8.2).
     _, plant = cartpole(1.0, 0.05, 0.5, 9.806)
     x = np.random.default_rng(3).uniform(-1, 1, (100, 4))
     f, _ = plant.control_affine(x)
@@ -107,7 +107,7 @@ def test_acceleration_disturbance_uses_cart_force_and_pole_torque_only():
     tau = plant.mass_matrix(np.array([0.0, 0.3])) @ plant.disturbance_to_qacc(np.array([2.0, -1.0]))
     wrenches = WrenchMap(model).wrenches(tau)
     cart, pole = model.body("cart").id, model.body("pole").id
-    # spec §2.3: xfrc[cart] = [tau_x, 0, 0, 0, 0, 0], xfrc[pole] = [0, 0, 0, 0, -tau_theta, 0]
+    # docs/models/cartpole.md §5: xfrc[cart] = [tau_x, 0, 0, 0, 0, 0], xfrc[pole] = [0, 0, 0, 0, -tau_theta, 0]
     np.testing.assert_allclose(wrenches[cart], [tau[0], 0, 0, 0, 0, 0], atol=1e-15)
     np.testing.assert_allclose(wrenches[pole], [0, 0, 0, 0, -tau[1], 0], atol=1e-15)
     assert not wrenches[0].any()

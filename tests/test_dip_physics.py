@@ -1,4 +1,4 @@
-"""The double inverted pendulum on a cart equals its analytic models (spec double_pendulum.md §1, §2, §7)."""
+"""The double inverted pendulum on a cart equals its analytic models (docs/models/double_pendulum.md §2-§7)."""
 
 import mujoco
 import numpy as np
@@ -40,7 +40,7 @@ def test_printed_tension_form_equals_the_lagrangian(params):
 def test_mujoco_equals_the_analytic_models(params):
     model, plant = dip(params)
     checks = {c.key: c for c in cross_check(model, plant, samples=2000, seed=3)}
-    assert checks["paper"].worst <= 1e-5  # the printed point masses vs tip inertia 1e-9 (spec §2.1)
+    assert checks["paper"].worst <= 1e-5  # the printed point masses vs tip inertia 1e-9 (docs/models/double_pendulum.md §4)
     for key in ("lagrange", "mass", "bias", "disturbance", "applyft"):
         assert checks[key].worst <= 1e-10, checks[key]
 
@@ -71,12 +71,12 @@ def test_state_mapping_uses_the_relative_second_hinge():
     np.testing.assert_allclose(tip[[0, 2]], [0.5 + np.sin(0.3) + np.sin(-0.2), np.cos(0.3) + np.cos(-0.2)], atol=1e-12)
 
 
-def test_disturbance_wrenches_follow_the_spec_layout():
+def test_disturbance_wrenches_follow_the_documented_layout():
     model, plant = dip(PARAMETER_SETS[0])
     tau = np.array([0.7, -1.3, 0.4])
     wrenches = WrenchMap(model).wrenches(tau)
     cart, pole1, pole2 = (model.body(n).id for n in ("cart", "pole1", "pole2"))
-    # spec §2.3: cart [tau_c, 0...], pole2 a y-torque tau_2, pole1 a y-torque tau_1 - tau_2
+    # docs/models/double_pendulum.md §5: cart [tau_c, 0...], pole2 a y-torque tau_2, pole1 a y-torque tau_1 - tau_2
     np.testing.assert_allclose(wrenches[cart], [0.7, 0, 0, 0, 0, 0], atol=1e-15)
     np.testing.assert_allclose(wrenches[pole2], [0, 0, 0, 0, 0.4, 0], atol=1e-15)
     np.testing.assert_allclose(wrenches[pole1], [0, 0, 0, 0, -1.7, 0], atol=1e-15)
@@ -109,7 +109,7 @@ def mujoco_trajectory(model, plant, x0, u_of_t, dt, steps):
 
 
 def test_two_seconds_open_loop_mujoco_equals_analytic_rk4():
-    # spec §2.2: a chaotic trajectory; MuJoCo and an RK4 of the model stay within 4.2e-7
+    # docs/models/double_pendulum.md §7: a chaotic trajectory; MuJoCo and an RK4 of the model stay together
     model, plant = dip(PARAMETER_SETS[0])
     x0, u = (0.2, 0, -0.1, 0, 0, 0), (lambda t: 5 * np.sin(3 * t))
     analytic = rk4_trajectory(plant, x0, u, 1e-3, 2000)

@@ -1,14 +1,14 @@
-"""Cart-pole of papers 001 and 000: spec cartpole.md §1 (equations) and §2 (MJCF).
+"""Cart-pole of papers 001 and 000: docs/models/cartpole.md §2 (equations) and §4 (MJCF).
 
 Paper state ``x = (x1, x2, x3, x4) = (theta, theta_dot, x, x_dot)``: pole angle from
 the upward vertical (positive = leaning toward -x), its rate, cart position and
 velocity. MuJoCo's coordinates are ``q = (x, theta)`` (slider, then hinge).
 
-SIMO form (paper 001 eq. (62), spec §1.2)::
+SIMO form (paper 001 eq. (62), docs/models/cartpole.md §2)::
 
     x2' = f1(x) + b1(x) u + d1        x4' = f2(x) + b2(x) u + d2
 
-The spec writes it for a uniform pole (inertia ``m_p l^2 / 3`` about its centre of
+Paper 001 prints it for a uniform pole (inertia ``m_p l^2 / 3`` about its centre of
 mass). The functions below are the same Lagrangian with the pole inertia ``J``
 read from the model, ``J_h = J + m_p l^2`` about the hinge and
 ``det = m_t J_h - (m_p l cos x1)^2``; with ``J = m_p l^2 / 3`` they reduce
@@ -65,7 +65,7 @@ def _set_gravity(model: mujoco.MjModel, g: float) -> None:
 
 
 class CartPole(Plant):
-    """Analytic cart-pole (spec cartpole.md §1.2), parameters from the compiled model."""
+    """Analytic cart-pole (docs/models/cartpole.md §2), parameters from the compiled model."""
 
     model_name = "cartpole"
     state_names = ("x1", "x2", "x3", "x4")
@@ -83,7 +83,7 @@ class CartPole(Plant):
     disturbance_names = ("d1", "d2")
     #: Subsystems (position index, velocity index) in x: the pole first, then the cart.
     subsystems = ((0, 1), (2, 3))
-    # Spec §2.2: x in [-2, 2], theta in [-pi, pi], qvel in [-5, 5], ctrl in [-50, 50], d in [-20, 20].
+    # docs/models/cartpole.md §7: x in [-2, 2], theta in [-pi, pi], qvel in [-5, 5], ctrl in [-50, 50], d in [-20, 20].
     validation_ranges = {"qpos": [(-2.0, 2.0), (-np.pi, np.pi)], "qvel": 5.0, "ctrl": 50.0, "disturbance": 20.0}
     parameters = {
         "cart_mass": Parameter(
@@ -138,7 +138,7 @@ class CartPole(Plant):
         for body in (cart, pole):
             require(np.allclose(model.body_quat[body], (1, 0, 0, 0)), "cart and pole bodies must not be rotated")
         require(np.allclose(model.jnt_axis[slider], _SLIDE_AXIS), "slider axis must be 1 0 0")
-        require(np.allclose(model.jnt_axis[hinge], _HINGE_AXIS), "hinge axis must be 0 -1 0 (positive angle leans toward -x, spec §2.1)")
+        require(np.allclose(model.jnt_axis[hinge], _HINGE_AXIS), "hinge axis must be 0 -1 0 (positive angle leans toward -x, docs/models/cartpole.md §4)")
         require(np.allclose(model.jnt_pos[hinge], 0), "the hinge must sit at the pole body's origin")
         com = model.body_ipos[pole]
         require(np.allclose(com[:2], 0) and com[2] > 0, "the pole's centre of mass must lie on its +z axis above the hinge")
@@ -205,12 +205,12 @@ class CartPole(Plant):
         return stack_last(self.gear * unstack(u)[0], 0.0)
 
     def paper_qacc(self, qpos, qvel, u):
-        """Paper 001 eq. (62) (``f + b u``, spec §1.2), in MuJoCo's order ``(x'', theta'')``."""
+        """Paper 001 eq. (62) (``f + b u``, docs/models/cartpole.md §2), in MuJoCo's order ``(x'', theta'')``."""
         f, b = self.control_affine(self.observe(qpos, qvel))
         return self.disturbance_to_qacc(f + b * np.asarray(u, dtype=float)[..., :1])
 
     def disturbance_to_qacc(self, d):
-        # d1 adds to theta'' (MuJoCo's qacc[1]), d2 to x'' (qacc[0]): spec §2.3.
+        # d1 adds to theta'' (MuJoCo's qacc[1]), d2 to x'' (qacc[0]): docs/models/cartpole.md §5.
         return np.asarray(d, dtype=float)[..., ::-1]
 
 

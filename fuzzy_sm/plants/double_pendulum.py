@@ -1,18 +1,18 @@
-"""Double inverted pendulum on a cart of paper 003: spec double_pendulum.md §1 (equations), §2 (MJCF).
+"""Double inverted pendulum on a cart of paper 003: docs/models/double_pendulum.md §2 (equations), §4 (MJCF).
 
 Paper state ``x = (x1, ..., x6)``: pole 1's angle from the upward vertical and its
 rate, pole 2's *absolute* angle and its rate, the cart position and velocity.
 Positive angles tilt toward +x. MuJoCo's coordinates are
-``q = (cart, hinge1, hinge2)`` with a *relative* second hinge (§2.2)::
+``q = (cart, hinge1, hinge2)`` with a *relative* second hinge (§4)::
 
     qpos = (x5, x1, x3 - x1)        qvel = (x6, x2, x4 - x2)
 
 The plant is a cart carrying two point masses on massless rods. Two forms:
 
-* the printed tension form of the paper (§1.2): rod tensions ``tau_i = A_i1 + A_i2 u``
+* the printed tension form of the paper (§2.1): rod tensions ``tau_i = A_i1 + A_i2 u``
   and ``f_i, b_i`` of ``x2' = f1 + b1 u + d1``, ... (``control_affine``); it is
   the point-mass model exactly;
-* the Lagrangian ``M(q) q'' = r(q, q') + e3 u`` in absolute coordinates (§1.3),
+* the Lagrangian ``M(q) q'' = r(q, q') + e3 u`` in absolute coordinates (§2.2),
   here with the rotational inertias ``I1, I2`` of the two tip bodies read from the
   model: MuJoCo needs a positive inertia (1e-9 in the bundled model), and keeping
   it makes this form equal MuJoCo to rounding, while the printed point-mass form
@@ -75,7 +75,7 @@ class DoublePendulumCart(Plant):
     subsystems = ((0, 1), (2, 3), (4, 5))
     validation_ranges = {"qpos": [(-2.0, 2.0), (-np.pi, np.pi), (-np.pi, np.pi)], "qvel": 2 * np.pi,
                          "ctrl": 50.0, "disturbance": 20.0}
-    # The printed form is the point-mass model; MuJoCo's tips carry I = 1e-9 (spec §2.1: 1.4e-7).
+    # The printed form is the point-mass model; MuJoCo's tips carry I = 1e-9 (docs/models/double_pendulum.md §7).
     validation_tolerances = {"paper": 1e-5}
     parameters = {
         "cart_mass": _mass("cart"),
@@ -137,11 +137,11 @@ class DoublePendulumCart(Plant):
         x = unstack(np.asarray(x, dtype=float))
         return stack_last(x[4], x[0], x[2] - x[0]), stack_last(x[5], x[1], x[3] - x[1])
 
-    # --- the printed tension form (spec §1.2) ----------------------------------
+    # --- the printed tension form (docs/models/double_pendulum.md §2.1) --------
     def control_affine(self, x):
         """``(f, b)``, each ``(..., 3)`` ordered (pole 1, pole 2, cart): ``x2' = f1 + b1 u``, ...
 
-        Paper 003 eq. (13) with the minus signs the OCR lost restored (spec §1.2).
+        Paper 003 eq. (13) with the minus signs the OCR lost restored (docs/models/double_pendulum.md §2.1).
         """
         x1, x2, x3, x4, _, _ = unstack(x)
         mc, m1, m2, l1, l2, g = self.cart_mass, self.m1, self.m2, self.l1, self.l2, self.gravity
@@ -170,9 +170,9 @@ class DoublePendulumCart(Plant):
         f, b = self.control_affine(self.observe(qpos, qvel))
         return self.disturbance_to_qacc(f + b * np.asarray(u, dtype=float)[..., :1])
 
-    # --- the Lagrangian (spec §1.3) in absolute coordinates, then MuJoCo's ------
+    # --- the Lagrangian (docs/models/double_pendulum.md §2.2) in absolute coordinates, then MuJoCo's
     def absolute_mass_matrix(self, theta1, theta2):
-        """M of ``q_abs = (theta1, theta2, x)`` (spec §1.3), plus the tips' rotational inertias."""
+        """M of ``q_abs = (theta1, theta2, x)`` (docs/models/double_pendulum.md (6)), with the tips' inertias."""
         m1, m2, l1, l2 = self.m1, self.m2, self.l1, self.l2
         m12 = m2 * l1 * l2 * np.cos(theta1 - theta2)
         m13 = (m1 + m2) * l1 * np.cos(theta1)
@@ -183,7 +183,7 @@ class DoublePendulumCart(Plant):
         return stack_last(m11, m12, m13, m12, m22, m23, m13, m23, m33).reshape(np.shape(m12) + (3, 3))
 
     def absolute_forces(self, theta1, theta2, rate1, rate2):
-        """``r`` of ``M q_abs'' = r + e3 u`` (spec §1.3)."""
+        """``r`` of ``M q_abs'' = r + e3 u`` (docs/models/double_pendulum.md §2.2)."""
         m1, m2, l1, l2, g = self.m1, self.m2, self.l1, self.l2, self.gravity
         s12 = np.sin(theta1 - theta2)
         r1 = l1 * ((m1 + m2) * g * np.sin(theta1) - m2 * l2 * rate2 * rate2 * s12)
@@ -204,7 +204,7 @@ class DoublePendulumCart(Plant):
         return stack_last(self.gear * unstack(u)[0], 0.0, 0.0)
 
     def disturbance_to_qacc(self, d):
-        # (d1, d2, d3) add to (x1'', x3'', x5''): qacc = (x5'', x1'', x3'' - x1''), spec §2.3.
+        # (d1, d2, d3) add to (x1'', x3'', x5''): qacc = (x5'', x1'', x3'' - x1''), docs/models/double_pendulum.md §5.
         d1, d2, d3 = unstack(np.asarray(d, dtype=float))
         return stack_last(d3, d1, d2 - d1)
 

@@ -1,4 +1,4 @@
-"""Two-link planar arm of paper 002: spec arm_and_continuum.md §1 (equations), §2 (MJCF).
+"""Two-link planar arm of paper 002: docs/models/two_link_arm.md §2 (equations), §4 (MJCF).
 
 Paper coordinates ``x = (x1, x2)``: link 1's angle from the horizontal
 (counter-clockwise positive) and link 2's angle relative to link 1; MuJoCo's
@@ -12,7 +12,7 @@ Point masses ``m1`` at the elbow and ``m2`` at the tip on massless links of leng
 with ``h = m2 l1 l2 sin x2``::
 
     M11 = (m1+m2) l1^2 + m2 l2^2 + 2 m2 l1 l2 cos x2   M12 = m2 l2^2 + m2 l1 l2 cos x2   M22 = m2 l2^2
-    C11 = -2 h x2'   C12 = -h x2'   C21 = h x1'   C22 = 0    (signs the OCR lost, spec §1.2)
+    C11 = -2 h x2'   C12 = -h x2'   C21 = h x1'   C22 = 0    (signs the OCR lost, docs/models/two_link_arm.md §8.3)
     G1 = (m1+m2) g l1 cos x1 + m2 g l2 cos(x1 + x2)         G2 = m2 g l2 cos(x1 + x2)
     F_d = diag(5 cos x1, 3 cos x2)   F_s = (1.8 sgn x1', 1.2 sgn x2')
 
@@ -73,7 +73,7 @@ def _set_length(link: str):
 
 
 class TwoLinkArm(Plant):
-    """Analytic two-link planar arm with paper 002's friction (spec arm §1.2-§1.3)."""
+    """Analytic two-link planar arm with paper 002's friction (docs/models/two_link_arm.md §2-§3)."""
 
     model_name = "two_link_arm"
     state_names = ("x1", "x2", "x1_dot", "x2_dot")
@@ -86,7 +86,7 @@ class TwoLinkArm(Plant):
     input_descriptions = ("joint 1 torque [N m]", "joint 2 torque [N m]")
     disturbance_names = ("d1", "d2")
     validation_ranges = {"qpos": [(-np.pi, np.pi), (-np.pi, np.pi)], "qvel": 10.0, "ctrl": 50.0, "disturbance": 20.0}
-    # Appendix A has point masses; the model's links carry I = 1e-12 (spec §9.1: 2e-12 on M).
+    # Appendix A has point masses; the model's links carry I = 1e-12 (docs/models/two_link_arm.md §4, §7).
     validation_tolerances = {"paper": 1e-9}
     parameters = {
         "link1_mass": Parameter("mass m1 at the elbow [kg]", lambda m: float(m.body("link1").mass[0]),

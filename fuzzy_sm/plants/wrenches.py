@@ -4,7 +4,8 @@ The papers add their disturbances to accelerations or joint torques. MuJoCo is
 disturbed here the way the real world would do it: by forces and torques on
 bodies, written into ``xfrc_applied`` (``[Fx, Fy, Fz, Tx, Ty, Tz]`` per body, world
 frame, force acting at the body's centre of mass). For a chain of hinges and
-slides this is exact (spec cartpole.md §2.3; arm §2.2 and DIP §2.3 for the others):
+slides this is exact (docs/models/cartpole.md §5; docs/models/two_link_arm.md §5 and
+docs/models/double_pendulum.md §5 for the others):
 
 * each degree of freedom j gets a *generator* on the body it moves: a pure torque
   along the joint axis for a hinge, a force along the axis at the centre of mass

@@ -125,7 +125,7 @@ class PaperConfig(Strict):
     as_printed: bool = False  # the paper's own design exactly as printed (no correction)
     seeds: Annotated[int, Field(ge=1, le=10_000)] | None = None  # reproduce a stochastic scenario over this many seeds
     claims: list[ClaimConfig] = Field(default_factory=list)
-    interpretations: list[str] = Field(default_factory=list)  # what the spec had to choose, for the report
+    interpretations: list[str] = Field(default_factory=list)  # what the reconstruction had to choose, for the report
     notes: list[str] = Field(default_factory=list)
     sweeps: list[PaperSweepConfig] = Field(default_factory=list)  # shown in the paper's report
 

@@ -15,7 +15,8 @@ steps, band-limited white noise):
 The first two are one mechanism: the generalized force ``tau = M(q) delta_qacc +
 tau_joints`` (``M`` from the analytic plant, ``delta_qacc`` the plant's mapping of
 d onto MuJoCo's coordinates) is realised exactly as body wrenches by
-:class:`fuzzy_sm.plants.wrenches.WrenchMap` (spec cartpole.md §2.3, arm §2.2, DIP §2.3).
+:class:`fuzzy_sm.plants.wrenches.WrenchMap` (docs/models/cartpole.md §5,
+docs/models/two_link_arm.md §5, docs/models/double_pendulum.md §5).
 
 :class:`DisturbanceSet` evaluates all of them at the state at the start of each
 physics step and overwrites ``xfrc_applied`` (which MuJoCo otherwise keeps from

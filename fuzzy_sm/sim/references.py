@@ -1,6 +1,7 @@
 """Reference trajectories r(t) of the tracked outputs, with their first two derivatives.
 
-Sliding-mode laws need ``r``, ``r_dot`` and ``r_ddot`` (spec cartpole.md §3.2); every
+Sliding-mode laws need ``r``, ``r_dot`` and ``r_ddot`` (docs/controllers/hierarchical_smc.md,
+"Subsystem sliding surfaces"); every
 signal here supplies all three exactly (an ``expression`` signal states its
 derivatives explicitly instead of differentiating numerically).
 """

@@ -1,7 +1,7 @@
 """Time-varying plant parameters: named parameters of the plant changed during a run.
 
-Paper 002 varies its link masses randomly at every resampling instant (spec arm
-§1.3). A :class:`ParameterSchedule` evaluates one :mod:`signal <fuzzy_sm.sim.signals>`
+Paper 002 varies its link masses randomly at every resampling instant
+(docs/models/two_link_arm.md §3). A :class:`ParameterSchedule` evaluates one :mod:`signal <fuzzy_sm.sim.signals>`
 per varied parameter at every physics step and, when a value changes, writes it
 into the compiled ``MjModel`` (MuJoCo rebuilds the composite inertia from
 ``body_mass`` on every step) and has the analytic plant re-read its parameters,
