@@ -1,6 +1,8 @@
 # Paper 002 (Sharkawy & Salman 2011): adaptive fuzzy sliding-mode control of the
 # two-link arm, model-free, with the paper's randomly varying link masses, friction
-# and load. Spec: ../shared/spec/arm_and_continuum.md §1-§4. Compare scenarios/arm_smc.yaml.
+# and load. Plant and task: docs/models/two_link_arm.md §9.1; controller: docs/controllers/arm_smc.md. Compare scenarios/arm_smc.yaml.
+# The labels A1, A2, ... name readings of the paper: docs/models/two_link_arm.md §8 (the plant's) and
+# docs/controllers/arm_smc.md "Interpretations" (the controllers').
 name: arm_afsmc
 description: >
   AFSMC of paper 002: per joint a one-input fuzzy system on s (two Gaussians),
@@ -27,7 +29,7 @@ reference:
   x1: {type: sine, amplitude: 1.2, omega: "pi/2"}
   x2: {type: sine, amplitude: 1.6, omega: "pi"}
 
-variations:                    # paper 002: m1 = 2 + 2 rand, m2 = 1 + 3 rand, redrawn every T_r = 1 ms (spec §1.3)
+variations:                    # paper 002: m1 = 2 + 2 rand, m2 = 1 + 3 rand, redrawn every T_r = 1 ms (docs/models/two_link_arm.md §3)
   - parameter: link1_mass
     value: {type: random_steps, low: 2, high: 4, period: 0.001}
   - parameter: link2_mass
@@ -41,7 +43,7 @@ disturbances:
 
 simulation:
   duration: 3
-  timestep: 0.0001             # spec §0: dt = 1e-4 s
+  timestep: 0.0001             # dt = 1e-4 s (docs/models/two_link_arm.md §9.1)
   control_period: 0.0001
   integrator: RK4
 
@@ -67,14 +69,14 @@ paper:
     - {metric: "control.tau1.isv", value: 1.447, scale: 10000.0, unit: "(N m)^2 s", label: "ISV joint 1", source: "Table 1"}
     - {metric: "control.tau2.isv", value: 0.15, scale: 10000.0, unit: "(N m)^2 s", label: "ISV joint 2", source: "Table 1"}
   interpretations:
-    - "masses m1 = 2 + 2 rand, m2 = 1 + 3 rand and T_d2 = 7 rand redrawn every 1 ms (spec arm_and_continuum.md §1.3, A5, A6)"
+    - "masses m1 = 2 + 2 rand, m2 = 1 + 3 rand and T_d2 = 7 rand redrawn every 1 ms (docs/models/two_link_arm.md §3, A5, A6)"
     - "error sign e = x - x_d; the AFSMC laws' signs follow from the paper's Lyapunov function (A4, A10)"
     - "SMC f_hat = 0.5 x' + [2, 1] read from a mangled print (A7)"
     - "AFSMC fuzzy sets: two Gaussians at +-20 crossing at 0.5 (A9); boundary layer Phi = 1 (A11)"
     - "Table 1's scale factors read as value = printed x factor (A12); ITAE in rad s^2 (A13)"
   notes:
     - "the paper's numbers vary from run to run (random signals): ours are mean +- std over seeds 0-9"
-    - "the spec shows the AFSMC row of Table 1 is unreachable on the printed plant: perfect tracking alone needs about the printed ISV of joint 2 (arm_and_continuum.md §4.5)"
+    - "the AFSMC row of Table 1 appears unreachable on the printed plant: by the reconstruction's estimate, perfect tracking alone needs about the printed ISV of joint 2 (docs/controllers/arm_smc.md 'Results and tests')"
 
 expect:                          # our own measured values (seed 0): the regression tests pin them
   - {metric: status, value: ok}

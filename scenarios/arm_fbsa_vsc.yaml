@@ -1,6 +1,8 @@
-# Paper 004 on the two-link arm (spec arm_and_continuum.md §6.2-§6.4): the fuzzy
+# Paper 004 on the two-link arm (docs/models/two_link_arm.md §9.2; controller:
+# docs/controllers/vsc.md): the fuzzy
 # backstepping adaptive VSC stepping to [pi/4, pi/4] under the same band-limited
 # white-noise torque load as scenarios/arm_vsc.yaml (the paper: 0 % overshoot vs 16 %).
+# The labels A15, ... name readings of the paper: docs/controllers/vsc.md "Interpretations".
 name: arm_fbsa_vsc
 description: >
   FBSA-VSC of paper 004 (Mamdani saturation, adaptive fuzzy estimator, backstepping) stepping the arm from rest at [0, 0] to [pi/4, pi/4]
@@ -9,7 +11,7 @@ description: >
 seed: 0
 
 plant:
-  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; paper 002's friction included (spec §6.4)
+  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; paper 002's friction included (docs/models/two_link_arm.md §9.2)
 
 controller:
   type: fbsa_vsc
@@ -54,10 +56,10 @@ paper:
   claims:
     - {metric: "outputs.x1.overshoot", value: 0, abs_tolerance: 1, unit: "%", label: "overshoot", source: "text, simulation results"}
   interpretations:
-    - "the seed's continuum robot is not built yet: the claim is checked on the two-link arm the spec requires (arm_and_continuum.md §6.4)"
+    - "the seed's continuum robot is not built yet: the claim is checked on the two-link arm (docs/models/two_link_arm.md §9.2)"
     - "VSC and FBSA-VSC structure reconstructed from garbled equations; gains not printed, K3 = 35 chosen to give the paper's order of VSC overshoot (A19-A24)"
     - "noise: Gaussian, held 10 ms, std = 0.4 x RMS of the undisturbed VSC's torque, measured on arm_vsc_noiseless (A23)"
-    - "controller model with masses 20 % low, friction unknown to it (spec §6.4)"
+    - "controller model with masses 20 % low, friction unknown to it (docs/models/two_link_arm.md §9.2)"
 
 expect:                          # our own measured values (seed 0): the regression tests pin them
   - {metric: status, value: ok}

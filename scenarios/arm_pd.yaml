@@ -1,7 +1,7 @@
 # Computed-torque PD baseline for the two-link arm, on paper 002's task (Sharkawy &
 # Salman 2011): the linear yardstick of SMC and AFSMC on the same MuJoCo plant,
 # with the paper's randomly varying link masses, friction and load torque.
-# Spec: ../shared/spec/arm_and_continuum.md §1-§3.
+# Plant and task: docs/models/two_link_arm.md §9.1; controller: docs/controllers/linear.md.
 name: arm_pd
 description: >
   Computed-torque PD with the nominal (mean) masses tracking x_d1 = 1.2 sin(pi t/2)
@@ -25,7 +25,7 @@ reference:
   x1: {type: sine, amplitude: 1.2, omega: "pi/2"}
   x2: {type: sine, amplitude: 1.6, omega: "pi"}
 
-variations:                    # paper 002: m1 = 2 + 2 rand, m2 = 1 + 3 rand, redrawn every T_r = 1 ms (spec §1.3)
+variations:                    # paper 002: m1 = 2 + 2 rand, m2 = 1 + 3 rand, redrawn every T_r = 1 ms (docs/models/two_link_arm.md §3)
   - parameter: link1_mass
     value: {type: random_steps, low: 2, high: 4, period: 0.001}
   - parameter: link2_mass
@@ -39,7 +39,7 @@ disturbances:
 
 simulation:
   duration: 3
-  timestep: 0.0001             # spec §0: dt = 1e-4 s
+  timestep: 0.0001             # dt = 1e-4 s (docs/models/two_link_arm.md §9.1)
   control_period: 0.0001
   integrator: RK4
 

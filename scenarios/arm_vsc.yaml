@@ -1,6 +1,7 @@
-# Paper 004 on the two-link arm (spec arm_and_continuum.md §6.3-§6.4): the classical
-# VSC stepping to [pi/4, pi/4] under a band-limited white-noise torque load.
+# Paper 004 on the two-link arm (docs/models/two_link_arm.md §9.2; controller:
+# docs/controllers/vsc.md): the classical VSC stepping to [pi/4, pi/4] under a band-limited white-noise torque load.
 # Compare scenarios/arm_fbsa_vsc.yaml (the paper: 16 % overshoot vs 0 %).
+# The labels A15, ... name readings of the paper: docs/controllers/vsc.md "Interpretations".
 name: arm_vsc
 description: >
   Classical VSC of paper 004 stepping the arm from rest at [0, 0] to [pi/4, pi/4]
@@ -9,7 +10,7 @@ description: >
 seed: 0
 
 plant:
-  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; paper 002's friction included (spec §6.4)
+  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; paper 002's friction included (docs/models/two_link_arm.md §9.2)
 
 controller:
   type: vsc
@@ -17,7 +18,7 @@ controller:
   boundary_layer: 0.2          # phi
   K1: 30
   K2: 20
-  K3: 35                       # chosen so the VSC shows the paper's order of overshoot (spec §6.4, A24)
+  K3: 35                       # chosen so the VSC shows the paper's order of overshoot (A24)
   nominal: {link1_mass: 2.4, link2_mass: 2.0}   # D_hat, h_hat with masses 20 % low
 
 initial_state: [0, 0, 0, 0]
@@ -54,10 +55,10 @@ paper:
   claims:
     - {metric: "outputs.x1.overshoot", value: 16, unit: "%", label: "overshoot", source: "text, simulation results"}
   interpretations:
-    - "the seed's continuum robot is not built yet: the claim is checked on the two-link arm the spec requires (arm_and_continuum.md §6.4)"
+    - "the seed's continuum robot is not built yet: the claim is checked on the two-link arm (docs/models/two_link_arm.md §9.2)"
     - "VSC and FBSA-VSC structure reconstructed from garbled equations; gains not printed, K3 = 35 chosen to give the paper's order of VSC overshoot (A19-A24)"
     - "noise: Gaussian, held 10 ms, std = 0.4 x RMS of the undisturbed VSC's torque, measured on arm_vsc_noiseless (A23)"
-    - "controller model with masses 20 % low, friction unknown to it (spec §6.4)"
+    - "controller model with masses 20 % low, friction unknown to it (docs/models/two_link_arm.md §9.2)"
 
 expect:                          # our own measured values (seed 0): the regression tests pin them
   - {metric: status, value: ok}

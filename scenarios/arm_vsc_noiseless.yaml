@@ -1,4 +1,4 @@
-# Paper 004's step on the two-link arm (spec arm_and_continuum.md §6.4), classical VSC,
+# Paper 004's step on the two-link arm (docs/models/two_link_arm.md §9.2), classical VSC,
 # without the noise load: the reference run whose control amplitude sizes the load
 # of scenarios/arm_vsc.yaml and arm_fbsa_vsc.yaml ("40 % of the input amplitude").
 name: arm_vsc_noiseless
@@ -8,7 +8,7 @@ description: >
 seed: 0
 
 plant:
-  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; paper 002's friction included (spec §6.4)
+  model: two_link_arm          # true masses m1 = 3, m2 = 2.5; paper 002's friction included (docs/models/two_link_arm.md §9.2)
 
 controller:
   type: vsc
@@ -16,7 +16,7 @@ controller:
   boundary_layer: 0.2          # phi
   K1: 30
   K2: 20
-  K3: 35                       # chosen so the VSC shows the paper's order of overshoot (spec §6.4, A24)
+  K3: 35                       # chosen so the VSC shows the paper's order of overshoot (docs/controllers/vsc.md, A24)
   nominal: {link1_mass: 2.4, link2_mass: 2.0}   # D_hat, h_hat with masses 20 % low
 
 initial_state: [0, 0, 0, 0]

@@ -1,8 +1,10 @@
 # Paper 000 (Vaghei & Farshidianfar): adaptive fuzzy hierarchical *terminal* SMC,
 # tracking sinusoids on the cart-pole for 100 s under a low- and a high-frequency
 # disturbance. Compare scenarios/cartpole_afhsmc.yaml (the linear-surface AFHSMC).
-# Spec: ../shared/spec/cartpole.md §3 (3.1-3.9), §5 (settings), §7 (reference numbers).
-# Most gains are not printed in the paper; the spec's choices are used (§5, A8).
+# Plant and settings: docs/models/cartpole.md §9.2, measured results §9.3; controller: docs/controllers/hierarchical_smc.md.
+# Most gains are not printed in the paper; the reconstruction's choices are used (A8).
+# The labels A1, A2, ... name readings of the papers: docs/models/cartpole.md §8 (the plant's) and
+# docs/controllers/hierarchical_smc.md "Interpretations" (the controller's).
 name: cartpole_afhtsmc
 description: >
   AFHTSMC of paper 000 on the MuJoCo cart-pole: terminal surfaces
@@ -18,17 +20,17 @@ controller:
   type: afhtsmc
   surface: {kind: terminal, p: 9, q: 7}   # s_i = e_dot_i^(9/7) + c_i e_i (paper 000 eq. (5))
   surface_slopes: [2, 1]   # c1 (pole), c2 (cart)
-  a1: -1.1                 # not printed; mirrors paper 001 with the stable sign (spec §3.7, §5)
-  k: 20                    # k_2: 10 diverges while f_hat is unlearned (spec §7, A8)
+  a1: -1.1                 # not printed; mirrors paper 001 with the stable sign (docs/models/cartpole.md §6)
+  k: 20                    # k_2: 10 diverges while f_hat is unlearned (A8)
   reaching_gain: 5         # k_s sat(s_i/eps) in u_eq_i, the paper's k sgn(s_i) (A16)
   boundary_layer: 0.03
-  learning_rates: {f: 0.5, b: 0.5, rho: 0.5, w: 0.2}   # not printed (A8); gamma_w decides the ordering (spec §7)
+  learning_rates: {f: 0.5, b: 0.5, rho: 0.5, w: 0.2}   # not printed (A8); gamma_w decides the ordering (docs/reproduction/000.md)
   initial: {f: 0, b: 5, rho: 0, w: 0}
   bounds:
     {f: 1.0e4, b: 1.0e4, rho: 1.0e4, b_floor: 0.05,
-     d_min: 0.2,           # the guard D_hat <= -D_min: NOT in the paper, required (spec §3.7, A2)
+     d_min: 0.2,           # the guard D_hat <= -D_min: NOT in the paper, required (docs/controllers/hierarchical_smc.md "The denominator guard", A2)
      w: 1.0e3, w_leak: 1}  # N_w and delta_w of paper 000 eq. (19)
-  fuzzy:                   # NB NM NS Z PS PM PB, triangles with 50 % overlap: 7^4 = 2401 rules (spec §5)
+  fuzzy:                   # NB NM NS Z PS PM PB, triangles with 50 % overlap: 7^4 = 2401 rules (docs/controllers/hierarchical_smc.md "Fuzzy approximators")
     sets:
       - {type: triangular, center: -3, half_width: 1}
       - {type: triangular, center: -2, half_width: 1}
@@ -77,7 +79,7 @@ paper:
   claims:
     - {metric: "controller.transition_time", value: 0.42, unit: "s", label: "transition time of S2", source: "text and Fig. 8"}
   interpretations:
-    - "a1 = -1.1, k2 = 20, k_s = 5, learning rates 0.5 (gamma_w = 0.2), initial parameters and fuzzy ranges are not printed: the spec's choices (cartpole.md §5, A8)"
+    - "a1 = -1.1, k2 = 20, k_s = 5, learning rates 0.5 (gamma_w = 0.2), initial parameters and fuzzy ranges are not printed: the reconstruction's choices (docs/controllers/hierarchical_smc.md 'Parameters', A8)"
     - "the guard D_hat <= -D_min (D_min = 0.2) is not in the paper; both controllers diverge without it (A2)"
     - "learning laws only cited: paper 001's laws with the terminal factor phi = (9/7)|e_dot|^(2/7) (A9)"
     - "pole length L = 1 m (half-length 0.5), x(0) = (pi/6, 0, 0, 0), r1 = 5.5 deg sin t (A10, A12, A14)"

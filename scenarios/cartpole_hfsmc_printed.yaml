@@ -1,8 +1,10 @@
 # Paper 001 exactly as printed: a1 = +1.1. With the printed plant every a1 > 0 gives
-# the sliding manifold unstable zero dynamics (spec cartpole.md §3.7): this run is
-# expected to diverge (spec §7: |x1| > 3 rad at about 1.1 s), and `fuzzy-sm run`
+# the sliding manifold unstable zero dynamics (docs/models/cartpole.md §6): this run is
+# expected to diverge (the pole falls within the first second, docs/models/cartpole.md §9.3), and `fuzzy-sm run`
 # exits with code 3, keeping the partial outputs.
-# Spec: ../shared/spec/cartpole.md §3-§4 (settings), §7 (reference numbers).
+# Plant and settings: docs/models/cartpole.md §9.1; controller: docs/controllers/hierarchical_smc.md.
+# The labels A1, A2, ... name readings of the papers: docs/models/cartpole.md §8 (the plant's) and
+# docs/controllers/hierarchical_smc.md "Interpretations" (the controller's).
 name: cartpole_hfsmc_printed
 description: >
   HFSMC of paper 001 with the printed hierarchy coefficient a1 = +1.1, which
@@ -15,13 +17,13 @@ plant:
 controller:
   type: hfsmc
   surface_slopes: [4, 1]   # c1 (pole), c2 (cart): s_i = e_dot_i + c_i e_i
-  a1: 1.1                  # as printed in paper 001: unstable zero dynamics, diverges (spec §3.7)
+  a1: 1.1                  # as printed in paper 001: unstable zero dynamics, diverges (docs/models/cartpole.md §6)
   k: 10                    # k_2
   boundary_layer: 0.03     # eps of sat(S/eps), paper eq. (61)
   learning_rates: {f: 0.5, b: 0.5, rho: 0.5, w: 0.2}
   initial: {f: 0, b: 5, rho: 0, w: 0}
   bounds: {f: 1.0e4, b: 1.0e4, rho: 1.0e4, b_floor: 0.05, d_min: 0.2, w: 1.0e3, w_leak: 1}
-  fuzzy:                   # six sets on each of the four inputs: 6^4 = 1296 rules (spec §4)
+  fuzzy:                   # six sets on each of the four inputs: 6^4 = 1296 rules (docs/controllers/hierarchical_smc.md "Fuzzy approximators")
     sets:
       - {type: sigmoid, center: -2, slope: -5}             # NB = 1/(1 + exp(5 (z + 2)))
       - {type: gaussian, center: -1.5, sigma: "1/sqrt(2)"} # NM = exp(-(z + 1.5)^2)  (A4)
@@ -67,7 +69,7 @@ paper:
   claims:
     - {metric: "status", equals: "ok", label: "all states converge (as printed)", source: "text, Section IV"}
   interpretations:
-    - "a1 = -1.1: the printed +1.1 gives the sliding manifold unstable zero dynamics on the printed plant (spec cartpole.md §3.7, A1)"
+    - "a1 = -1.1: the printed +1.1 gives the sliding manifold unstable zero dynamics on the printed plant (docs/models/cartpole.md §6, A1)"
     - "disturbances d1 = 1.5 x2^2, d2 = x1^2 x2 read from OCR-garbled text (A3)"
     - "NM..PM memberships read as Gaussians exp(-(z-c)^2) (A4)"
     - "|S| and |a1| in the adaptive laws of w_hat and theta_rho (A5, A6); projection bounds not printed (A7)"

@@ -1,5 +1,5 @@
 # Model-based baseline for paper 001: the same hierarchical layered law as HFSMC
-# (spec cartpole.md §3.4), but with the plant's true f and b instead of learned
+# (docs/controllers/hierarchical_smc.md "The model-based baseline"), but with the plant's true f and b instead of learned
 # fuzzy estimates, and a fixed switching gain. What HFSMC's learning can at best
 # approach; compare with scenarios/cartpole_hfsmc.yaml.
 name: cartpole_hsmc
@@ -18,7 +18,7 @@ controller:
   k: 10
   switching_gain: 0.5      # eta of eta sat(S/eps): covers |a1 d1 + d2| near the origin
   boundary_layer: 0.03
-  d_min: 0.2               # the true D = a1 b1 + b2 changes sign at |x1| = 52.7 deg (spec §3.7)
+  d_min: 0.2               # the true D = a1 b1 + b2 changes sign at |x1| = 52.7 deg (docs/models/cartpole.md §6)
 
 initial_state: ["-pi/6", 0, 0, 0]   # x1 (pole angle), x2, x3 (cart), x4
 

@@ -1,6 +1,6 @@
 # LQR baseline for the double inverted pendulum on a cart (paper 003's plant): the
 # linear yardstick of the decoupled sliding-mode controllers on the same MuJoCo
-# plant. Spec: ../shared/spec/double_pendulum.md §1 (plant), §2 (MJCF), §5 (disturbance).
+# plant. Plant: docs/models/double_pendulum.md §2-§5; scenario docs/models/double_pendulum.md §9; controller: docs/controllers/linear.md.
 name: dip_lqr
 description: >
   LQR on the linearisation about upright (python-control), from pole angles
@@ -9,7 +9,7 @@ description: >
 seed: 0
 
 plant:
-  model: double_pendulum_cart   # m_c = m1 = m2 = 1 kg, l1 = l2 = 1 m, g = 9.8 (spec §1.1)
+  model: double_pendulum_cart   # m_c = m1 = m2 = 1 kg, l1 = l2 = 1 m, g = 9.8 (docs/models/double_pendulum.md §3)
 
 controller:
   type: lqr
@@ -20,7 +20,7 @@ controller:
 initial_state: ["10*pi/180", 0, "-5*pi/180", 0, 0, 0]
 
 disturbances:
-  - type: acceleration            # |d| <= 0.0873 rad/s^2 = 5 deg (spec §5)
+  - type: acceleration            # |d| <= 0.0873 rad/s^2 = 5 deg (docs/models/double_pendulum.md §8.8)
     d:
       d1: "0.0873*sin(t)"
       d2: "0.0873*sin(t)"

@@ -1,7 +1,7 @@
 # Paper 003 (Pham & Mai 2026) as printed: the decoupled surface with the paper's switch
 # between the cart and pole 2, its printed gains, from its printed initial state
-# 60 / 10 degrees. The spec shows this surface has zero dynamics with a root in the
-# right half-plane in both modes (spec double_pendulum.md §3.3): the poles are
+# 60 / 10 degrees. This surface has zero dynamics with a root in the
+# right half-plane in both modes (docs/controllers/decoupled_smc.md): the poles are
 # expected to fall, and `fuzzy-sm run` reports it as diverged (exit code 3). That is
 # the result, not an error.
 name: dip_paper_dsmc
@@ -16,7 +16,7 @@ plant:
 controller:
   type: dsmc
   surface:
-    kind: paper                # lambda = sigma sat(l) lambda_u, l = s_c/Phi_c if |s2| <= s_t else s2/Phi_2 (§3.1)
+    kind: paper                # lambda = sigma sat(l) lambda_u, l = s_c/Phi_c if |s2| <= s_t else s2/Phi_2 (docs/controllers/decoupled_smc.md)
     c1: 5                      # the printed gains
     c2: 20
     c_cart: 0.6
@@ -26,13 +26,13 @@ controller:
     switch: 0.5                # s_t
     sign: 1                    # sigma, as printed
     lambda_dot: analytic
-  K: 10                        # the spec's paper-variant runs (§3.3)
+  K: 10                        # the reconstruction's runs of the printed surface (docs/controllers/decoupled_smc.md)
   boundary_layer: 0.1
 
 initial_state: ["60*pi/180", 0, "10*pi/180", 0, 0, 0]   # printed 60 and 10, read as degrees (ambiguity 11)
 
 disturbances:
-  - type: acceleration         # |d| <= 0.0873 = 5 degrees in rad, the printed bound (spec §5, ambiguity 12)
+  - type: acceleration         # |d| <= 0.0873 = 5 degrees in rad, the printed bound (docs/models/double_pendulum.md §8.8)
     d:
       d1: "0.0873*sin(t)"
       d2: "0.0873*sin(t)"
@@ -48,7 +48,7 @@ limits:
 
 metrics:
   settling_band: {x1: 0.1, x3: 0.1, x5: 0.5}
-  late_window: 2               # "settled": max(|x1|, |x3|) < 0.1 rad on [T-2, T] (spec §5)
+  late_window: 2               # "settled": max(|x1|, |x3|) < 0.1 rad on [T-2, T] (docs/metrics.md §5.4)
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
@@ -63,7 +63,7 @@ paper:
   claims:
     - {metric: "status", equals: "ok", label: "the poles are regulated from 60/10 degrees", source: "Figs. 5-8"}
   interpretations:
-    - "the printed model's lost minus signs restored; point masses on massless rods, absolute pole angles (spec double_pendulum.md §1, ambiguities 1-6)"
+    - "the printed model's lost minus signs restored; point masses on massless rods, absolute pole angles (docs/models/double_pendulum.md §8, ambiguities 1-6)"
     - "the printed switched surface cannot stabilise the plant; a corrected summed surface with placed zeros is the project default (ambiguities 9, 10)"
     - "initial state 60/10 read as degrees and infeasible; the corrected runs start from 15/2.5 degrees (ambiguity 11)"
     - "d = 0.0873 sin t on both pole accelerations (ambiguity 12); T = 10 s, dt = 1 ms, RK4 (13)"

@@ -1,6 +1,8 @@
 # Paper 003 (Pham & Mai 2026): the classical decoupled SMC comparison controller on the
 # double inverted pendulum on a cart, with the project's corrected surface.
-# Spec: ../shared/spec/double_pendulum.md §3 (3.2, 3.4, 3.5), §5, §6.
+# Plant and scenario: docs/models/double_pendulum.md §9; controller: docs/controllers/decoupled_smc.md.
+# "Ambiguity N" names a reading of the paper: docs/models/double_pendulum.md §8 (the plant's) and
+# docs/controllers/decoupled_smc.md (the controllers').
 name: dip_smc
 description: >
   Decoupled SMC (model-based f, b) on the corrected summed-saturation surface,
@@ -15,21 +17,21 @@ plant:
 controller:
   type: dsmc
   surface:
-    kind: summed               # lambda = lambda_u sat(s2/Phi_2 + s_c/Phi_c): the correction (spec §3.4)
+    kind: summed               # lambda = lambda_u sat(s2/Phi_2 + s_c/Phi_c): the correction (docs/controllers/decoupled_smc.md)
     c1: 23                     # zeros placed at {-1, -1.5, -2, -3, -4}, rounded (ambiguity 10)
     c2: 4.2
     c_cart: 0.36
     phi2: 1.5
     phi_cart: 12
     lambda_max: 0.547
-    lambda_dot: analytic       # the u-dependent lambda_dot solved exactly (spec §3.2)
-  K: 20                        # not printed; holds K >> |1 - c1 G2| |d| ~ 0.65 (spec §3.5)
+    lambda_dot: analytic       # the u-dependent lambda_dot solved exactly (docs/controllers/decoupled_smc.md)
+  K: 20                        # not printed; holds K >> |1 - c1 G2| |d| ~ 0.65 (docs/controllers/decoupled_smc.md)
   boundary_layer: 0.5
 
 initial_state: ["15*pi/180", 0, "2.5*pi/180", 0, 0, 0]
 
 disturbances:
-  - type: acceleration         # |d| <= 0.0873 = 5 degrees in rad, the printed bound (spec §5, ambiguity 12)
+  - type: acceleration         # |d| <= 0.0873 = 5 degrees in rad, the printed bound (docs/models/double_pendulum.md §8.8)
     d:
       d1: "0.0873*sin(t)"
       d2: "0.0873*sin(t)"
@@ -45,7 +47,7 @@ limits:
 
 metrics:
   settling_band: {x1: 0.1, x3: 0.1, x5: 0.5}
-  late_window: 2               # "settled": max(|x1|, |x3|) < 0.1 rad on [T-2, T] (spec §5)
+  late_window: 2               # "settled": max(|x1|, |x3|) < 0.1 rad on [T-2, T] (docs/metrics.md §5.4)
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
@@ -60,7 +62,7 @@ paper:
     - {metric: "outputs.x1.rmse", value: 0.311, unit: "rad", label: "RMSE1", source: "Table 3"}
     - {metric: "outputs.x3.rmse", value: 0.3637, unit: "rad", label: "RMSE2", source: "Table 3"}
   interpretations:
-    - "the printed model's lost minus signs restored; point masses on massless rods, absolute pole angles (spec double_pendulum.md §1, ambiguities 1-6)"
+    - "the printed model's lost minus signs restored; point masses on massless rods, absolute pole angles (docs/models/double_pendulum.md §8, ambiguities 1-6)"
     - "the printed switched surface cannot stabilise the plant; a corrected summed surface with placed zeros is the project default (ambiguities 9, 10)"
     - "initial state 60/10 read as degrees and infeasible; the corrected runs start from 15/2.5 degrees (ambiguity 11)"
     - "d = 0.0873 sin t on both pole accelerations (ambiguity 12); T = 10 s, dt = 1 ms, RK4 (13)"

@@ -1,6 +1,8 @@
 # Paper 003 (Pham & Mai 2026): the TSK elliptic type-2 fuzzy brain-imitated neural
 # network (TET2FNN) with the adaptive robust compensator, model-free, on the corrected
-# decoupled surface. Spec: ../shared/spec/double_pendulum.md §3.4, §3.6, §4, §5, §6.
+# decoupled surface. Plant and scenario: docs/models/double_pendulum.md §9; controller: docs/controllers/decoupled_smc.md.
+# "Ambiguity N" names a reading of the paper: docs/models/double_pendulum.md §8 (the plant's) and
+# docs/controllers/decoupled_smc.md (the controllers').
 # Compare scenarios/dip_compensator_only.yaml (the same without the network).
 name: dip_tet2fnn
 description: >
@@ -15,20 +17,20 @@ plant:
 controller:
   type: tet2fnn
   surface:
-    kind: summed               # lambda = lambda_u sat(s2/Phi_2 + s_c/Phi_c): the correction (spec §3.4)
+    kind: summed               # lambda = lambda_u sat(s2/Phi_2 + s_c/Phi_c): the correction (docs/controllers/decoupled_smc.md)
     c1: 23                     # zeros placed at {-1, -1.5, -2, -3, -4}, rounded (ambiguity 10)
     c2: 4.2
     c_cart: 0.36
     phi2: 1.5
     phi_cart: 12
     lambda_max: 0.547
-    lambda_dot: analytic       # the u-dependent lambda_dot solved exactly (spec §3.2)
+    lambda_dot: analytic       # the u-dependent lambda_dot solved exactly (docs/controllers/decoupled_smc.md)
   use_nn: true
   network:
-    preset: normalized         # the project's preset (spec §4.6); paper_table2 makes every membership ~0
+    preset: normalized         # the project's preset (docs/controllers/decoupled_smc.md); paper_table2 makes every membership ~0
     sets: 5                    # n_q per input; inputs (s1, s2, s_cart) clipped to [-1, 1] (ambiguity 15)
     learning_rate: 0.01        # every group, one gradient step per control sample (ambiguity 22)
-  compensator:                 # u_rc = Xi sat(s1/eps), Xi' = zeta |s1| (spec §3.6)
+  compensator:                 # u_rc = Xi sat(s1/eps), Xi' = zeta |s1| (docs/controllers/decoupled_smc.md)
     initial: 50                # N; the printed 0.5 cannot hold the DIP (ambiguity 21)
     rate: 1.0
     boundary_layer: 1.0
@@ -36,7 +38,7 @@ controller:
 initial_state: ["15*pi/180", 0, "2.5*pi/180", 0, 0, 0]
 
 disturbances:
-  - type: acceleration         # |d| <= 0.0873 = 5 degrees in rad, the printed bound (spec §5, ambiguity 12)
+  - type: acceleration         # |d| <= 0.0873 = 5 degrees in rad, the printed bound (docs/models/double_pendulum.md §8.8)
     d:
       d1: "0.0873*sin(t)"
       d2: "0.0873*sin(t)"
@@ -52,7 +54,7 @@ limits:
 
 metrics:
   settling_band: {x1: 0.1, x3: 0.1, x5: 0.5}
-  late_window: 2               # "settled": max(|x1|, |x3|) < 0.1 rad on [T-2, T] (spec §5)
+  late_window: 2               # "settled": max(|x1|, |x3|) < 0.1 rad on [T-2, T] (docs/metrics.md §5.4)
 
 outputs:
   video: {enabled: true, fps: 30, width: 640, height: 360, camera: side}
@@ -67,7 +69,7 @@ paper:
     - {metric: "outputs.x1.rmse", value: 0.1857, unit: "rad", label: "RMSE1", source: "Table 3"}
     - {metric: "outputs.x3.rmse", value: 0.1248, unit: "rad", label: "RMSE2", source: "Table 3"}
   interpretations:
-    - "the printed model's lost minus signs restored; point masses on massless rods, absolute pole angles (spec double_pendulum.md §1, ambiguities 1-6)"
+    - "the printed model's lost minus signs restored; point masses on massless rods, absolute pole angles (docs/models/double_pendulum.md §8, ambiguities 1-6)"
     - "the printed switched surface cannot stabilise the plant; a corrected summed surface with placed zeros is the project default (ambiguities 9, 10)"
     - "initial state 60/10 read as degrees and infeasible; the corrected runs start from 15/2.5 degrees (ambiguity 11)"
     - "d = 0.0873 sin t on both pole accelerations (ambiguity 12); T = 10 s, dt = 1 ms, RK4 (13)"

@@ -1,9 +1,9 @@
 # Where does paper 000's claim "AFHTSMC settles faster than AFHSMC" hold?
 #
 # The paper prints neither the learning rate gamma_w of the switching gain w_hat nor
-# the guard D_min (the guard is not in the paper at all). The spec reports the ordering
-# holds at gamma_w = 0.2 (the bundled scenarios) and reverses at gamma_w = 20
-# (spec cartpole.md §7). This sweep runs both controllers over gamma_w, log-spaced
+# the guard D_min (the guard is not in the paper at all). The ordering holds
+# at gamma_w = 0.2 (the bundled scenarios; docs/models/cartpole.md §9.3); does it at other
+# values? This sweep runs both controllers over gamma_w, log-spaced
 # from 0.05 to 50, and D_min, on the bundled 100 s tracking scenarios:
 #
 #   fuzzy-sm sweep sweeps/seed000_gamma_w.yaml --jobs 2
