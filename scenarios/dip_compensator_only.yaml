@@ -1,8 +1,8 @@
 # Paper 003's ablation: scenarios/dip_tet2fnn.yaml with the network switched off, the
-# adaptive robust compensator alone. What does the TET2FNN add? (docs/controllers/decoupled_smc.md)
+# adaptive robust compensator alone. What does the TET2FNN add? (docs/controllers/decoupled_smc.md "The robust compensator")
 # Plant and scenario: docs/models/double_pendulum.md §9.
 # "Ambiguity N" names a reading of the paper: docs/models/double_pendulum.md §8 (the plant's) and
-# docs/controllers/decoupled_smc.md (the controllers').
+# docs/controllers/decoupled_smc.md "Interpretations" (the controllers').
 name: dip_compensator_only
 description: >
   The adaptive robust compensator alone (TET2FNN off) on the corrected surface, from 15 / 2.5 degrees, under
@@ -15,20 +15,20 @@ plant:
 controller:
   type: tet2fnn
   surface:
-    kind: summed               # lambda = lambda_u sat(s2/Phi_2 + s_c/Phi_c): the correction (docs/controllers/decoupled_smc.md)
+    kind: summed               # lambda = lambda_u sat(s2/Phi_2 + s_c/Phi_c): the correction (docs/controllers/decoupled_smc.md "The corrected surface")
     c1: 23                     # zeros placed at {-1, -1.5, -2, -3, -4}, rounded (ambiguity 10)
     c2: 4.2
     c_cart: 0.36
     phi2: 1.5
     phi_cart: 12
     lambda_max: 0.547
-    lambda_dot: analytic       # the u-dependent lambda_dot solved exactly (docs/controllers/decoupled_smc.md)
+    lambda_dot: analytic       # the u-dependent lambda_dot solved exactly (docs/controllers/decoupled_smc.md "The decoupled surface")
   use_nn: false               # the ablation: the robust compensator alone
   network:
-    preset: normalized         # the project's preset (docs/controllers/decoupled_smc.md); paper_table2 makes every membership ~0
+    preset: normalized         # the project's preset (docs/controllers/decoupled_smc.md "Parameter presets"); paper_table2 makes every membership ~0
     sets: 5                    # n_q per input; inputs (s1, s2, s_cart) clipped to [-1, 1] (ambiguity 15)
     learning_rate: 0.01        # every group, one gradient step per control sample (ambiguity 22)
-  compensator:                 # u_rc = Xi sat(s1/eps), Xi' = zeta |s1| (docs/controllers/decoupled_smc.md)
+  compensator:                 # u_rc = Xi sat(s1/eps), Xi' = zeta |s1| (docs/controllers/decoupled_smc.md "The robust compensator")
     initial: 50                # N; the printed 0.5 cannot hold the DIP (ambiguity 21)
     rate: 1.0
     boundary_layer: 1.0

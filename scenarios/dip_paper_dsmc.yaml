@@ -1,7 +1,7 @@
 # Paper 003 (Pham & Mai 2026) as printed: the decoupled surface with the paper's switch
 # between the cart and pole 2, its printed gains, from its printed initial state
 # 60 / 10 degrees. This surface has zero dynamics with a root in the
-# right half-plane in both modes (docs/controllers/decoupled_smc.md): the poles are
+# right half-plane in both modes (docs/controllers/decoupled_smc.md "The printed surface cannot stabilise"): the poles are
 # expected to fall, and `fuzzy-sm run` reports it as diverged (exit code 3). That is
 # the result, not an error.
 name: dip_paper_dsmc
@@ -16,7 +16,7 @@ plant:
 controller:
   type: dsmc
   surface:
-    kind: paper                # lambda = sigma sat(l) lambda_u, l = s_c/Phi_c if |s2| <= s_t else s2/Phi_2 (docs/controllers/decoupled_smc.md)
+    kind: paper                # lambda = sigma sat(l) lambda_u, l = s_c/Phi_c if |s2| <= s_t else s2/Phi_2 (docs/controllers/decoupled_smc.md "As printed")
     c1: 5                      # the printed gains
     c2: 20
     c_cart: 0.6
@@ -26,7 +26,7 @@ controller:
     switch: 0.5                # s_t
     sign: 1                    # sigma, as printed
     lambda_dot: analytic
-  K: 10                        # the reconstruction's runs of the printed surface (docs/controllers/decoupled_smc.md)
+  K: 10                        # the reconstruction's runs of the printed surface (docs/controllers/decoupled_smc.md "The printed surface cannot stabilise")
   boundary_layer: 0.1
 
 initial_state: ["60*pi/180", 0, "10*pi/180", 0, 0, 0]   # printed 60 and 10, read as degrees (ambiguity 11)

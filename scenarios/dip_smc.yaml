@@ -2,7 +2,7 @@
 # double inverted pendulum on a cart, with the project's corrected surface.
 # Plant and scenario: docs/models/double_pendulum.md §9; controller: docs/controllers/decoupled_smc.md.
 # "Ambiguity N" names a reading of the paper: docs/models/double_pendulum.md §8 (the plant's) and
-# docs/controllers/decoupled_smc.md (the controllers').
+# docs/controllers/decoupled_smc.md "Interpretations" (the controllers').
 name: dip_smc
 description: >
   Decoupled SMC (model-based f, b) on the corrected summed-saturation surface,
@@ -17,15 +17,15 @@ plant:
 controller:
   type: dsmc
   surface:
-    kind: summed               # lambda = lambda_u sat(s2/Phi_2 + s_c/Phi_c): the correction (docs/controllers/decoupled_smc.md)
+    kind: summed               # lambda = lambda_u sat(s2/Phi_2 + s_c/Phi_c): the correction (docs/controllers/decoupled_smc.md "The corrected surface")
     c1: 23                     # zeros placed at {-1, -1.5, -2, -3, -4}, rounded (ambiguity 10)
     c2: 4.2
     c_cart: 0.36
     phi2: 1.5
     phi_cart: 12
     lambda_max: 0.547
-    lambda_dot: analytic       # the u-dependent lambda_dot solved exactly (docs/controllers/decoupled_smc.md)
-  K: 20                        # not printed; holds K >> |1 - c1 G2| |d| ~ 0.65 (docs/controllers/decoupled_smc.md)
+    lambda_dot: analytic       # the u-dependent lambda_dot solved exactly (docs/controllers/decoupled_smc.md "The decoupled surface")
+  K: 20                        # not printed; holds K >> |1 - c1 G2| |d| ~ 0.65 (docs/controllers/decoupled_smc.md "Decoupled SMC")
   boundary_layer: 0.5
 
 initial_state: ["15*pi/180", 0, "2.5*pi/180", 0, 0, 0]
