@@ -55,7 +55,7 @@ paper:
   claims:
     - {metric: "outputs.x1.overshoot", value: 16, unit: "%", label: "overshoot", source: "text, simulation results"}
   interpretations:
-    - "the seed's continuum robot is not built yet: the claim is checked on the two-link arm (docs/models/two_link_arm.md §9.2)"
+    - "paper 004's continuum robot is not built yet: the claim is checked on the two-link arm (docs/models/two_link_arm.md §9.2)"
     - "VSC and FBSA-VSC structure reconstructed from garbled equations; gains not printed, K3 = 35 chosen to give the paper's order of VSC overshoot (A19-A24)"
     - "noise: Gaussian, held 10 ms, std = 0.4 x RMS of the undisturbed VSC's torque, measured on arm_vsc_noiseless (A23)"
     - "controller model with masses 20 % low, friction unknown to it (docs/models/two_link_arm.md §9.2)"
