@@ -1,26 +1,26 @@
 """Paper 002 (Sharkawy & Salman 2011): classical SMC and adaptive fuzzy SMC of a robot arm.
 
-Spec arm_and_continuum.md §4. Both use, per joint, the integral sliding surface
+docs/controllers/arm_smc.md. Both use, per joint, the integral sliding surface
 (paper eqs. 3, 12, 13)::
 
     s_i = e_dot_i + c1_i e_i + c2_i int_0^t e_i dt,    e = x - x_d
 
 with the boundary layer ``sat(s/Phi)`` for ``sgn(s)``, and advance ``int e`` (and their
 adaptive states) by one explicit Euler step per control period after computing
-the torque (spec §4.3, update order).
+the torque (§5 there, update order).
 
-* :class:`ArmSMC` (§4.2): ``tau = f_hat(x, x') + M_hat (x_ddot_d - c1 e_dot - c2 e) - K sat(s/Phi)``
+* :class:`ArmSMC` (§3): ``tau = f_hat(x, x') + M_hat (x_ddot_d - c1 e_dot - c2 e) - K sat(s/Phi)``
   with ``M_hat = 5 I``, ``K = 70 I``, and a pluggable ``f_hat``: ``printed`` (the default
   reading of the mangled print, ``0.5 x' + [2, 1]``, ambiguity A7), ``zero``,
   ``nominal_model`` (``C x' + G`` of the controller's nominal plant), ``half_model``.
-* :class:`AFSMC` (§4.3): model-free, one single-input fuzzy system per joint on
+* :class:`AFSMC` (§4): model-free, one single-input fuzzy system per joint on
   ``s_i`` (two Gaussians at ``+-U``, crossing at 0.5)::
 
       tau_i    = theta_i^T xi(s_i) + E_i sat(s_i/Phi)
       theta_i' = -alpha1_i s_i xi(s_i)
       E_i'     = -alpha2_i |s_i|,        E(0) = [-300, -100]
 
-  The signs are the spec's derivation from the paper's Lyapunov function (eq. 26)
+  The signs are derived from the paper's Lyapunov function (eq. 26)
   with ``e = x - x_d`` (ambiguity A10): the print lost them. ``E`` is the paper's
   (negative) uncertainty bound, so ``E sat(s)`` is a restoring term.
 """
@@ -75,7 +75,7 @@ class _IntegralSurface(TracksOutputs, Controller):
 
 
 class ArmSMC(_IntegralSurface):
-    """Classical SMC of paper 002 (spec §4.2)."""
+    """Classical SMC of paper 002 (docs/controllers/arm_smc.md §3)."""
 
     title = "SMC: classical sliding-mode control (paper 002)"
 
@@ -129,7 +129,7 @@ class AFSMCInitial(Strict):
 
 
 class AFSMC(_IntegralSurface):
-    """Adaptive fuzzy SMC of paper 002 (spec §4.3): no model knowledge at all."""
+    """Adaptive fuzzy SMC of paper 002 (docs/controllers/arm_smc.md §4): no model knowledge at all."""
 
     title = "AFSMC: adaptive fuzzy sliding-mode control (paper 002)"
 

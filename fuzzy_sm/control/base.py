@@ -3,8 +3,9 @@
 A controller sees the paper's state ``x`` (never MuJoCo), the time and the
 reference sample, and returns the actuator command. Adaptive controllers advance
 their parameters by one explicit Euler step of one control period inside
-:meth:`Controller.compute`, using the control they just computed (spec
-cartpole.md §2.4: read x, compute u, update the adaptive parameters, apply u).
+:meth:`Controller.compute`, using the control they just computed
+(docs/controllers/fuzzy_systems.md §6: read x, compute u, update the adaptive
+parameters, apply u).
 
 Batch-first: ``x`` is ``(..., n_states)`` and ``u`` ``(..., n_inputs)``; a single
 run is a batch of shape ``()``. :meth:`reset` allocates the internal state for a

@@ -1,6 +1,6 @@
 """Decoupled sliding-mode control of the double inverted pendulum on a cart (paper 003).
 
-Spec double_pendulum.md §3 (framework) and §4 (the network). Regulation to the
+docs/controllers/decoupled_smc.md §3 (framework) and §6-§7 (the network). Regulation to the
 origin, ``e = x``. Three subsystem surfaces, folded into one through an
 intermediate variable ``lambda``::
 
@@ -18,9 +18,9 @@ intermediate variable ``lambda``::
 analytically (§3.2): with ``lambda_dot = G2 s2_dot + Gc s_c_dot``,
 ``D = b1 - c1 (G2 b2 + Gc b3)`` is ``d s1_dot / du`` and
 
-* :class:`DecoupledSMC` (§3.5): ``u = [-c1 x2 - f1 + c1 (G2 (c2 x4 + f2) + Gc (c_c x6 + f3)) - K sat(s1/phi)] / D``
+* :class:`DecoupledSMC` (§4): ``u = [-c1 x2 - f1 + c1 (G2 (c2 x4 + f2) + Gc (c_c x6 + f3)) - K sat(s1/phi)] / D``
   with the model's ``f, b``;
-* :class:`TET2FNNControl` (§4, §3.6): model-free, ``u = u_TET2FNN + u_rc`` with the
+* :class:`TET2FNNControl` (§6-§8, §5): model-free, ``u = u_TET2FNN + u_rc`` with the
   network of :mod:`fuzzy_sm.fuzzy.type2` on the clipped surfaces and the adaptive
   robust compensator ``u_rc = -sgn(D0) Xi sat(s1/eps)``, ``Xi' = zeta |s1|``.
 """
@@ -38,7 +38,7 @@ from ..registry import CONTROLLERS
 from ..schema import MAX_SETS_PER_INPUT, NonNegativeNumber, Number, PositiveNumber, Strict
 from .base import Controller, saturate
 
-_D_FLOOR = 1e-3  # |D| is kept at least this (spec §3.2)
+_D_FLOOR = 1e-3  # |D| is kept at least this (decoupled_smc.md §3.2)
 
 
 class SurfaceConfig(Strict):
@@ -54,7 +54,7 @@ class SurfaceConfig(Strict):
     switch: PositiveNumber = Field(0.5, description="s_t of the paper's switch (paper surface only)")
     sign: Literal[1, -1] = Field(1, description="sigma of the paper's lambda (printed +1; paper surface only)")
     lambda_dot: Literal["analytic", "none"] = Field("analytic", description="lambda_dot solved exactly, or ignored")
-    # The defaults are the corrected gains (spec §3.4, ambiguity 10). The printed ones (§3.1),
+    # The defaults are the corrected gains (decoupled_smc.md §3.4, ambiguity 10). The printed ones (§3.1),
     # for kind: paper, are c1 = 5, c2 = 20, c_cart = 0.6, phi2 = 25, phi_cart = 5, lambda_max = 0.547.
 
 
@@ -107,7 +107,7 @@ def zero_dynamics(A, B, C, reaching=5.0) -> np.ndarray:
     """Eigenvalues of the linear plant under ideal sliding on ``s = C x`` with ``s_dot = -k s``.
 
     ``u = -(C A x + k C x) / (C B)``: the closed loop's eigenvalues are the transmission
-    zeros of ``(A, B, C)`` plus ``-k`` (spec §3.3).
+    zeros of ``(A, B, C)`` plus ``-k`` (decoupled_smc.md §3.3).
     """
     C = np.asarray(C, dtype=float)[None, :]
     closed = A - B @ ((C @ A + reaching * C) / (C @ B))
@@ -132,7 +132,7 @@ class _DecoupledBase(Controller):
 
 
 class DecoupledSMC(_DecoupledBase):
-    """Paper 003's classical decoupled SMC (spec §3.5), on the paper's or the corrected surface."""
+    """Paper 003's classical decoupled SMC (decoupled_smc.md §4), on the paper's or the corrected surface."""
 
     title = "decoupled SMC (paper 003)"
 
@@ -170,14 +170,14 @@ class DecoupledSMC(_DecoupledBase):
 
 class TET2FNNConfig(Strict):
     preset: Literal["normalized", "paper_table2"] = "normalized"
-    sets: int = Field(5, ge=1, le=MAX_SETS_PER_INPUT, description="n_q, sets per input (the seed uses 5)")
+    sets: int = Field(5, ge=1, le=MAX_SETS_PER_INPUT, description="n_q, sets per input (paper 003 uses 5)")
     input_scales: tuple[PositiveNumber, PositiveNumber, PositiveNumber] = (1.0, 1.0, 1.0)
     learning_rate: NonNegativeNumber | dict[str, NonNegativeNumber] = Field(0.01, description="eta, per group or one")
-    clamp: bool | None = Field(None, description="the spec's parameter bounds (default: on for normalized)")
+    clamp: bool | None = Field(None, description="the bounds of decoupled_smc.md §7.3 (default: on for normalized)")
 
 
 class CompensatorConfig(Strict):
-    """The adaptive robust compensator u_rc = -sgn(D0) Xi sat(s1/eps), Xi' = zeta |s1| (spec §3.6)."""
+    """The adaptive robust compensator u_rc = -sgn(D0) Xi sat(s1/eps), Xi' = zeta |s1| (decoupled_smc.md §5)."""
 
     initial: NonNegativeNumber = Field(50.0, description="Xi(0) [N] (printed 0.5, which cannot hold the DIP)")
     rate: NonNegativeNumber = Field(1.0, description="zeta_Xi [1/s] (printed 0.01)")

@@ -1,7 +1,7 @@
-"""Hierarchical sliding-mode control of under-actuated SIMO chains (spec cartpole.md §3).
+"""Hierarchical sliding-mode control of under-actuated SIMO chains (docs/controllers/hierarchical_smc.md).
 
 One core serves the whole family; the subsystem *surface* is the only difference
-between its members (spec §3: "one class covers all three controllers"):
+between its members (§1 of that page):
 
 =========  ==========================================  =========  ==========
 type       what                                        surface    estimates
@@ -18,19 +18,19 @@ For subsystem ``i`` (the pole first, then the cart) with ``e_i = x_pos - r_i``,
 ``e_dot_i = x_vel - r_dot_i`` and a surface ``s_i`` (:mod:`.surfaces`: its value,
 its factor ``phi_i = ds_i/de_dot_i`` and its equivalent-control term ``q_i``):
 
-* hierarchy ``S = a1 s1 + s2`` (§3.3, n = 2),
+* hierarchy ``S = a1 s1 + s2`` (§4, n = 2),
 * equivalent controls ``u_eq_i = -(q_i(e_dot_i) + f_i - r_ddot_i + k_s sat(s_i/eps)) / b_i``
-  (§3.4; ``q = c e_dot`` linear, ``(c/gamma) e_dot^(5/7)`` terminal; ``k_s`` is paper 000's
+  (§5.1; ``q = c e_dot`` linear, ``(c/gamma) e_dot^(5/7)`` terminal; ``k_s`` is paper 000's
   per-subsystem reaching term, 0 for the linear controllers),
-* the layered law, the form the spec verified, with the guard::
+* the layered law (§5.3), with the guard::
 
-      D   = a1 b1 + b2,   D_g = min(D, -D_min) if a1 < 0 else max(D, D_min)   (§3.7)
+      D   = a1 b1 + b2,   D_g = min(D, -D_min) if a1 < 0 else max(D, D_min)   (§7)
       eta = w + |a1| rho1 + rho2
       u   = u_eq1 + u_eq2 - [a1 b1 u_eq2 + b2 u_eq1 + k S + eta sat(S/eps)] / D_g
 
 The guard is **not in the papers** (ambiguity A2): with ``a1 < 0`` the estimate ``D``
 is a difference of two positive estimates and can cross zero; paper 000's scenario
-diverges without it (spec §3.7, §7).
+diverges without it (§7).
 
 Sign of ``a1`` (A1): on the printed plant the sliding manifold has stable zero
 dynamics only for ``a1 < 0`` (``-a1 > 4l/3``, ``c1 > c2 > 0``, ``-a1 c1 > (4l/3) c2``).
@@ -56,7 +56,7 @@ PerSubsystem = Number | list[Number]
 
 
 def zero_dynamics_polynomial(a1: float, c1: float, c2: float, half_length: float, gravity: float) -> np.ndarray:
-    """Coefficients (highest power first) of the cart-pole's zero dynamics on ``S = 0`` (spec §3.7).
+    """Coefficients (highest power first) of the cart-pole's zero dynamics on ``S = 0`` (hierarchical_smc.md §6).
 
     ``(4l/3 + a1) s^3 + ((4l/3) c2 + a1 c1) s^2 - g s - g c2``, for the
     linearisation about the upright equilibrium of a uniform pole.
@@ -70,7 +70,7 @@ class SurfaceConfig(Strict):
     """``linear``: s = e_dot + c e; ``terminal``: s = e_dot^(p/q) + c e (odd q, 1 < p/q < 2)."""
 
     kind: Literal["linear", "terminal"] = "linear"
-    #: The exponent p/q of a terminal surface; small integers (the seed's 9/7), bounded so that
+    #: The exponent p/q of a terminal surface; small integers (paper 000's 9/7), bounded so that
     #: ``e_dot^(p/q)`` stays an odd root of a moderate power.
     p: int = Field(9, ge=1, le=99)
     q: int = Field(7, ge=1, le=99)
@@ -98,7 +98,7 @@ class InitialParameters(Strict):
 
 
 class ProjectionBounds(Strict):
-    """Projection bounds (spec §3.5; not printed in the papers, ambiguity A7) and the guard D_min."""
+    """Projection bounds (hierarchical_smc.md §9.3; not printed in the papers, ambiguity A7) and the guard D_min."""
 
     f: PositiveNumber = Field(1e4, description="N_f: ball radius of theta_f")
     b: PositiveNumber = Field(1e4, description="N_b: ball radius of theta_b")
@@ -111,7 +111,7 @@ class ProjectionBounds(Strict):
 
 class _CommonConfig(Strict):
     surface_slopes: list[PositiveNumber] = Field(description="c_i of the subsystem surfaces, pole first")
-    a1: Number = Field(description="hierarchy coefficient of S = a1 s1 + s2 (negative: spec §3.7)")
+    a1: Number = Field(description="hierarchy coefficient of S = a1 s1 + s2 (negative: hierarchical_smc.md §6)")
     k: NonNegativeNumber = Field(description="top-surface gain k (k_2)")
     reaching_gain: NonNegativeNumber = Field(0.0, description="k_s of k_s sat(s_i/eps) in u_eq_i (paper 000)")
     boundary_layer: PositiveNumber = Field(0.03, description="eps of sat(./eps)")
@@ -126,7 +126,7 @@ class _CommonConfig(Strict):
 
 # --- the core ----------------------------------------------------------------
 class HierarchicalSMC(Controller):
-    """Model-based hierarchical SMC: the layered law with the plant's true ``f, b`` (spec §3.4, §7)."""
+    """Model-based hierarchical SMC: the layered law with the plant's true ``f, b`` (hierarchical_smc.md §10)."""
 
     title = "hierarchical SMC (model-based, true f and b)"
 
@@ -141,14 +141,14 @@ class HierarchicalSMC(Controller):
         if not hasattr(plant, "subsystems") or not hasattr(plant, "control_affine"):
             raise ValueError("the hierarchical controllers need an under-actuated SIMO plant (x2' = f1 + b1 u, ...)")
         if len(plant.subsystems) != 2:
-            raise ValueError(f"the hierarchical law is written for two subsystems (spec §3.4, n = 2); "
+            raise ValueError(f"the hierarchical law is written for two subsystems (hierarchical_smc.md §5.3, n = 2); "
                              f"the plant has {len(plant.subsystems)}")
         surface = surface or SurfaceConfig()
         c1, c2 = per_subsystem(surface_slopes, 2)
         self.surface1, self.surface2 = surface.build(c1), surface.build(c2)
         self.terminal = surface.kind == "terminal"
         self.a1 = float(a1)
-        #: A_r of S = sum_r A_r s_r (spec §3.3): (a1, 1).
+        #: A_r of S = sum_r A_r s_r (hierarchical_smc.md §4): (a1, 1).
         self.A = np.array([self.a1, 1.0])
         self.k = float(k)
         self.reaching_gain = float(reaching_gain)
@@ -185,7 +185,7 @@ class HierarchicalSMC(Controller):
     def _saturate(self, z):
         return np.minimum(np.maximum(z / self.eps, -1.0), 1.0)
 
-    # --- the law (spec §3.4, explicit n = 2 form) ------------------------------
+    # --- the law (hierarchical_smc.md §5.3, explicit n = 2 form) ----------------
     def compute(self, t, x, reference):
         r, r_dot, r_ddot = reference
         state = unstack(x)
@@ -236,7 +236,7 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
     """Adaptive fuzzy hierarchical SMC: HFSMC (paper 001), AFHSMC and AFHTSMC (paper 000).
 
     Six approximators ``f_hat_i, b_hat_i, rho_hat_i = theta^T xi(x)`` share one fuzzy
-    basis on the full state. Adaptive laws (spec §3.5; paper 001 eqs. (34)-(37) with
+    basis on the full state. Adaptive laws (hierarchical_smc.md §9; paper 001 eqs. (34)-(37) with
     ``|S|``, ``|A_r|`` as ambiguity A5; the terminal factor ``phi_r`` of paper 000, A9)::
 
         theta_f_r'   = gamma_f   S   A_r  phi_r xi(x)
@@ -245,9 +245,9 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
         w_hat'       = gamma_w |S|   (minus delta_w |S| w_hat once |w_hat| >= N_w, paper 000 eq. (19))
 
     ``phi_r = 1`` for linear surfaces; ``(9/7)|e_dot_r|^(2/7)`` for the terminal one,
-    where it is required (without it paper 000's scenario diverges, spec §3.5). Paper 000
+    where it is required (without it paper 000's scenario diverges, §9.2 there). Paper 000
     prints no learning laws at all ("as in [19, 20]"): these are paper 001's laws with
-    that factor. Projection onto ``||theta|| <= N`` and ``theta_b >= delta`` (§3.5).
+    that factor. Projection onto ``||theta|| <= N`` and ``theta_b >= delta`` (§9.3).
     """
 
     TITLES = {

@@ -1,4 +1,4 @@
-"""Subsystem sliding surfaces of the hierarchical controllers (spec cartpole.md §3.2, §3.8, §3.9).
+"""Subsystem sliding surfaces of the hierarchical controllers (docs/controllers/hierarchical_smc.md §3).
 
 A surface supplies the three things the hierarchical law needs of it:
 
@@ -16,7 +16,7 @@ Nonsingular terminal (AFHTSMC, paper 000 eq. (5)): ``s = e_dot^(p/q) + c e`` wit
 ``q`` and ``1 < p/q < 2`` (``9/7``), ``phi = (p/q) |e_dot|^((p-q)/q)``, term
 ``(c q/p) e_dot^((2q-p)/q)`` (``(c/gamma) e_dot^(5/7)``): from ``s_dot = 0``,
 ``c e_dot / (gamma e_dot^(gamma-1)) = (c/gamma) e_dot^(2-gamma)``. Only positive powers
-of ``e_dot`` appear, so nothing is singular as ``e_dot -> 0`` (spec §3.9). The
+of ``e_dot`` appear, so nothing is singular as ``e_dot -> 0`` (hierarchical_smc.md §3.4). The
 conventional terminal surface ``e_dot + c e^(q/p)`` (paper 000 eq. (2)) would need
 ``|e|^(-2/9)`` and is not implemented.
 """
@@ -29,7 +29,7 @@ import numpy as np
 
 
 def real_power(z, numerator: int, denominator: int):
-    """The real value of ``z^(numerator/denominator)`` for an odd denominator (spec §3.8).
+    """The real value of ``z^(numerator/denominator)`` for an odd denominator (hierarchical_smc.md §3.3).
 
     The real ``denominator``-th root ``sign(z) |z|^(1/q)`` raised to the integer
     numerator: odd numerators keep the sign (``z^(9/7)``, ``z^(5/7)``), even ones give
@@ -46,7 +46,7 @@ def real_power(z, numerator: int, denominator: int):
 
 
 class LinearSurface:
-    """``s = e_dot + c e`` (spec §3.2)."""
+    """``s = e_dot + c e`` (hierarchical_smc.md §3.1)."""
 
     kind = "linear"
 
@@ -67,7 +67,7 @@ class LinearSurface:
 
 
 class TerminalSurface:
-    """Nonsingular terminal ``s = e_dot^(p/q) + c e`` with odd ``q`` and ``1 < p/q < 2`` (spec §3.2, §3.8)."""
+    """Nonsingular terminal ``s = e_dot^(p/q) + c e`` with odd ``q`` and ``1 < p/q < 2`` (hierarchical_smc.md §3.2)."""
 
     kind = "terminal"
 

@@ -1,16 +1,16 @@
 """Paper 004: classical variable-structure control and fuzzy backstepping adaptive VSC.
 
-Spec arm_and_continuum.md §6 (on the two-link arm, §6.4). The paper's control
-equations are badly garbled; the structure kept by the spec, per joint, with
+docs/controllers/vsc.md (on the two-link arm, §1 there). The paper's control
+equations are badly garbled; the structure kept here, per joint, with
 ``e = q - q_d``, ``S = e_dot + lambda e`` (paper eqs. 9, 44) and the controller's
 nominal model ``D_hat = M(q)``, ``h_hat = C q' + G`` (nominal parameters; friction
 unknown):
 
-* :class:`VSC` (§6.1, eqs. 6-14)::
+* :class:`VSC` (§3, eqs. 6-14)::
 
       Q = D_hat (q_ddot_d - lambda e_dot) + h_hat - K1 sat(S/phi) - K2 S - K3 int S
 
-* :class:`FBSAVSC` (§6.2)::
+* :class:`FBSAVSC` (§4)::
 
       Q = D_hat I + h_hat + theta^T zeta(S) - K1 alpha(S/phi)
       I = q_ddot_d - lambda e_dot - k2 S - e                 (two-step backstepping, z2 = S)
@@ -61,7 +61,7 @@ class _ModelBasedJointControl(TracksOutputs, Controller):
 
 
 class VSC(_ModelBasedJointControl):
-    """Classical VSC of paper 004 (spec §6.1)."""
+    """Classical VSC of paper 004 (docs/controllers/vsc.md §3)."""
 
     title = "VSC: classical variable-structure control (paper 004)"
 
@@ -109,7 +109,7 @@ class VSC(_ModelBasedJointControl):
 
 
 class FBSAVSC(_ModelBasedJointControl):
-    """Fuzzy backstepping adaptive VSC of paper 004 (spec §6.2)."""
+    """Fuzzy backstepping adaptive VSC of paper 004 (docs/controllers/vsc.md §4)."""
 
     title = "FBSA-VSC: fuzzy backstepping adaptive VSC (paper 004)"
 
@@ -129,7 +129,7 @@ class FBSAVSC(_ModelBasedJointControl):
         n = self.n
         self.k2 = np.array(per_subsystem(k2, n))
         self.gamma = np.array(per_subsystem(gamma, n))
-        # The spec tabulates the centroid on 2001 points: interpolation error < 1e-4 (measured 5e-6).
+        # The centroid tabulated on 2001 points: interpolation error 5e-6 (docs/controllers/fuzzy_systems.md §3).
         self.alpha = seven_set_saturation().tabulate(-1.0, 1.0, table_points)
         centres = [k / 3 for k in range(-3, 4)]
         self.zeta = FuzzyBasis([[Triangular(c, 1 / 3) for c in centres]], [(-1.0, 1.0)])

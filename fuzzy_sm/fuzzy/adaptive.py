@@ -7,12 +7,12 @@ approximated function, shape ``(..., n_functions, n_rules)``. The estimate of
 all of them is a single matrix-vector product and the adaptive step a single
 rank-one update.
 
-Projection (L.-X. Wang; paper 001 eqs. (38)-(43); spec cartpole.md §3.5), in the
-discrete form used for every reference number of the spec: after each explicit
+Projection (L.-X. Wang; paper 001 eqs. (38)-(43); docs/controllers/fuzzy_systems.md §5),
+in the discrete form every run uses: after each explicit
 Euler step, rows with a floor ``delta`` are clipped element-wise to ``>= delta``
 and a row whose norm exceeds its radius ``N`` is rescaled back to norm ``N``
-(then floored again). The spec lists rescaling first; the two orders agree
-whenever the ball is inactive, which it is in every reference run (radii 1e4),
+(then floored again). Rescaling first would agree whenever the ball is
+inactive, which it is in every bundled run (radii 1e4),
 and flooring last is what guarantees ``theta_b >= delta`` in every case.
 With a floor on a vector whose basis sums to one, ``theta^T xi >= delta``, which
 keeps an estimated control gain away from zero.
@@ -96,7 +96,7 @@ class AdaptiveApproximators:
         """One explicit Euler step ``theta_j += dt * rates_j * xi``, then projection.
 
         ``rates`` has shape ``(..., n_functions)``: every adaptive law of the
-        seeds has the form ``theta_dot = (scalar) * xi(x)``.
+        papers has the form ``theta_dot = (scalar) * xi(x)``.
         """
         # einsum writes the outer product about 1.6x faster than a broadcast multiply.
         np.einsum("...j,...m->...jm", dt * rates, xi, out=self._step)

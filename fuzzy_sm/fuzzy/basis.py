@@ -2,7 +2,7 @@
 
 A rule base that contains every combination of one set per input (the "grid"),
 with singleton fuzzifier, product inference and centre-average defuzzification,
-has the fuzzy basis functions (paper 001 eq. (6)-(8), spec cartpole.md §3.1)
+has the fuzzy basis functions (paper 001 eqs. (6)-(8), docs/controllers/fuzzy_systems.md §2)
 
     xi_l(x) = prod_i mu_{i,k_i(l)}(x_i) / sum_l' prod_i mu_{i,k_i(l')}(x_i).
 
@@ -46,7 +46,7 @@ class FuzzyBasis:
     input_ranges:
         Optional ``(low, high)`` per input (or ``None`` for no clipping). Inputs
         are clipped to their range first, so that the outer sets act as shoulders
-        (spec cartpole.md §5: paper 000 clips to [-3, 3]).
+        (paper 000 clips to [-3, 3]: docs/controllers/hierarchical_smc.md §8).
     """
 
     def __init__(
@@ -127,7 +127,7 @@ class FuzzyBasis:
         mu = self.memberships(x)
         batch = mu.shape[:-2]
         if self._four_equal:
-            # The seeds' case (four states, one partition): a balanced pair of outer
+            # The papers' case (four states, one partition): a balanced pair of outer
             # products, 3x faster than the general fold for a single state.
             a = (mu[..., 0, :, None] * mu[..., 1, None, :]).reshape(batch + (-1, 1))
             b = (mu[..., 2, :, None] * mu[..., 3, None, :]).reshape(batch + (1, -1))

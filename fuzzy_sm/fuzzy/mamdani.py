@@ -1,7 +1,7 @@
 """Single-input single-output Mamdani fuzzy systems (min implication, max aggregation, centroid).
 
 Paper 004 replaces the saturation of sliding-mode control by a seven-rule Mamdani
-table ``S -> alpha`` (spec arm_and_continuum.md §6.2 (i)). The engine here is
+table ``S -> alpha`` (docs/controllers/vsc.md §4.1). The engine here is
 general: any input and output sets, any rule list ``input set -> output set``,
 the output universe discretised for the centroid. :meth:`Mamdani.tabulate` turns
 it into a piecewise-linear lookup (``np.interp``), which is what a control loop
@@ -75,7 +75,7 @@ class Tabulated:
 
 
 def seven_set_saturation(resolution: int = 401) -> Mamdani:
-    """Paper 004's fuzzy saturation (spec §6.2 (i), ambiguity A20).
+    """Paper 004's fuzzy saturation (docs/controllers/fuzzy_systems.md §3, ambiguity A20).
 
     Inputs NB..PB and outputs LL..LR: triangles at ``k/3``, ``k = -3..3``, half-base
     ``1/3``; the input clipped to ``[-1, 1]`` (the outer sets act as shoulders); rules

@@ -49,7 +49,7 @@ class Gaussian(MembershipFunction):
     """``exp(-((z - center) / sigma)**2 / 2)``.
 
     Paper 001's NM..PM sets ``exp(-(z - c)**2)`` are ``sigma = 1/sqrt(2)``
-    (spec cartpole.md §4, ambiguity A4); paper 002 uses this form directly.
+    (docs/controllers/hierarchical_smc.md §8, ambiguity A4); paper 002 uses this form directly.
     """
 
     center: float
@@ -71,7 +71,7 @@ class Gaussian(MembershipFunction):
 
 @dataclass(frozen=True)
 class Triangular(MembershipFunction):
-    """``max(0, 1 - |z - center| / half_width)``: paper 000's seven sets (spec §5)."""
+    """``max(0, 1 - |z - center| / half_width)``: paper 000's seven sets (docs/controllers/hierarchical_smc.md §8)."""
 
     center: float
     half_width: float

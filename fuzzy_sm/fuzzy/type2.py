@@ -1,8 +1,9 @@
 """TSK elliptic type-2 fuzzy brain-imitated neural network (TET2FNN) of paper 003.
 
-Spec double_pendulum.md §4. Shapes are explicit: ``n_p`` inputs, ``n_q`` sets per
-input, ``n_k`` outputs; one forward pass and one gradient cost O(n_k n_p n_q). The
-"firing units" are the individual (p, q) memberships, summed over p and q with no
+docs/controllers/decoupled_smc.md §6-§7 (the memberships: docs/controllers/fuzzy_systems.md
+§7). Shapes are explicit: ``n_p`` inputs, ``n_q`` sets per input, ``n_k`` outputs; one
+forward pass and one gradient cost O(n_k n_p n_q). The "firing units" are the
+individual (p, q) memberships, summed over p and q with no
 rule product, exactly as the printed amygdala/orbitofrontal formulas.
 
 Forward pass, with ``A`` the inputs (each clipped to [-1, 1] by the caller)::
@@ -16,9 +17,9 @@ Forward pass, with ``A`` the inputs (each clipped to [-1, 1] by the caller)::
     u_k     = alpha_k - o_k
 
 ``u`` depends on ``omega`` and ``chi`` only through ``omega - chi`` (a property of the
-printed network, spec §4.4): their gradients are equal and opposite.
+printed network, decoupled_smc.md §6.4): their gradients are equal and opposite.
 
-Learning (spec §4.5): gradient descent on ``1/2 sum_k s_k^2`` with ``ds/du`` replaced
+Learning (decoupled_smc.md §7): gradient descent on ``1/2 sum_k s_k^2`` with ``ds/du`` replaced
 by its sign ``sigma_u``: ``theta <- theta - eta s sigma_u du/dtheta`` for every group,
 with the gradients derived from this forward pass (the printed rules contain a
 sigmoid factor of a network that has no sigmoid, and copies of the wavelet rules
@@ -77,7 +78,7 @@ def elliptic(theta, lam):
     """Elliptic membership ``(1 - |Theta|^lam)^(1/lam)`` inside ``|Theta| < 1``, else 0.
 
     ``lam = 1`` is a triangle, ``lam = 2`` a semicircle, ``lam -> inf`` a box; the value
-    grows with ``lam``, so an upper membership needs ``lam_up >= lam_lo`` (spec §4.2).
+    grows with ``lam``, so an upper membership needs ``lam_up >= lam_lo`` (fuzzy_systems.md §7).
     """
     t = np.abs(theta)
     inside = t < 1.0
@@ -86,7 +87,7 @@ def elliptic(theta, lam):
 
 
 def _elliptic_derivatives(theta, lam, mu):
-    """``d mu / d Theta`` and ``d mu / d lam`` (spec §4.2), zero outside the support."""
+    """``d mu / d Theta`` and ``d mu / d lam`` (fuzzy_systems.md §7), zero outside the support."""
     t = np.abs(theta)
     inside = t < 1.0
     tc = np.clip(t, _T_FLOOR, 1.0)
@@ -141,7 +142,7 @@ class TET2FNN:
 
     @staticmethod
     def _safe_inverse(S):
-        """``1/S``, and 0 where no unit fires: that branch then contributes nothing (spec §4.4)."""
+        """``1/S``, and 0 where no unit fires: that branch then contributes nothing (decoupled_smc.md §6.4)."""
         return np.where(S > 0, 1.0 / np.where(S > 0, S, 1.0), 0.0)
 
     def _branch(self, mu, psi, S, w):
@@ -150,7 +151,7 @@ class TET2FNN:
         return matvec(np.swapaxes(w, -1, -2), per_set) * self._safe_inverse(S)[..., None]
 
     def gradients(self, g=None) -> dict[str, np.ndarray]:
-        """Gradients of ``sum_k g_k u_k`` with respect to every parameter group (spec §4.5), at the last forward pass.
+        """Gradients of ``sum_k g_k u_k`` with respect to every parameter group (§7.2), at the last forward pass.
 
         A vector-Jacobian product: one pass for any number of outputs.
         """
@@ -187,7 +188,7 @@ class TET2FNN:
         }
 
     def learn(self, s, rates: dict[str, float], sign_of_ds_du: float = -1.0) -> None:
-        """One gradient step on ``1/2 s^2``: ``theta <- theta - eta s sign(ds/du) du/dtheta`` (spec §4.5)."""
+        """One gradient step on ``1/2 s^2``: ``theta <- theta - eta s sign(ds/du) du/dtheta`` (§7.1)."""
         g = np.broadcast_to(np.asarray(s, dtype=float)[..., None] * sign_of_ds_du, self.last.u.shape)
         grads = self.gradients(g)
         for name in GROUPS:
@@ -196,7 +197,7 @@ class TET2FNN:
             self.apply_bounds()
 
     def apply_bounds(self) -> None:
-        """The spec's bounds (§4.2, §4.5): without them large rates drive the centres to |m| ~ 100."""
+        """The bounds of decoupled_smc.md §7.3: without them large rates drive the centres to |m| ~ 100."""
         p = self.p
         p.lam_lo = np.clip(p.lam_lo, 0.3, 5.0)
         p.lam_up = np.clip(p.lam_up, p.lam_lo, 10.0)
@@ -207,7 +208,7 @@ class TET2FNN:
 
 
 def preset(name: str, n_p: int = 3, n_q: int = 5, n_k: int = 1) -> TET2FNNParameters:
-    """The two parameter sets of spec §4.6: ``normalized`` (project default) and ``paper_table2``."""
+    """The two parameter sets of decoupled_smc.md §6.5: ``normalized`` (project default) and ``paper_table2``."""
     full = lambda value, shape=(n_p, n_q): np.full(shape, float(value))  # noqa: E731
     if name == "normalized":
         centres = np.broadcast_to(np.linspace(-1.0, 1.0, n_q), (n_p, n_q)).copy()
@@ -216,7 +217,7 @@ def preset(name: str, n_p: int = 3, n_q: int = 5, n_k: int = 1) -> TET2FNNParame
                                  chi=full(0.005, (n_q, n_k)))
     if name == "paper_table2":
         # Table 2 as printed: every set at 0.1 with support +-0.05 and exponents 0.01 / 0.005
-        # (mu ~ 1e-216 at |Theta| = 0.5): kept so that this can be shown (spec §4.6).
+        # (mu ~ 1e-216 at |Theta| = 0.5): kept so that this can be shown (decoupled_smc.md §6.5).
         return TET2FNNParameters(m=full(0.1), v=full(0.05), lam_up=full(0.01), lam_lo=full(0.005), b=full(0.01),
                                  a_up=full(0.05), a_lo=full(0.02), omega=full(0.005, (n_q, n_k)),
                                  chi=full(0.005, (n_q, n_k)))
