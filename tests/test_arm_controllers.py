@@ -35,8 +35,8 @@ def smc(plant, f_hat="printed"):
     return controller
 
 
-def test_smc_initial_torque_is_the_spec_spike(plant):
-    # spec §4.2: tau(0) = f_hat + 5 (-40 e_dot(0) - 3 e(0)) - 70 = [305.1, 932.4] N m
+def test_smc_initial_torque_is_the_documented_spike(plant):
+    # docs/controllers/arm_smc.md §3: tau(0) = f_hat + 5 (-40 e_dot(0) - 3 e(0)) - 70 = [305.1, 932.4] N m
     tau = smc(plant).compute(0.0, X0, seed002_reference())
     np.testing.assert_allclose(tau, [305.1, 932.4], atol=0.05)
 

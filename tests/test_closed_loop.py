@@ -1,4 +1,4 @@
-"""Closed-loop runs in MuJoCo: the bundled paper-001 scenarios (spec cartpole.md §7, §9.9)."""
+"""Closed-loop runs in MuJoCo: the bundled paper-001 scenarios (docs/controllers/hierarchical_smc.md §13)."""
 
 import json
 
@@ -40,7 +40,7 @@ def test_metrics_document_has_the_promised_shape(bundled_run):
     assert set(metrics["control"]) == {"isv", "max_abs", "chattering"}
     assert metrics["controller"]["transition_time"] == metrics["controller"]["transition_time_0.05"]
     assert metrics["controller"]["transition_time"] == pytest.approx(0.825, abs=1e-9)
-    assert metrics["controller"]["guard_active_fraction"] == 0.0  # spec §7: the guard never acts in paper 001
+    assert metrics["controller"]["guard_active_fraction"] == 0.0  # never acts in paper 001 (hierarchical_smc.md §7)
 
 
 def test_regulation_meets_the_issue_bounds(bundled_run):
@@ -56,8 +56,8 @@ def last_exit(t, z, band):
     return t[outside[-1]] if outside.size else 0.0
 
 
-def test_reference_numbers_of_the_spec(bundled_run):
-    # spec cartpole.md §7, "Paper 001, HFSMC": our physics reproduces them to the digits shown.
+def test_reference_numbers_of_the_bundled_run(bundled_run):
+    # The README's table and docs/reproduction/001.md: a later change must not alter them silently.
     _, metrics, tr, _ = bundled_run
     t = tr["t"]
     assert last_exit(t, tr["S"], 0.05) == pytest.approx(0.83, abs=0.01)
@@ -74,7 +74,7 @@ def test_reference_numbers_of_the_spec(bundled_run):
     assert (tr["D_hat"].min(), tr["D_hat"].max()) == pytest.approx((-0.500, -0.409), abs=1e-3)
     assert (tr["s1"].min(), tr["s1"].max()) == pytest.approx((-2.094, 1.54), abs=0.005)
     assert (tr["s2"].min(), tr["s2"].max()) == pytest.approx((-0.23, 2.30), abs=0.005)
-    assert abs(tr["x1"][-1]) < 1e-9  # spec: |x1(30)| ~ 1e-10
+    assert abs(tr["x1"][-1]) < 1e-9  # docs/reproduction/001.md: |x1(30)| ~ 1e-10
     assert np.abs(tr["x3"][t >= 20]).max() <= 1.6e-4
 
 

@@ -1,4 +1,4 @@
-"""The hierarchical SMC core (spec cartpole.md §3, tests §9.5-§9.8)."""
+"""The hierarchical SMC core (docs/controllers/hierarchical_smc.md §5-§9; its tests, §13)."""
 
 import math
 
@@ -40,7 +40,7 @@ def random_reference(rng):
 
 
 def compact_law(x, ref, f, b, eta, a1, c, k, eps):
-    """Spec §3.4, linear surfaces: u = -[a1 (c1 e1' + f1 - r1'') + (c2 e2' + f2 - r2'') + k S + eta sat(S/eps)] / D."""
+    """Compact form (18), linear: u = -[a1 (c1 e1' + f1 - r1'') + (c2 e2' + f2 - r2'') + k S + eta sat(S/eps)] / D."""
     e = x[[0, 2]] - ref.value
     e_dot = x[[1, 3]] - ref.rate
     s = e_dot + np.array(c) * e
@@ -75,7 +75,7 @@ def test_layered_law_equals_compact_form_when_the_guard_is_inactive(cartpole):
 
 
 def test_model_based_law_drives_the_top_surface_as_designed(cartpole):
-    # With exact f, b and d = 0 the linear law gives dS/dt = -k S - eta sat(S/eps) (spec §3.4, §9.7).
+    # With exact f, b and d = 0 the linear law gives dS/dt = -k S - eta sat(S/eps) (hierarchical_smc.md eq. (19)).
     model, plant = cartpole
     controller = HierarchicalSMC(plant, DT, [4, 1], -1.1, 10.0, 0.03, d_min=0.0, switching_gain=0.7)
     controller.reset()
@@ -177,6 +177,6 @@ def test_zero_dynamics_are_stable_only_for_negative_a1(c):
         assert not hurwitz(a1)  # the coefficient of s is -g < 0 for every a1 > 0
 
 
-def test_zero_dynamics_roots_match_the_spec():
+def test_zero_dynamics_roots_are_the_documented_ones():  # hierarchical_smc.md §6
     roots = np.sort_complex(np.roots(zero_dynamics_polynomial(-1.1, 4, 1, 0.5, 9.8)))
     np.testing.assert_allclose(roots, np.sort_complex([-4.99, -1.81 + 1.12j, -1.81 - 1.12j]), atol=0.01)

@@ -1,4 +1,4 @@
-"""Paper 000 in MuJoCo: AFHTSMC against AFHSMC, 100 s of tracking (spec cartpole.md §5, §7, §9.9)."""
+"""Paper 000 in MuJoCo: AFHTSMC against AFHSMC, 100 s of tracking (docs/controllers/hierarchical_smc.md §13)."""
 
 import numpy as np
 import pytest
@@ -32,8 +32,8 @@ def test_both_100_s_runs_finish_without_nan(pair):
 def test_terminal_surface_settles_below_001_and_the_linear_one_does_not(pair):
     runs, _ = pair
     terminal, linear = runs["afhtsmc"].metrics["controller"], runs["afhsmc"].metrics["controller"]
-    assert terminal["transition_time_0.01"] == pytest.approx(5.15, abs=0.05)  # spec §7: 5.15 s
-    assert linear["transition_time_0.01"] is None  # spec §7: never
+    assert terminal["transition_time_0.01"] == pytest.approx(5.15, abs=0.05)  # docs/reproduction/000.md: 5.153 s
+    assert linear["transition_time_0.01"] is None  # docs/reproduction/000.md: not settled
     assert terminal["transition_time_0.05"] == pytest.approx(4.18, abs=0.02)
     assert linear["transition_time_0.05"] == pytest.approx(5.09, abs=0.02)
     assert terminal["late_max_abs_S"] < linear["late_max_abs_S"]
@@ -41,18 +41,18 @@ def test_terminal_surface_settles_below_001_and_the_linear_one_does_not(pair):
     assert np.abs(S[t > 6]).max() < 0.01
 
 
-def test_late_tracking_errors_match_the_spec(pair):
+def test_late_tracking_errors_match_the_reproduction(pair):
     runs, _ = pair
     terminal, linear = runs["afhtsmc"].metrics["outputs"], runs["afhsmc"].metrics["outputs"]
     assert terminal["x1"]["late_max_error"] == pytest.approx(2.1e-3, rel=0.05)
     assert terminal["x3"]["late_max_error"] == pytest.approx(1.05e-2, rel=0.05)
     assert linear["x1"]["late_max_error"] == pytest.approx(2.7e-3, rel=0.05)
     assert linear["x3"]["late_max_error"] == pytest.approx(1.7e-2, rel=0.05)
-    for outputs in (terminal, linear):  # spec §9.9
+    for outputs in (terminal, linear):  # the bounds of hierarchical_smc.md §13
         assert outputs["x1"]["late_max_error"] < 5e-3 and outputs["x3"]["late_max_error"] < 3e-2
 
 
-def test_guard_activity_and_force_ranges_match_the_spec(pair):
+def test_guard_activity_and_force_ranges_match_the_reproduction(pair):
     runs, _ = pair
     assert runs["afhtsmc"].metrics["controller"]["guard_active_fraction"] == pytest.approx(0.04, abs=0.01)
     assert runs["afhsmc"].metrics["controller"]["guard_active_fraction"] == pytest.approx(0.40, abs=0.01)
@@ -81,14 +81,14 @@ def variant(tmp_path, name, duration, edit):
 
 @pytest.mark.parametrize("name", ["afhtsmc", "afhsmc"])
 def test_without_the_guard_seed_000_diverges(tmp_path, name):
-    # spec §7: without D_min the estimate D_hat crosses zero within 0.5-1.5 s and the run diverges
+    # hierarchical_smc.md §7: without D_min the estimate D_hat crosses zero and the run diverges
     loaded = variant(tmp_path, name, 4.0, lambda d: d["controller"]["bounds"].update(d_min=0))
     result = runner.run(loaded, tmp_path / "out", video=False).result
     assert result.status == "diverged" and result.diverged_at < 3.0
 
 
 def test_afhtsmc_without_the_terminal_factor_in_its_laws_diverges(tmp_path):
-    # spec §3.5: without phi_r in the adaptive laws the AFHTSMC scenario diverges at about 4.2 s
+    # hierarchical_smc.md §9.2: without phi_r in the adaptive laws the AFHTSMC scenario diverges
     setup = build(variant(tmp_path, "afhtsmc", 6.0, lambda d: None))
     for surface in (setup.controller.surface1, setup.controller.surface2):
         surface.factor = lambda e_dot: 1.0

@@ -1,4 +1,4 @@
-"""Papers 002 and 004 on the two-link arm, in MuJoCo (spec arm_and_continuum.md §4, §6, tests T-C*, T-D*)."""
+"""Papers 002 and 004 on the two-link arm, in MuJoCo (docs/controllers/arm_smc.md §8, vsc.md §8)."""
 
 import pytest
 from conftest import SCENARIOS, readme_table
@@ -40,7 +40,7 @@ def test_every_seed_is_stable_and_tracks(paper002):
     for result in paper002.values():
         assert result.seeds == list(range(10))
         assert all(run["status"] == "ok" for run in result.runs)
-    # spec T-C1 / T-C2: |e| over [1, 3] s
+    # arm_smc.md §8: |e| over [1, 3] s
     for run in paper002["arm_afsmc"].runs:
         assert max(run["outputs"][o]["late_max_error"] for o in ("x1", "x2")) < 0.01
     for run in paper002["arm_smc"].runs:
@@ -63,11 +63,11 @@ def test_paper002_golden_metrics(paper002):
 
 
 @pytest.mark.slow  # ten seeds of two controllers
-def test_afsmc_adaptive_states_evolve_as_the_spec_measured(paper002):
+def test_afsmc_adaptive_states_stay_in_their_documented_ranges(paper002):
     log = paper002["arm_afsmc"].log  # seed 0
     E1, E2 = log["E_hat1"], log["E_hat2"]
     assert (E1[1:] <= E1[:-1]).all() and (E2[1:] <= E2[:-1]).all()  # E_hat is non-increasing (rho non-decreasing)
-    assert -450 <= E1[-1] <= -300 and -150 <= E2[-1] <= -100  # spec T-C1
+    assert -450 <= E1[-1] <= -300 and -150 <= E2[-1] <= -100  # arm_smc.md §8
 
 
 @pytest.mark.slow  # ten seeds of two controllers
@@ -88,7 +88,7 @@ def test_fbsa_vsc_overshoots_less_than_vsc_on_both_joints(paper004):
     overshoot = {name: tuple(r.metrics["outputs"][o]["overshoot"] for o in ("x1", "x2")) for name, r in paper004.items()}
     for joint in (0, 1):
         assert overshoot["arm_fbsa_vsc"][joint] < overshoot["arm_vsc"][joint]
-    assert 10 <= overshoot["arm_vsc"][0] <= 22  # spec T-D2
+    assert 10 <= overshoot["arm_vsc"][0] <= 22  # vsc.md §8
     assert max(overshoot["arm_fbsa_vsc"]) <= 1.0
     for name, expected in GOLDEN_004.items():
         assert overshoot[name] == pytest.approx(expected, abs=5e-3), name

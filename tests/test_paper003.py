@@ -1,6 +1,6 @@
 """Paper 003 on the double inverted pendulum: decoupled SMC, the TET2FNN, and what the network adds.
 
-Spec double_pendulum.md §3, §4, §6, §7 (tests 6-10).
+docs/controllers/decoupled_smc.md §3-§7, §11.
 """
 
 import numpy as np
@@ -32,7 +32,7 @@ def test_printed_surface_has_a_right_half_plane_zero_in_both_modes(linear, mode,
     assert zeros.real.max() > 1.0
 
 
-def test_printed_surface_zeros_match_the_spec(linear):
+def test_printed_surface_zeros_are_the_documented_ones(linear):  # decoupled_smc.md §3.3
     A, B = linear
     zeros = zero_dynamics(A, B, DecoupledSurface(SurfaceConfig(**PRINTED)).linear_gain("cart"), 5.0)
     np.testing.assert_allclose(np.sort(zeros.real), [-5.54, -5.0, -3.27, -0.43, 1.10, 4.70], atol=0.01)
@@ -135,7 +135,7 @@ def rmse(outputs, state):
     return outputs.metrics["outputs"][state]["rmse"]
 
 
-def test_corrected_smc_settles_with_the_spec_rmse(dip_runs):
+def test_corrected_smc_settles_with_the_reproduced_rmse(dip_runs):  # docs/reproduction/003.md
     smc = dip_runs["dip_smc"]
     assert smc.result.status == "ok"
     assert rmse(smc, "x1") == pytest.approx(0.0576, rel=0.1) and rmse(smc, "x3") == pytest.approx(0.0364, rel=0.1)
@@ -147,7 +147,7 @@ def test_tet2fnn_settles_and_adds_next_to_nothing(dip_runs):
     for outputs in (network, ablation):
         assert outputs.result.status == "ok"
         assert max(outputs.metrics["outputs"][o]["late_max_error"] for o in ("x1", "x3")) < 0.1
-    for state in ("x1", "x3"):  # spec §6: identical to the 4th-5th decimal
+    for state in ("x1", "x3"):  # docs/reproduction/003.md: identical to the 4th decimal
         assert rmse(network, state) == pytest.approx(rmse(ablation, state), abs=2e-4)
     assert np.abs(network.result.log["u_nn"]).max() < 0.5  # the network's share of a 50 N control
 

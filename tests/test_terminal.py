@@ -1,4 +1,4 @@
-"""Terminal sliding surfaces and AFHTSMC (spec cartpole.md §3.2, §3.8, §3.9, tests §9.6)."""
+"""Terminal sliding surfaces and AFHTSMC (docs/controllers/hierarchical_smc.md §3, §13)."""
 
 import math
 
@@ -13,8 +13,8 @@ from fuzzy_sm.sim.references import ReferenceSample
 
 
 @pytest.mark.parametrize("z", [-2.5, -1.0, -0.3, 0.0, 0.3, 1.0, 2.5])
-def test_fractional_powers_of_the_spec_table(z):
-    # spec §3.8: e^(9/7) and e^(5/7) keep the sign, e^(2/7) = |e|^(2/7) >= 0
+def test_fractional_powers_of_the_documented_table(z):
+    # hierarchical_smc.md §3.3: e^(9/7) and e^(5/7) keep the sign, e^(2/7) = |e|^(2/7) >= 0
     assert real_power(z, 9, 7) == pytest.approx(math.copysign(abs(z) ** (9 / 7), z), abs=0)
     assert real_power(z, 5, 7) == pytest.approx(math.copysign(abs(z) ** (5 / 7), z), abs=0)
     assert real_power(z, 2, 7) == pytest.approx(abs(z) ** (2 / 7), abs=0)
@@ -114,7 +114,7 @@ def test_guard_holds_the_estimated_gain_at_or_beyond_d_min(plant):
         u = controller.compute(0.0, x, reference)[0]
         D = -1.1 * b1 + b2
         assert controller.signals[controller.signal_names.index("D_hat")] == pytest.approx(D, rel=1e-12)
-        # the layered law by hand, terminal surfaces (spec §3.4)
+        # the layered law by hand, terminal surfaces (hierarchical_smc.md eq. (17))
         s1 = real_power(x[1], 9, 7) + 2 * x[0]
         s2 = real_power(x[3], 9, 7) + 1 * x[2]
         S = -1.1 * s1 + s2
