@@ -122,7 +122,7 @@ class SigmoidSet(Strict):
 
 
 FuzzySet = Annotated[Union[GaussianSet, TriangularSet, SigmoidSet], Field(discriminator="type")]
-#: Ceilings of a fuzzy partition: the seeds use at most 7 sets on 4 inputs.
+#: Ceilings of a fuzzy partition: the papers use at most 7 sets on 4 inputs.
 MAX_SETS_PER_INPUT, MAX_INPUTS = 100, 16
 SetList = Annotated[list[FuzzySet], Field(min_length=1, max_length=MAX_SETS_PER_INPUT)]
 
