@@ -125,15 +125,28 @@ class _Reading:
         width = len(self.layout.trajectory_names())
         return self.layout.trajectory_names(), np.concatenate(blocks) if blocks else np.zeros((0, width))
 
-    def iter_trajectory(self, rows: int = BLOCK_ROWS) -> Iterator[np.ndarray]:
-        """The trajectory table in blocks of at most ``rows`` rows, ``(m, n_columns)`` each."""
+    def iter_trajectory(self, rows: int = BLOCK_ROWS, every: int = 1) -> Iterator[np.ndarray]:
+        """The trajectory table in blocks, ``(m, n_columns)`` each, of at most ``rows`` samples read.
+
+        ``every = k`` keeps the samples ``0, k, 2k, ...`` only (``trajectory.csv`` at a
+        lower rate: README, "Outputs"); the values are the log's, never interpolated.
+        """
         readers = [self._blocks(group, rows) for group in _TRAJECTORY_GROUPS]
+        start = 0
         for parts in zip(*readers, strict=True):
-            yield np.column_stack(parts)
+            block = np.column_stack(parts)
+            yield block if every == 1 else block[-start % every::every]
+            start += len(block)
 
     def save(self, path: Path) -> None:
-        """Every array and name, exactly, as ``np.savez_compressed`` would (``Log.load`` reads it back)."""
-        with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, allowZip64=True) as archive:
+        """Every array and name, exactly, in a plain ``.npz`` (``Log.load`` and ``numpy.load`` read it back).
+
+        Deflated at level 1, as small as levels 6 and 9 on a log and twice as fast to write:
+        a float64 signal's low mantissa bits do not repeat (README, "Outputs", measured by
+        ``benchmarks/folder_sizes.py --log-choices``).
+        """
+        with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1,
+                             allowZip64=True) as archive:
             widths = self.layout.widths()
             for group in GROUPS:
                 shape = (len(self),) if group == "t" else (len(self), widths[group])
