@@ -2,9 +2,11 @@
 
 Outputs land in one folder (default ``runs/<name>/``): ``scenario.yaml`` (the exact
 scenario text, written first: it says whose folder this is), ``metrics.json``,
-``trajectory.csv``, ``plot.png``, ``phase.png``, ``video.mp4``, ``log.npz`` (the log,
-exactly) and, written last, ``run.json`` (what the results depend on: see
-:mod:`fuzzy_sm.provenance`). A folder without ``run.json`` is visibly incomplete.
+``trajectory.csv`` (every k-th logged sample, at ``outputs.csv.rate``: README,
+"Outputs"), ``plot.png``, ``phase.png``, ``video.mp4``, ``log.npz`` (the log, exactly,
+at the control rate; the metrics are computed from it) and, written last,
+``run.json`` (what the results depend on: see :mod:`fuzzy_sm.provenance`). A folder
+without ``run.json`` is visibly incomplete.
 
 The folder tells the truth (docs/reliability.md):
 
@@ -94,12 +96,15 @@ def metrics_document(setup: Setup, result: RunResult) -> dict:
     })
 
 
-def write_trajectory(result: RunResult, path: Path) -> Path:
-    """``trajectory.csv``: the log's trajectory table, written block by block and renamed into place."""
+def write_trajectory(result: RunResult, path: Path, every: int = 1) -> Path:
+    """``trajectory.csv``: every ``every``-th row of the log's trajectory table (README, "Outputs").
+
+    Written block by block and renamed into place; the first row is the first sample.
+    """
     log = result.log
     with atomic_path(path) as temporary, open(temporary, "w") as stream:
         stream.write(",".join(log.layout.trajectory_names()) + "\n")
-        for block in log.iter_trajectory():
+        for block in log.iter_trajectory(every=every):
             np.savetxt(stream, block, delimiter=",", fmt="%.10g")
     return path
 
@@ -173,16 +178,16 @@ def prepare_folder(out_dir: Path, name: str, force: bool = False) -> Path:
 
 def check_disk(setup: Setup, out_dir: Path) -> None:
     """Refuse a run whose log and trajectory will not fit on ``out_dir``'s disk (before it starts)."""
-    loop, options = setup.loop, setup.scenario.config.outputs
+    loop, every = setup.loop, setup.csv_every
     layout = loop.layout()
-    per_row = 2 * layout.row_bytes()  # the streamed log, then log.npz at worst uncompressed
-    if options.csv:
-        per_row += CSV_BYTES_PER_VALUE * len(layout.trajectory_names())
-    needed, free = loop.n_control * per_row, free_bytes(out_dir)
+    needed = 2 * layout.row_bytes() * loop.n_control  # the streamed log, then log.npz at worst uncompressed
+    if every is not None:  # the CSV's rows: samples 0, every, 2 every, ...
+        needed += CSV_BYTES_PER_VALUE * len(layout.trajectory_names()) * -(-loop.n_control // every)
+    free = free_bytes(out_dir)
     if free is not None and needed > free:
         raise MachineError(f"{out_dir}: the run needs about {_size(needed)} of disk for its log"
-                           f"{' and trajectory.csv' if options.csv else ''}, and {_size(free)} is free; shorten "
-                           "simulation.duration, lengthen simulation.control_period or set outputs.csv: false")
+                           f"{' and trajectory.csv' if every is not None else ''}, and {_size(free)} is free; "
+                           "shorten simulation.duration, lengthen simulation.control_period or set outputs.csv: false")
 
 
 def _size(n: float) -> str:
@@ -254,8 +259,8 @@ def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], N
     setup, result, out_dir = outputs.setup, outputs.result, outputs.out_dir
     loaded, options = setup.scenario, setup.scenario.config.outputs
     outputs.files["metrics"] = write_text(out_dir / "metrics.json", json.dumps(outputs.metrics, indent=2) + "\n")
-    if options.csv:
-        outputs.files["trajectory"] = write_trajectory(result, out_dir / "trajectory.csv")
+    if setup.csv_every is not None:
+        outputs.files["trajectory"] = write_trajectory(result, out_dir / "trajectory.csv", setup.csv_every)
     if options.plot and len(result.log) and result.status != "interrupted":
         from .plots import plot_phase, plot_run
 

@@ -7,6 +7,7 @@ from conftest import SCENARIOS, cli
 
 from fuzzy_sm import runner
 from fuzzy_sm.control import LQR
+from fuzzy_sm.log import Log
 from fuzzy_sm.plants import load
 from fuzzy_sm.scenario import load_scenario
 
@@ -16,7 +17,7 @@ def dip_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("dip_lqr")
     done = cli("run", SCENARIOS / "dip_lqr.yaml", "--out", out)
     assert done.returncode == 0, done.stderr
-    return out, np.genfromtxt(out / "trajectory.csv", delimiter=",", names=True)
+    return out, Log.load(out / "log.npz")
 
 
 def test_dip_lqr_holds_both_poles_within_a_degree_after_5_s(dip_run):
@@ -24,7 +25,7 @@ def test_dip_lqr_holds_both_poles_within_a_degree_after_5_s(dip_run):
     late = tr["t"] >= 5
     assert np.degrees(np.abs(tr["x1"][late]).max()) < 1.0
     assert np.degrees(np.abs(tr["x3"][late]).max()) < 1.0
-    assert np.abs(tr["d1"] - 0.0873 * np.sin(tr["t"])).max() < 1e-9  # the disturbance acted throughout (CSV: 10 digits)
+    assert np.abs(tr["d1"] - 0.0873 * np.sin(tr["t"])).max() < 1e-12  # the disturbance acted throughout
 
 
 def test_dip_video_shows_cart_and_both_poles(dip_run):

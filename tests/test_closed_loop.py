@@ -8,17 +8,17 @@ import yaml
 from conftest import SCENARIOS, cli, readme_table
 
 from fuzzy_sm import runner
+from fuzzy_sm.log import Log
 from fuzzy_sm.scenario import load_scenario
 
 
 @pytest.fixture(scope="module")
 def bundled_run(tmp_path_factory):
-    """The README's main job: `fuzzy-sm run scenarios/cartpole_hfsmc.yaml`, as a user runs it."""
+    """The README's main job: `fuzzy-sm run scenarios/cartpole_hfsmc.yaml`, as a user runs it; its log at full rate."""
     out = tmp_path_factory.mktemp("cartpole_hfsmc")
     done = cli("run", SCENARIOS / "cartpole_hfsmc.yaml", "--out", out)
     assert done.returncode == 0, done.stderr
-    trajectory = np.genfromtxt(out / "trajectory.csv", delimiter=",", names=True)
-    return out, json.loads((out / "metrics.json").read_text()), trajectory, done.stdout
+    return out, json.loads((out / "metrics.json").read_text()), Log.load(out / "log.npz"), done.stdout
 
 
 def test_bundled_run_writes_every_output(bundled_run):
@@ -29,6 +29,25 @@ def test_bundled_run_writes_every_output(bundled_run):
     assert header[:6] == ["t", "x1", "x2", "x3", "x4", "u"]
     assert {"s1", "s2", "S", "w_hat", "norm_theta_f1", "d1", "d2"} <= set(header)
     assert "IAE" in stdout and "video" in stdout
+
+
+def test_bundled_trajectory_is_every_20th_sample_at_50_hz(bundled_run):
+    out, _, log, _ = bundled_run
+    csv = np.genfromtxt(out / "trajectory.csv", delimiter=",", names=True)
+    assert len(log) == 30_000 and len(csv) == 1500
+    np.testing.assert_allclose(csv["t"], np.arange(1500) * 0.02, rtol=0, atol=1e-12)
+    for name in csv.dtype.names:  # the log's own samples, to the CSV's 10 significant digits
+        np.testing.assert_allclose(csv[name], log[name][::20], rtol=1e-9, atol=1e-300, err_msg=name)
+
+
+def test_bundled_run_folder_is_under_6_mb_and_the_readme_says_its_sizes(bundled_run, root):
+    out, _, _, _ = bundled_run
+    sizes = {p.name: p.stat().st_size for p in out.iterdir()}
+    assert sum(sizes.values()) < 6e6, sizes
+    rows = readme_table(root, "log.npz")  # README, "Outputs": benchmarks/folder_sizes.py
+    for name in ("log.npz", "trajectory.csv"):  # the bits of the run, not of the video encoder or the plotter
+        shown = float(rows[name][0].split()[0])
+        assert abs(sizes[name] / 1e6 - shown) <= 0.011, (name, sizes[name], shown)
 
 
 def test_metrics_document_has_the_promised_shape(bundled_run):
@@ -102,8 +121,9 @@ def test_printed_a1_diverges_exits_3_and_keeps_partial_outputs(tmp_path):
     assert len(lines) == 1 and "diverged" in lines[0] and "t = 0.7450 s" in lines[0]
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["status"] == "diverged" and metrics["diverged_at"] == pytest.approx(0.745)
-    trajectory = np.genfromtxt(tmp_path / "trajectory.csv", delimiter=",", names=True)
-    assert len(trajectory) == 745 and abs(trajectory["x1"][-1]) > 1.5  # everything up to the fall
+    log = Log.load(tmp_path / "log.npz")
+    assert len(log) == 745 and abs(log["x1"][-1]) > 1.5  # everything up to the fall
+    assert len(np.genfromtxt(tmp_path / "trajectory.csv", delimiter=",", names=True)) == 38  # 0, 20 ms ... 740 ms
     assert (tmp_path / "plot.png").stat().st_size > 0
     assert (tmp_path / "video.mp4").stat().st_size > 0
 
@@ -192,7 +212,7 @@ def test_mujoco_instability_stops_the_run_with_its_time(tmp_path):
     assert "MuJoCo became unstable at t = 0.2010 s" in line and "QACC" in line
     metrics = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert metrics["status"] == "diverged" and metrics["diverged_at"] == pytest.approx(0.201)
-    assert len(np.genfromtxt(tmp_path / "out" / "trajectory.csv", delimiter=",", names=True)) == 201
+    assert len(Log.load(tmp_path / "out" / "log.npz")) == 201
 
 
 def test_non_finite_control_stops_the_run(tmp_path):

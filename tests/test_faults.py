@@ -199,7 +199,7 @@ def test_ctrl_c_during_a_run_keeps_the_partial_run_and_exits_130(tmp_path):
     assert metrics["status"] == "interrupted" and 0 < metrics["simulated_time"] < 30
     assert json.loads((out / "run.json").read_text())["status"] == "interrupted"
     rows = (out / "trajectory.csv").read_text().splitlines()
-    assert len(rows) - 1 == round(metrics["simulated_time"] / 0.001)
+    assert len(rows) - 1 == -(-round(metrics["simulated_time"] / 0.001) // 20)  # every 20th sample: 50 Hz
     assert not (out / "plot.png").exists() and not (out / "video.mp4").exists()
     assert no_partial_files(out) and sorted(p.name for p in tmp_path.iterdir()) == ["cartpole_hfsmc.yaml", "out"]
     assert runner.finished(build(load_scenario(scenario)), out, video=False) is None

@@ -49,6 +49,8 @@ class Setup:
     stochastic: bool = False
     #: Files the results depend on besides the scenario text (the model, referenced scenarios).
     dependencies: tuple[Path, ...] = ()
+    #: ``trajectory.csv`` holds every ``csv_every``-th logged sample; ``None``: no ``trajectory.csv``.
+    csv_every: int | None = 1
 
 
 def build(loaded: LoadedScenario, levels: Mapping[str, float] | None = None) -> Setup:
@@ -84,7 +86,17 @@ def build(loaded: LoadedScenario, levels: Mapping[str, float] | None = None) -> 
     _claims(cfg, plant, fail)
     dependencies = (model_path, *(file.parent / r.scenario for r in rms_references(cfg).values()))
     return Setup(loaded, model, model_path, plant, controller, loop, bands, camera, bool(context.random),
-                 tuple(Path(d).resolve() for d in dependencies))
+                 tuple(Path(d).resolve() for d in dependencies), _csv_every(cfg, loop.control_period, fail))
+
+
+def _csv_every(cfg, control_period: float, fail) -> int | None:
+    """Every how many logged samples ``trajectory.csv`` keeps one (README, "Outputs")."""
+    if cfg.outputs.csv is None:
+        return None
+    try:
+        return cfg.outputs.csv.every(control_period)
+    except ValueError as err:
+        fail("outputs.csv.rate", str(err))
 
 
 def _run(loaded: LoadedScenario):

@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Annotated, Any, ClassVar, Literal, Union
 
-from pydantic import Field, create_model, field_validator, model_validator
+from pydantic import BeforeValidator, Field, create_model, field_serializer, field_validator, model_validator
 
 from ..control import CONTROLLERS
 from ..registry import DISTURBANCES, REFERENCES, SIGNALS
-from ..schema import FuzzySet, NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig
+from ..schema import FuzzySet, NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig, _number
 from . import disturbances as _disturbances, references as _references  # noqa: F401 -- they register the built-in kinds
+from .errors import _shown
 from .signals import SignalConfig, signal_type, with_signals
 
 #: Default ceilings of ``simulation.max_steps`` and ``simulation.max_substeps``.
@@ -63,10 +65,78 @@ class VideoConfig(Strict):
     camera: str | None = None  # default: the model's first camera
 
 
+#: Rows a second of ``trajectory.csv`` by default (README, "Outputs"): every 20th sample of a 1 kHz log.
+DEFAULT_CSV_RATE = 50.0
+
+
+def _csv_rate(value):
+    """``"full"``, a positive finite rate in Hz (a number or a constant expression), or ``None`` (the default)."""
+    if value is None or value == "full":
+        return value
+    try:
+        rate = _number(value)
+    except ValueError:
+        rate = None
+    if rate is None or not rate > 0:
+        raise ValueError(f"expected full (every sample) or a positive rate in Hz, got {_shown(value)}")
+    return rate
+
+
+class CsvConfig(Strict):
+    """``outputs.csv``: the rate of ``trajectory.csv``'s rows (README, "Outputs").
+
+    ``rate: full`` writes every logged sample; a number of Hz must be the log's rate
+    (``1 / control_period``) divided by a whole number, so that every row is a logged
+    sample; no rate (``csv: true``) is the default, :data:`DEFAULT_CSV_RATE` or as near as
+    the log allows.
+    """
+
+    rate: Annotated[Any, BeforeValidator(_csv_rate)] = None
+
+    def every(self, control_period: float) -> int:
+        """Write every ``k``-th logged sample; raises ``ValueError`` when ``rate`` is not the log's rate over ``k``.
+
+        The default keeps the largest ``k`` whose rate is at least :data:`DEFAULT_CSV_RATE`
+        (every sample when the log is slower).
+        """
+        log_rate = 1.0 / control_period
+        if self.rate == "full":
+            return 1
+        if self.rate is None:
+            return max(1, math.floor(log_rate / DEFAULT_CSV_RATE * (1 + 1e-9)))
+        ratio = log_rate / self.rate  # infinite for a rate of 1e-320 Hz
+        k = round(ratio) if math.isfinite(ratio) else 0
+        if k < 1 or not math.isclose(k * self.rate, log_rate, rel_tol=1e-9):
+            rates = ", ".join(f"{log_rate / j:.6g}" for j in (1, 2, 4, 5, 10, 20, 50, 100))
+            raise ValueError(f"expected full or the log's rate ({log_rate:.6g} Hz, 1/simulation.control_period) over "
+                             f"a whole number, so that every row is a logged sample ({rates}, ...), got {self.rate:g}")
+        return k
+
+
 class OutputsConfig(Strict):
     video: VideoConfig = Field(default_factory=VideoConfig)
     plot: bool = True
-    csv: bool = True
+    #: ``true`` (the default rate), ``false`` (no ``trajectory.csv``) or ``{rate: <Hz> | full}``.
+    csv: CsvConfig | None = Field(default_factory=CsvConfig)
+
+    @field_validator("csv", mode="before")
+    @classmethod
+    def _csv_switch(cls, value):
+        if value is True:
+            return {}
+        if value is False:
+            return None
+        if not isinstance(value, (dict, CsvConfig)):
+            raise ValueError(f"expected true, false or {{rate: <Hz> | full}}, got {_shown(value)}")
+        return value
+
+    @field_serializer("csv")
+    def _csv_as_written(self, csv: CsvConfig | None):
+        """``true`` or ``false`` when no rate is given: such a scenario dumps as it did before
+        ``outputs.csv.rate`` existed, so that published sweeps keep their fingerprints."""
+        if csv is None or csv.rate is None:
+            return csv is not None
+        return {"rate": csv.rate}
 
 
 class MetricsConfig(Strict):
