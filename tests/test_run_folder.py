@@ -100,7 +100,7 @@ def test_the_default_rate_is_50_hz_or_the_nearest_above_it_the_log_allows():
     ({"rate": 0}, "outputs.csv.rate", "expected full (every sample) or a positive rate in Hz, got 0"),
     ({"rate": "fast"}, "outputs.csv.rate", "expected full (every sample) or a positive rate in Hz, got 'fast'"),
     ({"every": 10}, "outputs.csv.every", "unknown key"),
-    ("yes", "outputs.csv", "expected true, false or {rate: <Hz> | full}, got 'yes'"),
+    ("maybe", "outputs.csv", "expected true, false or {rate: <Hz> | full}, got 'maybe'"),
     (None, "outputs.csv", "expected true, false or {rate: <Hz> | full}, got None"),
 ])
 def test_a_bad_rate_is_one_line_naming_the_file_and_the_field(tmp_path, capsys, csv, field, expected):

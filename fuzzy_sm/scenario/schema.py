@@ -6,7 +6,8 @@ import math
 import re
 from typing import Annotated, Any, ClassVar, Literal, Union
 
-from pydantic import BeforeValidator, Field, create_model, field_serializer, field_validator, model_validator
+from pydantic import (BeforeValidator, Field, TypeAdapter, ValidationError, create_model, field_serializer,
+                      field_validator, model_validator)
 
 from ..control import CONTROLLERS
 from ..registry import DISTURBANCES, REFERENCES, SIGNALS
@@ -65,6 +66,7 @@ class VideoConfig(Strict):
     camera: str | None = None  # default: the model's first camera
 
 
+_BOOLEAN = TypeAdapter(bool)
 #: Rows a second of ``trajectory.csv`` by default (README, "Outputs"): every 20th sample of a 1 kHz log.
 DEFAULT_CSV_RATE = 50.0
 
@@ -122,13 +124,12 @@ class OutputsConfig(Strict):
     @field_validator("csv", mode="before")
     @classmethod
     def _csv_switch(cls, value):
-        if value is True:
-            return {}
-        if value is False:
-            return None
-        if not isinstance(value, (dict, CsvConfig)):
-            raise ValueError(f"expected true, false or {{rate: <Hz> | full}}, got {_shown(value)}")
-        return value
+        if isinstance(value, (dict, CsvConfig)):
+            return value
+        try:  # what every other switch of the file accepts as a boolean (true, false, yes, no, 1, 0)
+            return {} if _BOOLEAN.validate_python(value) else None
+        except ValidationError:
+            raise ValueError(f"expected true, false or {{rate: <Hz> | full}}, got {_shown(value)}") from None
 
     @field_serializer("csv")
     def _csv_as_written(self, csv: CsvConfig | None):
