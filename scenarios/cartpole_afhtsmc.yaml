@@ -85,7 +85,7 @@ paper:
   notes:
     - "the ordering of the two controllers rests on gains the paper does not print (gamma_w = 0.2 here); a robustness sweep maps where it holds"
   sweeps:                        # where the ordering holds over gamma_w and D_min (README, "Where paper 000's claim holds")
-    - {file: ../sweeps/seed000_gamma_w.yaml, results: ../docs/sweeps/seed000_gamma_w}
+    - {file: ../sweeps/paper000_gamma_w.yaml, results: ../docs/sweeps/paper000_gamma_w}
 
 expect:                          # our own measured values (seed 0): the regression tests pin them
   - {metric: status, value: ok}

@@ -19,7 +19,7 @@ def plant():
     return load("two_link_arm")[1]
 
 
-def seed002_reference(t=0.0):
+def paper002_reference(t=0.0):
     w1, w2 = math.pi / 2, math.pi
     return ReferenceSample(np.array([1.2 * math.sin(w1 * t), 1.6 * math.sin(w2 * t)]),
                            np.array([1.2 * w1 * math.cos(w1 * t), 1.6 * w2 * math.cos(w2 * t)]),
@@ -37,7 +37,7 @@ def smc(plant, f_hat="printed"):
 
 def test_smc_initial_torque_is_the_spec_spike(plant):
     # spec §4.2: tau(0) = f_hat + 5 (-40 e_dot(0) - 3 e(0)) - 70 = [305.1, 932.4] N m
-    tau = smc(plant).compute(0.0, X0, seed002_reference())
+    tau = smc(plant).compute(0.0, X0, paper002_reference())
     np.testing.assert_allclose(tau, [305.1, 932.4], atol=0.05)
 
 

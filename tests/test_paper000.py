@@ -15,7 +15,7 @@ from fuzzy_sm.scenario import build, load_scenario
 
 @pytest.fixture(scope="module")
 def pair(tmp_path_factory):
-    out = tmp_path_factory.mktemp("seed000")
+    out = tmp_path_factory.mktemp("paper000")
     scenarios = [load_scenario(SCENARIOS / f"cartpole_{name}.yaml") for name in ("afhtsmc", "afhsmc")]
     comparison = compare(scenarios, out)  # what the README's command runs
     return {r.setup.scenario.name.removeprefix("cartpole_"): r for r in comparison.results}, comparison

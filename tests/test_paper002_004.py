@@ -71,7 +71,7 @@ def test_afsmc_adaptive_states_evolve_as_the_spec_measured(paper002):
 
 
 @pytest.mark.slow  # ten seeds of two controllers
-def test_readme_seed002_table(paper002, root):
+def test_readme_paper002_table(paper002, root):
     for name, label in (("arm_afsmc", "AFSMC"), ("arm_smc", "SMC")):
         m = paper002[name].metrics
         lines = [line for line in (root / "README.md").read_text().splitlines() if line.startswith(f"| ours: {label} |")]
@@ -114,7 +114,7 @@ def test_noise_is_40_percent_of_the_undisturbed_control_amplitude(paper004):
         assert torque.channels[dof].period == pytest.approx(0.01)
 
 
-def test_readme_seed004_table(paper004, root):
+def test_readme_paper004_table(paper004, root):
     order = ("arm_vsc", "arm_fbsa_vsc", "arm_vsc_noiseless")
     m = {name: paper004[name].metrics for name in order}
     rows = readme_table(root, "overshoot, joint 1")

@@ -124,7 +124,7 @@ def test_paper_table2_preset_fires_almost_nowhere():
 
 @pytest.fixture(scope="module")
 def dip_runs(tmp_path_factory):
-    out = tmp_path_factory.mktemp("seed003")
+    out = tmp_path_factory.mktemp("paper003")
     runs = {}
     for name in ("dip_smc", "dip_tet2fnn", "dip_compensator_only"):
         runs[name] = runner.run(load_scenario(SCENARIOS / f"{name}.yaml"), out / name, video=False)
@@ -172,7 +172,7 @@ def test_printed_dsmc_falls_from_the_reduced_state_too(tmp_path):
     assert runner.run(load_scenario(path), tmp_path / "out").result.status == "diverged"
 
 
-def test_readme_seed003_table(dip_runs, root):
+def test_readme_paper003_table(dip_runs, root):
     rows = readme_table(root, "Table 3: SMC")
     for label, name in (("ours: SMC (corrected surface)", "dip_smc"), ("ours: TET2FNN + compensator", "dip_tet2fnn"),
                         ("ours: compensator alone (network off)", "dip_compensator_only")):

@@ -297,10 +297,10 @@ def test_ray_backend_gives_the_local_numbers(tmp_path):
 def test_the_bundled_sweep_file_is_valid_and_its_results_are_committed(root):
     from fuzzy_sm.sweep import fingerprint, load_sweep_file
 
-    name, config, scenarios = load_sweep_file(root / "sweeps" / "seed000_gamma_w.yaml")
+    name, config, scenarios = load_sweep_file(root / "sweeps" / "paper000_gamma_w.yaml")
     the_plan = plan(scenarios, config, name)
     assert len(the_plan.rows) == 2 * 7 * 3
-    folder = root / "docs" / "sweeps" / "seed000_gamma_w"
+    folder = root / "docs" / "sweeps" / "paper000_gamma_w"
     # the committed results belong to the scenarios as they are now, and are complete
     assert json.loads((folder / "sweep.json").read_text())["fingerprint"] == fingerprint(the_plan)
     assert ResultStore(folder).done == set(range(42))

@@ -6,8 +6,8 @@
 # (spec cartpole.md §7). This sweep runs both controllers over gamma_w, log-spaced
 # from 0.05 to 50, and D_min, on the bundled 100 s tracking scenarios:
 #
-#   fuzzy-sm sweep sweeps/seed000_gamma_w.yaml --jobs 2
-name: seed000_gamma_w
+#   fuzzy-sm sweep sweeps/paper000_gamma_w.yaml --jobs 2
+name: paper000_gamma_w
 description: AFHTSMC and AFHSMC over the unprinted gamma_w and the guard D_min.
 scenarios:
   - ../scenarios/cartpole_afhtsmc.yaml
