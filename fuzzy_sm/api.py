@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from . import bundled
 from . import compare as _comparing
 from . import sweep as _sweeping
 from .api_run import Run
@@ -34,13 +35,13 @@ __all__ = ["Run", "Scenario", "SweepResult", "bundled_scenarios", "compare", "lo
 
 
 def scenarios_folder() -> Path:
-    """The folder of the bundled scenarios (``scenarios/`` beside the package, in a source checkout)."""
-    return Path(__file__).resolve().parents[1] / "scenarios"
+    """The folder of the bundled scenarios: the repository's ``scenarios/`` or a wheel's (:mod:`fuzzy_sm.bundled`)."""
+    return bundled.folder("scenarios")
 
 
 def bundled_scenarios() -> list[str]:
     """Names of the bundled scenarios, for :func:`load` (sorted)."""
-    return sorted(p.stem for p in scenarios_folder().glob("*.yaml"))
+    return bundled.names("scenarios")
 
 
 class Scenario:
@@ -132,9 +133,11 @@ def load(name_or_path: ScenarioLike) -> Scenario:
     ----------
     name_or_path : str or pathlib.Path
         A bundled scenario's name (``"cartpole_hfsmc"``, see :func:`bundled_scenarios`):
-        a string without a folder separator and without a ``.yaml``/``.yml`` suffix;
-        or the path of a scenario file (any :class:`~pathlib.Path`, or a string with
-        a separator or that suffix). A :class:`Scenario` is returned as it is.
+        a string without a folder separator and without a ``.yaml``/``.yml`` suffix
+        (a file of that name in the current folder wins, as on the command line:
+        :func:`fuzzy_sm.bundled.resolve`); or the path of a scenario file (any
+        :class:`~pathlib.Path`, or a string with a separator or that suffix). A
+        :class:`Scenario` is returned as it is.
 
     Returns
     -------
@@ -150,15 +153,12 @@ def load(name_or_path: ScenarioLike) -> Scenario:
         return name_or_path
     if isinstance(name_or_path, LoadedScenario):
         return Scenario(name_or_path)
-    text = str(name_or_path)
-    is_name = isinstance(name_or_path, str) and "/" not in text and "\\" not in text \
-        and not text.endswith((".yaml", ".yml"))
-    if not is_name:
+    if not isinstance(name_or_path, str):
         return Scenario(load_scenario(Path(name_or_path)))
-    path = scenarios_folder() / f"{text}.yaml"
-    if not path.is_file():
-        raise ScenarioError(text, "", f"no bundled scenario of that name; expected one of: "
-                                      f"{', '.join(bundled_scenarios())} (or the path of a scenario file)")
+    try:
+        path = bundled.resolve(name_or_path)  # a file that exists, else a bundled name
+    except bundled.NotBundled as err:
+        raise ScenarioError(name_or_path, "", err.message) from None
     return Scenario(load_scenario(path))
 
 

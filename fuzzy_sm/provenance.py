@@ -17,6 +17,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from . import bundled
 from ._version import __version__
 
 PACKAGE = Path(__file__).resolve().parent
@@ -26,9 +27,12 @@ PACKAGE = Path(__file__).resolve().parent
 def code_version() -> str:
     digest = hashlib.sha256()
     digest.update(f"{__version__} mujoco {mujoco.__version__} numpy {np.__version__}".encode())
-    files = sorted(PACKAGE.rglob("*.py")) + sorted((PACKAGE.parent / "models").glob("*.xml"))
-    for path in files:
-        digest.update(path.relative_to(PACKAGE.parent).as_posix().encode())
+    # Named as in the repository (fuzzy_sm/..., models/...), so that a wheel and a source checkout of the
+    # same code have the same version wherever their bundled models are (fuzzy_sm.bundled).
+    files = [(p.relative_to(PACKAGE.parent).as_posix(), p) for p in sorted(PACKAGE.rglob("*.py"))]
+    files += [(f"models/{p.name}", p) for p in sorted(bundled.folder("models").glob("*.xml"))]
+    for name, path in files:
+        digest.update(name.encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 

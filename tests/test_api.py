@@ -112,7 +112,8 @@ def test_relative_paths_resolve_from_the_original_file(tmp_path, root):
 def test_load_takes_names_and_paths_and_says_what_is_bundled(root):
     assert fuzzy_sm.load(root / "scenarios" / "cartpole_lqr.yaml").name == "cartpole_lqr"
     assert "cartpole_hfsmc" in fuzzy_sm.bundled_scenarios()
-    with pytest.raises(ScenarioError, match="^cartpole_hfmsc: no bundled scenario of that name; expected one of: arm"):
+    with pytest.raises(ScenarioError, match="^cartpole_hfmsc: no bundled scenario of that name, and no such file; "
+                                            "expected one of: arm"):
         fuzzy_sm.load("cartpole_hfmsc")
     with pytest.raises(ScenarioError, match="file not found"):
         fuzzy_sm.load("no/such.yaml")

@@ -42,7 +42,7 @@ def make_parser() -> argparse.ArgumentParser:
     commands.add_parser = lambda *a, **k: original_add_parser(*a, parents=[with_plugins], **k)
 
     run = commands.add_parser("run", help="run a scenario: metrics, trajectory, plot and video")
-    run.add_argument("scenario", type=Path, help="scenario YAML file")
+    run.add_argument("scenario", help="scenario YAML file, or a bundled scenario's name (fuzzy-sm list scenarios)")
     run.add_argument("--out", type=Path, default=None, help="output folder (default: runs/<name>/)")
     run.add_argument("--no-video", action="store_true", help="skip the MP4")
     run.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
@@ -51,7 +51,7 @@ def make_parser() -> argparse.ArgumentParser:
     run.set_defaults(handler=command_run)
 
     compare = commands.add_parser("compare", help="run several scenarios and compare them side by side")
-    compare.add_argument("scenarios", type=Path, nargs="+", help="scenario YAML files")
+    compare.add_argument("scenarios", nargs="+", help="scenario YAML files or bundled scenarios' names")
     compare.add_argument("--out", type=Path, default=None, help="output folder (default: runs/compare_<a>_vs_<b>/)")
     compare.add_argument("--no-video", action="store_true", help="skip the MP4 of each run")
     compare.add_argument("--seed", type=int, default=None, help="override every scenario's seed")
@@ -61,17 +61,19 @@ def make_parser() -> argparse.ArgumentParser:
     compare.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
     compare.set_defaults(handler=command_compare)
 
-    reproduce = commands.add_parser("reproduce", help="rerun every paper's scenarios and rewrite docs/reproduction/")
+    reproduce = commands.add_parser("reproduce", help="rerun every paper's scenarios, rewrite its reproduction page")
     reproduce.add_argument("--paper", default="all", help="000 ... 004, or all (default)")
     reproduce.add_argument("--jobs", type=int, default=1, metavar="J", help="run independent runs in J processes")
     reproduce.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
-    reproduce.add_argument("--docs", type=Path, default=None, help="where to write (default: docs/reproduction/)")
+    reproduce.add_argument("--docs", type=Path, default=None,
+                           help="where to write (default: docs/reproduction/ of a source checkout, else reproduction/)")
     reproduce.add_argument("--runs", type=Path, default=None, help="run folders (default: runs/reproduce/)")
     reproduce.add_argument("--scenarios", type=Path, default=None, help=argparse.SUPPRESS)
     reproduce.set_defaults(handler=command_reproduce)
 
     sweep = commands.add_parser("sweep", help="a robustness sweep: many variants on mujoco.batch (or Ray)")
-    sweep.add_argument("files", type=Path, nargs="+", help="scenario files (with --vary or a sweep: block), or a sweep file")
+    sweep.add_argument("files", nargs="+",
+                       help="scenario files (with --vary or a sweep: block) or a sweep file, or bundled names of them")
     sweep.add_argument("--vary", action="append", default=[], metavar="PATH=KIND(ARGS)",
                        help="e.g. plant.pole_mass=uniform(0.03,0.2); kinds: values linspace logspace uniform loguniform normal")
     sweep.add_argument("--runs", type=int, default=None, help="random draws (per grid point)")

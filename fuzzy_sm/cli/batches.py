@@ -5,8 +5,19 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from .. import bundled
 from ..errors import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_OK, FuzzySmError
 from .common import _console
+
+
+def default_reproduction_folder() -> Path:
+    """``docs/reproduction/`` of a source checkout (its committed pages); else ``reproduction/`` here.
+
+    An installed wheel has no repository to rewrite, and its own folder is no place
+    for a user's results (README, "Install").
+    """
+    root = bundled.source_checkout()
+    return root / "docs" / "reproduction" if root is not None else Path("reproduction")
 
 
 def command_reproduce(args) -> int:
@@ -16,9 +27,8 @@ def command_reproduce(args) -> int:
     from ..scenario import ScenarioError, build
 
     console = _console()
-    root = Path(__file__).resolve().parents[2]  # the repository: scenarios/ and docs/reproduction/
-    scenarios_dir = args.scenarios or root / "scenarios"
-    docs = args.docs or root / "docs" / "reproduction"
+    scenarios_dir = args.scenarios or bundled.folder("scenarios")
+    docs = args.docs or default_reproduction_folder()
     try:
         papers = bundled_papers(scenarios_dir)
         chosen = sorted(papers) if args.paper == "all" else [args.paper]
@@ -37,6 +47,8 @@ def command_reproduce(args) -> int:
     except ScenarioError as err:
         print(err, file=sys.stderr)
         return EXIT_BAD_INPUT
+    if args.docs is None:
+        console.print(f"writing the reproduction pages into {docs}/ (--docs chooses)")
     progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                         console=console, disable=not console.is_terminal)
     written = []
@@ -75,7 +87,7 @@ def command_sweep(args) -> int:
 
     console = _console()
     try:
-        files = list(args.files)
+        files = [bundled.resolve(f, ("scenarios", "sweeps")) for f in args.files]
         if sweeps.is_sweep_file(files[0]):
             if len(files) > 1:
                 raise sweeps.SweepError("give one sweep file, or scenario files")

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import subprocess
-from pathlib import Path
 
+from .. import bundled
 from ..errors import EXIT_OK
 from .common import _console
 
@@ -19,8 +19,8 @@ def version_text() -> str:
     from .._version import __version__
 
     text = f"fuzzy-sm {__version__} (MuJoCo {mujoco.__version__})"
-    root = Path(__file__).resolve().parents[2]
-    if (root / ".git").exists():
+    root = bundled.source_checkout()
+    if root is not None and (root / ".git").exists():
         try:
             done = subprocess.run(["git", "-C", str(root), "describe", "--always", "--dirty"], capture_output=True,
                                   text=True, timeout=5)

@@ -10,11 +10,11 @@ from .common import _console, _LazyProgress, metrics_table
 
 
 def command_run(args) -> int:
-    from .. import runner
+    from .. import bundled, runner
     from ..scenario import load_scenario
 
     console = _console()
-    loaded = load_scenario(args.scenario, seed=args.seed)
+    loaded = load_scenario(bundled.resolve(args.scenario), seed=args.seed)
     progress = _LazyProgress(console, f"simulating {loaded.name}")
     try:
         outputs = runner.run(loaded, args.out, video=not args.no_video, progress=progress, on_stage=progress.stage,
@@ -47,12 +47,13 @@ def command_compare(args) -> int:
     from rich.markup import escape
     from rich.table import Table
 
+    from .. import bundled
     from ..compare import compare, table_cells
     from ..scenario import ScenarioError, build, load_scenario
 
     console = _console()
     try:
-        scenarios = [load_scenario(path, seed=args.seed) for path in args.scenarios]
+        scenarios = [load_scenario(bundled.resolve(path), seed=args.seed) for path in args.scenarios]
         for loaded in scenarios:
             build(loaded)  # every file is checked before the first run starts
     except ScenarioError as err:

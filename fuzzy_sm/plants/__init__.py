@@ -11,15 +11,15 @@ from pathlib import Path
 
 import mujoco
 
+from .. import bundled
 from ..registry import PLANTS  # filled by the plant modules below as they are imported
 from .base import ModelStructureError, Parameter, Plant, model_name
 from .cartpole import CartPole
 from .double_pendulum import DoublePendulumCart
 from .two_link_arm import TwoLinkArm
 
-#: The bundled MJCF files (``models/`` at the top of the repository).
-MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
-
+#: The bundled MJCF files (``models/`` of the repository, carried by the wheel: :mod:`fuzzy_sm.bundled`).
+MODELS_DIR = bundled.folder("models")
 
 
 class ModelNotFoundError(FileNotFoundError):
@@ -27,7 +27,7 @@ class ModelNotFoundError(FileNotFoundError):
 
 
 def bundled_models() -> list[str]:
-    return sorted(p.stem for p in MODELS_DIR.glob("*.xml"))
+    return bundled.names("models")
 
 
 def locate_model(reference: str, relative_to: Path | None = None) -> Path:
@@ -43,7 +43,8 @@ def locate_model(reference: str, relative_to: Path | None = None) -> Path:
         path = MODELS_DIR / f"{reference}.xml"
         if _is_file(path, shown):
             return path
-        raise ModelNotFoundError(f"no bundled model {shown!r} (bundled: {', '.join(bundled_models())})")
+        raise ModelNotFoundError(f"no bundled model {shown!r} "
+                                 f"(bundled: {', '.join(bundled_models()) or f'none in {MODELS_DIR}'})")
     try:
         path = Path(reference).expanduser()
     except RuntimeError as err:  # ~user of an unknown user
