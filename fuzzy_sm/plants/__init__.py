@@ -14,6 +14,7 @@ import mujoco
 from ..registry import PLANTS  # filled by the plant modules below as they are imported
 from .base import ModelStructureError, Parameter, Plant, model_name
 from .cartpole import CartPole
+from .continuum import Continuum3
 from .double_pendulum import DoublePendulumCart
 from .two_link_arm import TwoLinkArm
 
@@ -97,6 +98,7 @@ def apply_parameters(model: mujoco.MjModel, cls: type[Plant], parameters: dict[s
 
 __all__ = [
     "CartPole",
+    "Continuum3",
     "DoublePendulumCart",
     "TwoLinkArm",
     "MODELS_DIR",

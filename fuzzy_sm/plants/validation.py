@@ -13,7 +13,11 @@ for large ones (accelerations of a light link reach 1e3).
 * ``disturbance``: the papers' acceleration disturbance d written as body wrenches
   into ``xfrc_applied`` shifts ``qacc`` by exactly d (mapped to MuJoCo's coordinates);
 * ``applyft``: the generalized force of those wrenches, computed independently by
-  ``mj_applyFT``, equals ``tau = M(q) delta``.
+  ``mj_applyFT``, equals ``tau = M(q) delta``;
+* ``passive``: ``qfrc_passive`` vs the plant's spring and damper forces, where MuJoCo
+  computes them itself (the continuum robot's tendons: ``joint_passive_force``);
+* ``inputs``: for a plant whose inputs are body wrenches (``inputs_as_wrenches``),
+  the generalized force of those wrenches by ``mj_applyFT`` vs ``actuator_force(u, q)``.
 
 The plant's passive joint forces (paper 002's friction) are applied through
 ``qfrc_applied`` in every check, as in a simulation.
@@ -35,6 +39,8 @@ NAMES = {
     "bias": "bias force (qfrc_bias)",
     "disturbance": "disturbance d as body wrenches (delta qacc)",
     "applyft": "wrenches vs mj_applyFT (generalized force)",
+    "passive": "spring and damper forces (qfrc_passive)",
+    "inputs": "input wrenches vs mj_applyFT (F(q) u)",
 }
 DEFAULT_TOLERANCE = 1e-10
 
@@ -56,7 +62,7 @@ def random_states(plant: Plant, model: mujoco.MjModel, rng: np.random.Generator,
     ranges = plant.validation_ranges
     qpos = np.stack([rng.uniform(lo, hi, n) for lo, hi in ranges["qpos"]], axis=-1)
     qvel = rng.uniform(-ranges["qvel"], ranges["qvel"], (n, model.nv))
-    ctrl = rng.uniform(-ranges["ctrl"], ranges["ctrl"], (n, model.nu))
+    ctrl = rng.uniform(-ranges["ctrl"], ranges["ctrl"], (n, plant.n_inputs))
     d = rng.uniform(-ranges["disturbance"], ranges["disturbance"], (n, len(plant.disturbance_names)))
     return qpos, qvel, ctrl, d
 
@@ -74,14 +80,20 @@ def cross_check(model: mujoco.MjModel, plant: Plant, samples: int = 2000, seed: 
     wrench_map = WrenchMap(model)
     qpos, qvel, ctrl, d = random_states(plant, model, rng, samples)
     has_paper = plant.paper_qacc(qpos[0], qvel[0], ctrl[0]) is not None
+    wrenched = getattr(plant, "inputs_as_wrenches", False)
+    has_passive = hasattr(plant, "joint_passive_force")
     worst = dict.fromkeys(NAMES, 0.0)
     full = np.zeros((model.nv, model.nv))
-    applied = np.zeros(model.nv)
     for i in range(samples):
-        data.qpos[:], data.qvel[:], data.ctrl[:] = qpos[i], qvel[i], ctrl[i]
+        data.qpos[:], data.qvel[:] = qpos[i], qvel[i]
         passive = plant.passive_force(qpos[i], qvel[i])
         data.qfrc_applied[:] = 0.0 if passive is None else passive
-        data.xfrc_applied[:] = 0.0
+        if wrenched:
+            inputs = plant.input_wrenches(qpos[i], ctrl[i])
+            data.xfrc_applied[:] = inputs
+        else:
+            data.ctrl[:] = ctrl[i]
+            data.xfrc_applied[:] = 0.0
         mujoco.mj_forward(model, data)
         qacc = data.qacc.copy()
         if has_paper:
@@ -91,19 +103,31 @@ def cross_check(model: mujoco.MjModel, plant: Plant, samples: int = 2000, seed: 
         mass = plant.mass_matrix(qpos[i])
         worst["mass"] = max(worst["mass"], scaled_error(full, mass))
         worst["bias"] = max(worst["bias"], scaled_error(data.qfrc_bias, plant.bias_force(qpos[i], qvel[i])))
+        if has_passive:
+            worst["passive"] = max(worst["passive"], scaled_error(data.qfrc_passive,
+                                                                  plant.joint_passive_force(qpos[i], qvel[i])))
+        if wrenched:
+            worst["inputs"] = max(worst["inputs"], scaled_error(_applied(model, data, inputs),
+                                                                plant.actuator_force(ctrl[i], qpos[i])))
 
         delta = plant.disturbance_to_qacc(d[i])
         tau = mass @ delta
         wrenches = wrench_map.wrenches(tau, data)
-        data.xfrc_applied[:] = wrenches
+        data.xfrc_applied[:] += wrenches
         mujoco.mj_forward(model, data)
         worst["disturbance"] = max(worst["disturbance"], scaled_error(data.qacc - qacc, delta))
-        applied[:] = 0.0
-        for body in range(1, model.nbody):
-            if np.any(wrenches[body]):
-                mujoco.mj_applyFT(model, data, wrenches[body, :3], wrenches[body, 3:], data.xipos[body], body, applied)
-        worst["applyft"] = max(worst["applyft"], scaled_error(applied, tau))
+        worst["applyft"] = max(worst["applyft"], scaled_error(_applied(model, data, wrenches), tau))
+    skipped = {"paper": not has_paper, "passive": not has_passive, "inputs": not wrenched}
     return [
         Check(key, NAMES[key], worst[key], plant.validation_tolerances.get(key, DEFAULT_TOLERANCE))
-        for key in NAMES if key != "paper" or has_paper
+        for key in NAMES if not skipped.get(key, False)
     ]
+
+
+def _applied(model: mujoco.MjModel, data: mujoco.MjData, wrenches: np.ndarray) -> np.ndarray:
+    """The generalized force of body wrenches (``(nbody, 6)``, at the centres of mass) by ``mj_applyFT``."""
+    applied = np.zeros(model.nv)
+    for body in range(1, model.nbody):
+        if np.any(wrenches[body]):
+            mujoco.mj_applyFT(model, data, wrenches[body, :3], wrenches[body, 3:], data.xipos[body], body, applied)
+    return applied
