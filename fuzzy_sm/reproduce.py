@@ -20,6 +20,11 @@ Verdicts, by rule (not by hand):
 
 An *ordering* is a metric that the paper reports for two controllers (the proposed
 one and its comparison): it holds when our runs rank them the same way.
+
+A paper checked on more than one system (``paper.system``; paper 004 on its own
+continuum robot and, as a ``secondary`` check, on the two-link arm) gets one
+verdict per system, each from that system's claims and orderings only; the
+page's headline is the primary system's.
 """
 
 from __future__ import annotations
@@ -88,6 +93,18 @@ class Ordering:
 
 
 @dataclass
+class SystemVerdict:
+    """The verdict on one of the systems a paper is checked on."""
+
+    system: str
+    secondary: bool
+    scenarios: list[str]
+    verdict: str
+    detail: str
+    corrected: str | None
+
+
+@dataclass
 class PaperReport:
     paper_id: str
     title: str
@@ -107,6 +124,7 @@ class PaperReport:
     plot: str | None = None
     table: str = ""
     sweeps: list[tuple[Path, Path, Path]] = field(default_factory=list)  # (sweep file, results folder, repository)
+    systems: list[SystemVerdict] = field(default_factory=list)  # one per system, where the paper names them
 
 
 def _scaled(value: float, scale: float) -> str:
@@ -148,11 +166,13 @@ def evaluate_claims(loaded: LoadedScenario, metrics: dict) -> list[ClaimResult]:
 def find_orderings(scenarios: Sequence[LoadedScenario], claims: list[ClaimResult]) -> list[Ordering]:
     """Metrics the paper reports as values for both its proposed controller and its comparison."""
     role = {s.name: s.config.paper.role for s in scenarios}
+    system = {s.name: s.config.paper.system for s in scenarios}
     printed = {s.name for s in scenarios if s.config.paper.as_printed}
     values = [c for c in claims if c.kind == "value" and c.scenario not in printed]
     orderings = []
     for mine in (c for c in values if role[c.scenario] == "proposed"):
-        for theirs in (c for c in values if role[c.scenario] == "comparison" and c.metric == mine.metric):
+        for theirs in (c for c in values if role[c.scenario] == "comparison" and c.metric == mine.metric
+                       and system[c.scenario] == system[mine.scenario]):
             ours = (_number(mine.ours), _number(theirs.ours))
             paper = (mine.reported_si, theirs.reported_si)
             holds = None not in ours and math.copysign(1, paper[0] - paper[1]) == math.copysign(1, ours[0] - ours[1])
@@ -198,7 +218,12 @@ def run_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Path
     orderings = find_orderings(scenarios, claims)
     statuses = {s.name: by_name[s.name].status for s in scenarios}
     failed = [s.name for s in scenarios if s.config.paper.as_printed and statuses[s.name] == "diverged"]
-    headline, detail, corrected = verdict(claims, orderings, failed)
+    systems = system_verdicts(scenarios, claims, orderings, failed)
+    if systems:
+        primary = systems[0]
+        headline, detail, corrected = primary.verdict, primary.detail, primary.corrected
+    else:
+        headline, detail, corrected = verdict(claims, orderings, failed)
     first = scenarios[0].config.paper
     interpretations = list(dict.fromkeys(i for s in scenarios for i in s.config.paper.interpretations))
     notes = list(dict.fromkeys(n for s in scenarios for n in s.config.paper.notes))
@@ -208,8 +233,25 @@ def run_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Path
     report = PaperReport(paper_id, first.title, first.citation, first.seed_file, [s.name for s in scenarios],
                          {s.name: s.config.paper.role + (", as printed" if s.config.paper.as_printed else "")
                           for s in scenarios}, claims, orderings, headline, detail, corrected, statuses, interpretations,
-                         notes, seeds, str(comparison.files["plot"]), comparison.table, sweeps)
+                         notes, seeds, str(comparison.files["plot"]), comparison.table, sweeps, systems)
     return report
+
+
+def system_verdicts(scenarios: Sequence[LoadedScenario], claims: list[ClaimResult], orderings: list[Ordering],
+                    failed: list[str]) -> list[SystemVerdict]:
+    """One verdict per ``paper.system``, the primary systems first; empty when no scenario names one."""
+    groups: dict[tuple[bool, str], list[str]] = {}
+    for s in scenarios:
+        if s.config.paper.system is not None:
+            groups.setdefault((s.config.paper.secondary, s.config.paper.system), []).append(s.name)
+    results = []
+    for (secondary, system), names in sorted(groups.items(), key=lambda item: item[0][0]):
+        mine = set(names)
+        headline, detail, corrected = verdict([c for c in claims if c.scenario in mine],
+                                              [o for o in orderings if o.proposed in mine],
+                                              [name for name in failed if name in mine])
+        results.append(SystemVerdict(system, secondary, names, headline, detail, corrected))
+    return results
 
 
 def _format(value, digits=4) -> str:
@@ -235,13 +277,16 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
         "",
         f"## Verdict: {report.verdict}",
         "",
-        report.detail + ".",
+        (f"On {report.systems[0].system}, the paper's own system: " if report.systems else "") + report.detail + ".",
         "",
+        *[line for v in report.systems[1:] for line in (
+            f"### {'Secondary check' if v.secondary else 'Also'} on {v.system}: {v.verdict}", "", v.detail + ".", "")],
         "## Scenarios",
         "",
         "| scenario | role | status |",
         "|---|---|---|",
-        *[f"| `scenarios/{name}.yaml` | {report.roles[name]} | {report.statuses[name]} |" for name in report.scenarios],
+        *[f"| `scenarios/{name}.yaml` | {report.roles[name]}{_system_of(report, name)} | {report.statuses[name]} |"
+          for name in report.scenarios],
         "",
     ]
     if report.seeds:
@@ -279,8 +324,16 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
                "corrected": report.corrected,
                "claims": [sum(c.reproduced for c in report.claims), len(report.claims)],
                "orderings": [sum(o.holds for o in report.orderings), len(report.orderings)]}
+    if report.systems:
+        summary["systems"] = [{"system": v.system, "secondary": v.secondary, "verdict": v.verdict, "detail": v.detail}
+                              for v in report.systems]
     (docs_dir / f"{report.paper_id}.json").write_text(json.dumps(summary, indent=2) + "\n")
     return path
+
+
+def _system_of(report: PaperReport, name: str) -> str:
+    found = next((v for v in report.systems if name in v.scenarios), None)
+    return "" if found is None else f", {found.system}" + (" (secondary check)" if found.secondary else "")
 
 
 def _sweep_section(sweep_file: Path, results: Path, repository: Path, figures: Path) -> list[str]:

@@ -28,7 +28,7 @@
     <light name="key" castshadow="false" pos="0 -3 2" dir="0 0.6 -0.8" diffuse="0.6 0.6 0.6"/>
     <geom name="floor" type="plane" contype="0" conaffinity="0" size="4 3 0.05" material="grid" mass="0" pos="0 0.5 -1.6"/>
     <geom name="mount" type="box" contype="0" conaffinity="0" size="0.12 0.05 0.03" material="base" mass="0" pos="0 0 0.03"/>
-    <camera name="side" fovy="45" pos="0 -2.4 -0.5" xyaxes="1 0 0 0 0 1" mode="fixed"/>
+    <camera name="side" fovy="45" pos="0 -1.9 -0.55" xyaxes="1 0 0 0 0 1" mode="fixed"/>
     <site name="side1_base" pos="-0.035 0 0" size="0.005" rgba="0 0 0 0"/>
     <site name="side2_base" pos="0.035 0 0" size="0.005" rgba="0 0 0 0"/>
     <site name="axis_base" pos="0 0 0" size="0.005" rgba="0 0 0 0"/>

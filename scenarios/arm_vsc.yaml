@@ -50,11 +50,13 @@ paper:
   title: "Artificial Error Tuning Based on Design a Novel SISO Fuzzy Backstepping Adaptive Variable Structure Control"
   citation: "authors not legible in the seed text"
   seed_file: 004_2fa5c7fe0f5e1821.txt
+  system: two-link arm           # the claim checked on a second robot, paper 002's arm
+  secondary: true
   role: comparison
   claims:
     - {metric: "outputs.x1.overshoot", value: 16, unit: "%", label: "overshoot", source: "text, simulation results"}
   interpretations:
-    - "the seed's continuum robot is not built yet: the claim is checked on the two-link arm the spec requires (arm_and_continuum.md §6.4)"
+    - "the secondary check: the claim on the two-link arm of paper 002 with constant masses (scenarios/continuum_*.yaml run the paper's own continuum robot)"
     - "VSC and FBSA-VSC structure reconstructed from garbled equations; gains not printed, K3 = 35 chosen to give the paper's order of VSC overshoot (A19-A24)"
     - "noise: Gaussian, held 10 ms, std = 0.4 x RMS of the undisturbed VSC's torque, measured on arm_vsc_noiseless (A23)"
     - "controller model with masses 20 % low, friction unknown to it (spec §6.4)"

@@ -42,6 +42,8 @@ paper:
   title: "Artificial Error Tuning Based on Design a Novel SISO Fuzzy Backstepping Adaptive Variable Structure Control"
   citation: "authors not legible in the seed text"
   seed_file: 004_2fa5c7fe0f5e1821.txt
+  system: two-link arm           # the claim checked on a second robot, paper 002's arm
+  secondary: true
   role: rival
   notes:
     - "arm_vsc_noiseless is the undisturbed VSC whose torque sizes the noise load"

@@ -52,10 +52,18 @@ class _ModelBasedJointControl(TracksOutputs, Controller):
         self._init_tracking(plant)
 
     def model(self, x):
+        joint_space = getattr(self.plant, "joint_space_model", None)
+        if joint_space is not None:  # the plant's own (D, h) in its output order: the continuum robot
+            return joint_space(x)
         qpos, qvel = self.plant.joint_state(x)
         return self.plant.mass_matrix(qpos), self.plant.bias_force(qpos, qvel)
 
-    def torque(self, Q):
+    def torque(self, Q, x):
+        """The inputs realising the generalized force ``Q``: ``Q / gear``, or for the continuum
+        robot the actuator forces ``F_coeff(q)^-1 Q`` (docs/models/continuum3.md)."""
+        to_inputs = getattr(self.plant, "inputs_from_generalized", None)
+        if to_inputs is not None:
+            return to_inputs(x, Q)
         gear = getattr(self.plant, "gear", 1.0)
         return Q / gear
 
@@ -99,7 +107,7 @@ class VSC(_ModelBasedJointControl):
              - self.K3 * self.integral)
         self.signals = np.concatenate([S, e, self.integral], axis=-1)
         self.integral = self.integral + self.dt * S
-        return self.torque(Q)
+        return self.torque(Q, x)
 
     def plot_panels(self):
         n = self.n
@@ -158,7 +166,7 @@ class FBSAVSC(_ModelBasedJointControl):
         Q = matvec(mass, demand) + bias + tau_fz - self.K1 * alpha
         self.signals = np.concatenate([S, e, alpha, tau_fz, np.linalg.norm(self.theta, axis=-1)], axis=-1)
         self.theta = self.theta - self.dt * (self.gamma * S)[..., None] * zeta
-        return self.torque(Q)
+        return self.torque(Q, x)
 
     def plot_panels(self):
         n = self.n

@@ -188,7 +188,8 @@ class BatchLoop:
         qpos[:], qvel[:] = start_qpos, start_qvel
         controller.reset((B,))
         disturbances.reset((B,))
-        external = not disturbances.empty or self.passive
+        wrenched = getattr(plant, "inputs_as_wrenches", False)  # inputs as body wrenches (the continuum robot)
+        external = not disturbances.empty or self.passive or wrenched
 
         keep = [controller.signal_names.index(s) for s in controller.metric_signals]
         log_x = np.zeros((B, n, plant.n_states))
@@ -239,7 +240,8 @@ class BatchLoop:
                     if bad.any():
                         stop(bad, t, k, lambda i: f"the control became non-finite at t = {t:.4f} s")
                     u = np.where(alive[:, None], u, 0.0)
-                    ctrl[:] = u
+                    if not wrenched:
+                        ctrl[:] = u
                     log_t[k] = t
                     log_x[:, k], log_u[:, k], log_ref[k] = x, u, r.value
                     if keep:
@@ -250,6 +252,8 @@ class BatchLoop:
                             if self.passive:
                                 qfrc[:] = plant.passive_force(qpos, qvel)
                             disturbances.apply(k * sub + j, t + j * dt, xj, qpos, None, xfrc)
+                            if wrenched:
+                                xfrc += plant.input_wrenches(qpos, u)
                         batch.step(stepping)
                     # MuJoCo resets an unstable simulation and carries on; its warning
                     # counters are the only trace (as in the single-run loop).

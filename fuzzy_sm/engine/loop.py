@@ -5,9 +5,11 @@ Every control period (a whole number of physics steps):
 1. read ``qpos, qvel`` and map them to the paper's state x;
 2. evaluate the reference and let the controller compute ``u`` (it also advances
    its adaptive parameters by one period);
-3. write ``u`` to ``data.ctrl`` and hold it (zero-order hold) for the period;
-4. for every physics step of the period, rewrite the disturbances into
-   ``data.xfrc_applied`` from the state at the start of that step, then ``mj_step``.
+3. write ``u`` to ``data.ctrl`` and hold it (zero-order hold) for the period (a
+   plant whose inputs are body wrenches, the continuum robot, holds it itself);
+4. for every physics step of the period, rewrite the disturbances (and such a
+   plant's input wrenches) into ``data.xfrc_applied`` from the state at the start
+   of that step, then ``mj_step``.
 
 The log is taken at the control rate: t, x, the reference, u, the disturbance
 signals, the controller's internal signals, and qpos (for the video). A run that
@@ -72,6 +74,9 @@ class ClosedLoop:
         self.data = mujoco.MjData(model)
         qpos, qvel = plant.joint_state(self.initial_state)
         self.passive = plant.passive_force(qpos, qvel) is not None
+        #: The plant's inputs act as body wrenches it computes each physics step (the continuum robot).
+        self.wrenched = getattr(plant, "inputs_as_wrenches", False)
+        self._held = np.zeros(plant.n_inputs)
         #: Names of the logged disturbance and parameter signals.
         self.external_names = disturbances.log_names + (self.schedule.log_names if self.schedule else ())
 
@@ -137,7 +142,7 @@ class ClosedLoop:
         """The control periods of a run, recorded into ``recorder``; a stop is noted in ``state``."""
         model, data, plant, controller = self.model, self.data, self.plant, self.controller
         n, sub, dt, tc = self.n_control, self.substeps, self.timestep, self.control_period
-        undisturbed = self.disturbances.empty and not self.schedule and not self.passive
+        undisturbed = self.disturbances.empty and not self.schedule and not self.passive and not self.wrenched
         external = self._external
         qpos, qvel, ctrl, warnings = data.qpos, data.qvel, data.ctrl, data.warning.number
         observe, reference, compute = plant.observe, self.reference, controller.compute
@@ -161,7 +166,10 @@ class ClosedLoop:
             if not math.isfinite(u.sum()):  # a sum is non-finite iff some element is
                 state.stop("diverged", t, f"the control became non-finite at t = {t:.4f} s")
                 return
-            ctrl[:] = u
+            if self.wrenched:
+                self._held = u
+            else:
+                ctrl[:] = u
             row = recorder.row()
             log_t[row] = t
             log_x[row] = x
@@ -192,13 +200,16 @@ class ClosedLoop:
     def _external(self, step: int, t: float, x: np.ndarray) -> np.ndarray:
         """Everything acting on the plant besides the control, for one physics step, in this
         order: parameter changes, the plant's passive joint forces (``qfrc_applied``), the
-        disturbances (``xfrc_applied``). Returns the logged values."""
+        disturbances (``xfrc_applied``), the inputs of a plant that applies them as body
+        wrenches (added to ``xfrc_applied``). Returns the logged values."""
         data, plant = self.data, self.plant
         if self.schedule:
             parameters = self.schedule.apply(step, t, x)
         if self.passive:
             data.qfrc_applied[:] = plant.passive_force(data.qpos, data.qvel)
         values = self.disturbances.apply(step, t, x, data.qpos, data)
+        if self.wrenched:  # after the disturbances, which overwrite xfrc_applied
+            data.xfrc_applied += plant.input_wrenches(data.qpos, self._held)
         return np.concatenate([values, parameters]) if self.schedule else values
 
 

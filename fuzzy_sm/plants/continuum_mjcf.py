@@ -93,7 +93,7 @@ def _visuals(root) -> None:
     world.add("light", name="key", pos=(0, -3, 2), dir=(0, 0.6, -0.8), diffuse=(0.6, 0.6, 0.6), castshadow=False)
     world.add("geom", name="floor", type="plane", pos=(0, 0.5, -1.6), size=(4, 3, 0.05), material="grid", **_DRAWN)
     world.add("geom", name="mount", type="box", pos=(0, 0, 0.03), size=(0.12, 0.05, 0.03), material="base", **_DRAWN)
-    world.add("camera", name="side", pos=(0, -2.4, -0.5), xyaxes=(1, 0, 0, 0, 0, 1), mode="fixed", fovy=45)
+    world.add("camera", name="side", pos=(0, -1.9, -0.55), xyaxes=(1, 0, 0, 0, 0, 1), mode="fixed", fovy=45)
 
 
 def _module(parent, j: int, p: ContinuumParameters, base_sites):

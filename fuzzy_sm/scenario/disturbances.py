@@ -1,4 +1,4 @@
-"""Disturbance kinds (acceleration, joint_torque, body_force, impulse), registered in
+"""Disturbance kinds (acceleration, joint_torque, input_load, body_force, impulse), registered in
 :data:`~fuzzy_sm.registry.DISTURBANCES`: each one's config and its builder."""
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from pydantic import field_validator
 
 from ..registry import register_disturbance
 from ..schema import NonNegativeNumber, Number, PositiveNumber, Strict
-from ..sim.disturbances import AccelerationDisturbance, BodyWrench, JointTorque, Window, impulse
+from ..sim.disturbances import AccelerationDisturbance, BodyWrench, InputLoad, JointTorque, Window, impulse
 from .signals import SignalConfig
 
 Vector3 = tuple[Number, Number, Number]
@@ -49,6 +49,14 @@ class JointTorqueConfig(WindowFields):
     signal_fields: ClassVar[tuple[str, ...]] = ("torque",)
     type: Literal["joint_torque"]
     torque: dict[str, SignalConfig]
+
+
+class InputLoadConfig(WindowFields):
+    """A load added to named plant inputs on the plant side (N on the continuum robot's actuators)."""
+
+    signal_fields: ClassVar[tuple[str, ...]] = ("input",)
+    type: Literal["input_load"]
+    input: dict[str, SignalConfig]
 
 
 class BodyForceConfig(WindowFields):
@@ -98,6 +106,15 @@ def _joint_torque(spec: JointTorqueConfig, context, where, index):
     return JointTorque(channels, names, window_of(spec), spec.name or f"torque{index + 1}", spec.scale)
 
 
+def _input_load(spec: InputLoadConfig, context, where, index):
+    names, channels, logged = context.plant.input_names, {}, {}
+    for key, text in spec.input.items():
+        if key not in names:
+            context.fail(f"{where}.input.{key}", f"unknown input; expected one of: {', '.join(names)}")
+        channels[names.index(key)], logged[names.index(key)] = context.signal(text, f"{where}.input.{key}"), key
+    return InputLoad(channels, logged, window_of(spec), spec.name or f"load{index + 1}", spec.scale)
+
+
 def _point(spec):
     return None if spec.point is None else np.array(spec.point)
 
@@ -119,5 +136,6 @@ def _impulse(spec: ImpulseConfig, context, where, index):
 
 register_disturbance(AccelerationConfig, _acceleration)
 register_disturbance(JointTorqueConfig, _joint_torque)
+register_disturbance(InputLoadConfig, _input_load)
 register_disturbance(BodyForceConfig, _body_force)
 register_disturbance(ImpulseConfig, _impulse)

@@ -57,7 +57,8 @@ _RMS_ACTIVE: set[Path] = set()
 
 
 def reference_rms(file: Path, spec: RmsOf, where: str, run: Callable | None = None) -> float:
-    """``fraction * RMS`` of a logged signal over the whole run of another scenario.
+    """``fraction * RMS`` of a logged signal over the whole run of another scenario
+    (``about: final``: of the signal less its last value).
 
     Paper 004 sizes its noise load as 40 % of the input amplitude of the undisturbed
     controller; the amplitude is measured here, never typed. Runs are cached per
@@ -74,7 +75,7 @@ def reference_rms(file: Path, spec: RmsOf, where: str, run: Callable | None = No
         raise ScenarioError(file, f"{where}.scenario", f"file not found: {_shown(spec.scenario, quote=False)}")
     if path in _RMS_ACTIVE:
         raise ScenarioError(file, f"{where}.scenario", "a scenario cannot take its noise level from itself")
-    key = (path, path.read_bytes(), spec.signal)
+    key = (path, path.read_bytes(), spec.signal, spec.about)
     if key not in _RMS_CACHE:
         _RMS_ACTIVE.add(path)
         try:
@@ -85,7 +86,10 @@ def reference_rms(file: Path, spec: RmsOf, where: str, run: Callable | None = No
             raise ScenarioError(file, f"{where}.signal", f"{spec.scenario} logs no signal {spec.signal!r}")
         if result.diverged:
             raise ScenarioError(file, f"{where}.scenario", f"the reference run diverged: {result.message}")
-        _RMS_CACHE[key] = float(np.sqrt(np.mean(np.square(result.log[spec.signal]))))
+        signal = np.asarray(result.log[spec.signal])
+        if spec.about == "final":
+            signal = signal - signal[-1]
+        _RMS_CACHE[key] = float(np.sqrt(np.mean(np.square(signal))))
     return spec.fraction * _RMS_CACHE[key]
 
 

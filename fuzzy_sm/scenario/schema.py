@@ -123,6 +123,10 @@ class PaperConfig(Strict):
     seed_file: str
     role: Literal["proposed", "comparison", "rival", "ablation"]  # the paper's controller, its rival, ours
     as_printed: bool = False  # the paper's own design exactly as printed (no correction)
+    #: The system the scenario runs the paper on, where a paper is checked on more than one (paper 004:
+    #: its own continuum robot, and the two-link arm as a ``secondary`` check); each gets its own verdict.
+    system: str | None = None
+    secondary: bool = False
     seeds: Annotated[int, Field(ge=1, le=10_000)] | None = None  # reproduce a stochastic scenario over this many seeds
     claims: list[ClaimConfig] = Field(default_factory=list)
     interpretations: list[str] = Field(default_factory=list)  # what the spec had to choose, for the report

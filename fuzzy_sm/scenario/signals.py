@@ -33,6 +33,9 @@ class RmsOf(Strict):
     scenario: str  # path, relative to this scenario file
     signal: str  # a column of its trajectory, e.g. tau1
     fraction: PositiveNumber = 1.0
+    #: ``final``: the RMS of ``signal - signal(t_f)``, the amplitude of a signal that
+    #: settles on a holding value (the continuum robot's gravity- and spring-holding forces).
+    about: Literal["zero", "final"] = "zero"
 
 
 class WhiteNoiseConfig(Strict):

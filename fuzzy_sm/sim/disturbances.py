@@ -1,13 +1,16 @@
 """Disturbances, injected as real forces through ``data.xfrc_applied``.
 
-Three kinds, all active in a time window ``[start, end)``, each channel driven by
+Four kinds, all active in a time window ``[start, end)``, each channel driven by
 a :mod:`signal <fuzzy_sm.sim.signals>` (an expression of t and the state, random
 steps, band-limited white noise):
 
 * :class:`AccelerationDisturbance`: the papers' ``d_i(x, t)``, added to the
   acceleration of the paper's i-th second-order coordinate;
 * :class:`JointTorque`: a generalized force on named joints (paper 002's ``T_d``,
-  paper 004's noise load);
+  paper 004's noise load on the arm);
+* :class:`InputLoad`: a load added to the plant's inputs on the plant side (paper
+  004's noise load on the continuum robot's actuator forces), realised as the
+  inputs are: through the plant's input wrenches, or as ``B u`` through the map below;
 * :class:`BodyWrench`: a force and/or torque on a named body, optionally at a
   point of the body (``torque += (p - com) x F``) and in the body's frame: a push.
   An impulse is a body wrench of given ``integral F dt`` spread over a short window.
@@ -84,6 +87,18 @@ class JointTorque:
 
 
 @dataclass
+class InputLoad:
+    """A load added to the plant's inputs: input index -> signal (in the inputs' units)."""
+
+    channels: dict[int, Signal]
+    names: dict[int, str]  # input index -> logged name
+    window: Window = field(default_factory=Window)
+    name: str = "load"
+    scale: float = 1.0  # multiplies every channel (a sweepable amplitude)
+    needs_kinematics = False
+
+
+@dataclass
 class BodyWrench:
     """A force (and torque) on one body; ``point`` in the body frame (default: its centre of mass)."""
 
@@ -139,16 +154,19 @@ class DisturbanceSet:
         self.accelerations = [d for d in disturbances if isinstance(d, AccelerationDisturbance)]
         self.torques = [d for d in disturbances if isinstance(d, JointTorque)]
         self.wrenches = [d for d in disturbances if isinstance(d, BodyWrench)]
+        self.loads = [d for d in disturbances if isinstance(d, InputLoad)]
+        self.wrenched_inputs = getattr(plant, "inputs_as_wrenches", False)
         for d in disturbances:
             d.window.prepare(timestep)
             for signal in _signals_of(d):
                 signal.prepare(timestep)
-        self.map = WrenchMap(model) if (self.accelerations or self.torques) else None
+        mapped_loads = bool(self.loads) and not self.wrenched_inputs
+        self.map = WrenchMap(model) if (self.accelerations or self.torques or mapped_loads) else None
         self.needs_kinematics = any(d.needs_kinematics for d in disturbances) or (
             self.map is not None and not self.map.constant
         )
         self.n_channels = len(plant.disturbance_names) if self.accelerations else 0
-        torque_names = tuple(f"{d.name}_{d.names[dof]}" for d in self.torques for dof in d.channels)
+        torque_names = tuple(f"{d.name}_{d.names[dof]}" for d in self.torques + self.loads for dof in d.channels)
         #: Names of the logged disturbance signals, in the order of :meth:`apply`'s return.
         self.log_names: tuple[str, ...] = (
             plant.disturbance_names[: self.n_channels] + torque_names + tuple(f"{d.name}_force" for d in self.wrenches)
@@ -159,15 +177,16 @@ class DisturbanceSet:
 
     @property
     def empty(self) -> bool:
-        return not (self.accelerations or self.torques or self.wrenches)
+        return not (self.accelerations or self.torques or self.wrenches or self.loads)
 
     def reset(self, batch_shape: tuple[int, ...] = ()) -> None:
         """Restart every random signal from its seed (a new run), for a batch of the given shape."""
-        for d in self.accelerations + self.torques + self.wrenches:
+        for d in self.accelerations + self.torques + self.loads + self.wrenches:
             for signal in _signals_of(d):
                 signal.reset()
         self._values = np.zeros(tuple(batch_shape) + (len(self.log_names),))
         self._tau = np.zeros(tuple(batch_shape) + (self.model.nv,))
+        self._load = np.zeros(tuple(batch_shape) + (self.plant.n_inputs,))
 
     def apply(self, step: int, t: float, x: np.ndarray, qpos: np.ndarray, data: mujoco.MjData | None,
               xfrc: np.ndarray | None = None) -> np.ndarray:
@@ -187,7 +206,7 @@ class DisturbanceSet:
             mujoco.mj_kinematics(self.model, data)
             mujoco.mj_comPos(self.model, data)
         env = self._environment
-        if self.map is not None or self._modulated:
+        if self.map is not None or self._modulated or self.loads:
             env["t"] = t
             env.update(zip(self.plant.state_names, unstack(x)))
         if self.map is not None:
@@ -215,8 +234,14 @@ class DisturbanceSet:
                         values[..., column] = value
                         active = True
                     column += 1
+            if self._loads(step, t, env, values, column) and not self.wrenched_inputs:
+                tau += self.plant.actuator_force(self._load)
+                active = True
             if active:
                 xfrc += self.map.wrenches(tau, None if self.map.constant else data)
+        if self.wrenched_inputs and self.loads and self._loads(step, t, env, values, len(self.log_names) - len(self.wrenches)
+                                                - sum(len(d.channels) for d in self.loads)):
+            xfrc += self.plant.input_wrenches(qpos, self._load)
         offset = len(self.log_names) - len(self.wrenches)
         for i, disturbance in enumerate(self.wrenches):
             if disturbance.window.contains(step):
@@ -226,6 +251,22 @@ class DisturbanceSet:
                 xfrc[..., disturbance.body, :] += wrench
                 values[..., offset + i] = np.sqrt((wrench[..., :3] ** 2).sum(axis=-1))
         return values
+
+
+    def _loads(self, step: int, t: float, env: dict, values: np.ndarray, column: int) -> bool:
+        """Fill ``self._load`` with the input loads of step ``step`` (logged from ``column``); any active?"""
+        load, active = self._load, False
+        load[...] = 0.0
+        for disturbance in self.loads:
+            inside = disturbance.window.contains(step)
+            for index, signal in disturbance.channels.items():
+                if inside:
+                    value = disturbance.scale * signal.value(step, t, env)
+                    load[..., index] += value
+                    values[..., column] = value
+                    active = True
+                column += 1
+        return active
 
 
 def _signals_of(disturbance) -> list[Signal]:
