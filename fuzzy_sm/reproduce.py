@@ -50,7 +50,8 @@ def bundled_papers(scenarios_dir: Path) -> dict[str, list[LoadedScenario]]:
         if loaded.config.paper is not None:
             papers.setdefault(loaded.config.paper.id, []).append(loaded)
     for paper_id, members in papers.items():
-        members.sort(key=lambda s: (s.config.paper.as_printed, ROLE_ORDER[s.config.paper.role], s.name))
+        members.sort(key=lambda s: (s.config.paper.secondary, s.config.paper.as_printed,
+                                    ROLE_ORDER[s.config.paper.role], s.name))
         first = members[0].config.paper
         for other in members[1:]:
             for key in ("title", "citation", "seed_file"):
@@ -125,6 +126,7 @@ class PaperReport:
     table: str = ""
     sweeps: list[tuple[Path, Path, Path]] = field(default_factory=list)  # (sweep file, results folder, repository)
     systems: list[SystemVerdict] = field(default_factory=list)  # one per system, where the paper names them
+    plots: list[tuple[str | None, str]] = field(default_factory=list)  # (system, comparison plot), primary first
 
 
 def _scaled(value: float, scale: float) -> str:
@@ -212,8 +214,15 @@ def verdict(claims: list[ClaimResult], orderings: list[Ordering],
 def run_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Path, *, jobs: int = 1,
               fresh: bool = False, on_run: Callable | None = None) -> PaperReport:
     seeds = max((s.config.paper.seeds or 0 for s in scenarios), default=0) or None
-    comparison = compare(scenarios, Path(runs_dir) / paper_id, seeds=seeds, jobs=jobs, fresh=fresh, on_run=on_run)
-    by_name = {r.setup.scenario.name: r for r in comparison.results}
+    by_name, tables, plots = {}, [], []
+    for system, members in _by_system(scenarios):  # one comparison per system: their outputs differ
+        comparison = compare(members, Path(runs_dir) / paper_id, seeds=seeds, jobs=jobs, fresh=fresh, on_run=on_run)
+        by_name.update({r.setup.scenario.name: r for r in comparison.results})
+        plot = Path(comparison.files["plot"])
+        if system is not None:  # the next comparison writes the same file
+            plot = Path(shutil.copyfile(plot, plot.with_name(f"comparison_{_slug(system)}.png")))
+        tables.append((f"### {system}\n\n" if system else "") + comparison.table.rstrip())
+        plots.append((system, str(plot)))
     claims = [c for s in scenarios for c in evaluate_claims(s, by_name[s.name].metrics)]
     orderings = find_orderings(scenarios, claims)
     statuses = {s.name: by_name[s.name].status for s in scenarios}
@@ -233,8 +242,20 @@ def run_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Path
     report = PaperReport(paper_id, first.title, first.citation, first.seed_file, [s.name for s in scenarios],
                          {s.name: s.config.paper.role + (", as printed" if s.config.paper.as_printed else "")
                           for s in scenarios}, claims, orderings, headline, detail, corrected, statuses, interpretations,
-                         notes, seeds, str(comparison.files["plot"]), comparison.table, sweeps, systems)
+                         notes, seeds, plots[0][1], "\n\n".join(tables), sweeps, systems, plots)
     return report
+
+
+def _by_system(scenarios: Sequence[LoadedScenario]) -> list[tuple[str | None, list[LoadedScenario]]]:
+    """The scenarios grouped by ``paper.system``, the primary systems first, each in report order."""
+    groups: dict[str | None, list[LoadedScenario]] = {}
+    for s in sorted(scenarios, key=lambda s: s.config.paper.secondary):  # stable: report order within a system
+        groups.setdefault(s.config.paper.system, []).append(s)
+    return list(groups.items())
+
+
+def _slug(system: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in system.lower()).strip("_")
 
 
 def system_verdicts(scenarios: Sequence[LoadedScenario], claims: list[ClaimResult], orderings: list[Ordering],
@@ -267,6 +288,8 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
     figures = docs_dir / report.paper_id
     figures.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(report.plot, figures / "comparison.png")
+    for system, plot in report.plots[1:]:
+        shutil.copyfile(plot, figures / f"comparison_{_slug(system)}.png")
     lines = [
         f"# Paper {report.paper_id}: {report.title}",
         "",
@@ -277,10 +300,10 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
         "",
         f"## Verdict: {report.verdict}",
         "",
-        (f"On {report.systems[0].system}, the paper's own system: " if report.systems else "") + report.detail + ".",
+        (f"On the {report.systems[0].system}, the paper's own system: " if report.systems else "") + report.detail + ".",
         "",
         *[line for v in report.systems[1:] for line in (
-            f"### {'Secondary check' if v.secondary else 'Also'} on {v.system}: {v.verdict}", "", v.detail + ".", "")],
+            f"### {'Secondary check' if v.secondary else 'Also'} on the {v.system}: {v.verdict}", "", v.detail + ".", "")],
         "## Scenarios",
         "",
         "| scenario | role | status |",
@@ -316,6 +339,8 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
                   *[f"- {i}" for i in report.interpretations], ""]
     lines += ["## All metrics", "", report.table.rstrip(), "",
               "## Plot", "", f"![comparison]({report.paper_id}/comparison.png)", ""]
+    for system, _ in report.plots[1:]:
+        lines += [f"On the {system}:", "", f"![comparison on the {system}]({report.paper_id}/comparison_{_slug(system)}.png)", ""]
     for sweep_file, results, repository in report.sweeps:
         lines += _sweep_section(sweep_file, results, repository, figures)
     path = docs_dir / f"{report.paper_id}.md"
@@ -333,7 +358,7 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
 
 def _system_of(report: PaperReport, name: str) -> str:
     found = next((v for v in report.systems if name in v.scenarios), None)
-    return "" if found is None else f", {found.system}" + (" (secondary check)" if found.secondary else "")
+    return "" if found is None else f", the {found.system}" + (" (secondary check)" if found.secondary else "")
 
 
 def _sweep_section(sweep_file: Path, results: Path, repository: Path, figures: Path) -> list[str]:

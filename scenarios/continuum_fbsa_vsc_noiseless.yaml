@@ -56,3 +56,13 @@ paper:
     - "VSC and FBSA-VSC per joint on the generalized coordinates, actuator forces u = F_coeff(q)^-1 Q; controller model with masses and inertias 20 % light, springs and dampers known"
     - "gains not printed, chosen and untuned: lambda = 10, phi = 0.2, K1 = 5, K2 = 20, K3 = 20, k2 = 10, gamma = 5; the step of every module's length and bending is chosen"
     - "noise: Gaussian, held 10 ms, on every actuator force, std = 0.4 x RMS of u - u(t_f) of the undisturbed VSC (continuum_vsc_noiseless): the holding forces against gravity and the springs are not 'input amplitude'"
+
+expect:                          # our own measured values (seed 0): the regression tests pin them
+  - {metric: status, value: ok}
+  - {metric: outputs.s1.iae, value: 0.020792599810152954, rel_tolerance: 1.0e-6}
+  - {metric: outputs.s1.overshoot, value: 12.213172580189838, rel_tolerance: 1.0e-6}
+  - {metric: outputs.s3.iae, value: 0.0037850622110330934, rel_tolerance: 1.0e-6}
+  - {metric: outputs.s3.overshoot, value: 3.413810096329903, rel_tolerance: 1.0e-6}
+  - {metric: outputs.theta1.iae, value: 0.03643101884141365, rel_tolerance: 1.0e-6}
+  - {metric: outputs.theta1.overshoot, value: 0.0, rel_tolerance: 1.0e-6}
+  - {metric: control.max_abs, value: 100.62547078168967, rel_tolerance: 1.0e-6}

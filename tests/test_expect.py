@@ -8,8 +8,10 @@ from fuzzy_sm.compare import lookup
 from fuzzy_sm.scenario import build, load_scenario
 
 BUNDLED = sorted(SCENARIOS.glob("*.yaml"))
-# The 100 s paper-000 runs take ~10 s each: slow; everything else runs in the default suite.
-HEAVY = {"cartpole_afhtsmc.yaml", "cartpole_afhsmc.yaml"}
+# The 100 s paper-000 runs take ~10 s each, the continuum robot's 3 s runs ~15 s (those with noise
+# run their reference first): slow; everything else runs in the default suite.
+HEAVY = {"cartpole_afhtsmc.yaml", "cartpole_afhsmc.yaml", "continuum_vsc.yaml", "continuum_fbsa_vsc.yaml",
+         "continuum_vsc_noiseless.yaml", "continuum_fbsa_vsc_noiseless.yaml"}
 
 
 def test_every_bundled_scenario_pins_its_results():

@@ -144,7 +144,7 @@ def input_matrix(p: Constants, q) -> np.ndarray:
 
     Actuators ``2j-1, 2j`` push at module ``j``'s tip along the module's axis, ``d/2``
     to either side of it: a force ``u_{2j-1} + u_{2j}`` along the axis and a couple
-    ``(d/2)(u_{2j-1} - u_{2j})``. Its determinant is 1 for every ``q``.
+    ``(d/2)(u_{2j-1} - u_{2j})``. Its determinant is ``d^3`` for every ``q`` (1 as printed).
     """
     _, s2, _, t1, t2, _ = _angles(q)
     h = p.width / 2
