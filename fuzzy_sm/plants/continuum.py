@@ -231,6 +231,8 @@ class Continuum3(Plant):
         """
         qpos, u = np.asarray(qpos, dtype=float), np.asarray(u, dtype=float)
         h = self.constants.width / 2
+        if qpos.ndim == 1 and u.ndim == 1:  # one run: plain floats, no array arithmetic per entry
+            return self._one_wrench(qpos.tolist(), u.tolist(), h)
         wrenches = np.zeros(np.broadcast_shapes(qpos.shape[:-1], u.shape[:-1]) + (self.nbody, 6))
         heading = 0.0 * qpos[..., 1]
         for j in range(3):
@@ -239,6 +241,17 @@ class Continuum3(Plant):
             wrenches[..., self.bodies[j], 2] = -np.cos(heading) * push
             wrenches[..., self.tips[j], 4] = couple
             heading = heading + qpos[..., 2 * j + 1]
+        return wrenches
+
+    def _one_wrench(self, qpos: list, u: list, h: float) -> np.ndarray:
+        wrenches = np.zeros((self.nbody, 6))
+        heading = 0.0
+        for j in range(3):
+            push = u[2 * j] + u[2 * j + 1]
+            wrenches[self.bodies[j], 0] = -np.sin(heading) * push  # numpy's sin, as the batch path
+            wrenches[self.bodies[j], 2] = -np.cos(heading) * push
+            wrenches[self.tips[j], 4] = h * (u[2 * j] - u[2 * j + 1])
+            heading += qpos[2 * j + 1]
         return wrenches
 
     def qacc(self, qpos, qvel, u, tau=None):

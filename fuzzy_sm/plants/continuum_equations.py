@@ -48,6 +48,13 @@ class Constants:
     link_inertias: tuple = (0.0, 0.0, 0.0)
 
 
+def _matrix(rows, like) -> np.ndarray:
+    """``(..., 6, 6)`` from 36 entries broadcasting against ``like``; one state skips the broadcasting."""
+    if np.ndim(like) == 0:
+        return np.array(rows, dtype=float)
+    return stack_last(*(entry for row in rows for entry in row)).reshape(np.shape(like) + (6, 6))
+
+
 def _angles(q):
     s1, s2, s3, t1, t2, t3 = unstack(q)
     return s1, s2, s3, t1, t2, t3
@@ -78,7 +85,7 @@ def inertia_matrix(p: Constants, q) -> np.ndarray:
         (d15, d24, zero, d45, d55, i3 + zero),
         (zero, zero, zero, i3 + zero, i3 + zero, i3 + zero),
     )
-    return stack_last(*(entry for row in rows for entry in row)).reshape(np.shape(c1) + (6, 6))
+    return _matrix(rows, c1)
 
 
 def coriolis_force(p: Constants, q, q_dot) -> np.ndarray:
@@ -158,7 +165,7 @@ def input_matrix(p: Constants, q) -> np.ndarray:
         (zero, zero, h + zero, -h + zero, h + zero, -h + zero),
         (zero, zero, zero, zero, h + zero, -h + zero),
     )
-    return stack_last(*(entry for row in rows for entry in row)).reshape(np.shape(c1) + (6, 6))
+    return _matrix(rows, c1)
 
 
 # --- the matrices as paper 004 prints them (eqs. 3 and 5), typos included ------------------------
@@ -185,7 +192,7 @@ def printed_inertia_matrix(p: Constants, q) -> np.ndarray:
         (-m3 * s3 * sn12, -m3 * s3 * sn2, z, r45, i2 + m3 * s3 ** 2 + i3 + z, i3 + z),
         (z, z, z, i3 + z, i3 + z, i3 + z),
     )
-    return stack_last(*(entry for row in rows for entry in row)).reshape(np.shape(c1) + (6, 6))
+    return _matrix(rows, c1)
 
 
 def printed_potential_gradient(p: Constants, q) -> np.ndarray:
