@@ -173,14 +173,14 @@ def test_readme_validation_figures_are_what_validate_prints(root):
     from fuzzy_sm.plants.validation import NAMES, cross_check
 
     rows = readme_table(root, "qacc vs the paper's printed equations")
-    models = ("cartpole", "double_pendulum_cart", "two_link_arm")
+    models = ("cartpole", "double_pendulum_cart", "two_link_arm", "continuum3")
     measured = {}
     for column, name in enumerate(models):
         model, plant, _ = load(name)
         for check in cross_check(model, plant, samples=2000, seed=0):
             measured[(check.key, column)] = f"{check.worst:.1e}"
-    for key, label in NAMES.items():
-        assert rows[label][:3] == [measured[(key, column)] for column in range(3)], label
+    for key, label in NAMES.items():  # a check a plant does not have is "-"
+        assert rows[label][:4] == [measured.get((key, column), "-") for column in range(4)], label
 
 
 def test_mujoco_instability_stops_the_run_with_its_time(tmp_path):

@@ -103,3 +103,19 @@ def test_readme_continuum_table(runs, root):
                                                  for n in NAMES], joint
     assert rows["final max \\|e\\|"][1:] == [
         f"{np.max(np.abs(np.array([runs[n].log[j][-1] for j in JOINTS]) - TARGET)):.2g}" for n in NAMES]
+
+
+def test_an_input_load_on_a_motor_plant_is_the_same_force_as_a_joint_torque():
+    """Where the inputs are MJCF motors (the cart-pole, gear 1), a load on u is a force on the slider."""
+    runs = []
+    for load in ({"type": "input_load", "input": {"u": "0.5*sin(10*t)"}},
+                 {"type": "joint_torque", "torque": {"slider": "0.5*sin(10*t)"}}):
+        raw = yaml.safe_load((SCENARIOS / "cartpole_lqr.yaml").read_text())
+        raw["simulation"]["duration"] = 0.2
+        raw.pop("expect", None)
+        raw["disturbances"] = [load]
+        loaded = LoadedScenario(Scenario.model_validate(raw), SCENARIOS / "cartpole_lqr.yaml", yaml.safe_dump(raw))
+        runs.append(build(loaded).loop.run())
+    assert runs[0].status == runs[1].status == "ok"
+    assert np.max(np.abs(runs[0].log.x - runs[1].log.x)) < 1e-12
+    assert np.array_equal(runs[0].log["load1_u"], runs[1].log["torque1_slider"])
