@@ -23,6 +23,11 @@ from ._gl import choose_backend as _choose_gl_backend
 
 _choose_gl_backend()
 
+# mediapy reads and writes videos with an ffmpeg program: ours, set when mediapy is imported (fuzzy_sm/_ffmpeg.py).
+from ._ffmpeg import point_mediapy_at_ffmpeg as _point_mediapy_at_ffmpeg  # noqa: E402
+
+_point_mediapy_at_ffmpeg()
+
 import types as _types  # noqa: E402
 from importlib import import_module as _import_module  # noqa: E402
 

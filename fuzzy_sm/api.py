@@ -205,7 +205,9 @@ def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *,
         and ``comparison.md``, ``comparison.csv``, ``comparison.png`` (and
         ``comparison.mp4`` with ``video``).
     video : bool
-        Render each run's video and the tiled comparison video.
+        Render each run's video and the tiled comparison video. Where no OpenGL
+        backend renders, nothing is rendered, every other file is written and the
+        result's ``no_renderer`` says why.
     seeds : int, optional
         Run stochastic scenarios over seeds ``0 .. seeds-1`` and report mean ± std.
     jobs : int
@@ -219,7 +221,8 @@ def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *,
     -------
     fuzzy_sm.compare.Comparison
         ``results`` (per scenario: ``metrics``, ``log``, ``status``), ``table``
-        (the markdown table) and ``files`` (kind -> path).
+        (the markdown table), ``files`` (kind -> path) and ``no_renderer`` (why no
+        video was made, or ``None``).
 
     Raises
     ------

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from . import runner
-from .errors import VideoError
+from .errors import NoRendererError, VideoError
 from .files import atomic_path
 from .log import RunResult
 from .scenario import Setup
@@ -212,6 +212,8 @@ class Run:
             ``folder`` holds another scenario's run and ``force`` is false.
         fuzzy_sm.errors.VideoError
             The video could not be made; every other file, ``run.json`` included, is written.
+            :class:`~fuzzy_sm.errors.NoRendererError` (a ``VideoError``) when no OpenGL
+            backend renders on this machine.
         fuzzy_sm.errors.MachineError
             ``folder`` cannot be written.
         """
@@ -220,7 +222,8 @@ class Run:
         outputs = runner.write_outputs(self.setup, dataclasses.replace(self.result), out_dir, video=video,
                                        metrics=self.metrics)
         if outputs.video_error:
-            raise VideoError(f"{out_dir / 'video.mp4'}: {outputs.video_error}")
+            error = NoRendererError if outputs.no_renderer else VideoError
+            raise error(f"{out_dir / 'video.mp4'}: {outputs.video_error}")
         return dict(outputs.files)
 
 

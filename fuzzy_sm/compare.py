@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from . import runner
-from .errors import InputError, Interrupted
+from .errors import InputError, Interrupted, NoRendererError
 from .log import Log
 from .scenario import LoadedScenario, Setup, build, load_scenario_text
 
@@ -151,12 +151,14 @@ def _run_one(text: str, path: str, seed: int | None, out_dir: str, video: bool):
     """One run, here or in a worker process: ship scenario text, paths and seeds, return plain data (never
     MuJoCo objects). The text, not the file, is run: a scenario changed in Python has no file of its own.
 
-    Returns ``(metrics, log, status)``; status ``interrupted`` is a run that Ctrl-C stopped.
+    Returns ``(metrics, log, status, no_renderer)``; status ``interrupted`` is a run that Ctrl-C
+    stopped; ``no_renderer`` is why no OpenGL backend rendered its video, or ``None``.
     """
     # An earlier stamp must not vouch for outputs that this run, if stopped, leaves half rewritten.
     (Path(out_dir) / "run.json").unlink(missing_ok=True)
     outputs = runner.run(load_scenario_text(text, path, seed=seed), Path(out_dir), video=video)
-    return outputs.metrics, outputs.result.log, outputs.result.status
+    return (outputs.metrics, outputs.result.log, outputs.result.status,
+            outputs.video_error if outputs.no_renderer else None)
 
 
 def _inside(folder: Path, root: Path) -> bool:
@@ -169,6 +171,8 @@ class Comparison:
     results: list[ScenarioResult]
     table: str
     files: dict[str, Path]
+    #: Why no video was made when no OpenGL backend renders here (every other file is written), else ``None``.
+    no_renderer: str | None = None
 
 
 def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool = False, seeds: int | None = None,
@@ -215,10 +219,13 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
         return Interrupted(f"{out_dir}: interrupted; {kept} of {len(tasks)} runs are finished and kept "
                            "there (the runs in progress are not); the same command resumes, reusing them")
 
+    no_renderer: list[str] = []  # why the runs' videos were not made, if no OpenGL backend renders
+
     def keep(n: int, outcome, reused: bool) -> None:
-        if outcome[2:] == ("interrupted",):  # the runner caught Ctrl-C and kept the partial run
+        if outcome[2:3] == ("interrupted",):  # the runner caught Ctrl-C and kept the partial run
             raise KeyboardInterrupt
         outcomes[n] = outcome[:2]
+        no_renderer.extend(outcome[3:4] if outcome[3:4] != (None,) else ())
         if on_run:
             on_run(names[tasks[n][0]], tasks[n][1], outcome[0], reused)
 
@@ -238,14 +245,17 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
         else:
             for n in pending:
                 keep(n, _run_one(*arguments[n]), False)
-        return _write_comparison(scenarios, setups, tasks, outcomes, out_dir, video, seeds)
+        return _write_comparison(scenarios, setups, tasks, outcomes, out_dir, video, seeds, no_renderer[:1])
     except KeyboardInterrupt:
         raise interrupted() from None
 
 
 def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: bool,
-                      seeds: int | None) -> "Comparison":
-    """The table, the overlay plot and, with ``video``, the tiled MP4, from every task's ``(metrics, log)``."""
+                      seeds: int | None, no_renderer: list[str]) -> "Comparison":
+    """The table, the overlay plot and, with ``video``, the tiled MP4, from every task's ``(metrics, log)``.
+
+    ``no_renderer``: why the runs' videos could not be rendered, if they could not (then no tiled MP4 is tried).
+    """
     from .plots import plot_comparison
 
     names = [s.name for s in scenarios]
@@ -274,16 +284,19 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
     options = scenarios[0].config.metrics
     title = " vs ".join(names) + (" (seed 0 of each stochastic scenario)" if seeds else "")
     plot_comparison(runs, files["plot"], title, late_window=options.late_window, bands=tuple(options.transition_bands))
-    if video:
+    if video and not no_renderer:
         from .render import render_tiled
 
         tiles = [{"label": r.setup.scenario.name + (" (seed 0)" if r.seeds else ""), "model": r.setup.model,
                   "t": r.log.t, "qpos": r.log.qpos, "camera": r.setup.camera,
                   "diverged_at": r.diverged_at if r.status == "diverged" else None} for r in results]
         fps = min(s.config.outputs.video.fps for s in scenarios)
-        files["video"] = out_dir / "comparison.mp4"
-        render_tiled(tiles, files["video"], fps=fps)
-    return Comparison(results, table, files)
+        try:
+            render_tiled(tiles, out_dir / "comparison.mp4", fps=fps)
+            files["video"] = out_dir / "comparison.mp4"
+        except NoRendererError as err:
+            no_renderer = [str(err)]
+    return Comparison(results, table, files, no_renderer[0] if no_renderer else None)
 
 
 @dataclass

@@ -63,5 +63,13 @@ class VideoError(MachineError):
     """No video could be made here: no OpenGL backend renders, or no ffmpeg encodes.
 
     ``fuzzy-sm run`` reports it as one line and exits 1 after writing every other
-    output; the Python API raises it.
+    output (0 for :class:`NoRendererError`); the Python API raises it.
+    """
+
+
+class NoRendererError(VideoError):
+    """No OpenGL backend can create a rendering context on this machine.
+
+    Not a failure of a run: every output but the video is made, and the command
+    line says so in one line and exits 0 (README, "System requirements").
     """

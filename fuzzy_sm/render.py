@@ -8,6 +8,9 @@ OpenGL backend: MuJoCo picks it from ``MUJOCO_GL`` when ``mujoco`` is first
 imported. ``import fuzzy_sm`` sets ``MUJOCO_GL=egl`` (Mesa renders it on the CPU)
 unless the user set it (:mod:`fuzzy_sm._gl`); if EGL cannot render here, the video
 is rendered again in a child process with ``MUJOCO_GL=osmesa``. A user's own ``MUJOCO_GL`` is always honoured.
+When no backend can create a context (a headless machine without Mesa's EGL or
+OSMesa), :class:`~fuzzy_sm.errors.NoRendererError` is raised, and remembered: the
+process does not try again for every run (README, "System requirements").
 """
 
 from __future__ import annotations
@@ -22,22 +25,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from ._ffmpeg import ffmpeg_executable
 from ._gl import chosen_by_user
-from .errors import VideoError
+from .errors import NoRendererError, VideoError
 
 FALLBACK_BACKEND = "osmesa"
-
-
-def ffmpeg_executable() -> str | None:
-    """The ffmpeg binary shipped by imageio-ffmpeg (pinned in pyproject: engine notes' version trap)."""
-    try:
-        import imageio_ffmpeg
-
-        return imageio_ffmpeg.get_ffmpeg_exe()
-    except (ImportError, RuntimeError):
-        import shutil
-
-        return shutil.which("ffmpeg")
+#: The child's exit status when it cannot create a rendering context either.
+_NO_RENDERER_STATUS = 4
+#: Set once no backend could render in this process: every later video fails at once with it.
+_no_renderer: NoRendererError | None = None
 
 
 def _mediapy():
@@ -48,6 +44,15 @@ def _mediapy():
         raise VideoError("no ffmpeg found (install imageio-ffmpeg, or put ffmpeg on PATH)")
     mediapy.set_ffmpeg(executable)
     return mediapy
+
+
+def _renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """A ``mujoco.Renderer``; :class:`~fuzzy_sm.errors.NoRendererError` when no GL context can be made."""
+    try:
+        return mujoco.Renderer(model, height=height, width=width)
+    except Exception as err:  # the GL context fails with many exception types (ImportError, GLError, ...)
+        backend = os.environ.get("MUJOCO_GL") or "(unset)"
+        raise NoRendererError(f"rendering with MUJOCO_GL={backend} failed: {' '.join(str(err).split())}") from None
 
 
 def frame_indices(t: np.ndarray, fps: float) -> np.ndarray:
@@ -73,7 +78,7 @@ class _Frames:
         self.model, self.qpos, self.camera = model, qpos, camera
         self.data = mujoco.MjData(model)
         self.indices = frame_indices(t, fps)
-        self.renderer = mujoco.Renderer(model, height=height, width=width)
+        self.renderer = _renderer(model, height, width)
 
     def __len__(self) -> int:
         return len(self.indices)
@@ -147,12 +152,22 @@ def render_frames_anywhere(model, t, qpos, *, fps, width, height, camera) -> tup
 
 def _anywhere(render_here, model, t, qpos, path, *, fps, width, height, camera):
     """``(render_here(), backend)``, or, when this backend cannot render and the user did not choose it,
-    ``(frames written to path by a child process with OSMesa, "osmesa")``."""
+    ``(frames written to path by a child process with OSMesa, "osmesa")``.
+
+    Raises :class:`~fuzzy_sm.errors.NoRendererError` (and remembers it) when no backend
+    creates a context, :class:`~fuzzy_sm.errors.VideoError` for any other failure.
+    """
+    global _no_renderer
+    if _no_renderer is not None:
+        raise _no_renderer
     backend = os.environ.get("MUJOCO_GL", "")
     try:
         return render_here(), backend or "default"
     except Exception as err:  # GL context creation fails with many exception types
         if chosen_by_user() or backend == FALLBACK_BACKEND:
+            if isinstance(err, NoRendererError):
+                _no_renderer = err
+                raise
             raise VideoError(f"rendering with MUJOCO_GL={backend or '(unset)'} failed: {err}") from None
         first_error = err
     with tempfile.TemporaryDirectory() as tmp:
@@ -165,7 +180,12 @@ def _anywhere(render_here, model, t, qpos, path, *, fps, width, height, camera):
         done = subprocess.run(command, env=env, capture_output=True, text=True)
     if done.returncode != 0:
         detail = (done.stderr.strip().splitlines() or ["?"])[-1]
-        raise VideoError(f"rendering failed with MUJOCO_GL={backend} ({first_error}) and {FALLBACK_BACKEND} ({detail})")
+        first = str(first_error).removeprefix(f"rendering with MUJOCO_GL={backend} failed: ")
+        message = f"rendering failed with MUJOCO_GL={backend} ({first}) and {FALLBACK_BACKEND} ({detail})"
+        if isinstance(first_error, NoRendererError) and done.returncode == _NO_RENDERER_STATUS:
+            _no_renderer = NoRendererError(message)
+            raise _no_renderer
+        raise VideoError(message)
     return int(done.stdout.strip() or 0), FALLBACK_BACKEND
 
 
@@ -174,13 +194,17 @@ def _main(argv: list[str]) -> int:
     model_file, arrays, path, fps, width, height, camera = argv
     model = mujoco.MjModel.from_binary_path(model_file)
     options = dict(fps=int(fps), width=int(width), height=int(height), camera=camera or None)
-    with np.load(arrays) as data:
-        if path.endswith(".npy"):
-            frames = render_frames(model, data["t"], data["qpos"], **options)
-            np.save(path, frames)
-            count = len(frames)
-        else:
-            count = render_video(model, data["t"], data["qpos"], Path(path), **options)
+    try:
+        with np.load(arrays) as data:
+            if path.endswith(".npy"):
+                frames = render_frames(model, data["t"], data["qpos"], **options)
+                np.save(path, frames)
+                count = len(frames)
+            else:
+                count = render_video(model, data["t"], data["qpos"], Path(path), **options)
+    except NoRendererError as err:  # one line for the parent, which says it once
+        print(str(err).removeprefix(f"rendering with MUJOCO_GL={FALLBACK_BACKEND} failed: "), file=sys.stderr)
+        return _NO_RENDERER_STATUS
     print(count)
     return 0
 
@@ -233,8 +257,12 @@ def render_tiled(tiles: list[dict], path: Path, *, fps: int = 30, tile_width: in
 
     ``tiles``: dicts with ``label``, ``model``, ``t``, ``qpos``, ``camera`` and ``diverged_at``
     (``None`` if the run finished). A run shorter than the video holds its last frame,
-    marked DIVERGED (red) or finished. Returns the number of frames.
+    marked DIVERGED (red) or finished. Returns the number of frames. Raises
+    :class:`~fuzzy_sm.errors.NoRendererError` when this process's backend cannot render
+    (there is no fallback to OSMesa for the tiled video).
     """
+    if _no_renderer is not None:
+        raise _no_renderer
     mediapy = _mediapy()
     n = len(tiles)
     columns = columns or (n if n <= 3 else (2 if n == 4 else 3))
@@ -250,7 +278,7 @@ def render_tiled(tiles: list[dict], path: Path, *, fps: int = 30, tile_width: in
             model.vis.global_.offwidth = max(model.vis.global_.offwidth, tile_width)
             model.vis.global_.offheight = max(model.vis.global_.offheight, tile_height)
             if id(model) not in renderers:
-                renderers[id(model)] = mujoco.Renderer(model, height=tile_height, width=tile_width)
+                renderers[id(model)] = _renderer(model, tile_height, tile_width)
             datas.append(mujoco.MjData(model))
         with mediapy.VideoWriter(str(path), shape=(height, width), fps=fps) as writer:
             for k in range(n_frames):

@@ -36,7 +36,7 @@ import numpy as np
 import yaml
 
 from . import metrics as metrics_module
-from .errors import InputError, Interrupted, MachineError, VideoError
+from .errors import InputError, Interrupted, MachineError, NoRendererError, VideoError
 from .files import PARTIAL_PREFIX, atomic_path, free_bytes, remove, writable_folder, write_text
 from .log import LogFile, RunResult
 from .provenance import code_version, fingerprint, read_stamp
@@ -61,6 +61,8 @@ class RunOutputs:
     video_frames: int = 0
     video_backend: str | None = None
     video_error: str | None = None
+    #: No OpenGL backend renders on this machine (then ``video_error`` says why): not a failure of the run.
+    no_renderer: bool = False
 
 
 def _json_safe(value):
@@ -293,4 +295,4 @@ def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) ->
                 camera=setup.camera)
         outputs.files["video"] = path
     except VideoError as err:
-        outputs.video_error = str(err)
+        outputs.video_error, outputs.no_renderer = str(err), isinstance(err, NoRendererError)

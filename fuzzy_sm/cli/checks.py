@@ -37,7 +37,16 @@ def command_validate(args) -> int:
     return EXIT_OK if all(c.passed for c in checks) else EXIT_FAILURE
 
 
+#: What each backend needs on Debian and Ubuntu (found with ``dpkg -S`` on the libraries a working
+#: backend loads: libEGL.so.1, libEGL_mesa.so.0, dri/swrast_dri.so, libOpenGL.so.0; libOSMesa.so.6).
+INSTALL_HINTS = {
+    "egl": "apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri libopengl0",
+    "osmesa": "apt-get install libosmesa6",
+}
+
+
 def _probe_backend(backend: str) -> tuple[bool, str]:
+    """``(renders, detail)`` of a 32x32 render in a child process with ``MUJOCO_GL=backend``; the whole reason."""
     import subprocess
 
     code = ("import mujoco\n"
@@ -48,33 +57,76 @@ def _probe_backend(backend: str) -> tuple[bool, str]:
     try:
         done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60)
     except subprocess.TimeoutExpired:
-        return False, "timed out"
+        return False, "timed out after 60 s"
     if done.returncode == 0:
         return True, "renders"
-    return False, (done.stderr.strip().splitlines() or ["failed"])[-1][:120]
+    return False, (done.stderr.strip().splitlines() or [f"failed (exit status {done.returncode})"])[-1]
+
+
+def _ffmpeg_version(executable: str) -> str:
+    import subprocess
+
+    try:
+        done = subprocess.run([executable, "-version"], capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.TimeoutExpired) as err:
+        return f"cannot run: {err}"
+    words = (done.stdout.splitlines() or ["?"])[0].split()
+    return " ".join(words[:3]) if words[:2] == ["ffmpeg", "version"] else " ".join(words[:6])
+
+
+def _mediapy_round_trip() -> tuple[bool, str]:
+    """Whether mediapy writes a small MP4 and reads it back, with the ffmpeg ``import fuzzy_sm`` gave it."""
+    import tempfile
+    from pathlib import Path
+
+    import mediapy
+    import numpy as np
+
+    frames = np.zeros((4, 32, 48, 3), dtype=np.uint8)
+    frames[:, :, :24] = 200
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "check.mp4"
+            mediapy.write_video(path, frames, fps=10)
+            back = mediapy.read_video(path)
+    except Exception as err:  # mediapy reports a missing or failing ffmpeg with several exception types
+        return False, " ".join(str(err).split()) or type(err).__name__
+    if back.shape != frames.shape:
+        return False, f"read back {back.shape} frames, wrote {frames.shape}"
+    return True, f"writes and reads back an MP4 ({len(back)} frames of {back.shape[2]}x{back.shape[1]})"
 
 
 def command_doctor(args) -> int:
+    """Versions, every GL backend with an install hint for each one that fails, ffmpeg and mediapy's round trip."""
     import mujoco
     import numpy
+    from rich.markup import escape
 
     from ..render import ffmpeg_executable
 
     console = _console()
-    console.print(f"fuzzy_sm     {__import__('fuzzy_sm').__version__}")
-    console.print(f"python       {sys.version.split()[0]}")
-    console.print(f"mujoco       {mujoco.__version__}")
-    console.print(f"numpy        {numpy.__version__}")
+
+    def say(text: str) -> None:  # whole lines, never cut: the reason of a failure is its last words
+        console.print(text, soft_wrap=True)
+
+    say(f"fuzzy_sm     {__import__('fuzzy_sm').__version__}")
+    say(f"python       {sys.version.split()[0]}")
+    say(f"mujoco       {mujoco.__version__}")
+    say(f"numpy        {numpy.__version__}")
     backend = os.environ.get("MUJOCO_GL", "(unset: mujoco was imported first)")
-    console.print(f"MUJOCO_GL    {backend} ({'set by you' if chosen_by_user() else 'default; osmesa is the fallback'})")
+    say(f"MUJOCO_GL    {backend} ({'set by you' if chosen_by_user() else 'default; osmesa is the fallback'})")
     working = []
     for backend in ("egl", "osmesa"):
         ok, detail = _probe_backend(backend)
         working += [backend] if ok else []
-        console.print(f"  {backend:<10} {'[green]ok[/]' if ok else '[red]no[/]'}: {detail}")
-    ffmpeg = ffmpeg_executable()
-    console.print(f"ffmpeg       {ffmpeg or '[red]not found[/]'}")
+        say(f"  {backend:<10} {'[green]ok[/]' if ok else '[red]no[/]'}: {escape(detail)}")
+        if not ok:
+            say(f"  {'':<10} to install it (Debian, Ubuntu): {INSTALL_HINTS[backend]}")
     if not working:
-        console.print("[red]no OpenGL backend renders: videos are unavailable (try: apt-get install libosmesa6)[/]")
-    return EXIT_OK if working and ffmpeg else EXIT_FAILURE
-
+        say("[red]no OpenGL backend renders here: every command still runs and writes every output but the video[/]")
+    ffmpeg = ffmpeg_executable()
+    say(f"ffmpeg       {escape(ffmpeg) if ffmpeg else '[red]not found[/] (pip install imageio-ffmpeg)'}"
+        + (f" ({escape(_ffmpeg_version(ffmpeg))})" if ffmpeg else ""))
+    readable, detail = _mediapy_round_trip() if ffmpeg else (False, "no ffmpeg")
+    say(f"  mediapy    {'[green]ok[/]' if readable else '[red]no[/]'}: {escape(detail)}")
+    return EXIT_OK if working and ffmpeg and readable else EXIT_FAILURE

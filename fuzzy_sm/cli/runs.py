@@ -33,7 +33,9 @@ def command_run(args) -> int:
         extra = f" ({outputs.video_frames} frames, MUJOCO_GL={outputs.video_backend})" if kind == "video" else ""
         console.print(f"  {kind:<10} {path}{extra}")
     code = EXIT_OK
-    if outputs.video_error:
+    if outputs.no_renderer:  # a machine without OpenGL: everything but the video, and said once
+        print(no_video_note(outputs.video_error), file=sys.stderr)
+    elif outputs.video_error:
         print(f"{args.scenario}: outputs.video: {outputs.video_error}", file=sys.stderr)
         code = EXIT_FAILURE
     if result.status in ("diverged", "invalid"):
@@ -83,5 +85,13 @@ def command_compare(args) -> int:
     console.print(table)
     for kind, path in comparison.files.items():
         console.print(f"  {kind:<10} {path}")
+    if comparison.no_renderer:
+        print(no_video_note(comparison.no_renderer), file=sys.stderr)
     return EXIT_OK
+
+
+def no_video_note(reason: str) -> str:
+    """The one line said when no OpenGL backend renders here (README, "System requirements")."""
+    return (f"fuzzy-sm: no video: {reason.rstrip('.')}; every other output is written "
+            "(`fuzzy-sm doctor` shows what to install, `--no-video` skips this)")
 
