@@ -5,6 +5,9 @@ from pathlib import Path
 # Tests render videos offscreen; choose the backend before anything imports mujoco.
 os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+# The CLI's progress lines go to stderr when it is not a terminal; tests read stderr for one-line errors, so
+# their child processes run quiet (tests/test_progress.py unsets it to test the lines themselves).
+os.environ["FUZZY_SM_QUIET"] = "1"
 
 import pytest  # noqa: E402
 

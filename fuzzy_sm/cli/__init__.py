@@ -40,8 +40,13 @@ def make_parser() -> argparse.ArgumentParser:
                               help="load a plugin that registers controllers or metrics (repeatable)")
     original_add_parser = commands.add_parser
     commands.add_parser = lambda *a, **k: original_add_parser(*a, parents=[with_plugins], **k)
+    # Long commands show progress: a bar on a terminal, a line every few seconds on stderr elsewhere (cli/progress.py).
+    quietly = _ArgumentParser(add_help=False)
+    quietly.add_argument("--quiet", action="store_true",
+                         help="show no progress (no bar on a terminal, no progress lines on stderr when piped)")
+    with_progress = lambda *a, **k: original_add_parser(*a, parents=[with_plugins, quietly], **k)  # noqa: E731
 
-    run = commands.add_parser("run", help="run a scenario: metrics, trajectory, plot and video")
+    run = with_progress("run", help="run a scenario: metrics, trajectory, plot and video")
     run.add_argument("scenario", type=Path, help="scenario YAML file")
     run.add_argument("--out", type=Path, default=None, help="output folder (default: runs/<name>/)")
     run.add_argument("--no-video", action="store_true", help="skip the MP4")
@@ -50,7 +55,7 @@ def make_parser() -> argparse.ArgumentParser:
                      help="replace another scenario's run in the output folder (only its run files are removed)")
     run.set_defaults(handler=command_run)
 
-    compare = commands.add_parser("compare", help="run several scenarios and compare them side by side")
+    compare = with_progress("compare", help="run several scenarios and compare them side by side")
     compare.add_argument("scenarios", type=Path, nargs="+", help="scenario YAML files")
     compare.add_argument("--out", type=Path, default=None, help="output folder (default: runs/compare_<a>_vs_<b>/)")
     compare.add_argument("--no-video", action="store_true", help="skip the MP4 of each run")
@@ -61,7 +66,7 @@ def make_parser() -> argparse.ArgumentParser:
     compare.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
     compare.set_defaults(handler=command_compare)
 
-    reproduce = commands.add_parser("reproduce", help="rerun every paper's scenarios and rewrite docs/reproduction/")
+    reproduce = with_progress("reproduce", help="rerun every paper's scenarios and rewrite docs/reproduction/")
     reproduce.add_argument("--paper", default="all", help="000 ... 004, or all (default)")
     reproduce.add_argument("--jobs", type=int, default=1, metavar="J", help="run independent runs in J processes")
     reproduce.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
@@ -70,7 +75,7 @@ def make_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--scenarios", type=Path, default=None, help=argparse.SUPPRESS)
     reproduce.set_defaults(handler=command_reproduce)
 
-    sweep = commands.add_parser("sweep", help="a robustness sweep: many variants on mujoco.batch (or Ray)")
+    sweep = with_progress("sweep", help="a robustness sweep: many variants on mujoco.batch (or Ray)")
     sweep.add_argument("files", type=Path, nargs="+", help="scenario files (with --vary or a sweep: block), or a sweep file")
     sweep.add_argument("--vary", action="append", default=[], metavar="PATH=KIND(ARGS)",
                        help="e.g. plant.pole_mass=uniform(0.03,0.2); kinds: values linspace logspace uniform loguniform normal")

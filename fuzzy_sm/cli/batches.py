@@ -7,11 +7,10 @@ from pathlib import Path
 
 from ..errors import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_OK, FuzzySmError
 from .common import _console
+from .progress import BatchProgress
 
 
 def command_reproduce(args) -> int:
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
-
     from ..reproduce import bundled_papers, run_paper, write_report, write_summary
     from ..scenario import ScenarioError, build
 
@@ -37,23 +36,19 @@ def command_reproduce(args) -> int:
     except ScenarioError as err:
         print(err, file=sys.stderr)
         return EXIT_BAD_INPUT
-    progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                        console=console, disable=not console.is_terminal)
     written = []
-    with progress:
-        for paper_id in chosen:
-            task = progress.add_task(f"paper {paper_id}", total=totals[paper_id])
-
-            def finished(name, seed, metrics, reused, task=task):
-                progress.advance(task)
+    for paper_id in chosen:
+        with BatchProgress(console, f"paper {paper_id}", totals[paper_id], quiet=args.quiet) as progress:
+            def finished(name, seed, metrics, reused, progress=progress):
+                progress.advance(reused=reused)
                 if seed is None or seed == 0:
                     state = "diverged" if metrics["status"] == "diverged" else "ok"
-                    progress.console.print(f"  {name}: {state}" + (" (reused)" if reused else ""))
+                    progress.print(f"  {name}: {state}" + (" (reused)" if reused else ""))
 
             report = run_paper(paper_id, papers[paper_id], args.runs or Path("runs") / "reproduce", jobs=args.jobs,
                                fresh=args.fresh, on_run=finished)
-            written.append(write_report(report, docs))
-            progress.console.print(f"paper {paper_id}: [bold]{report.verdict}[/] ({report.detail})")
+        written.append(write_report(report, docs))
+        console.print(f"paper {paper_id}: [bold]{report.verdict}[/] ({report.detail})")
     written.append(write_summary(docs))
     for path in written:
         console.print(f"  wrote {path}")
@@ -61,15 +56,6 @@ def command_reproduce(args) -> int:
 
 
 def command_sweep(args) -> int:
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
     from .. import sweep as sweeps
     from ..scenario import ScenarioError, load_scenario
 
@@ -100,21 +86,13 @@ def command_sweep(args) -> int:
         return EXIT_BAD_INPUT
     folder = args.out or Path("runs") / "sweeps" / name
     sweeps.ensure_writable_folder(folder)  # a read-only disk, a file in the way: one line before any run
-    progress = Progress(TextColumn("sweep {task.description}"), BarColumn(), MofNCompleteColumn(),
-                        TextColumn("{task.fields[rate]}"), TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
-                        console=console, disable=not console.is_terminal)
-    with progress:
-        task = progress.add_task(name, total=len(the_plan.rows), rate="")
+    from ..sweep import ResultStore
+
+    earlier = len(ResultStore(folder).done) if (folder / "results.csv").exists() and not args.fresh else 0
+    with BatchProgress(console, f"sweep {name}", len(the_plan.rows), quiet=args.quiet, done=earlier) as progress:
         def chunk_done(done, total, elapsed):
-            rate = (done - start_done[0]) / elapsed if elapsed > 0 else 0.0
-            progress.update(task, completed=done, rate=f"{rate:.2f} runs/s")
-            if not console.is_terminal:
-                console.print(f"  {done} of {total} runs ({rate:.2f} runs/s)")
+            progress.advance(done=done)
 
-        from ..sweep import ResultStore
-
-        start_done = [len(ResultStore(folder).done) if (folder / "results.csv").exists() and not args.fresh else 0]
-        progress.update(task, completed=start_done[0])
         try:
             store = sweeps.run_sweep(the_plan, folder, backend=args.backend, jobs=args.jobs, nthread=args.threads,
                                      address=args.address, fresh=args.fresh, on_chunk=chunk_done)
@@ -134,7 +112,7 @@ def command_sweep(args) -> int:
     figure = sweeps.plot(store, the_plan, metrics, folder / "sweep.png")
     console.print(text)
     invalid = sum(r["status"] == "invalid" for r in store.rows)
-    console.print(f"ran {len(the_plan.rows) - start_done[0]} runs, reused {start_done[0]} from an earlier invocation"
+    console.print(f"ran {len(the_plan.rows) - earlier} runs, reused {earlier} from an earlier invocation"
                   + (f"; {invalid} runs drew values that make an invalid scenario (see summary)" if invalid else ""))
     for kind, path in (("results", store.path), ("summary", folder / "summary.md"), ("plot", figure)):
         console.print(f"  {kind:<8} {path}")

@@ -1,8 +1,6 @@
-"""What the commands share: the console, number formatting, the metrics table, progress."""
+"""What the commands share: the console, number formatting, the metrics table (progress: :mod:`.progress`)."""
 
 from __future__ import annotations
-
-import time
 
 
 def _console():
@@ -42,41 +40,3 @@ def metrics_table(document: dict):
         for name, m in metrics_of("control"))
     table.caption_justify = "left"
     return table
-
-
-class _LazyProgress:
-    """A progress bar that appears only once a run has taken more than ``delay`` seconds."""
-
-    def __init__(self, console, description: str, delay: float = 1.0):
-        self.console, self.description, self.delay = console, description, delay
-        self.started = time.perf_counter()
-        self.progress = None
-        self.task = None
-
-    def __call__(self, fraction: float) -> None:
-        if self.progress is None:
-            if time.perf_counter() - self.started < self.delay or not self.console.is_terminal:
-                return
-            from rich.progress import (
-                BarColumn,
-                Progress,
-                TextColumn,
-                TimeElapsedColumn,
-                TimeRemainingColumn,
-            )
-
-            self.progress = Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
-                                     TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
-                                     console=self.console, transient=True)
-            self.progress.start()
-            self.task = self.progress.add_task(self.description, total=1.0)
-        self.progress.update(self.task, completed=fraction)
-
-    def stage(self, name: str) -> None:
-        if self.progress is not None:
-            self.progress.update(self.task, description=f"{self.description}: {name}")
-
-    def close(self) -> None:
-        if self.progress is not None:
-            self.progress.stop()
-

@@ -6,7 +6,8 @@ import sys
 from pathlib import Path
 
 from ..errors import EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK
-from .common import _console, _LazyProgress, metrics_table
+from .common import _console, metrics_table
+from .progress import BatchProgress, RunProgress
 
 
 def command_run(args) -> int:
@@ -15,7 +16,7 @@ def command_run(args) -> int:
 
     console = _console()
     loaded = load_scenario(args.scenario, seed=args.seed)
-    progress = _LazyProgress(console, f"simulating {loaded.name}")
+    progress = RunProgress(f"simulating {loaded.name}", loaded.config.simulation.duration, quiet=args.quiet)
     try:
         outputs = runner.run(loaded, args.out, video=not args.no_video, progress=progress, on_stage=progress.stage,
                              force=args.force)
@@ -55,8 +56,7 @@ def command_compare(args) -> int:
     console = _console()
     try:
         scenarios = [load_scenario(path, seed=args.seed) for path in args.scenarios]
-        for loaded in scenarios:
-            build(loaded)  # every file is checked before the first run starts
+        stochastic = [build(loaded).stochastic for loaded in scenarios]  # every file is checked before any run
     except ScenarioError as err:
         print(err, file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -71,11 +71,14 @@ def command_compare(args) -> int:
 
     def finished(name, seed, metrics, reused):
         state = f"diverged at {metrics['diverged_at']:.3f} s" if metrics["status"] == "diverged" else "ok"
-        console.print(f"  {name}{'' if seed is None else f' seed {seed}'}: {state}" + (" (reused)" if reused else ""))
+        progress.advance(reused=reused)
+        progress.print(f"  {name}{'' if seed is None else f' seed {seed}'}: {state}" + (" (reused)" if reused else ""))
 
     console.print(f"running {len(scenarios)} scenarios into {out}/" + (f" over seeds 0-{args.seeds - 1}" if args.seeds else ""))
-    comparison = compare(scenarios, out, video=not args.no_video, seeds=args.seeds, jobs=args.jobs, fresh=args.fresh,
-                         on_run=finished)
+    total = sum(args.seeds if args.seeds and drawn else 1 for drawn in stochastic)
+    with BatchProgress(console, "compare", total, quiet=args.quiet) as progress:
+        comparison = compare(scenarios, out, video=not args.no_video, seeds=args.seeds, jobs=args.jobs,
+                             fresh=args.fresh, on_run=finished)
     table = Table(title=" vs ".join(names), title_justify="left")
     table.add_column("metric")
     for name in names:
