@@ -1,7 +1,8 @@
 """``fuzzy-sm``: run scenarios, validate models, check the installation.
 
-Exit codes (:mod:`fuzzy_sm.errors`): 0 success, 1 a failure of the machine (no
-renderer, a read-only or full disk: one line with the path and the OS's reason),
+Exit codes (:mod:`fuzzy_sm.errors`): 0 success (also where no OpenGL backend renders:
+every output but the video, and one line saying so), 1 a failure of the machine (a
+video that fails otherwise, a read-only or full disk: one line with the path and the OS's reason),
 2 bad input (one line ``FILE: FIELD: what was expected``, no traceback), 3 the run
 diverged or left its model's domain (a result, not an error: its partial outputs
 are on disk), 130 interrupted (Ctrl-C; finished work is kept).
