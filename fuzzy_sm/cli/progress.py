@@ -66,8 +66,15 @@ def clock(seconds: float) -> str:
     return f"{hours}:{minutes:02d}:{secs:02d}" if hours else f"{minutes}:{secs:02d}"
 
 
+#: Held while a line is written. A worker pool forks this process while the ticker thread may be
+#: printing: a fork waits for the line to be out, so no child starts with stderr's lock held.
+_SAYING = threading.Lock()
+os.register_at_fork(before=_SAYING.acquire, after_in_parent=_SAYING.release, after_in_child=_SAYING.release)
+
+
 def _say(line: str) -> None:
-    print(line, file=sys.stderr, flush=True)
+    with _SAYING:
+        print(line, file=sys.stderr, flush=True)
 
 
 class _Plain:
@@ -195,10 +202,18 @@ class BatchProgress:
             return self
         if self.terminal:
             from rich.console import Console
-            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeElapsedColumn,
+                TimeRemainingColumn,
+            )
 
             self.bar = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
-                                TimeElapsedColumn(), console=Console(stderr=True, highlight=False))
+                                TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
+                                console=Console(stderr=True, highlight=False))
             self.bar.start()
             self.task = self.bar.add_task(self.description, total=self.total, completed=self.done)
         else:
