@@ -48,7 +48,8 @@ def test_a_piped_run_reports_progress_on_stderr_and_quiet_silences_it(tmp_path):
     assert simulated == sorted(simulated) and 0 < simulated[-1] <= 10
     assert any("eta 0:" in line for line in lines if "simulated s per s" in line)
     assert "simulating" not in done.stdout  # results on stdout, progress on stderr
-    silent = piped(tmp_path, "run", path, "--out", tmp_path / "a", "--no-video", "--quiet")
+    # a line every 0.05 s: even a 1 s scenario would print some (the build alone takes longer)
+    silent = piped(tmp_path, "run", lqr(tmp_path, 1.0), "--out", tmp_path / "a", "--no-video", "--quiet")
     assert silent.returncode == 0 and silent.stderr == "", silent.stderr
     assert "cartpole_lqr: ok" in silent.stdout
 

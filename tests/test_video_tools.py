@@ -126,28 +126,22 @@ def our_video(tmp_path_factory):
     return path
 
 
-@pytest.mark.parametrize("order", ["fuzzy_sm, mediapy", "mediapy, fuzzy_sm"])
-def test_mediapy_reads_our_video_once_fuzzy_sm_is_imported(our_video, order):
-    code = (f"import sys, {order}\n"
-            f"video = mediapy.read_video({str(our_video)!r})\n"
-            "print(video.shape, video.metadata.fps)")
-    done = child(["-c", code], child_env(), our_video.parent)
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.split("\n")[0] == "(10, 48, 64, 3) 10.0"
-
-
-def test_importing_fuzzy_sm_leaves_mediapy_unimported_and_a_users_ffmpeg_alone(tmp_path):
-    code = ("import sys, json, fuzzy_sm\n"
-            "lazy = 'mediapy' not in sys.modules\n"
-            "import mediapy, imageio_ffmpeg\n"
-            "ours = mediapy._config.ffmpeg_name_or_path == imageio_ffmpeg.get_ffmpeg_exe()\n"
-            "del sys.modules['fuzzy_sm']\n"
-            "mediapy.set_ffmpeg('/opt/my/ffmpeg')\n"
-            "import fuzzy_sm._ffmpeg as f; f.point_mediapy_at_ffmpeg()\n"
-            "print(json.dumps([lazy, ours, str(mediapy._config.ffmpeg_name_or_path)]))")
-    done = child(["-c", code], child_env(), tmp_path)
-    assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout) == [True, True, "/opt/my/ffmpeg"]
+def test_mediapy_reads_our_video_once_fuzzy_sm_is_imported_and_is_not_imported_by_it(our_video):
+    read = f"video = mediapy.read_video({str(our_video)!r}); shape = [list(video.shape), video.metadata.fps]\n"
+    after = ("import sys, json, fuzzy_sm\n"
+             "lazy = 'mediapy' not in sys.modules\n"  # importing mediapy costs more than the rest of fuzzy_sm
+             "import mediapy, imageio_ffmpeg\n"
+             "ours = mediapy._config.ffmpeg_name_or_path == imageio_ffmpeg.get_ffmpeg_exe()\n" + read +
+             "mediapy.set_ffmpeg('/opt/my/ffmpeg')\n"  # a user's choice is kept
+             "fuzzy_sm._ffmpeg.point_mediapy_at_ffmpeg()\n"
+             "print(json.dumps([lazy, ours, shape, str(mediapy._config.ffmpeg_name_or_path)]))")
+    before = "import json, mediapy, fuzzy_sm\n" + read + "print(json.dumps(shape))"
+    results = []
+    for code in (after, before):
+        done = child(["-c", code], child_env(), our_video.parent)
+        assert done.returncode == 0, done.stderr
+        results.append(json.loads(done.stdout))
+    assert results == [[True, True, [[10, 48, 64, 3], 10.0], "/opt/my/ffmpeg"], [[10, 48, 64, 3], 10.0]]
 
 
 def test_doctor_prints_whole_reasons_and_an_install_hint_for_each_failing_backend(monkeypatch, capsys):
