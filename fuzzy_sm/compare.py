@@ -285,14 +285,14 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
     title = " vs ".join(names) + (" (seed 0 of each stochastic scenario)" if seeds else "")
     plot_comparison(runs, files["plot"], title, late_window=options.late_window, bands=tuple(options.transition_bands))
     if video and not no_renderer:
-        from .render import render_tiled
+        from .render import render_tiled_anywhere
 
         tiles = [{"label": r.setup.scenario.name + (" (seed 0)" if r.seeds else ""), "model": r.setup.model,
                   "t": r.log.t, "qpos": r.log.qpos, "camera": r.setup.camera,
                   "diverged_at": r.diverged_at if r.status == "diverged" else None} for r in results]
         fps = min(s.config.outputs.video.fps for s in scenarios)
         try:
-            render_tiled(tiles, out_dir / "comparison.mp4", fps=fps)
+            render_tiled_anywhere(tiles, out_dir / "comparison.mp4", fps=fps)
             files["video"] = out_dir / "comparison.mp4"
         except NoRendererError as err:
             no_renderer = [str(err)]

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import os
+import pickle
 import subprocess
 import sys
 import tempfile
@@ -129,8 +130,11 @@ def render_video_anywhere(model, t, qpos, path, *, fps, width, height, camera) -
     def here():
         return render_video(model, t, qpos, path, fps=fps, width=width, height=height, camera=camera)
 
-    frames, backend = _anywhere(here, model, t, qpos, path, fps=fps, width=width, height=height, camera=camera)
-    return frames, backend
+    def job(folder):
+        return _single_job(folder, model, t, qpos, path, fps=fps, width=width, height=height, camera=camera)
+
+    count, backend = _anywhere(here, job)
+    return int(count), backend
 
 
 def render_frames_anywhere(model, t, qpos, *, fps, width, height, camera) -> tuple[np.ndarray, str]:
@@ -143,16 +147,25 @@ def render_frames_anywhere(model, t, qpos, *, fps, width, height, camera) -> tup
 
     with tempfile.TemporaryDirectory() as tmp:
         target = Path(tmp) / "frames.npy"  # where the child process leaves them
-        frames, backend = _anywhere(here, model, t, qpos, target, fps=fps, width=width, height=height,
-                                    camera=camera)
+        frames, backend = _anywhere(here, lambda folder: _single_job(folder, model, t, qpos, target, fps=fps,
+                                                                     width=width, height=height, camera=camera))
         if backend == FALLBACK_BACKEND and not isinstance(frames, np.ndarray):
             frames = np.load(target)
     return frames, backend
 
 
-def _anywhere(render_here, model, t, qpos, path, *, fps, width, height, camera):
+def _single_job(folder: Path, model, t, qpos, path, *, fps, width, height, camera) -> list[str]:
+    """The fallback child's arguments for one run's frames (written into ``folder``)."""
+    model_file, arrays = folder / "model.mjb", folder / "frames.npz"
+    mujoco.mj_saveModel(model, str(model_file), None)
+    np.savez(arrays, t=t, qpos=qpos)
+    return [str(model_file), str(arrays), str(path), str(fps), str(width), str(height), camera or ""]
+
+
+def _anywhere(render_here, write_job):
     """``(render_here(), backend)``, or, when this backend cannot render and the user did not choose it,
-    ``(frames written to path by a child process with OSMesa, "osmesa")``.
+    ``(what a child process with OSMesa printed, "osmesa")``: the child runs ``python -m fuzzy_sm.render``
+    with the arguments ``write_job(folder)`` returns after writing its inputs into a temporary folder.
 
     Raises :class:`~fuzzy_sm.errors.NoRendererError` (and remembers it) when no backend
     creates a context, :class:`~fuzzy_sm.errors.VideoError` for any other failure.
@@ -171,11 +184,7 @@ def _anywhere(render_here, model, t, qpos, path, *, fps, width, height, camera):
             raise VideoError(f"rendering with MUJOCO_GL={backend or '(unset)'} failed: {err}") from None
         first_error = err
     with tempfile.TemporaryDirectory() as tmp:
-        model_file, arrays = Path(tmp) / "model.mjb", Path(tmp) / "frames.npz"
-        mujoco.mj_saveModel(model, str(model_file), None)
-        np.savez(arrays, t=t, qpos=qpos)
-        command = [sys.executable, "-m", "fuzzy_sm.render", str(model_file), str(arrays), str(path),
-                   str(fps), str(width), str(height), camera or ""]
+        command = [sys.executable, "-m", "fuzzy_sm.render", *write_job(Path(tmp))]
         env = dict(os.environ, MUJOCO_GL=FALLBACK_BACKEND, PYOPENGL_PLATFORM=FALLBACK_BACKEND)
         done = subprocess.run(command, env=env, capture_output=True, text=True)
     if done.returncode != 0:
@@ -190,11 +199,18 @@ def _anywhere(render_here, model, t, qpos, path, *, fps, width, height, camera):
 
 
 def _main(argv: list[str]) -> int:
-    """The fallback child: render into ``path``, an MP4, or an ``.npy`` of the frames."""
-    model_file, arrays, path, fps, width, height, camera = argv
-    model = mujoco.MjModel.from_binary_path(model_file)
-    options = dict(fps=int(fps), width=int(width), height=int(height), camera=camera or None)
+    """The fallback child: render into ``path``, an MP4, or an ``.npy`` of the frames; or, after
+    ``--tiled``, the tiles pickled by :func:`render_tiled_anywhere` (a file this package wrote)."""
     try:
+        if argv[0] == "--tiled":
+            tiles_file, path, fps = argv[1:]
+            with open(tiles_file, "rb") as stream:
+                tiles = pickle.load(stream)
+            print(render_tiled(tiles, Path(path), fps=int(fps)))
+            return 0
+        model_file, arrays, path, fps, width, height, camera = argv
+        model = mujoco.MjModel.from_binary_path(model_file)
+        options = dict(fps=int(fps), width=int(width), height=int(height), camera=camera or None)
         with np.load(arrays) as data:
             if path.endswith(".npy"):
                 frames = render_frames(model, data["t"], data["qpos"], **options)
@@ -207,10 +223,6 @@ def _main(argv: list[str]) -> int:
         return _NO_RENDERER_STATUS
     print(count)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(_main(sys.argv[1:]))
 
 
 # --- several runs side by side -------------------------------------------------------
@@ -311,3 +323,24 @@ def render_tiled(tiles: list[dict], path: Path, *, fps: int = 30, tile_width: in
         for renderer in renderers.values():
             renderer.close()
     return n_frames
+
+
+def render_tiled_anywhere(tiles: list[dict], path: Path, *, fps: int = 30) -> tuple[int, str]:
+    """:func:`render_tiled` with the current backend, falling back to OSMesa in a child process.
+
+    Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.NoRendererError` when no
+    backend renders, :class:`~fuzzy_sm.errors.VideoError` for any other failure.
+    """
+    def job(folder: Path) -> list[str]:
+        tiles_file = folder / "tiles.pkl"
+        with open(tiles_file, "wb") as stream:  # MjModel pickles; the arrays as plain arrays
+            pickle.dump([{**tile, "t": np.asarray(tile["t"]), "qpos": np.asarray(tile["qpos"])} for tile in tiles],
+                        stream)
+        return ["--tiled", str(tiles_file), str(path), str(fps)]
+
+    count, backend = _anywhere(lambda: render_tiled(tiles, path, fps=fps), job)
+    return int(count), backend
+
+
+if __name__ == "__main__":  # the fallback child (at the end: it renders tiles too)
+    sys.exit(_main(sys.argv[1:]))

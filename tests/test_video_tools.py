@@ -164,3 +164,27 @@ def test_doctor_prints_whole_reasons_and_an_install_hint_for_each_failing_backen
     lines = capsys.readouterr().out.splitlines()
     assert f"             to install it (Debian, Ubuntu): {INSTALL_HINTS['egl']}" in lines
     assert any("every command still runs and writes every output but the video" in line for line in lines)
+
+
+def test_the_tiled_comparison_video_falls_back_in_a_child_process_too(tmp_path, monkeypatch):
+    # OSMesa may be missing here, so the child is sent to the backend this machine has (the tests' EGL):
+    # what is checked is the mechanism, the tiles pickled for the child and the video it writes.
+    import numpy as np
+
+    from fuzzy_sm import render
+    from fuzzy_sm.errors import NoRendererError
+    from fuzzy_sm.plants import load
+
+    def no_context(*args, **kwargs):
+        raise NoRendererError("rendering with MUJOCO_GL=osmesa failed: no context here")
+
+    monkeypatch.setattr(render, "render_tiled", no_context)  # in this process only
+    monkeypatch.setattr(render, "FALLBACK_BACKEND", os.environ["MUJOCO_GL"])
+    monkeypatch.setenv("MUJOCO_GL", "osmesa")
+    monkeypatch.setenv("FUZZY_SM_GL_CHOSEN_BY_USER", "0")
+    model, _, _ = load("cartpole")
+    t = np.arange(0, 1, 0.01)
+    tiles = [{"label": name, "model": model, "t": t, "qpos": np.stack([s * t, 0.3 * np.sin(t)], axis=-1),
+              "camera": "side", "diverged_at": None} for name, s in (("a", 0.2), ("b", -0.2))]
+    frames, backend = render.render_tiled_anywhere(tiles, tmp_path / "tiled.mp4", fps=5)
+    assert (frames, backend) == (5, render.FALLBACK_BACKEND) and (tmp_path / "tiled.mp4").stat().st_size > 0
