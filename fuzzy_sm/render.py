@@ -271,7 +271,7 @@ def render_tiled(tiles: list[dict], path: Path, *, fps: int = 30, tile_width: in
     (``None`` if the run finished). A run shorter than the video holds its last frame,
     marked DIVERGED (red) or finished. Returns the number of frames. Raises
     :class:`~fuzzy_sm.errors.NoRendererError` when this process's backend cannot render
-    (there is no fallback to OSMesa for the tiled video).
+    (:func:`render_tiled_anywhere` then falls back to OSMesa).
     """
     if _no_renderer is not None:
         raise _no_renderer
