@@ -8,12 +8,16 @@ OpenGL backend: MuJoCo picks it from ``MUJOCO_GL`` when ``mujoco`` is first
 imported. ``import fuzzy_sm`` sets ``MUJOCO_GL=egl`` (Mesa renders it on the CPU)
 unless the user set it (:mod:`fuzzy_sm._gl`); if EGL cannot render here, the video
 is rendered again in a child process with ``MUJOCO_GL=osmesa``. A user's own ``MUJOCO_GL`` is always honoured.
+When no backend can create a context (a headless machine without Mesa's EGL or
+OSMesa), :class:`~fuzzy_sm.errors.NoRendererError` is raised, and remembered: the
+process does not try again for every run (README, "System requirements").
 """
 
 from __future__ import annotations
 
 import math
 import os
+import pickle
 import subprocess
 import sys
 import tempfile
@@ -22,22 +26,15 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from ._ffmpeg import ffmpeg_executable
 from ._gl import chosen_by_user
-from .errors import VideoError
+from .errors import NoRendererError, VideoError
 
 FALLBACK_BACKEND = "osmesa"
-
-
-def ffmpeg_executable() -> str | None:
-    """The ffmpeg binary shipped by imageio-ffmpeg (pinned in pyproject: engine notes' version trap)."""
-    try:
-        import imageio_ffmpeg
-
-        return imageio_ffmpeg.get_ffmpeg_exe()
-    except (ImportError, RuntimeError):
-        import shutil
-
-        return shutil.which("ffmpeg")
+#: The child's exit status when it cannot create a rendering context either.
+_NO_RENDERER_STATUS = 4
+#: Set once no backend could render in this process: every later video fails at once with it.
+_no_renderer: NoRendererError | None = None
 
 
 def _mediapy():
@@ -48,6 +45,15 @@ def _mediapy():
         raise VideoError("no ffmpeg found (install imageio-ffmpeg, or put ffmpeg on PATH)")
     mediapy.set_ffmpeg(executable)
     return mediapy
+
+
+def _renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """A ``mujoco.Renderer``; :class:`~fuzzy_sm.errors.NoRendererError` when no GL context can be made."""
+    try:
+        return mujoco.Renderer(model, height=height, width=width)
+    except Exception as err:  # the GL context fails with many exception types (ImportError, GLError, ...)
+        backend = os.environ.get("MUJOCO_GL") or "(unset)"
+        raise NoRendererError(f"rendering with MUJOCO_GL={backend} failed: {' '.join(str(err).split())}") from None
 
 
 def frame_indices(t: np.ndarray, fps: float) -> np.ndarray:
@@ -73,7 +79,7 @@ class _Frames:
         self.model, self.qpos, self.camera = model, qpos, camera
         self.data = mujoco.MjData(model)
         self.indices = frame_indices(t, fps)
-        self.renderer = mujoco.Renderer(model, height=height, width=width)
+        self.renderer = _renderer(model, height, width)
 
     def __len__(self) -> int:
         return len(self.indices)
@@ -124,8 +130,11 @@ def render_video_anywhere(model, t, qpos, path, *, fps, width, height, camera) -
     def here():
         return render_video(model, t, qpos, path, fps=fps, width=width, height=height, camera=camera)
 
-    frames, backend = _anywhere(here, model, t, qpos, path, fps=fps, width=width, height=height, camera=camera)
-    return frames, backend
+    def job(folder):
+        return _single_job(folder, model, t, qpos, path, fps=fps, width=width, height=height, camera=camera)
+
+    count, backend = _anywhere(here, job)
+    return int(count), backend
 
 
 def render_frames_anywhere(model, t, qpos, *, fps, width, height, camera) -> tuple[np.ndarray, str]:
@@ -138,55 +147,82 @@ def render_frames_anywhere(model, t, qpos, *, fps, width, height, camera) -> tup
 
     with tempfile.TemporaryDirectory() as tmp:
         target = Path(tmp) / "frames.npy"  # where the child process leaves them
-        frames, backend = _anywhere(here, model, t, qpos, target, fps=fps, width=width, height=height,
-                                    camera=camera)
+        frames, backend = _anywhere(here, lambda folder: _single_job(folder, model, t, qpos, target, fps=fps,
+                                                                     width=width, height=height, camera=camera))
         if backend == FALLBACK_BACKEND and not isinstance(frames, np.ndarray):
             frames = np.load(target)
     return frames, backend
 
 
-def _anywhere(render_here, model, t, qpos, path, *, fps, width, height, camera):
+def _single_job(folder: Path, model, t, qpos, path, *, fps, width, height, camera) -> list[str]:
+    """The fallback child's arguments for one run's frames (written into ``folder``)."""
+    model_file, arrays = folder / "model.mjb", folder / "frames.npz"
+    mujoco.mj_saveModel(model, str(model_file), None)
+    np.savez(arrays, t=t, qpos=qpos)
+    return [str(model_file), str(arrays), str(path), str(fps), str(width), str(height), camera or ""]
+
+
+def _anywhere(render_here, write_job):
     """``(render_here(), backend)``, or, when this backend cannot render and the user did not choose it,
-    ``(frames written to path by a child process with OSMesa, "osmesa")``."""
+    ``(what a child process with OSMesa printed, "osmesa")``: the child runs ``python -m fuzzy_sm.render``
+    with the arguments ``write_job(folder)`` returns after writing its inputs into a temporary folder.
+
+    Raises :class:`~fuzzy_sm.errors.NoRendererError` (and remembers it) when no backend
+    creates a context, :class:`~fuzzy_sm.errors.VideoError` for any other failure.
+    """
+    global _no_renderer
+    if _no_renderer is not None:
+        raise _no_renderer
     backend = os.environ.get("MUJOCO_GL", "")
     try:
         return render_here(), backend or "default"
     except Exception as err:  # GL context creation fails with many exception types
         if chosen_by_user() or backend == FALLBACK_BACKEND:
+            if isinstance(err, NoRendererError):
+                _no_renderer = err
+                raise
             raise VideoError(f"rendering with MUJOCO_GL={backend or '(unset)'} failed: {err}") from None
         first_error = err
     with tempfile.TemporaryDirectory() as tmp:
-        model_file, arrays = Path(tmp) / "model.mjb", Path(tmp) / "frames.npz"
-        mujoco.mj_saveModel(model, str(model_file), None)
-        np.savez(arrays, t=t, qpos=qpos)
-        command = [sys.executable, "-m", "fuzzy_sm.render", str(model_file), str(arrays), str(path),
-                   str(fps), str(width), str(height), camera or ""]
+        command = [sys.executable, "-m", "fuzzy_sm.render", *write_job(Path(tmp))]
         env = dict(os.environ, MUJOCO_GL=FALLBACK_BACKEND, PYOPENGL_PLATFORM=FALLBACK_BACKEND)
         done = subprocess.run(command, env=env, capture_output=True, text=True)
     if done.returncode != 0:
         detail = (done.stderr.strip().splitlines() or ["?"])[-1]
-        raise VideoError(f"rendering failed with MUJOCO_GL={backend} ({first_error}) and {FALLBACK_BACKEND} ({detail})")
+        first = str(first_error).removeprefix(f"rendering with MUJOCO_GL={backend} failed: ")
+        message = f"rendering failed with MUJOCO_GL={backend} ({first}) and {FALLBACK_BACKEND} ({detail})"
+        if isinstance(first_error, NoRendererError) and done.returncode == _NO_RENDERER_STATUS:
+            _no_renderer = NoRendererError(message)
+            raise _no_renderer
+        raise VideoError(message)
     return int(done.stdout.strip() or 0), FALLBACK_BACKEND
 
 
 def _main(argv: list[str]) -> int:
-    """The fallback child: render into ``path``, an MP4, or an ``.npy`` of the frames."""
-    model_file, arrays, path, fps, width, height, camera = argv
-    model = mujoco.MjModel.from_binary_path(model_file)
-    options = dict(fps=int(fps), width=int(width), height=int(height), camera=camera or None)
-    with np.load(arrays) as data:
-        if path.endswith(".npy"):
-            frames = render_frames(model, data["t"], data["qpos"], **options)
-            np.save(path, frames)
-            count = len(frames)
-        else:
-            count = render_video(model, data["t"], data["qpos"], Path(path), **options)
+    """The fallback child: render into ``path``, an MP4, or an ``.npy`` of the frames; or, after
+    ``--tiled``, the tiles pickled by :func:`render_tiled_anywhere` (a file this package wrote)."""
+    try:
+        if argv[0] == "--tiled":
+            tiles_file, path, fps = argv[1:]
+            with open(tiles_file, "rb") as stream:
+                tiles = pickle.load(stream)
+            print(render_tiled(tiles, Path(path), fps=int(fps)))
+            return 0
+        model_file, arrays, path, fps, width, height, camera = argv
+        model = mujoco.MjModel.from_binary_path(model_file)
+        options = dict(fps=int(fps), width=int(width), height=int(height), camera=camera or None)
+        with np.load(arrays) as data:
+            if path.endswith(".npy"):
+                frames = render_frames(model, data["t"], data["qpos"], **options)
+                np.save(path, frames)
+                count = len(frames)
+            else:
+                count = render_video(model, data["t"], data["qpos"], Path(path), **options)
+    except NoRendererError as err:  # one line for the parent, which says it once
+        print(str(err).removeprefix(f"rendering with MUJOCO_GL={FALLBACK_BACKEND} failed: "), file=sys.stderr)
+        return _NO_RENDERER_STATUS
     print(count)
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(_main(sys.argv[1:]))
 
 
 # --- several runs side by side -------------------------------------------------------
@@ -233,8 +269,12 @@ def render_tiled(tiles: list[dict], path: Path, *, fps: int = 30, tile_width: in
 
     ``tiles``: dicts with ``label``, ``model``, ``t``, ``qpos``, ``camera`` and ``diverged_at``
     (``None`` if the run finished). A run shorter than the video holds its last frame,
-    marked DIVERGED (red) or finished. Returns the number of frames.
+    marked DIVERGED (red) or finished. Returns the number of frames. Raises
+    :class:`~fuzzy_sm.errors.NoRendererError` when this process's backend cannot render
+    (:func:`render_tiled_anywhere` then falls back to OSMesa).
     """
+    if _no_renderer is not None:
+        raise _no_renderer
     mediapy = _mediapy()
     n = len(tiles)
     columns = columns or (n if n <= 3 else (2 if n == 4 else 3))
@@ -250,7 +290,7 @@ def render_tiled(tiles: list[dict], path: Path, *, fps: int = 30, tile_width: in
             model.vis.global_.offwidth = max(model.vis.global_.offwidth, tile_width)
             model.vis.global_.offheight = max(model.vis.global_.offheight, tile_height)
             if id(model) not in renderers:
-                renderers[id(model)] = mujoco.Renderer(model, height=tile_height, width=tile_width)
+                renderers[id(model)] = _renderer(model, tile_height, tile_width)
             datas.append(mujoco.MjData(model))
         with mediapy.VideoWriter(str(path), shape=(height, width), fps=fps) as writer:
             for k in range(n_frames):
@@ -283,3 +323,24 @@ def render_tiled(tiles: list[dict], path: Path, *, fps: int = 30, tile_width: in
         for renderer in renderers.values():
             renderer.close()
     return n_frames
+
+
+def render_tiled_anywhere(tiles: list[dict], path: Path, *, fps: int = 30) -> tuple[int, str]:
+    """:func:`render_tiled` with the current backend, falling back to OSMesa in a child process.
+
+    Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.NoRendererError` when no
+    backend renders, :class:`~fuzzy_sm.errors.VideoError` for any other failure.
+    """
+    def job(folder: Path) -> list[str]:
+        tiles_file = folder / "tiles.pkl"
+        with open(tiles_file, "wb") as stream:  # MjModel pickles; the arrays as plain arrays
+            pickle.dump([{**tile, "t": np.asarray(tile["t"]), "qpos": np.asarray(tile["qpos"])} for tile in tiles],
+                        stream)
+        return ["--tiled", str(tiles_file), str(path), str(fps)]
+
+    count, backend = _anywhere(lambda: render_tiled(tiles, path, fps=fps), job)
+    return int(count), backend
+
+
+if __name__ == "__main__":  # the fallback child (at the end: it renders tiles too)
+    sys.exit(_main(sys.argv[1:]))

@@ -1,7 +1,8 @@
 """``fuzzy-sm``: run scenarios, validate models, check the installation.
 
-Exit codes (:mod:`fuzzy_sm.errors`): 0 success, 1 a failure of the machine (no
-renderer, a read-only or full disk: one line with the path and the OS's reason),
+Exit codes (:mod:`fuzzy_sm.errors`): 0 success (also where no OpenGL backend renders:
+every output but the video, and one line saying so), 1 a failure of the machine (a
+video that fails otherwise, a read-only or full disk: one line with the path and the OS's reason),
 2 bad input (one line ``FILE: FIELD: what was expected``, no traceback), 3 the run
 diverged or left its model's domain (a result, not an error: its partial outputs
 are on disk), 130 interrupted (Ctrl-C; finished work is kept).
@@ -40,8 +41,13 @@ def make_parser() -> argparse.ArgumentParser:
                               help="load a plugin that registers controllers or metrics (repeatable)")
     original_add_parser = commands.add_parser
     commands.add_parser = lambda *a, **k: original_add_parser(*a, parents=[with_plugins], **k)
+    # Long commands show progress: a bar on a terminal, a line every few seconds on stderr elsewhere (cli/progress.py).
+    quietly = _ArgumentParser(add_help=False)
+    quietly.add_argument("--quiet", action="store_true",
+                         help="show no progress (no bar on a terminal, no progress lines on stderr when piped)")
+    with_progress = lambda *a, **k: original_add_parser(*a, parents=[with_plugins, quietly], **k)  # noqa: E731
 
-    run = commands.add_parser("run", help="run a scenario: metrics, trajectory, plot and video")
+    run = with_progress("run", help="run a scenario: metrics, trajectory, plot and video")
     run.add_argument("scenario", help="scenario YAML file, or a bundled scenario's name (fuzzy-sm list scenarios)")
     run.add_argument("--out", type=Path, default=None, help="output folder (default: runs/<name>/)")
     run.add_argument("--no-video", action="store_true", help="skip the MP4")
@@ -50,7 +56,7 @@ def make_parser() -> argparse.ArgumentParser:
                      help="replace another scenario's run in the output folder (only its run files are removed)")
     run.set_defaults(handler=command_run)
 
-    compare = commands.add_parser("compare", help="run several scenarios and compare them side by side")
+    compare = with_progress("compare", help="run several scenarios and compare them side by side")
     compare.add_argument("scenarios", nargs="+", help="scenario YAML files or bundled scenarios' names")
     compare.add_argument("--out", type=Path, default=None, help="output folder (default: runs/compare_<a>_vs_<b>/)")
     compare.add_argument("--no-video", action="store_true", help="skip the MP4 of each run")
@@ -61,7 +67,7 @@ def make_parser() -> argparse.ArgumentParser:
     compare.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
     compare.set_defaults(handler=command_compare)
 
-    reproduce = commands.add_parser("reproduce", help="rerun every paper's scenarios, rewrite its reproduction page")
+    reproduce = with_progress("reproduce", help="rerun every paper's scenarios, rewrite its reproduction page")
     reproduce.add_argument("--paper", default="all", help="000 ... 004, or all (default)")
     reproduce.add_argument("--jobs", type=int, default=1, metavar="J", help="run independent runs in J processes")
     reproduce.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
@@ -71,7 +77,7 @@ def make_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--scenarios", type=Path, default=None, help=argparse.SUPPRESS)
     reproduce.set_defaults(handler=command_reproduce)
 
-    sweep = commands.add_parser("sweep", help="a robustness sweep: many variants on mujoco.batch (or Ray)")
+    sweep = with_progress("sweep", help="a robustness sweep: many variants on mujoco.batch (or Ray)")
     sweep.add_argument("files", nargs="+",
                        help="scenario files (with --vary or a sweep: block) or a sweep file, or bundled names of them")
     sweep.add_argument("--vary", action="append", default=[], metavar="PATH=KIND(ARGS)",

@@ -6,7 +6,8 @@ import sys
 from pathlib import Path
 
 from ..errors import EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK
-from .common import _console, _LazyProgress, metrics_table
+from .common import _console, metrics_table
+from .progress import BatchProgress, RunProgress
 
 
 def command_run(args) -> int:
@@ -15,7 +16,7 @@ def command_run(args) -> int:
 
     console = _console()
     loaded = load_scenario(bundled.resolve(args.scenario), seed=args.seed)
-    progress = _LazyProgress(console, f"simulating {loaded.name}")
+    progress = RunProgress(f"simulating {loaded.name}", loaded.config.simulation.duration, quiet=args.quiet)
     try:
         outputs = runner.run(loaded, args.out, video=not args.no_video, progress=progress, on_stage=progress.stage,
                              force=args.force)
@@ -33,7 +34,9 @@ def command_run(args) -> int:
         extra = f" ({outputs.video_frames} frames, MUJOCO_GL={outputs.video_backend})" if kind == "video" else ""
         console.print(f"  {kind:<10} {path}{extra}")
     code = EXIT_OK
-    if outputs.video_error:
+    if outputs.no_renderer:  # a machine without OpenGL: everything but the video, and said once
+        print(no_video_note(outputs.video_error), file=sys.stderr)
+    elif outputs.video_error:
         print(f"{args.scenario}: outputs.video: {outputs.video_error}", file=sys.stderr)
         code = EXIT_FAILURE
     if result.status in ("diverged", "invalid"):
@@ -54,8 +57,7 @@ def command_compare(args) -> int:
     console = _console()
     try:
         scenarios = [load_scenario(bundled.resolve(path), seed=args.seed) for path in args.scenarios]
-        for loaded in scenarios:
-            build(loaded)  # every file is checked before the first run starts
+        stochastic = [build(loaded).stochastic for loaded in scenarios]  # every file is checked before any run
     except ScenarioError as err:
         print(err, file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -70,11 +72,14 @@ def command_compare(args) -> int:
 
     def finished(name, seed, metrics, reused):
         state = f"diverged at {metrics['diverged_at']:.3f} s" if metrics["status"] == "diverged" else "ok"
-        console.print(f"  {name}{'' if seed is None else f' seed {seed}'}: {state}" + (" (reused)" if reused else ""))
+        progress.advance(reused=reused)
+        progress.print(f"  {name}{'' if seed is None else f' seed {seed}'}: {state}" + (" (reused)" if reused else ""))
 
     console.print(f"running {len(scenarios)} scenarios into {out}/" + (f" over seeds 0-{args.seeds - 1}" if args.seeds else ""))
-    comparison = compare(scenarios, out, video=not args.no_video, seeds=args.seeds, jobs=args.jobs, fresh=args.fresh,
-                         on_run=finished)
+    total = sum(args.seeds if args.seeds and drawn else 1 for drawn in stochastic)
+    with BatchProgress(console, "compare", total, quiet=args.quiet) as progress:
+        comparison = compare(scenarios, out, video=not args.no_video, seeds=args.seeds, jobs=args.jobs,
+                             fresh=args.fresh, on_run=finished)
     table = Table(title=" vs ".join(names), title_justify="left")
     table.add_column("metric")
     for name in names:
@@ -84,5 +89,13 @@ def command_compare(args) -> int:
     console.print(table)
     for kind, path in comparison.files.items():
         console.print(f"  {kind:<10} {path}")
+    if comparison.no_renderer:
+        print(no_video_note(comparison.no_renderer), file=sys.stderr)
     return EXIT_OK
+
+
+def no_video_note(reason: str) -> str:
+    """The one line said when no OpenGL backend renders here (README, "System requirements")."""
+    return (f"fuzzy-sm: no video: {reason.rstrip('.')}; every other output is written "
+            "(`fuzzy-sm doctor` shows what to install, `--no-video` skips this)")
 
