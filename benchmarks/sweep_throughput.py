@@ -3,7 +3,7 @@
     python benchmarks/sweep_throughput.py [--nsim 64] [--seconds 2] [--full]
 
 1. Closed-loop environment steps per second of the bundled HFSMC scenario run as a
-   batch (``fuzzy_sm.engine.batch.BatchLoop``: state read, reference, the batched
+   batch (``fuzzy_sm.engine.batch.run_batch``: state read, reference, the batched
    controller with its adaptive updates, disturbances as wrenches, logging) against
    physics-only stepping of the same model by ``mujoco.batch`` with the same number
    of simulations and threads, in the same process: the ratio is the figure.
@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 import yaml
 
-from fuzzy_sm.engine.batch import BatchLoop, physics_steps_per_second
+from fuzzy_sm.engine.batch import physics_steps_per_second, run_batch
 from fuzzy_sm.scenario import LoadedScenario, Scenario, build, load_scenario
 from fuzzy_sm.sweep import Spec, SweepConfig, plan, run_sweep
 
@@ -40,9 +40,9 @@ def closed_loop_steps_per_second(nsim: int, seconds: float, nthread: int) -> flo
     for mass in np.linspace(0.03, 0.2, nsim):
         data = dict(raw, plant=dict(raw["plant"], pole_mass=float(mass)))
         setups.append(build(LoadedScenario(Scenario.model_validate(data), SCENARIO, yaml.safe_dump(data))))
-    loop = BatchLoop(setups, nthread=nthread)
+    loops = [setup.loop for setup in setups]
     started = time.perf_counter()
-    loop.run()
+    run_batch(loops, nthread=nthread)
     return nsim * round(seconds * 1000) / (time.perf_counter() - started)
 
 

@@ -151,3 +151,33 @@ def test_impulse_changes_momentum_in_mujoco():
         mujoco.mj_jacBodyCom(model, data, jac, None, body)
         momentum += model.body_mass[body] * (jac @ data.qvel)[0]
     assert momentum == pytest.approx(0.5, rel=1e-9)
+
+
+def test_a_configuration_dependent_wrench_map_in_a_batch_equals_each_simulation_alone():
+    # The spatial chain's map is rebuilt from each simulation's own kinematics (the batch's
+    # bound fields and Jacobians), bit for bit what one MjData gives
+    from types import SimpleNamespace
+
+    from fuzzy_sm.engine.backends import BatchBackend
+    from fuzzy_sm.sim.disturbances import JointTorque
+
+    model = mujoco.MjModel.from_xml_string(SPATIAL_CHAIN)
+    names = ("a", "b", "c")
+    plant = SimpleNamespace(disturbance_names=(), state_names=names)
+    signals = {dof: ExpressionSignal(Expression(text, ("t",) + names)) for dof, text in enumerate(("1.5", "-0.7*a", "0.3"))}
+    torque = JointTorque(signals, {0: "yaw", 1: "extend", 2: "roll"})
+    batch_set = DisturbanceSet(model, plant, [torque], 1e-3)
+    assert not batch_set.map.constant
+    backend = BatchBackend([model] * 3)
+    rng = np.random.default_rng(2)
+    qpos, qvel = rng.uniform(-2, 2, (3, model.nq)), rng.uniform(-1, 1, (3, model.nv))
+    backend.reset(qpos, qvel)
+    batch_set.reset((3,))
+    values = batch_set.apply(0, 0.0, qpos, backend.qpos, backend.kinematics, backend.xfrc)
+    for i in range(3):
+        alone_set = DisturbanceSet(model, plant, [JointTorque(signals, torque.names)], 1e-3)
+        data = mujoco.MjData(model)
+        data.qpos[:], data.qvel[:] = qpos[i], qvel[i]
+        alone = alone_set.apply(0, 0.0, qpos[i], data.qpos, data)
+        assert np.array_equal(backend.xfrc[i], data.xfrc_applied) and np.array_equal(values[i], alone)
+        assert np.abs(data.xfrc_applied).max() > 0

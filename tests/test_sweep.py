@@ -13,7 +13,8 @@ import yaml
 from conftest import ROOT, SCENARIOS, cli
 
 from fuzzy_sm import runner
-from fuzzy_sm.engine.batch import BatchLoop, NotBatchable, stack
+from fuzzy_sm.engine.batch import NotBatchable, batch_engine, run_batch, stack
+from fuzzy_sm.engine.recording import MetricsRecorder
 from fuzzy_sm.scenario import LoadedScenario, Scenario, build, load_scenario
 from fuzzy_sm.sweep import (
     ResultStore,
@@ -76,10 +77,11 @@ def variants(name, path_values, duration=1.0, seed=None):
     ("cartpole_afhtsmc", "controller.learning_rates.w", [0.05, 20.0]),
     ("dip_tet2fnn", "controller.compensator.initial", [30.0, 50.0]),
     ("arm_fbsa_vsc", "disturbances[0].scale", [0.5, 2.0]),  # per-run random noise, stacked generators
+    ("arm_afsmc", "controller.c1", [40.0, 30.0]),  # time-varying masses: per-simulation model fields
 ])
 def test_a_batch_member_equals_the_same_run_alone_bit_for_bit(name, path, values):
-    loaded = variants(name, [{path: v} for v in values], duration=0.6)
-    batched = BatchLoop([build(s) for s in loaded], nthread=2).run()
+    loaded = variants(name, [{path: v} for v in values], duration=0.6 if name != "arm_afsmc" else 0.05)
+    batched = run_batch([build(s).loop for s in loaded], nthread=2)
     for scenario, member in zip(loaded, batched):
         alone = build(scenario).loop.run()
         assert member.status == alone.status
@@ -91,8 +93,8 @@ def test_stopped_members_are_frozen_and_the_others_still_equal_their_runs_alone(
     # MuJoCo unstable at 6 ms, run 3 falls past its limits at 0.138 s; runs 0 and 4 go on to the end
     loaded = variants("cartpole_lqr", [{}, {"disturbances[0].scale": 50}, {"disturbances[0].scale": 5000},
                                        {"initial_state[0]": 1.5}, {"plant.pole_mass": 0.2}], duration=0.6)
-    loop = BatchLoop([build(s) for s in loaded], nthread=2)
-    batched = loop.run()
+    engine = batch_engine([build(s).loop for s in loaded], nthread=2)
+    batched = engine.run(MetricsRecorder(5, engine.n_control, engine.plant, engine.controller))
     assert [r.status for r in batched] == ["ok", "diverged", "diverged", "diverged", "ok"]
     assert "MuJoCo became unstable at t = 0.0060 s: Nan, Inf or huge value in QACC" in batched[2].message
     for scenario, member in zip(loaded, batched):
@@ -100,10 +102,10 @@ def test_stopped_members_are_frozen_and_the_others_still_equal_their_runs_alone(
         assert (member.status, member.diverged_at, member.message) == (alone.status, alone.diverged_at, alone.message)
         assert np.array_equal(member.log.x, alone.log.x) and np.array_equal(member.log.u, alone.log.u)
     # frozen where they stopped: not one step after it, so no warning after it either
-    time_now = loop.batch.bind("time")
+    time_now = engine.backend.batch.bind("time")
     assert time_now[0] == time_now[4] == pytest.approx(0.6)
     assert (time_now[1], time_now[3]) == (pytest.approx(0.023), pytest.approx(0.138))
-    assert loop.batch.warning[:, :, 1].sum(axis=-1).tolist() == [0, 0, 1, 0, 0]
+    assert engine.backend.batch.warning[:, :, 1].sum(axis=-1).tolist() == [0, 0, 1, 0, 0]
 
 
 def test_a_sweep_member_equals_the_scenario_run_alone_with_its_seed(tmp_path):
@@ -125,16 +127,48 @@ def test_a_sweep_member_equals_the_scenario_run_alone_with_its_seed(tmp_path):
 
 
 def test_what_cannot_batch_says_why():
-    arm = variants("arm_afsmc", [{}, {"controller.c1": 30.0}], duration=0.01)
-    with pytest.raises(NotBatchable, match="time-varying parameters"):
-        BatchLoop([build(s) for s in arm])
+    short = variants("cartpole_lqr", [{}], duration=0.01) + variants("cartpole_lqr", [{}], duration=0.02)
+    with pytest.raises(NotBatchable, match="differ in duration"):
+        batch_engine([build(s).loop for s in short])
     with pytest.raises(NotBatchable, match="not a number"):
         stack(["a", "b"])
 
 
+def test_time_varying_parameters_batch_and_reach_each_simulation():
+    # paper 002's masses are redrawn every millisecond from each run's own generator: the batch holds
+    # them as per-simulation model fields, and the members still equal their runs alone
+    loaded = variants("arm_afsmc", [{}], duration=0.02, seed=1) + variants("arm_afsmc", [{"controller.c1": 30.0}],
+                                                                          duration=0.02, seed=2)
+    loops = [build(s).loop for s in loaded]
+    engine = batch_engine(loops)
+    assert "body_mass" in engine.backend.fields
+    batched = engine.run(MetricsRecorder(2, engine.n_control, engine.plant, engine.controller))
+    masses = engine.backend.batch.expand("body_mass")
+    for i, (scenario, member) in enumerate(zip(loaded, batched)):
+        alone_loop = build(scenario).loop
+        alone = alone_loop.run()
+        assert np.array_equal(member.log.x, alone.log.x) and np.array_equal(member.log.u, alone.log.u)
+        assert np.array_equal(masses[i], alone_loop.model.body_mass)
+    assert not np.array_equal(masses[0], masses[1])  # each run drew its own masses
+
+
+def test_a_push_at_a_point_in_the_body_frame_batches_bit_for_bit():
+    push = {"type": "body_force", "body": "pole", "force": [0.5, 0, 0.2], "torque": [0, 0.05, 0], "point": [0, 0, 0.3],
+            "frame": "body", "window": [0.1, 0.15], "name": "shove"}
+    loaded = variants("cartpole_lqr", [{"disturbances": [push]}, {"disturbances": [dict(push, force=[-0.4, 0, 0.1])]}],
+                      duration=0.4)
+    batched = run_batch([build(s).loop for s in loaded])
+    for scenario, member in zip(loaded, batched):
+        alone = build(scenario).loop.run()
+        assert member.status == alone.status == "ok"
+        assert np.array_equal(member.log.x, alone.log.x) and np.array_equal(member.log.u, alone.log.u)
+    assert not np.array_equal(batched[0].log.x, batched[1].log.x)
+
+
 def test_unbatchable_chunks_run_one_by_one():
-    text = (SCENARIOS / "arm_afsmc.yaml").read_text().replace("duration: 3", "duration: 0.05")
-    rows = execute_chunk(text, str(SCENARIOS / "arm_afsmc.yaml"), [(0, 1, {}), (1, 2, {"controller.c1": 30.0})])
+    text = (SCENARIOS / "cartpole_lqr.yaml").read_text().replace("duration: 30", "duration: 0.05")
+    rows = execute_chunk(text, str(SCENARIOS / "cartpole_lqr.yaml"),
+                         [(0, 1, {}), (1, 2, {"simulation.control_period": 0.002})])
     assert [r["engine"] for r in rows] == ["one by one"] * 2 and [r["status"] for r in rows] == ["ok", "ok"]
 
 

@@ -1,7 +1,9 @@
 """The closed-loop engine: a plant in MuJoCo, a controller, a reference and disturbances, stepped together.
 
-:mod:`.loop` runs one simulation (its log in memory or streamed to disk) and
-:mod:`.batch` many of one model on ``mujoco.batch``, each member bit-identical to
-the same run alone. The engine sits above the plants, controllers and signals it
-drives, and below everything that reads its log (metrics, plots, video, reports).
+One closed loop (:mod:`.core`) over a small backend interface (:mod:`.backends`): one
+``MjData`` for a single run (:mod:`.loop`, its whole log in memory or streamed to
+disk) and ``mujoco.batch`` for many runs of one structure (:mod:`.batch`, each member
+bit-identical to the same run alone); :mod:`.recording` takes the rows. The engine
+sits above the plants, controllers and signals it drives, and below everything that
+reads its log (metrics, plots, video, reports). See docs/engine.md.
 """

@@ -3,17 +3,18 @@
 A sweep's runs differ only in numbers (a mass, a gain, an amplitude, an initial
 angle). :func:`stack` merges the per-run objects the scenario builder made (plants,
 controllers, disturbances) into one object whose differing numbers have become
-arrays with a leading batch axis, and :class:`BatchLoop` steps them all together:
+arrays with a leading batch axis, and :func:`run_batch` steps them all together:
 physics on MuJoCo's C thread pool (GIL released, bit-identical to one ``MjData``
 per simulation at any thread count), controllers and disturbances through the
-same batch-first numpy code that serves a single run. This is the adapter the
-brief asks for: one code path, a batch of one or of thousands.
+same batch-first code that serves a single run, in the one engine of
+:mod:`fuzzy_sm.engine.core`: a batch of one or of thousands. Time-varying
+parameters, pushes at a point or in a body frame and configuration-dependent
+wrench maps batch too (per-simulation model fields, per-simulation kinematics).
 
 What does not batch raises :class:`NotBatchable` (and the sweep runs those
-simulations one by one): time-varying parameters, disturbances that need a
-body's current kinematics (a push at a point, or in a body frame), references
-that differ between runs, configuration-dependent wrench maps, and anything whose
-merged numbers a controller's code cannot broadcast.
+simulations one by one): runs of different durations, time steps or model
+structures, different limits, references or varied parameters, and anything whose
+merged numbers are not numbers (see docs/engine.md).
 """
 
 from __future__ import annotations
@@ -29,9 +30,12 @@ import mujoco.batch
 import numpy as np
 from pydantic import BaseModel
 
-from ..log import Log, RunResult
+from ..log import RunResult
 from ..sim.expressions import Expression
 from ..sim.signals import ExpressionSignal, Signal
+from .backends import BatchBackend, varied_fields
+from .core import Engine
+from .recording import MetricsRecorder
 
 
 class NotBatchable(ValueError):
@@ -123,177 +127,58 @@ def stack(objects: Sequence, where: str = "") -> object:
     raise NotBatchable(f"{where}: cannot merge {type(first).__name__}")
 
 
-class BatchLoop:
-    """The closed loops of several built scenarios of identical structure, on one ``mujoco.batch.Batch``.
+def batch_engine(loops: Sequence, nthread: int = 0) -> Engine:
+    """The one engine of :mod:`fuzzy_sm.engine.core` over the runs ``loops`` (:class:`~fuzzy_sm.engine.loop.ClosedLoop`
+    descriptions of one structure) on one ``mujoco.batch.Batch``; raises :class:`NotBatchable`.
 
-    Returns one :class:`~fuzzy_sm.engine.loop.RunResult` per run. The logs keep the
-    states, the control and the controller's ``metric_signals`` (what the metrics
-    need), at the control rate. A run that stops (left its limits, a non-finite
-    control, MuJoCo unstable) is frozen where it stopped: the batch steps only the
-    runs still going, so a stopped run neither moves nor warns, and the others are
-    bit for bit what they would be alone.
+    The plants, controllers and disturbances are merged by :func:`stack`; each run keeps
+    its own parameter schedule, whose changes reach the batch's per-simulation model
+    fields and the merged plant. A stopped run is frozen where it stopped: the batch steps
+    only the runs still going, so a stopped run neither moves nor warns, and the others
+    are bit for bit what they would be alone.
     """
-
-    def __init__(self, setups: Sequence, nthread: int = 0):
-        if not setups:
-            raise ValueError("an empty batch")
-        self.setups = list(setups)
-        first = self.setups[0].loop
-        for setup in self.setups:
-            loop = setup.loop
-            if loop.schedule is not None:
-                raise NotBatchable("time-varying parameters change one model at a time")
-            same = (loop.n_control, loop.substeps, loop.timestep, loop.model.nq, loop.model.nv, loop.model.nu,
-                    loop.model.nbody, int(loop.model.opt.integrator))
-            if same != (first.n_control, first.substeps, first.timestep, first.model.nq, first.model.nv,
-                        first.model.nu, first.model.nbody, int(first.model.opt.integrator)):
-                raise NotBatchable("the runs differ in duration, time step, integrator or model structure")
-            if loop.limits != first.limits:
-                raise NotBatchable("the runs' limits differ")
-        self.nsim = len(self.setups)
-        loops = [s.loop for s in self.setups]
-        self.plant = stack([lp.plant for lp in loops], "plant")
-        self.controller = stack([lp.controller for lp in loops], "controller")
-        # Every run tracks the same reference (the loop evaluates it once per step for all).
-        probes = (0.0, 0.37, 1.3, first.duration / 2)
-        for loop in loops[1:]:
-            if any(not all(np.array_equal(a, b) for a, b in zip(loop.reference(t), first.reference(t), strict=True))
-                   for t in probes):
-                raise NotBatchable("the references differ between runs")
-        self.reference = first.reference
-        self.disturbances = stack([lp.disturbances for lp in loops], "disturbances")
-        if self.disturbances.needs_kinematics:
-            raise NotBatchable("a disturbance needs one simulation's kinematics (a push at a point or in a body frame)")
-        if self.disturbances.map is not None and not self.disturbances.map.constant:
-            raise NotBatchable("this model's wrench map depends on the configuration")
-        self.initial_state = np.stack([lp.initial_state for lp in loops])
-        self.loops = loops
-        self.models = [lp.model for lp in loops]
-        self.batch = mujoco.batch.Batch(first.model, nsim=self.nsim, nthread=nthread)
-        if any(m is not first.model for m in self.models):
-            self.batch.set_models(self.models)
-        self.passive = first.passive
-        self.external_names = first.external_names
-
-    def run(self, progress: Callable[[float], None] | None = None) -> list[RunResult]:
-        B, first = self.nsim, self.loops[0]
-        n, sub, dt, tc = first.n_control, first.substeps, first.timestep, first.control_period
-        plant, controller, disturbances, reference = self.plant, self.controller, self.disturbances, self.reference
-        batch = self.batch
-        qpos, qvel, ctrl = batch.bind("qpos"), batch.bind("qvel"), batch.bind("ctrl")
-        xfrc, qfrc = batch.bind("xfrc_applied"), batch.bind("qfrc_applied")
-        warning_counts = batch.warning[..., 1]
-        batch.reset()
-        start_qpos, start_qvel = plant.joint_state(self.initial_state)
-        qpos[:], qvel[:] = start_qpos, start_qvel
-        controller.reset((B,))
-        disturbances.reset((B,))
-        external = not disturbances.empty or self.passive
-
-        keep = [controller.signal_names.index(s) for s in controller.metric_signals]
-        log_x = np.zeros((B, n, plant.n_states))
-        log_u = np.zeros((B, n, plant.n_inputs))
-        log_s = np.zeros((B, n, len(keep)))
-        log_ref = np.zeros((n, len(plant.reference_names)))
-        log_t = np.zeros(n)
-        recorded = np.full(B, n)
-        status = np.array(["ok"] * B, dtype=object)
-        diverged_at = np.full(B, np.nan)
-        messages: list[str | None] = [None] * B
-        alive = np.ones(B, dtype=bool)
-        limits = first.limits
-        report_every = max(1, n // 100)
-        started = time.perf_counter()
-
-        stepping = None  # the simulations batch.step advances: None (all) until one stops
-
-        def stop(mask, t, samples, message):
-            nonlocal stepping
-            for i in np.flatnonzero(mask & alive):
-                status[i], diverged_at[i], recorded[i], messages[i] = "diverged", t, samples, message(i)
-            alive[mask] = False
-            stepping = np.flatnonzero(alive).astype(np.int32)  # found once per stop, not once per step
-
-        # MuJoCo's warnings (an unstable simulation) come to this list, from the batch's threads,
-        # instead of the terminal and a MUJOCO_LOG.TXT in the working directory; the warning
-        # counters say which simulation warned.
-        warned: list[str] = []
-        seen = 0
-        previous_handler = mujoco.get_mju_user_warning()
-        mujoco.set_mju_user_warning(warned.append)
-        try:
-            with np.errstate(all="ignore"):
-                for k in range(n):
-                    t = round(k * tc, 12)
-                    x = plant.observe(qpos, qvel)
-                    for i_state, name, lo, hi, reason in limits:
-                        value = x[:, i_state]
-                        broken = ~((value >= lo) & (value <= hi))
-                        if broken.any():
-                            stop(broken, t, k, lambda i, name=name, lo=lo, hi=hi, reason=reason, value=value: (
-                                (f"{reason}: " if reason else "")
-                                + f"{name} = {value[i]:.4g} left its limits [{lo:.4g}, {hi:.4g}] at t = {t:.4f} s"))
-                    r = reference(t)
-                    u = controller.compute(t, x, r)
-                    bad = ~np.isfinite(u).all(axis=-1)
-                    if bad.any():
-                        stop(bad, t, k, lambda i: f"the control became non-finite at t = {t:.4f} s")
-                    u = np.where(alive[:, None], u, 0.0)
-                    ctrl[:] = u
-                    log_t[k] = t
-                    log_x[:, k], log_u[:, k], log_ref[k] = x, u, r.value
-                    if keep:
-                        log_s[:, k] = controller.signals[:, keep]
-                    for j in range(sub):
-                        if external:
-                            xj = x if j == 0 else plant.observe(qpos, qvel)
-                            if self.passive:
-                                qfrc[:] = plant.passive_force(qpos, qvel)
-                            disturbances.apply(k * sub + j, t + j * dt, xj, qpos, None, xfrc)
-                        batch.step(stepping)
-                    # MuJoCo resets an unstable simulation and carries on; its warning
-                    # counters are the only trace (as in the single-run loop).
-                    unstable = warning_counts.sum(axis=-1) > 0
-                    if (unstable & alive).any():
-                        said = {text.strip() for text in warned[seen:]}
-                        seen = len(warned)
-                        stop(unstable, t + tc, k + 1, lambda i, said=said: (
-                            f"MuJoCo became unstable at t = {t + tc:.4f} s: "
-                            + (next(iter(said)) if len(said) == 1 else _warning_name(batch.warning[i]))))
-                    if not alive.any():
-                        break
-                    if progress is not None and k % report_every == 0:
-                        progress(k / n)
-        finally:
-            mujoco.set_mju_user_warning(previous_handler)
-        wall = time.perf_counter() - started
-        names = [controller.signal_names[i] for i in keep]
-        results = []
-        for i in range(B):
-            m = int(recorded[i])
-            log = Log(log_t[:m].copy(), log_x[i, :m], log_ref[:m], log_u[i, :m],
-                      np.zeros((m, 0)), log_s[i, :m], np.zeros((m, 0)), plant.state_names, plant.reference_names,
-                      plant.input_names, (), tuple(names))
-            diverged = status[i] == "diverged"
-            results.append(RunResult(log, str(status[i]), float(diverged_at[i]) if diverged else None,
-                                     messages[i], wall / B, m * sub))
-        return results
+    if not loops:
+        raise ValueError("an empty batch")
+    first = loops[0]
+    for loop in loops:
+        same = (loop.n_control, loop.substeps, loop.timestep, loop.model.nq, loop.model.nv, loop.model.nu,
+                loop.model.nbody, int(loop.model.opt.integrator))
+        if same != (first.n_control, first.substeps, first.timestep, first.model.nq, first.model.nv,
+                    first.model.nu, first.model.nbody, int(first.model.opt.integrator)):
+            raise NotBatchable("the runs differ in duration, time step, integrator or model structure")
+        if loop.limits != first.limits:
+            raise NotBatchable("the runs' limits differ")
+        if (loop.schedule.log_names if loop.schedule else ()) != (first.schedule.log_names if first.schedule else ()):
+            raise NotBatchable("the runs vary different parameters")
+    plant = stack([lp.plant for lp in loops], "plant")
+    controller = stack([lp.controller for lp in loops], "controller")
+    # Every run tracks the same reference (the loop evaluates it once per step for all).
+    probes = (0.0, 0.37, 1.3, first.duration / 2)
+    for loop in loops[1:]:
+        if any(not all(np.array_equal(a, b) for a, b in zip(loop.reference(t), first.reference(t), strict=True))
+               for t in probes):
+            raise NotBatchable("the references differ between runs")
+    disturbances = stack([lp.disturbances for lp in loops], "disturbances")
+    disturbances.plant = plant  # one merged plant, which the parameter schedules keep current
+    varied = varied_fields(first.model, first.schedule.specs) if first.schedule else ()
+    backend = BatchBackend([lp.model for lp in loops], nthread=nthread, varied=varied)
+    return Engine(loops, backend, plant, controller, first.reference, disturbances,
+                  np.stack([lp.initial_state for lp in loops]))
 
 
-def _warning_name(counters: np.ndarray) -> str:
-    """The first warning a simulation raised, from its ``(mjNWARNING, 2)`` counters (lastinfo, number).
+def run_batch(loops: Sequence, nthread: int = 0, progress: Callable[[float], None] | None = None) -> list[RunResult]:
+    """Run ``loops`` as one batch (raises :class:`NotBatchable`); one result each, logs of what the metrics read.
 
-    Used where the texts MuJoCo wrote cannot be told apart between the simulations that warned.
+    Ctrl-C discards the batch and raises again (a sweep keeps only whole chunks).
     """
-    kind = int(np.flatnonzero(counters[:, 1])[0]) if counters[:, 1].any() else None
-    if kind is None:
-        return "non-finite state"
-    return f"{mujoco.mjtWarning(kind).name} (info {int(counters[kind, 0])})"
+    engine = batch_engine(loops, nthread)
+    recorder = MetricsRecorder(engine.backend.nsim, engine.n_control, engine.plant, engine.controller)
+    return engine.run(recorder, progress, keep_interrupted=False)
 
 
-def run_one_by_one(setups: Sequence) -> list[RunResult]:
-    """The fallback: each run's own :class:`~fuzzy_sm.engine.loop.ClosedLoop`."""
-    return [setup.loop.run() for setup in setups]
+def run_one_by_one(loops: Sequence) -> list[RunResult]:
+    """The fallback: each run alone, on its own ``MjData``."""
+    return [loop.run() for loop in loops]
 
 
 def physics_steps_per_second(model: mujoco.MjModel, nsim: int, steps: int, nthread: int = 0) -> float:
@@ -307,4 +192,5 @@ def physics_steps_per_second(model: mujoco.MjModel, nsim: int, steps: int, nthre
     return nsim * steps / (time.perf_counter() - started)
 
 
-__all__ = ["BatchLoop", "NotBatchable", "StackedSignals", "physics_steps_per_second", "run_one_by_one", "stack"]
+__all__ = ["NotBatchable", "StackedSignals", "batch_engine", "physics_steps_per_second", "run_batch", "run_one_by_one",
+           "stack"]

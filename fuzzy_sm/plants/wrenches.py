@@ -65,22 +65,32 @@ class WrenchMap:
         mujoco.mj_comPos(self.model, data)
         return self.matrix_from(data)
 
-    def matrix_from(self, data: mujoco.MjData) -> np.ndarray:
-        """``W`` (``(nbody*6, nv)``) from the kinematics held in ``data`` (after ``mj_kinematics`` + ``mj_comPos``)."""
+    def matrix_from(self, data) -> np.ndarray:
+        """``W`` (``(..., nbody*6, nv)``) from the kinematics held in ``data``.
+
+        ``data`` is an ``MjData`` after ``mj_kinematics`` + ``mj_comPos``, or a batch's
+        kinematics view (``xaxis`` ``(nsim, njnt, 3)`` and ``jac_body_com(body)`` giving
+        ``(nsim, 3, nv)`` Jacobians). Products are sums over the last axis (``matvec``), so
+        that a simulation of a batch gets the bits it gets alone.
+        """
         model, nv = self.model, self.model.nv
-        generalized = np.zeros((nv, nv))
-        placement = np.zeros((model.nbody * 6, nv))
+        batch = data.xaxis.shape[:-2]
+        generalized = np.zeros(batch + (nv, nv))
+        placement = np.zeros(batch + (model.nbody * 6, nv))
         for j in range(nv):
             body = self.bodies[j]
-            axis = data.xaxis[model.dof_jntid[j]]
-            mujoco.mj_jacBodyCom(model, data, self._jacp, self._jacr, body)
-            if self.is_hinge[j]:
-                generalized[:, j] = self._jacr.T @ axis
-                placement[body * 6 + 3 : body * 6 + 6, j] = axis
+            axis = data.xaxis[..., model.dof_jntid[j], :]
+            if isinstance(data, mujoco.MjData):
+                mujoco.mj_jacBodyCom(model, data, self._jacp, self._jacr, body)
+                jacp, jacr = self._jacp, self._jacr
             else:
-                generalized[:, j] = self._jacp.T @ axis
-                placement[body * 6 : body * 6 + 3, j] = axis
-        return placement @ np.linalg.inv(generalized)
+                jacp, jacr = data.jac_body_com(body)
+            jacobian = jacr if self.is_hinge[j] else jacp
+            generalized[..., :, j] = matvec(np.swapaxes(jacobian, -1, -2), axis)
+            rows = slice(body * 6 + 3, body * 6 + 6) if self.is_hinge[j] else slice(body * 6, body * 6 + 3)
+            placement[..., rows, j] = axis
+        inverse = np.linalg.inv(generalized)
+        return (placement[..., :, :, None] * inverse[..., None, :, :]).sum(axis=-2)
 
     def wrenches(self, tau: np.ndarray, data: mujoco.MjData | None = None) -> np.ndarray:
         """Body wrenches realising ``tau``, shape ``(..., nbody, 6)``.

@@ -102,20 +102,26 @@ class BodyWrench:
     def needs_kinematics(self) -> bool:
         return self.point is not None or self.frame == "body"
 
-    def wrench(self, data: mujoco.MjData | None) -> np.ndarray:
-        """``[F, T]`` in the world frame at the body's centre of mass (``(..., 6)`` with a batch of scales)."""
+    def wrench(self, data) -> np.ndarray:
+        """``[F, T]`` in the world frame at the body's centre of mass, ``(..., 6)``.
+
+        ``data`` holds the bodies' current kinematics (an ``MjData``, or a batch's view
+        with ``(nsim, nbody, ...)`` fields), read for a push at a point or in the body's
+        frame; the products are written as products and sums over the last axis, so that a
+        simulation of a batch gets the bits it gets alone.
+        """
         force, torque = self.force, self.torque
         if np.ndim(self.scale) == 0 and self.frame == "world" and self.point is None:
             return self.scale * np.concatenate([force, torque])
         force, torque = np.multiply.outer(self.scale, force), np.multiply.outer(self.scale, torque)
+        if self.needs_kinematics:
+            rotation = data.xmat[..., self.body, :].reshape(data.xmat.shape[:-2] + (3, 3))
         if self.frame == "body":
-            rotation = data.xmat[self.body].reshape(3, 3)
-            force, torque = force @ rotation.T, torque @ rotation.T
+            force, torque = matvec(rotation, force), matvec(rotation, torque)
         if self.point is not None:
-            rotation = data.xmat[self.body].reshape(3, 3)
-            arm = data.xpos[self.body] + rotation @ self.point - data.xipos[self.body]
+            arm = data.xpos[..., self.body, :] + matvec(rotation, self.point) - data.xipos[..., self.body, :]
             torque = torque + np.cross(arm, force)
-        return np.concatenate([force, torque], axis=-1)
+        return np.concatenate(np.broadcast_arrays(force, torque), axis=-1)
 
 
 def impulse(body: int, linear: np.ndarray, angular: np.ndarray, time: float, duration: float,
@@ -169,12 +175,15 @@ class DisturbanceSet:
         self._values = np.zeros(tuple(batch_shape) + (len(self.log_names),))
         self._tau = np.zeros(tuple(batch_shape) + (self.model.nv,))
 
-    def apply(self, step: int, t: float, x: np.ndarray, qpos: np.ndarray, data: mujoco.MjData | None,
+    def apply(self, step: int, t: float, x: np.ndarray, qpos: np.ndarray, data,
               xfrc: np.ndarray | None = None) -> np.ndarray:
-        """Overwrite ``xfrc_applied`` for physics step ``step``; return the logged values.
+        """Overwrite ``xfrc_applied`` for physics step ``step``; return the logged values, ``(..., n_d)``.
 
-        ``xfrc`` defaults to ``data.xfrc_applied``; a batch passes its bound ``(nsim, nbody, 6)``
-        array and no ``data`` (disturbances that need the bodies' kinematics then refuse).
+        ``data`` is the ``MjData`` of a single run, or a batch's kinematics view (its
+        ``refresh()`` computes the running simulations' kinematics; fields ``(nsim, nbody, ...)``),
+        read only by disturbances that need the bodies' current kinematics (a push at a
+        point or in a body frame, a configuration-dependent wrench map). ``xfrc`` defaults
+        to ``data.xfrc_applied``; a batch passes its bound ``(nsim, nbody, 6)`` array.
         """
         if xfrc is None:
             xfrc = data.xfrc_applied
@@ -183,9 +192,12 @@ class DisturbanceSet:
         values[...] = 0.0
         if self.needs_kinematics:
             if data is None:
-                raise ValueError("a disturbance at a point or in a body frame needs one simulation's kinematics")
-            mujoco.mj_kinematics(self.model, data)
-            mujoco.mj_comPos(self.model, data)
+                raise ValueError("a disturbance at a point or in a body frame needs the bodies' kinematics")
+            if isinstance(data, mujoco.MjData):
+                mujoco.mj_kinematics(self.model, data)
+                mujoco.mj_comPos(self.model, data)
+            else:
+                data.refresh()
         env = self._environment
         if self.map is not None or self._modulated:
             env["t"] = t

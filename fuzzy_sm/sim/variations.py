@@ -40,7 +40,9 @@ class ParameterSchedule:
         self.specs = [plant.parameters[v.name] for v in self.variations]
         self.initial = [spec.get(model) for spec in self.specs]
         self.log_names = tuple(v.name for v in self.variations)
-        self._values = np.array(self.initial, dtype=float)
+        #: The parameters' current values, and whether the last :meth:`apply` changed one.
+        self.values = np.array(self.initial, dtype=float)
+        self.changed = False
         self._environment: dict = {}
 
     def __bool__(self) -> bool:
@@ -51,22 +53,26 @@ class ParameterSchedule:
         for spec, value, variation in zip(self.specs, self.initial, self.variations, strict=True):
             spec.set(self.model, value)
             variation.signal.reset()
-        self._values[:] = self.initial
+        self.values[:] = self.initial
+        self.changed = True
         self.plant.refresh(self.model)
 
     def apply(self, step: int, t: float, x: np.ndarray) -> np.ndarray:
+        """Write the parameters' values at physics step ``step`` into the model (``x``: one state, ``(n,)``)."""
+        self.changed = False
         env = self._environment
         env["t"] = t
         env.update(zip(self.plant.state_names, unstack(x)))
         changed = False
         for i, (spec, variation) in enumerate(zip(self.specs, self.variations, strict=True)):
             value = float(variation.signal.value(step, t, env))
-            if value != self._values[i]:
+            if value != self.values[i]:
                 if spec.positive and not value > 0:
                     raise DomainError(f"{variation.name} became {value} at t = {t:.4f} s; it must stay positive")
                 spec.set(self.model, value)
-                self._values[i] = value
+                self.values[i] = value
                 changed = True
         if changed:
             self.plant.refresh(self.model)
-        return self._values
+        self.changed = changed
+        return self.values

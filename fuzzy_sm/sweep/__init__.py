@@ -8,7 +8,7 @@ or a Latin hypercube). Every run gets its own seed, spawned from the scenario's 
 alone with that seed and those values (a test checks it bit for bit).
 
 Runs are grouped into chunks of identical structure, and each chunk runs as one
-:class:`~fuzzy_sm.engine.batch.BatchLoop` (or one by one, where batching is not
+batch (:func:`~fuzzy_sm.engine.batch.run_batch`; one by one, where batching is not
 possible). Results are never lost: each finished chunk is appended to
 ``results.csv`` whole or not at all (one row per run: the swept values, the seed,
 the status and every metric; a full disk cuts the file back, Ctrl-C waits for the

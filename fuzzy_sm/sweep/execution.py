@@ -1,7 +1,7 @@
 """Running a sweep: its chunks, one by one here, in a pool of processes, or on Ray across machines.
 
 Runs are grouped into chunks of one scenario each (:func:`_chunk_size` says how many),
-and each chunk runs as one :class:`~fuzzy_sm.engine.batch.BatchLoop`, or one by one where
+and each chunk runs as one batch (:func:`~fuzzy_sm.engine.batch.run_batch`), or one by one where
 batching is not possible (:func:`execute_chunk`: plain data in, plain data out, so that
 a chunk travels to a process or a Ray worker as the scenario's text and seeds, never
 MuJoCo objects). :func:`run_sweep` saves every chunk that finishes in the folder's
@@ -35,7 +35,7 @@ def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, 
     objects), builds every run, and steps them together where it can.
     """
     from .. import runner
-    from ..engine.batch import BatchLoop, NotBatchable, run_one_by_one
+    from ..engine.batch import NotBatchable, run_batch, run_one_by_one
     from ..scenario import LoadedScenario, ScenarioError, build, validate_scenario
 
     base = yaml.safe_load(scenario_text)
@@ -53,10 +53,10 @@ def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, 
     if not setups:
         return out
     try:
-        results = BatchLoop(setups, nthread=nthread).run()
+        results = run_batch([setup.loop for setup in setups], nthread=nthread)
         engine = "batch"
     except NotBatchable:
-        results = run_one_by_one(setups)
+        results = run_one_by_one([setup.loop for setup in setups])
         engine = "one by one"
     for (run, seed, overrides), setup, result in zip(built, setups, results, strict=True):
         document = runner.metrics_document(setup, result)

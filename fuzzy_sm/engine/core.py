@@ -1,0 +1,253 @@
+"""The one closed loop: every control period of one simulation or of a batch, over a backend.
+
+Every control period (a whole number of physics steps), for every simulation still running:
+
+1. the time ``t = k T`` and the paper's state ``x`` from ``qpos, qvel``;
+2. the state limits (leaving one ends the simulation as ``diverged``);
+3. the reference at t and the controller's ``u`` (it also advances its adaptive
+   parameters by one period); a non-finite ``u`` ends the simulation;
+4. ``u`` into ``ctrl``, held for the period (zero-order hold), and the log's row;
+5. for every physics step of the period, from the state at its start: the parameter
+   changes (a parameter leaving its domain ends the simulation as ``invalid``), the
+   plant's passive joint forces (``qfrc_applied``), the disturbances
+   (``xfrc_applied``), then the physics step;
+6. MuJoCo's warnings (MuJoCo resets an unstable simulation and carries on, which
+   would otherwise hide the failure): a simulation that warned ends as ``diverged``
+   at the end of the period, keeping the sample taken before it.
+
+A stopped simulation is frozen where it stopped (it is not stepped again), keeps every
+sample recorded before it, and the others go on bit for bit as they would alone.
+Ctrl-C ends every running simulation as ``interrupted``. The plant, controller and
+disturbances are batch-first: one code path serves a backend of shape ``()`` (one
+``MjData``) and of shape ``(nsim,)`` (``mujoco.batch``). See docs/engine.md.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Callable, Sequence
+
+import mujoco
+import numpy as np
+
+from ..errors import DomainError
+from ..log import RunResult
+
+
+class Engine:
+    """The closed loops of ``loops`` (run descriptions of one structure), stepped together on ``backend``.
+
+    ``plant``, ``controller`` and ``disturbances`` serve every simulation at once (for a
+    batch, their differing numbers carry the batch axis: :func:`~fuzzy_sm.engine.batch.stack`);
+    ``initial_state`` is ``backend.shape + (n_states,)``.
+    """
+
+    def __init__(self, loops: Sequence, backend, plant, controller, reference, disturbances,
+                 initial_state: np.ndarray):
+        first = loops[0]
+        self.loops, self.backend = list(loops), backend
+        self.plant, self.controller, self.reference, self.disturbances = plant, controller, reference, disturbances
+        self.initial_state = initial_state
+        self.n_control, self.substeps = first.n_control, first.substeps
+        self.timestep, self.control_period = first.timestep, first.control_period
+        self.limits = first.limits
+        self._limit_index = np.array([limit[0] for limit in self.limits], dtype=int)
+        self._lows = np.array([limit[2] for limit in self.limits], dtype=float)
+        self._highs = np.array([limit[3] for limit in self.limits], dtype=float)
+        self.schedules = [loop.schedule for loop in self.loops] if first.schedule else None
+        self.passive = first.passive
+        self.external = not disturbances.empty or bool(self.schedules) or self.passive
+
+    def reset(self) -> None:
+        """Every simulation at its initial state, every signal and controller restarted."""
+        backend = self.backend
+        if self.schedules:
+            for i, (loop, schedule) in enumerate(zip(self.loops, self.schedules, strict=True)):
+                schedule.reset()
+                backend.set_parameters(i, loop.model)
+            self._follow_plants()
+        self.disturbances.reset(backend.shape)
+        qpos, qvel = self.plant.joint_state(self.initial_state)
+        backend.reset(qpos, qvel)
+        self.controller.reset(backend.shape)
+
+    def run(self, recorder, progress: Callable[[float], None] | None = None,
+            keep_interrupted: bool = True) -> list[RunResult]:
+        """Run every simulation for the duration; one :class:`~fuzzy_sm.log.RunResult` each.
+
+        ``recorder`` takes the log's rows (:mod:`fuzzy_sm.engine.recording`);
+        ``progress(fraction)`` is called about 100 times. Ctrl-C ends the runs as
+        ``interrupted`` and keeps them (``keep_interrupted``) or, for a sweep's chunk,
+        discards them and raises again.
+        """
+        self.reset()
+        out = Outcomes(self.backend)
+        said: list[str] = []  # MuJoCo's warnings, here instead of the terminal and a MUJOCO_LOG.TXT
+        previous_handler = mujoco.get_mju_user_warning()
+        mujoco.set_mju_user_warning(said.append)
+        started = _time.perf_counter()
+        try:
+            with np.errstate(all="ignore"):  # non-finite values are caught below, not warned about
+                self._periods(recorder, out, said, progress)
+        except KeyboardInterrupt:
+            if not keep_interrupted:
+                recorder.discard()
+                raise
+            out.stop(out.alive, "interrupted", out.t, out.complete, lambda i: f"interrupted at t = {out.t:.4f} s")
+        except BaseException:
+            recorder.discard()
+            raise
+        finally:
+            mujoco.set_mju_user_warning(previous_handler)
+        wall = _time.perf_counter() - started
+        out.finish()
+        if progress is not None and all(s == "ok" for s in out.status):
+            progress(1.0)
+        try:
+            logs = recorder.finish(out.recorded)
+        except BaseException:
+            recorder.discard()
+            raise
+        return [RunResult(log, out.status[i], out.stopped_at[i] if out.status[i] == "diverged" else None,
+                          out.message[i], wall / len(logs), int(out.recorded[i]) * self.substeps,
+                          stopped_at=out.stopped_at[i])
+                for i, log in enumerate(logs)]
+
+    def _periods(self, recorder, out: "Outcomes", said: list[str], progress) -> None:
+        """The control periods, recorded into ``recorder``; stops are noted in ``out``."""
+        backend, plant, controller = self.backend, self.plant, self.controller
+        n, sub, dt, tc = self.n_control, self.substeps, self.timestep, self.control_period
+        qpos, qvel, ctrl = backend.qpos, backend.qvel, backend.ctrl
+        observe, reference, compute = plant.observe, self.reference, controller.compute
+        limited, external, nsim = bool(self.limits), self.external, backend.nsim
+        report_every = max(1, n // 100)
+        seen = 0
+        for k in range(n):
+            t = round(k * tc, 12)  # k T without the float noise of the product
+            out.t = t
+            x = observe(qpos, qvel)
+            if limited:
+                value = x[..., self._limit_index]
+                broken = ~((value >= self._lows) & (value <= self._highs))
+                if broken.any() and self._left_limits(out, broken.reshape(nsim, -1), value.reshape(nsim, -1), t, k):
+                    return
+            r = reference(t)
+            u = compute(t, x, r)
+            bad = ~np.isfinite(u).all(axis=-1)
+            if bad.any() and out.stop(bad.reshape(nsim), "diverged", t, k,
+                                      lambda i: f"the control became non-finite at t = {t:.4f} s"):
+                return
+            ctrl[...] = u
+            recorder.record(t, x, r.value, u, controller.signals, qpos)
+            if not external:
+                out.complete = k + 1  # a sample counts once its row is whole
+            for j in range(sub):
+                if external:
+                    values = self._external(k * sub + j, t + j * dt, x if j == 0 else observe(qpos, qvel), out)
+                    if j == 0:
+                        recorder.record_disturbance(values)
+                        out.complete = k + 1
+                    if not out.running:
+                        return
+                backend.step(out.stepping)
+            unstable = backend.unstable()
+            if unstable.any() and self._unstable(out, unstable, said[seen:], t + tc, k + 1):
+                return
+            seen = len(said)
+            if progress is not None and k % report_every == 0:
+                progress(k / n)
+
+    def _left_limits(self, out: "Outcomes", broken: np.ndarray, value: np.ndarray, t: float, k: int) -> bool:
+        """Stop the simulations that left a limit (the first in the scenario's order names it)."""
+        for i in np.flatnonzero(broken.any(axis=1) & out.alive):
+            column = int(np.argmax(broken[i]))
+            _, name, lo, hi, reason = self.limits[column]
+            message = f"{name} = {value[i, column]:.4g} left its limits [{lo:.4g}, {hi:.4g}] at t = {t:.4f} s"
+            out.stop_one(i, "diverged", t, k, f"{reason}: {message}" if reason else message)
+        return not out.running
+
+    def _unstable(self, out: "Outcomes", unstable: np.ndarray, said: list[str], t: float, samples: int) -> bool:
+        """Stop the simulations MuJoCo warned about during the period that ended at ``t``.
+
+        MuJoCo's text names the cause; when several simulations warned with different
+        texts, which text is whose cannot be told, and each gets its counters' first warning.
+        """
+        new = unstable & out.alive
+        texts = [text.strip() for text in said]
+        common = texts[-1] if texts and (new.sum() == 1 or len(set(texts)) == 1) else None
+        out.stop(new, "diverged", t, samples, lambda i: (
+            f"MuJoCo became unstable at t = {t:.4f} s: {common or self.backend.warning_name(i)}"))
+        return not out.running
+
+    def _external(self, step: int, t: float, x: np.ndarray, out: "Outcomes") -> np.ndarray:
+        """Everything acting on the plant besides the control, for one physics step, in this
+        order: parameter changes, the plant's passive joint forces (``qfrc_applied``), the
+        disturbances (``xfrc_applied``). Returns the logged values, ``shape + (n_d,)``."""
+        backend = self.backend
+        parameters = self._parameters(step, t, x, out) if self.schedules else None
+        if self.passive:
+            backend.qfrc[...] = self.plant.passive_force(backend.qpos, backend.qvel)
+        values = self.disturbances.apply(step, t, x, backend.qpos, backend.kinematics, backend.xfrc)
+        return values if parameters is None else np.concatenate([values, parameters], axis=-1)
+
+    def _parameters(self, step: int, t: float, x: np.ndarray, out: "Outcomes") -> np.ndarray:
+        """Apply every simulation's parameter schedule; the parameters' values, ``shape + (n_p,)``."""
+        states, rows, changed = x.reshape(self.backend.nsim, -1), [], False
+        for i, (loop, schedule) in enumerate(zip(self.loops, self.schedules, strict=True)):
+            if out.alive[i]:
+                try:
+                    schedule.apply(step, t, states[i])
+                except DomainError as err:
+                    out.stop_one(i, "invalid", out.t, out.complete, str(err))
+                if schedule.changed:
+                    self.backend.set_parameters(i, loop.model)
+                    changed = True
+            rows.append(schedule.values)
+        if changed:
+            self._follow_plants()
+        return rows[0] if self.backend.shape == () else np.stack(rows)
+
+    def _follow_plants(self) -> None:
+        """A batch's merged plant takes its simulations' parameters again (a schedule changed some)."""
+        if self.backend.shape != ():
+            from .batch import stack
+
+            self.plant.__dict__.update(stack([loop.plant for loop in self.loops], "plant").__dict__)
+
+
+class Outcomes:
+    """How each simulation of a run ends: status, time, message and samples kept, and which still run."""
+
+    def __init__(self, backend):
+        self.backend, nsim = backend, backend.nsim
+        self.status = ["ok"] * nsim
+        self.stopped_at: list[float | None] = [None] * nsim
+        self.message: list[str | None] = [None] * nsim
+        self.recorded = np.full(nsim, -1)
+        self.alive = np.ones(nsim, dtype=bool)
+        self.running = True
+        self.stepping: np.ndarray | None = None  # the simulations a step advances: None (all) until one stops
+        self.t = 0.0
+        self.complete = 0  # rows whose every group is written
+
+    def stop(self, mask: np.ndarray, status: str, t: float, samples: int, message: Callable[[int], str]) -> bool:
+        """Stop the running simulations of ``mask``; whether none is left."""
+        for i in np.flatnonzero(mask & self.alive):
+            self.stop_one(int(i), status, t, samples, message(int(i)))
+        return not self.running
+
+    def stop_one(self, i: int, status: str, t: float, samples: int, message: str) -> None:
+        if not self.alive[i]:
+            return
+        self.status[i], self.stopped_at[i], self.message[i], self.recorded[i] = status, t, message, samples
+        self.alive[i] = False
+        self.running = bool(self.alive.any())
+        self.stepping = np.flatnonzero(self.alive).astype(np.int32)  # found once per stop, not once per step
+        self.backend.stop(self.stepping)
+
+    def finish(self) -> None:
+        """The simulations that ran to the end (or to Ctrl-C) keep every whole row."""
+        self.recorded[self.recorded < 0] = self.complete
+
+
+__all__ = ["Engine", "Outcomes"]

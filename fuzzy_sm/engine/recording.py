@@ -1,0 +1,89 @@
+"""What the closed loop records, one row per control instant (the groups of :mod:`fuzzy_sm.log`).
+
+Two recorders take the same calls from :class:`~fuzzy_sm.engine.core.Engine`:
+:meth:`record` (t, x, the reference, u, the controller's signals, qpos) and then
+:meth:`record_disturbance` (the disturbance and parameter signals of the period's first
+physics step), :meth:`finish` with the rows each simulation keeps, or :meth:`discard`.
+
+* :class:`FullRecorder`, a single run's whole log, in memory or streamed to disk by
+  a :class:`~fuzzy_sm.log.LogRecorder` (memory flat in the duration);
+* :class:`MetricsRecorder`, a batch's logs in preallocated ``(nsim, n, ...)`` blocks,
+  keeping what the metrics read: t, x, the reference, u and the controller's
+  ``metric_signals`` (a sweep keeps metrics, not trajectories).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ..log import Log, LogFile, LogLayout, LogRecorder
+
+
+class FullRecorder:
+    """Every group of one simulation's log, through a :class:`~fuzzy_sm.log.LogRecorder`."""
+
+    def __init__(self, layout: LogLayout, folder: Path | None = None):
+        self.rows = rows = LogRecorder(layout, folder)
+        self._t, self._x, self._r, self._u = rows.t, rows.x, rows.reference, rows.u
+        self._d, self._s, self._q = rows.disturbance, rows.signals, rows.qpos
+        self._row = 0
+
+    def record(self, t: float, x, r, u, signals, qpos) -> None:
+        self._row = row = self.rows.row()
+        self._t[row] = t
+        self._x[row] = x
+        self._r[row] = r
+        self._u[row] = u
+        self._s[row] = signals
+        self._q[row] = qpos
+
+    def record_disturbance(self, values) -> None:
+        self._d[self._row] = values
+
+    def finish(self, recorded: np.ndarray) -> list[Log | LogFile]:
+        return [self.rows.finish(int(recorded[0]))]
+
+    def discard(self) -> None:
+        self.rows.discard()
+
+
+class MetricsRecorder:
+    """A batch's logs, ``(nsim, n_control, ...)`` arrays, with the columns the metrics read."""
+
+    def __init__(self, nsim: int, n: int, plant, controller):
+        self.plant, self.controller = plant, controller
+        self.keep = [controller.signal_names.index(s) for s in controller.metric_signals]
+        self.t = np.zeros(n)
+        self.x = np.zeros((nsim, n, plant.n_states))
+        self.u = np.zeros((nsim, n, plant.n_inputs))
+        self.s = np.zeros((nsim, n, len(self.keep)))
+        self.reference = np.zeros((n, len(plant.reference_names)))  # one reference for every simulation
+        self._k = -1
+
+    def record(self, t: float, x, r, u, signals, qpos) -> None:
+        self._k = k = self._k + 1
+        self.t[k] = t
+        self.x[:, k], self.u[:, k], self.reference[k] = x, u, r
+        if self.keep:
+            self.s[:, k] = signals[:, self.keep]
+
+    def record_disturbance(self, values) -> None:
+        """Not kept: no metric reads the disturbances."""
+
+    def finish(self, recorded: np.ndarray) -> list[Log]:
+        plant = self.plant
+        names = tuple(self.controller.signal_names[i] for i in self.keep)
+        logs = []
+        for i, m in enumerate(int(m) for m in recorded):
+            logs.append(Log(self.t[:m].copy(), self.x[i, :m], self.reference[:m], self.u[i, :m], np.zeros((m, 0)),
+                            self.s[i, :m], np.zeros((m, 0)), plant.state_names, plant.reference_names,
+                            plant.input_names, (), names))
+        return logs
+
+    def discard(self) -> None:
+        """Nothing on disk."""
+
+
+__all__ = ["FullRecorder", "MetricsRecorder"]
