@@ -164,7 +164,8 @@ def test_a_configuration_dependent_wrench_map_in_a_batch_equals_each_simulation_
     model = mujoco.MjModel.from_xml_string(SPATIAL_CHAIN)
     names = ("a", "b", "c")
     plant = SimpleNamespace(disturbance_names=(), state_names=names)
-    signals = {dof: ExpressionSignal(Expression(text, ("t",) + names)) for dof, text in enumerate(("1.5", "-0.7*a", "0.3"))}
+    texts = ("1.5", "-0.7*a", "0.3")
+    signals = {dof: ExpressionSignal(Expression(text, ("t",) + names)) for dof, text in enumerate(texts)}
     torque = JointTorque(signals, {0: "yaw", 1: "extend", 2: "roll"})
     batch_set = DisturbanceSet(model, plant, [torque], 1e-3)
     assert not batch_set.map.constant

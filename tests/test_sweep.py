@@ -86,6 +86,8 @@ def test_a_batch_member_equals_the_same_run_alone_bit_for_bit(name, path, values
         alone = build(scenario).loop.run()
         assert member.status == alone.status
         assert np.array_equal(member.log.x, alone.log.x) and np.array_equal(member.log.u, alone.log.u)
+    if name == "cartpole_afhtsmc":  # the guard D_hat <= -D_min saturates the top surface's gain part of the time
+        assert (batched[0].log["D_hat"] > -0.2).any()
 
 
 def test_stopped_members_are_frozen_and_the_others_still_equal_their_runs_alone():
