@@ -1,13 +1,16 @@
 """Closed-loop step time of a scenario against a bare ``mj_step`` loop of the same model.
 
-    python benchmarks/step_overhead.py [SCENARIO] [--repeats N]
+    python benchmarks/step_overhead.py [SCENARIO] [--seconds S] [--repeats N]
+    python benchmarks/step_overhead.py --all [--seconds S] [--repeats N]
 
 Both loops run in this one process, alternating, on the same compiled model
 (same time step and integrator); the figure to read is the *ratio* of the
 medians, which is far steadier than either time on a noisy machine. The closed
 loop is the real one of ``fuzzy-sm run`` (state read, reference, controller with
 its adaptive update, disturbances as body wrenches, logging, divergence checks),
-minus the outputs. A breakdown of one control step by component follows.
+minus the outputs. With one scenario a breakdown of one control step by component
+follows; ``--all`` prints one row per bundled controller (the first bundled scenario
+of each model and controller type that runs to its end), with the issue's goal beside it.
 """
 
 from __future__ import annotations
@@ -21,10 +24,37 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
+import yaml
 
-from fuzzy_sm.scenario import build, load_scenario
+from fuzzy_sm.scenario import LoadedScenario, Scenario, build
 
 ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+#: The goal of issue 15 for a single run: closed-loop step / bare mj_step.
+GOAL = 3.0
+#: Bundled scenarios that stop early by design (the printed a1, the printed DSMC) or repeat another's controller.
+SKIPPED = {"cartpole_hfsmc_printed", "dip_paper_dsmc", "arm_vsc_noiseless", "dip_compensator_only"}
+
+
+def load_short(path: Path, seconds: float | None, seed: int | None = None) -> LoadedScenario:
+    """The scenario, cut to ``seconds`` of simulated time (``None``: its own duration), with ``seed``."""
+    raw = yaml.safe_load(Path(path).read_text())
+    if seconds is not None:
+        raw["simulation"]["duration"] = min(raw["simulation"]["duration"], seconds)
+    if seed is not None:
+        raw["seed"] = seed
+    return LoadedScenario(Scenario.model_validate(raw), Path(path), yaml.safe_dump(raw, sort_keys=False))
+
+
+def bundled_controllers() -> list[Path]:
+    """One bundled scenario per (model, controller type)."""
+    chosen: dict[tuple[str, str], Path] = {}
+    for path in sorted(SCENARIOS.glob("*.yaml")):
+        if path.stem in SKIPPED:
+            continue
+        raw = yaml.safe_load(path.read_text())
+        chosen.setdefault((raw["plant"]["model"], raw["controller"]["type"]), path)
+    return list(chosen.values())
 
 
 def bare_step_time(model: mujoco.MjModel, steps: int) -> float:
@@ -40,30 +70,20 @@ def per_call(function, number=3000) -> float:
     return min(timeit.repeat(function, number=number, repeat=5)) / number
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("scenario", nargs="?", default=str(ROOT / "scenarios" / "cartpole_hfsmc.yaml"))
-    parser.add_argument("--repeats", type=int, default=5)
-    args = parser.parse_args()
-
-    setup = build(load_scenario(args.scenario))
+def measure(setup, repeats: int) -> tuple[float, float, int]:
+    """Medians of the closed-loop and bare step times (s per physics step), and the steps per run."""
     loop, model = setup.loop, setup.model
     closed, bare = [], []
-    for _ in range(args.repeats):
+    for _ in range(repeats):
         result = loop.run()
         closed.append(result.wall_time / result.physics_steps)
         bare.append(bare_step_time(model, result.physics_steps))
-    closed_median, bare_median = statistics.median(closed), statistics.median(bare)
+    return statistics.median(closed), statistics.median(bare), result.physics_steps
 
-    print(f"scenario     {setup.scenario.name} ({setup.controller.title})")
-    print(f"machine      {platform.machine()}, {platform.processor() or platform.platform()}, "
-          f"python {platform.python_version()}, mujoco {mujoco.__version__}, numpy {np.__version__}")
-    print(f"steps        {result.physics_steps} physics steps per run, {args.repeats} runs of each loop")
-    print(f"bare mj_step {bare_median * 1e6:8.2f} us/step (median; min {min(bare) * 1e6:.2f})")
-    print(f"closed loop  {closed_median * 1e6:8.2f} us/step (median; min {min(closed) * 1e6:.2f})")
-    print(f"ratio        {closed_median / bare_median:8.2f}x  (closed loop / bare mj_step)")
 
-    # Where one control step goes (each part timed alone, best of 5).
+def breakdown(setup) -> None:
+    """Where one control step goes (each part timed alone, best of 5)."""
+    loop, model = setup.loop, setup.model
     loop.reset()
     data, plant, controller = loop.data, loop.plant, loop.controller
     x = plant.observe(data.qpos, data.qvel)
@@ -76,7 +96,7 @@ def main() -> None:
         "disturbances -> xfrc_applied": lambda: loop.disturbances.apply(0, 0.0, x, data.qpos, data),
     }
     basis = getattr(controller, "basis", None)
-    if basis is not None:
+    if basis is not None and hasattr(controller, "approximators"):
         xi = basis(x)
         parts["  fuzzy basis xi(x)"] = lambda: basis(x)
         parts["  estimates theta^T xi"] = lambda: controller.approximators.estimate(xi)
@@ -84,6 +104,37 @@ def main() -> None:
     print("breakdown (us per call):")
     for name, function in parts.items():
         print(f"  {name:<32} {per_call(function) * 1e6:8.2f}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("scenario", nargs="?", default=str(SCENARIOS / "cartpole_hfsmc.yaml"))
+    parser.add_argument("--all", action="store_true", help="one row per bundled controller")
+    parser.add_argument("--seconds", type=float, default=None,
+                        help="simulated seconds per run (default: the scenario's own; 1 with --all)")
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args()
+    print(f"machine      {platform.machine()}, {platform.processor() or platform.platform()}, "
+          f"python {platform.python_version()}, mujoco {mujoco.__version__}, numpy {np.__version__}")
+    if args.all:
+        seconds = args.seconds or 1.0
+        print(f"runs         {seconds:g} s of each scenario, {args.repeats} runs of each loop, alternating")
+        print(f"{'scenario':<20} {'controller':<18} {'mj_step us':>10} {'closed us':>10} {'ratio':>8}  goal")
+        for path in bundled_controllers():
+            setup = build(load_short(path, seconds))
+            closed, bare, _ = measure(setup, args.repeats)
+            ratio = closed / bare
+            print(f"{setup.scenario.name:<20} {setup.scenario.config.controller['type']:<18} {bare * 1e6:10.2f} "
+                  f"{closed * 1e6:10.2f} {ratio:7.1f}x  <= {GOAL:g}x {'met' if ratio <= GOAL else 'not met'}")
+        return
+    setup = build(load_short(Path(args.scenario), args.seconds))
+    closed, bare, steps = measure(setup, args.repeats)
+    print(f"scenario     {setup.scenario.name} ({setup.controller.title})")
+    print(f"steps        {steps} physics steps per run, {args.repeats} runs of each loop")
+    print(f"bare mj_step {bare * 1e6:8.2f} us/step (median)")
+    print(f"closed loop  {closed * 1e6:8.2f} us/step (median)")
+    print(f"ratio        {closed / bare:8.2f}x  (closed loop / bare mj_step; goal <= {GOAL:g}x)")
+    breakdown(setup)
 
 
 if __name__ == "__main__":

@@ -1,15 +1,19 @@
-"""Sweep throughput: the 1296-rule cart-pole HFSMC closed loop on mujoco.batch, against physics alone.
+"""Sweep throughput: each bundled controller's closed loop on mujoco.batch, against physics alone.
 
-    python benchmarks/sweep_throughput.py [--nsim 64] [--seconds 2] [--full]
+    python benchmarks/sweep_throughput.py [--nsim 64 1024] [--periods 100] [--threads 0] [--full]
 
-1. Closed-loop environment steps per second of the bundled HFSMC scenario run as a
-   batch (``fuzzy_sm.engine.batch.run_batch``: state read, reference, the batched
-   controller with its adaptive updates, disturbances as wrenches, logging) against
-   physics-only stepping of the same model by ``mujoco.batch`` with the same number
-   of simulations and threads, in the same process: the ratio is the figure.
-2. With ``--full``: the wall time of a real sweep of 1000 runs x 30 s at 1 kHz
-   (``fuzzy-sm sweep`` with pole masses drawn uniformly), on all CPUs with one process
-   per CPU; otherwise that time is estimated from the measured throughput, and said so.
+1. For every bundled controller (the scenarios of ``step_overhead.py --all``) and every
+   batch size: environment steps per second (physics steps times simulations) of the
+   scenario's closed loop run as one batch (:func:`fuzzy_sm.engine.batch.batch_engine`:
+   state read, limits, reference, the batched controller with its adaptive updates,
+   parameter schedules, disturbances as wrenches, logging) against physics-only stepping
+   of the same model by ``mujoco.batch`` with the same number of simulations and
+   threads, in the same process: the ratio is the figure, with the issue's goal beside
+   it. The batch's members are ``--distinct`` runs built with seeds 0, 1, ... (their
+   own random signals), repeated to fill larger batches.
+2. The wall time of 1000 runs x 30 s of the 1296-rule HFSMC, estimated from its
+   throughput at 64 simulations on one process per CPU; with ``--full`` also measured
+   for real (``fuzzy-sm sweep`` with pole masses drawn uniformly on 0.03..0.2).
 """
 
 from __future__ import annotations
@@ -17,66 +21,101 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import sys
 import tempfile
 import time
 from pathlib import Path
 
 import mujoco
 import numpy as np
-import yaml
 
-from fuzzy_sm.engine.batch import physics_steps_per_second, run_batch
-from fuzzy_sm.scenario import LoadedScenario, Scenario, build, load_scenario
+from fuzzy_sm.engine.batch import NotBatchable, batch_engine, physics_steps_per_second
+from fuzzy_sm.engine.recording import MetricsRecorder
+from fuzzy_sm.scenario import build, load_scenario
+from fuzzy_sm.scenario.noise_levels import measure_levels
 from fuzzy_sm.sweep import Spec, SweepConfig, plan, run_sweep
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from step_overhead import bundled_controllers, load_short  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
-SCENARIO = ROOT / "scenarios" / "cartpole_hfsmc.yaml"
+HFSMC = ROOT / "scenarios" / "cartpole_hfsmc.yaml"
+#: The goals of issue 15: batched closed loop / physics-only batch, and 1000 x 30 s HFSMC runs on 2 processes.
+GOAL, SWEEP_GOAL_MIN = 0.5, 3.0
 
 
-def closed_loop_steps_per_second(nsim: int, seconds: float, nthread: int) -> float:
-    raw = yaml.safe_load(SCENARIO.read_text())
-    raw["simulation"]["duration"] = seconds
-    setups = []
-    for mass in np.linspace(0.03, 0.2, nsim):
-        data = dict(raw, plant=dict(raw["plant"], pole_mass=float(mass)))
-        setups.append(build(LoadedScenario(Scenario.model_validate(data), SCENARIO, yaml.safe_dump(data))))
-    loops = [setup.loop for setup in setups]
-    started = time.perf_counter()
-    run_batch(loops, nthread=nthread)
-    return nsim * round(seconds * 1000) / (time.perf_counter() - started)
+def batched_run(loops, nthread: int):
+    """A function that runs ``loops`` as one batch (built here, outside the timing)."""
+    engine = batch_engine(loops, nthread)
+    return lambda: engine.run(MetricsRecorder(engine.backend.nsim, engine.n_control, engine.plant,
+                                              engine.controller), keep_interrupted=False)
+
+
+def throughput(path: Path, nsims: list[int], periods: int, distinct: int, nthread: int) -> list[tuple]:
+    """``(nsim, closed env-steps/s, physics env-steps/s)`` per batch size, for one scenario."""
+    simulation = load_short(path, None).config.simulation
+    seconds = periods * (simulation.control_period or simulation.timestep)
+    levels = measure_levels(load_short(path, seconds), lambda loaded: build(loaded).loop.run())  # rms_of, once
+    built = [build(load_short(path, seconds, seed), levels).loop for seed in range(min(distinct, max(nsims)))]
+    rows = []
+    for nsim in nsims:
+        loops = [built[i % len(built)] for i in range(nsim)]
+        try:
+            run = batched_run(loops, nthread)
+        except NotBatchable as err:
+            rows.append((nsim, None, None, str(err)))
+            continue
+        started = time.perf_counter()
+        results = run()
+        wall = time.perf_counter() - started
+        steps = sum(r.physics_steps for r in results)
+        physics = physics_steps_per_second(built[0].model, nsim, steps // nsim, nthread)
+        rows.append((nsim, steps / wall, physics, None))
+    return rows
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--nsim", type=int, default=64)
-    parser.add_argument("--seconds", type=float, default=2.0)
+    parser.add_argument("--nsim", type=int, nargs="+", default=[64, 1024])
+    parser.add_argument("--periods", type=int, default=100, help="control periods per run")
+    parser.add_argument("--distinct", type=int, default=16, help="distinct runs built (seeds 0, 1, ...)")
     parser.add_argument("--threads", type=int, default=0)
-    parser.add_argument("--full", action="store_true", help="also run 1000 runs x 30 s for real")
+    parser.add_argument("--only", nargs="*", help="scenario names (default: every bundled controller)")
+    parser.add_argument("--full", action="store_true", help="also run 1000 HFSMC runs x 30 s for real")
     args = parser.parse_args()
     cpus = os.cpu_count() or 1
-
-    model = build(load_scenario(SCENARIO)).model
-    steps = round(args.seconds * 1000)
-    closed = closed_loop_steps_per_second(args.nsim, args.seconds, args.threads)
-    physics = physics_steps_per_second(model, args.nsim, steps, args.threads)
     print(f"machine      {platform.machine()}, {cpus} CPUs, python {platform.python_version()}, "
           f"mujoco {mujoco.__version__}, numpy {np.__version__}")
-    print(f"batch        {args.nsim} simulations x {steps} steps, mujoco.batch threads: {args.threads or 'all'}")
-    print(f"physics only {physics:12,.0f} env-steps/s")
-    print(f"closed loop  {closed:12,.0f} env-steps/s (1296-rule HFSMC, adaptive, disturbances)")
-    print(f"ratio        {closed / physics:12.3f}  (closed loop / physics only; target >= 0.5)")
-    per_process = closed  # the numpy controller runs on one core: a sweep runs one process per CPU
-    estimate = 1000 * 30_000 / (per_process * cpus)
-    print(f"1000 x 30 s  {estimate / 60:12.1f} min estimated on {cpus} processes (target <= 3 min)")
+    print(f"batches      {args.periods} control periods per run, mujoco.batch threads: {args.threads or 'all'}")
+    print(f"{'scenario':<20} {'controller':<18} {'nsim':>5} {'physics /s':>12} {'closed /s':>12} {'ratio':>7}  goal")
+    hfsmc_64 = None
+    for path in bundled_controllers():
+        if args.only and path.stem not in args.only:
+            continue
+        setup_type = load_scenario(path).config.controller["type"]
+        for nsim, closed, physics, why in throughput(path, args.nsim, args.periods, args.distinct, args.threads):
+            if why:
+                print(f"{path.stem:<20} {setup_type:<18} {nsim:5d}  not batchable: {why}")
+                continue
+            ratio = closed / physics
+            print(f"{path.stem:<20} {setup_type:<18} {nsim:5d} {physics:12,.0f} {closed:12,.0f} {ratio:7.3f}  "
+                  f">= {GOAL:g} {'met' if ratio >= GOAL else 'not met'}")
+            if path == HFSMC and nsim == 64:
+                hfsmc_64 = closed
+    if hfsmc_64:
+        estimate = 1000 * 30_000 / (hfsmc_64 * cpus)  # one process per CPU, each at the measured rate
+        print(f"1000 x 30 s  {estimate / 60:8.1f} min estimated for HFSMC on {cpus} processes "
+              f"(goal <= {SWEEP_GOAL_MIN:g} min)")
     if args.full:
         with tempfile.TemporaryDirectory() as folder:
             config = SweepConfig(vary={"plant.pole_mass": Spec(uniform=(0.03, 0.2))}, runs=1000)
-            the_plan = plan([load_scenario(SCENARIO)], config, "benchmark")
+            the_plan = plan([load_scenario(HFSMC)], config, "benchmark")
             started = time.perf_counter()
             store = run_sweep(the_plan, Path(folder), jobs=cpus)
             wall = time.perf_counter() - started
         ok = sum(r["status"] == "ok" for r in store.rows)
-        print(f"1000 x 30 s  {wall / 60:12.1f} min measured ({len(store.rows)} runs, {ok} ok, {cpus} processes)")
+        print(f"1000 x 30 s  {wall / 60:8.1f} min measured ({len(store.rows)} runs, {ok} ok, {cpus} processes; "
+              f"goal <= {SWEEP_GOAL_MIN:g} min)")
 
 
 if __name__ == "__main__":
