@@ -5,10 +5,12 @@ A backend is what :class:`~fuzzy_sm.engine.core.Engine` needs of MuJoCo, and no 
 * the bound arrays ``qpos, qvel, ctrl, xfrc_applied, qfrc_applied``, of shape
   ``shape + field shape``, where ``shape`` is ``()`` for one ``MjData`` (a single run,
   whose controller sees the batch shape ``()``) and ``(nsim,)`` for a batch;
-* :meth:`reset` to an initial joint state, and :meth:`step` of the simulations
-  still running (a stopped one is not stepped again, so it neither moves nor warns);
-* :meth:`unstable`, which simulations MuJoCo warned about (MuJoCo resets an
-  unstable simulation and carries on: its warning counters are the only trace);
+* :meth:`reset` to an initial joint state, and ``step()``, one physics step of the
+  simulations still running (:meth:`stop` says which: a stopped one is not stepped
+  again, so it neither moves nor warns);
+* ``warned()``, whether MuJoCo warned about any simulation, and :meth:`unstable`,
+  which (MuJoCo resets an unstable simulation and carries on: its warning counters
+  are the only trace);
 * :attr:`kinematics`, the bodies' current poses and Jacobians for disturbances
   that push at a point or in a body frame, and for configuration-dependent wrench
   maps: the ``MjData`` itself, or a :class:`BatchKinematics` view of the batch's fields;
@@ -25,6 +27,7 @@ it run each simulation on its own model (``set_models``). See docs/engine.md.
 from __future__ import annotations
 
 import copy
+import functools
 
 import mujoco
 import mujoco.batch
@@ -44,16 +47,15 @@ class SingleBackend:
         self.xfrc, self.qfrc = data.xfrc_applied, data.qfrc_applied
         self.kinematics = data  # the disturbances run mj_kinematics and mj_comPos on it
         self._warnings = data.warning.number
+        # Called once per physics step: C functions bound here, not Python methods.
+        self.step = functools.partial(mujoco.mj_step, model, data)
+        self.warned = self._warnings.any
 
     def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = qpos
         self.data.qvel[:] = qvel
         mujoco.mj_forward(self.model, self.data)
-
-    def step(self, ids: np.ndarray | None) -> None:
-        """One ``mj_step`` (``ids`` is ``None`` while the simulation runs: it is the only one)."""
-        mujoco.mj_step(self.model, self.data)
 
     def stop(self, ids: np.ndarray) -> None:
         """Nothing to do: a stopped single run ends the loop."""
@@ -94,17 +96,19 @@ class BatchBackend:
         self._warnings = batch.warning[..., 1]
         self.kinematics = BatchKinematics(self)
         self.active: np.ndarray | None = None  # the simulations still running; None: all
+        self.warned = self._warnings.any
 
     def reset(self, qpos: np.ndarray, qvel: np.ndarray) -> None:
         self.batch.reset()
         self.qpos[:], self.qvel[:] = qpos, qvel
         self.active = None
 
-    def step(self, ids: np.ndarray | None) -> None:
-        self.batch.step(ids)
+    def step(self) -> None:
+        """One physics step of the simulations still running."""
+        self.batch.step(self.active)
 
     def stop(self, ids: np.ndarray) -> None:
-        """Record which simulations still run (the kinematics are computed for those only)."""
+        """Only the simulations ``ids`` run from now on."""
         self.active = ids
 
     def unstable(self) -> np.ndarray:

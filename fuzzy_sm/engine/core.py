@@ -24,6 +24,7 @@ disturbances are batch-first: one code path serves a backend of shape ``()`` (on
 
 from __future__ import annotations
 
+import math
 import time as _time
 from collections.abc import Callable, Sequence
 
@@ -120,6 +121,7 @@ class Engine:
         qpos, qvel, ctrl = backend.qpos, backend.qvel, backend.ctrl
         observe, reference, compute = plant.observe, self.reference, controller.compute
         limited, external, nsim = bool(self.limits), self.external, backend.nsim
+        step, warned, isfinite = backend.step, backend.warned, math.isfinite
         report_every = max(1, n // 100)
         seen = 0
         for k in range(n):
@@ -133,9 +135,9 @@ class Engine:
                     return
             r = reference(t)
             u = compute(t, x, r)
-            bad = ~np.isfinite(u).all(axis=-1)
-            if bad.any() and out.stop(bad.reshape(nsim), "diverged", t, k,
-                                      lambda i: f"the control became non-finite at t = {t:.4f} s"):
+            if not isfinite(u.sum()) and out.stop(  # a finite sum: every element is finite
+                    ~np.isfinite(u).all(axis=-1).reshape(nsim), "diverged", t, k,
+                    lambda i: f"the control became non-finite at t = {t:.4f} s"):
                 return
             ctrl[...] = u
             recorder.record(t, x, r.value, u, controller.signals, qpos)
@@ -149,9 +151,8 @@ class Engine:
                         out.complete = k + 1
                     if not out.running:
                         return
-                backend.step(out.stepping)
-            unstable = backend.unstable()
-            if unstable.any() and self._unstable(out, unstable, said[seen:], t + tc, k + 1):
+                step()
+            if warned() and self._unstable(out, backend.unstable(), said[seen:], t + tc, k + 1):
                 return
             seen = len(said)
             if progress is not None and k % report_every == 0:
@@ -226,7 +227,6 @@ class Outcomes:
         self.recorded = np.full(nsim, -1)
         self.alive = np.ones(nsim, dtype=bool)
         self.running = True
-        self.stepping: np.ndarray | None = None  # the simulations a step advances: None (all) until one stops
         self.t = 0.0
         self.complete = 0  # rows whose every group is written
 
@@ -242,8 +242,7 @@ class Outcomes:
         self.status[i], self.stopped_at[i], self.message[i], self.recorded[i] = status, t, message, samples
         self.alive[i] = False
         self.running = bool(self.alive.any())
-        self.stepping = np.flatnonzero(self.alive).astype(np.int32)  # found once per stop, not once per step
-        self.backend.stop(self.stepping)
+        self.backend.stop(np.flatnonzero(self.alive).astype(np.int32))  # found once per stop, not once per step
 
     def finish(self) -> None:
         """The simulations that ran to the end (or to Ctrl-C) keep every whole row."""
