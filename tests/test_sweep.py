@@ -154,6 +154,18 @@ def test_time_varying_parameters_batch_and_reach_each_simulation():
     assert not np.array_equal(masses[0], masses[1])  # each run drew its own masses
 
 
+def test_a_member_whose_parameter_leaves_its_domain_stops_as_invalid_and_the_others_go_on():
+    # run 1 draws a negative link mass within a few milliseconds: alone it ends as invalid; in the batch too,
+    # at the same time with the same message and samples, while run 0 goes on to the end
+    loaded = variants("arm_afsmc", [{}, {"variations[0].value.low": -3.0}], duration=0.02)
+    batched = run_batch([build(s).loop for s in loaded])
+    assert [r.status for r in batched] == ["ok", "invalid"] and "must stay positive" in batched[1].message
+    for scenario, member in zip(loaded, batched):
+        alone = build(scenario).loop.run()
+        assert (member.status, member.stopped_at, member.message) == (alone.status, alone.stopped_at, alone.message)
+        assert np.array_equal(member.log.x, alone.log.x) and np.array_equal(member.log.u, alone.log.u)
+
+
 def test_a_push_at_a_point_in_the_body_frame_batches_bit_for_bit():
     push = {"type": "body_force", "body": "pole", "force": [0.5, 0, 0.2], "torque": [0, 0.05, 0], "point": [0, 0, 0.3],
             "frame": "body", "window": [0.1, 0.15], "name": "shove"}
