@@ -10,7 +10,7 @@ import yaml
 from conftest import SCENARIOS, readme_table
 
 from fuzzy_sm.compare import compare
-from fuzzy_sm.engine.batch import BatchLoop
+from fuzzy_sm.engine.batch import run_batch
 from fuzzy_sm.plants import continuum_equations as eq
 from fuzzy_sm.scenario import LoadedScenario, Scenario, build, load_scenario
 from fuzzy_sm.sweep import variant
@@ -33,7 +33,7 @@ def short(name, overrides=({},), duration=0.05):
 
 def test_a_batch_member_equals_the_same_run_alone_bit_for_bit():
     loaded = short("continuum_vsc_noiseless", [{}, {"controller.K1": 8.0}])
-    batched = BatchLoop([build(s) for s in loaded], nthread=2).run()
+    batched = run_batch([build(s).loop for s in loaded], nthread=2)
     for scenario, member in zip(loaded, batched):
         alone = build(scenario).loop.run()
         assert member.status == alone.status == "ok"
