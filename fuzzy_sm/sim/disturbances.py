@@ -193,7 +193,8 @@ class DisturbanceSet:
                 signal.reset()
         self._values = np.zeros(tuple(batch_shape) + (len(self.log_names),))
         self._tau = np.zeros(tuple(batch_shape) + (self.model.nv,))
-        self._load = np.zeros(tuple(batch_shape) + (self.plant.n_inputs,))
+        # Input loads only where there are some (a plant stub of a test need not name its inputs).
+        self._load = np.zeros(tuple(batch_shape) + (self.plant.n_inputs if self.loads else 0,))
 
     def apply(self, step: int, t: float, x: np.ndarray, qpos: np.ndarray, data,
               xfrc: np.ndarray | None = None) -> np.ndarray:
