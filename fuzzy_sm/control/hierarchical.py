@@ -47,9 +47,11 @@ from pydantic import Field, model_validator
 
 from .._arrays import stack_last, unstack
 from ..fuzzy import AdaptiveApproximators
+from ..fuzzy.kernels import basis_tables, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import FuzzyPartition, NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
 from .base import Controller
+from .kernels import N_HIERARCHICAL_SIGNALS, hierarchical_constants, hierarchical_fuzzy_step
 from .surfaces import LinearSurface, TerminalSurface
 
 PerSubsystem = Number | list[Number]
@@ -269,10 +271,12 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
 
     def __init__(self, plant, control_period, surface_slopes, a1, k, boundary_layer, basis,
                  learning_rates: LearningRates, initial: InitialParameters, bounds: ProjectionBounds,
-                 surface: SurfaceConfig | None = None, reaching_gain=0.0, title=None):
+                 surface: SurfaceConfig | None = None, reaching_gain=0.0, title=None, backend=None):
         super().__init__(plant, control_period, surface_slopes, a1, k, boundary_layer, bounds.d_min,
                          surface=surface, reaching_gain=reaching_gain, title=title)
         self.basis = basis
+        #: ``numba`` (the compiled law of :mod:`.kernels`) or ``numpy`` (the reference, this module's code).
+        self.backend = resolve_backend(backend)
         rates = (per_subsystem(learning_rates.f, 2) + per_subsystem(learning_rates.b, 2)
                  + per_subsystem(learning_rates.rho, 2))
         self.gamma_w = learning_rates.w
@@ -289,6 +293,13 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
         self.signal_names = self.signal_names + ("w_hat",) + self.ROWS + tuple(
             f"norm_theta_{row.split('_')[0]}{row[-1]}" for row in self.ROWS)
         self._xi = self._estimate = None
+        approximators = self.approximators
+        tables = basis_tables(basis)
+        self._kernel_constants = (
+            np.array([self._p1, self._v1, self._p2, self._v2], dtype=np.int64), hierarchical_constants(self),
+            *(tables[key] for key in ("kind", "center", "gain", "low", "high", "sizes")),
+            self._row_weights, approximators.radius, approximators.floor)
+        self._scratch = (np.zeros(tables["kind"].shape), np.zeros(basis.n_rules))
 
     @classmethod
     def from_config(cls, config, plant, control_period):
@@ -301,6 +312,28 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
         super().reset(batch_shape)
         self.approximators.reset(batch_shape)
         self.w_hat = np.broadcast_to(self.w_initial, tuple(batch_shape)).astype(float).copy()[()]
+
+    def compute(self, t, x, reference):
+        if self.backend == "numpy":
+            return super().compute(t, x, reference)
+        return self._compute_compiled(np.asarray(x, dtype=float), reference)
+
+    def _compute_compiled(self, x, reference):
+        """The same law as the numpy reference, one kernel call for the whole batch (:mod:`.kernels`)."""
+        batch, approximators = x.shape[:-1], self.approximators
+        if not approximators.theta.flags.c_contiguous:  # the kernel advances theta in place, through a view
+            approximators.theta = np.ascontiguousarray(approximators.theta)
+        theta = approximators.theta.reshape((-1,) + approximators.theta.shape[-2:])
+        w_hat = np.array(self.w_hat, dtype=float).reshape(-1)
+        norms = np.array(approximators.norms, dtype=float).reshape(-1, approximators.n_functions)
+        u, signals = np.empty(theta.shape[0]), np.empty((theta.shape[0], N_HIERARCHICAL_SIGNALS))
+        r, r_dot, r_ddot = (np.ascontiguousarray(part, dtype=float) for part in reference)
+        hierarchical_fuzzy_step(np.ascontiguousarray(x.reshape(-1, x.shape[-1])), r, r_dot, r_ddot, *self._kernel_constants,
+                                theta, w_hat, norms, u, signals, *self._scratch)
+        self.w_hat = w_hat.reshape(batch)[()]
+        approximators.norms = norms.reshape(batch + (approximators.n_functions,))
+        self.signals = signals.reshape(batch + (N_HIERARCHICAL_SIGNALS,))
+        return u.reshape(batch + (1,))
 
     def estimates(self, x):
         self._xi = xi = self.basis(x)

@@ -1,0 +1,218 @@
+"""Compiled kernels of the fuzzy systems: memberships, the grid basis, approximator passes.
+
+The controllers' per-step laws (:mod:`fuzzy_sm.control.kernels`) are built from
+these numba functions; the numpy classes of this package (:class:`FuzzyBasis`,
+:class:`AdaptiveApproximators`) stay the reference implementation they are tested
+against (docs/performance.md, "Compiled controller laws").
+
+Every kernel takes arrays and scalars only (no Python objects), so that it can be
+called from other compiled code, e.g. a fully compiled closed loop. Kernels work on
+one simulation; the batch loop around them visits simulations one after another,
+so a batch member gets exactly the bits it gets alone, whatever the batch size.
+
+Sums over the rule axis (estimates, norms) are compiled with re-association allowed
+(SIMD); they differ from numpy's pairwise sums in the last bits (≈ 1e-16 relative),
+never between a batch member and the same simulation alone.
+
+Backend choice (:func:`resolve_backend`): ``numba`` when numba imports, else the
+numpy reference with the same results to ≈ 1e-12; ``FUZZY_SM_BACKEND=numpy`` selects the
+reference everywhere. Compiled code is cached on disk beside this file, or, where that
+folder is read-only, under numba's user cache folder (``NUMBA_CACHE_DIR`` overrides both).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+
+try:  # numba is a dependency; a platform without it runs the numpy reference
+    import numba
+except ImportError:  # pragma: no cover - exercised on platforms without numba wheels
+    numba = None
+
+#: Backends a controller accepts: the compiled kernels, or the numpy reference.
+BACKENDS = ("numba", "numpy")
+
+# Membership families, as codes the kernels switch on (``FAMILY_CODES[mf.family]``).
+GAUSSIAN, TRIANGULAR, SIGMOID, PADDING = 0, 1, 2, -1
+FAMILY_CODES = {"gaussian": GAUSSIAN, "triangular": TRIANGULAR, "sigmoid": SIGMOID}
+_LOG2 = math.log(2.0)
+_TINY = 1e-300  # the same guard as FuzzyBasis: a row of underflowed memberships gives 0, not NaN
+
+
+def resolve_backend(backend: str | None = None) -> str:
+    """The backend to use: ``backend`` if given, else ``$FUZZY_SM_BACKEND``, else numba when it imports."""
+    chosen = backend or os.environ.get("FUZZY_SM_BACKEND") or ("numba" if numba is not None else "numpy")
+    if chosen not in BACKENDS:
+        raise ValueError(f"unknown controller backend {chosen!r} (FUZZY_SM_BACKEND or backend=): "
+                         f"expected one of {', '.join(BACKENDS)}")
+    if chosen == "numba" and numba is None:
+        raise ValueError("the numba backend was asked for, but numba is not installed on this platform: "
+                         "install numba, or set FUZZY_SM_BACKEND=numpy for the numpy reference")
+    return chosen
+
+
+def njit(function=None, *, reassociate: bool = False):
+    """``numba.njit`` with this project's options: cached on disk, no GIL, numpy's division semantics.
+
+    ``error_model="numpy"`` makes ``x / 0`` an inf or a NaN (caught by the closed loop's
+    non-finite check) instead of an exception, as in the numpy reference.
+    ``reassociate`` lets LLVM re-associate the sums of that function (SIMD reductions).
+    Without numba the function is returned as it is (never called: the numpy reference runs).
+    """
+    def decorate(f):
+        if numba is None:  # pragma: no cover
+            return f
+        options = {"fastmath": {"reassoc"}} if reassociate else {}
+        return numba.njit(cache=True, nogil=True, error_model="numpy", **options)(f)
+
+    return decorate if function is None else decorate(function)
+
+
+def basis_tables(basis) -> dict[str, np.ndarray]:
+    """The arrays that describe a :class:`FuzzyBasis` to the kernels.
+
+    ``kind, center, gain`` are ``(n_inputs, max_sets)`` (``PADDING`` where an input has
+    fewer sets), ``low, high`` the clipping range ``(n_inputs,)`` (``-inf, inf`` for none),
+    ``sizes`` ``(n_inputs,)``.
+    """
+    n, width = basis.n_inputs, max(basis.sizes)
+    kind = np.full((n, width), PADDING, dtype=np.int64)
+    center, gain = np.zeros((n, width)), np.ones((n, width))
+    for i, partition in enumerate(basis.partitions):
+        for k, mf in enumerate(partition):
+            kind[i, k], center[i, k], gain[i, k] = FAMILY_CODES[mf.family], mf.center, mf.gain
+    low = np.array([-np.inf if r is None else r[0] for r in basis.input_ranges])
+    high = np.array([np.inf if r is None else r[1] for r in basis.input_ranges])
+    return {"kind": kind, "center": center, "gain": gain, "low": low, "high": high,
+            "sizes": np.array(basis.sizes, dtype=np.int64)}
+
+
+@njit
+def membership(kind, w):
+    """One membership grade of the affine argument ``w = (z - center) * gain`` (:mod:`.membership`)."""
+    if kind == GAUSSIAN:
+        return math.exp(-0.5 * (w * w))
+    if kind == TRIANGULAR:
+        return max(0.0, 1.0 - abs(w))
+    if kind == SIGMOID:  # exp(-logaddexp(0, w)), written as numpy's logaddexp
+        if w == 0.0:
+            softplus = _LOG2
+        elif w < 0.0:
+            softplus = math.log1p(math.exp(w))
+        elif w > 0.0:
+            softplus = w + math.log1p(math.exp(-w))
+        else:
+            softplus = w  # NaN
+        return math.exp(-softplus)
+    return 0.0
+
+
+@njit
+def normalised_memberships(z, kind, center, gain, low, high, sizes, mu):
+    """Per-input normalised memberships of one state ``z`` (``(n_inputs,)``) into ``mu`` (``(n_inputs, max_sets)``)."""
+    for i in range(sizes.shape[0]):
+        zi = min(max(z[i], low[i]), high[i])
+        total = 0.0
+        for k in range(sizes[i]):
+            grade = membership(kind[i, k], (zi - center[i, k]) * gain[i, k])
+            mu[i, k] = grade
+            total += grade
+        total += _TINY
+        for k in range(sizes[i]):
+            mu[i, k] = mu[i, k] / total
+
+
+@njit
+def kronecker(mu, sizes, xi):
+    """The grid basis ``xi`` (``(n_rules,)``, first input slowest) from normalised memberships.
+
+    Four inputs of equal size multiply as ``(mu0 mu1) (mu2 mu3)``, the pairing of
+    :class:`FuzzyBasis`; any other grid folds one input at a time, as it does.
+    """
+    n = sizes.shape[0]
+    if n == 4 and sizes[0] == sizes[1] == sizes[2] == sizes[3]:
+        m = sizes[0]
+        l = 0
+        for a in range(m):
+            for b in range(m):
+                left = mu[0, a] * mu[1, b]
+                for c in range(m):
+                    for d in range(m):
+                        xi[l] = left * (mu[2, c] * mu[3, d])
+                        l += 1
+        return
+    count = sizes[0]
+    for k in range(count):
+        xi[k] = mu[0, k]
+    for i in range(1, n):
+        m = sizes[i]
+        # Expand in place from the end, so that no entry is overwritten before it is read.
+        for l in range(count - 1, -1, -1):
+            value = xi[l]
+            for k in range(m - 1, -1, -1):
+                xi[l * m + k] = value * mu[i, k]
+        count *= m
+
+
+@njit(reassociate=True)
+def dot(a, b):
+    """``sum_l a[l] b[l]`` over contiguous vectors (a SIMD reduction)."""
+    total = 0.0
+    for l in range(a.shape[0]):
+        total += a[l] * b[l]
+    return total
+
+
+@njit(reassociate=True)
+def estimates(theta, xi, out):
+    """``out[j] = theta[j] . xi`` for every row of ``theta`` (``(n_functions, n_rules)``)."""
+    for j in range(theta.shape[0]):
+        out[j] = dot(theta[j], xi)
+
+
+@njit(reassociate=True)
+def update_row(row, step, xi, floor):
+    """``row += step * xi``, floored element-wise at ``floor``; returns ``||row||^2``.
+
+    One pass: the Euler step, the floor and the norm of :meth:`AdaptiveApproximators.update`.
+    The step and the floor are written element by element (no fused multiply-add), so
+    only the norm's sum is re-associated.
+    """
+    total = 0.0
+    for l in range(row.shape[0]):
+        value = row[l] + step * xi[l]
+        if value < floor:  # a NaN stays NaN, as np.maximum keeps it
+            value = floor
+        row[l] = value
+        total += value * value
+    return total
+
+
+@njit(reassociate=True)
+def rescale_row(row, factor, floor):
+    """``row *= factor``, floored again; returns ``||row||^2`` (the projection onto a ball)."""
+    total = 0.0
+    for l in range(row.shape[0]):
+        value = row[l] * factor
+        if value < floor:
+            value = floor
+        row[l] = value
+        total += value * value
+    return total
+
+
+@njit
+def update_approximators(theta, steps, xi, radius, floor, norms):
+    """One explicit Euler step ``theta_j += steps_j xi`` with projection (:meth:`AdaptiveApproximators.update`).
+
+    ``theta`` ``(n_functions, n_rules)`` in place; ``radius``, ``floor`` ``(n_functions,)``
+    (``inf``, ``-inf`` for none); the rows' norms after the step go to ``norms``.
+    """
+    for j in range(theta.shape[0]):
+        norm = math.sqrt(update_row(theta[j], steps[j], xi, floor[j]))
+        if norm > radius[j]:
+            norm = math.sqrt(rescale_row(theta[j], radius[j] / norm, floor[j]))
+        norms[j] = norm

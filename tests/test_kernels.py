@@ -1,0 +1,149 @@
+"""Compiled controller laws against their numpy references (docs/performance.md, "Compiled controller laws").
+
+* per step, on the same inputs: ≤ 1e-12 relative (to the magnitude the signal reaches
+  over the sample, so that a difference of estimates near zero is measured against
+  the estimates' size);
+* over a whole run of a bundled scenario: ≤ 1e-9 relative (each logged column against
+  its largest magnitude in the run);
+* a batch member is bit-identical to the same simulation alone, whatever the batch size.
+"""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from fuzzy_sm.fuzzy import kernels
+from fuzzy_sm.scenario import build, load_scenario_data
+from fuzzy_sm.sim.references import ReferenceSample
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+BUNDLED = sorted(SCENARIOS.glob("*.yaml"))
+STEP_TOLERANCE, RUN_TOLERANCE = 1e-12, 1e-9
+#: Bundled scenarios whose controller has a compiled law (the rest run the numpy code on both backends).
+COMPILED = ("cartpole_hfsmc", "cartpole_afhsmc", "cartpole_afhtsmc", "cartpole_hfsmc_printed")
+
+pytestmark = pytest.mark.skipif(kernels.numba is None, reason="numba is not installed")
+
+
+def scenario(name, duration=None, **controller):
+    data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
+    if duration is not None:
+        data["simulation"]["duration"] = duration
+    data["controller"].update(controller)
+    return load_scenario_data(data, SCENARIOS / f"{name}.yaml")
+
+
+def controllers(name, monkeypatch, **controller):
+    """The scenario's controller on both backends (numba, numpy), reset for a single run."""
+    pair = []
+    for backend in kernels.BACKENDS:
+        monkeypatch.setenv("FUZZY_SM_BACKEND", backend)
+        built = build(scenario(name, 1.0, **controller))
+        assert built.controller.backend == backend
+        built.controller.reset()
+        pair.append(built.controller)
+    return pair
+
+
+def random_steps(controller, rng, n, n_states):
+    """Random states and references, some far out (shoulders, projection), for ``n`` steps."""
+    scale = np.where(rng.uniform(size=(n, 1)) < 0.2, 6.0, 1.0)
+    x = rng.normal(0.0, 1.0, (n, n_states)) * scale
+    outputs = len(controller.plant.output_names)
+    references = [ReferenceSample(*rng.uniform(-0.5, 0.5, (3, outputs))) for _ in range(n)]
+    return x, references
+
+
+def relative_to_scale(a, b):
+    """``|a - b|`` over the magnitude each column reaches in ``b``."""
+    scale = np.maximum(np.abs(b).max(axis=0), 1e-300)
+    return float((np.abs(a - b) / scale).max())
+
+
+@pytest.mark.parametrize("name, changes", [
+    ("cartpole_hfsmc", {}),
+    ("cartpole_afhtsmc", {}),  # terminal surfaces, reaching term, 7^4 triangles clipped to a range
+    # an active ball (rescaling) and an active floor, on every step
+    ("cartpole_hfsmc", {"bounds": {"f": 0.05, "b": 3.0, "rho": 0.01, "b_floor": 4.9, "d_min": 0.2, "w": 1e-3}}),
+])
+def test_compiled_law_equals_numpy_reference_per_step(name, changes, monkeypatch):
+    compiled, reference = controllers(name, monkeypatch, **changes)
+    rng = np.random.default_rng(7)
+    x, refs = random_steps(reference, rng, 300, reference.plant.n_states)
+    u_c, u_n, s_c, s_n = [], [], [], []
+    with np.errstate(all="ignore"):
+        for xk, rk in zip(x, refs):
+            u_c.append(compiled.compute(0.0, xk, rk))
+            u_n.append(reference.compute(0.0, xk, rk))
+            s_c.append(compiled.signals)
+            s_n.append(reference.signals)
+            # the same inputs every step: the compiled state restarts from the reference's
+            compiled.approximators.theta[...] = reference.approximators.theta
+            compiled.approximators.norms = reference.approximators.norms.copy()
+            compiled.w_hat = reference.w_hat
+    assert relative_to_scale(np.array(u_c), np.array(u_n)) <= STEP_TOLERANCE
+    assert relative_to_scale(np.array(s_c), np.array(s_n)) <= STEP_TOLERANCE
+    assert np.isfinite(np.array(u_c)).all()
+
+
+def test_a_batch_member_is_bit_identical_to_the_same_simulation_alone(monkeypatch):
+    compiled, _ = controllers("cartpole_afhtsmc", monkeypatch)
+    rng = np.random.default_rng(3)
+    n_steps, states = 40, rng.normal(0.0, 0.8, (40, 5, 4))
+    refs = [ReferenceSample(*rng.uniform(-0.3, 0.3, (3, 2))) for _ in range(n_steps)]
+    alone = copy.deepcopy(compiled)
+    with np.errstate(all="ignore"):
+        for batch_size in (5, 2):
+            compiled.reset((batch_size,))
+            batch_u = [compiled.compute(0.0, states[k, :batch_size], refs[k]) for k in range(n_steps)]
+            for member in range(batch_size):
+                alone.reset()
+                for k in range(n_steps):
+                    u = alone.compute(0.0, states[k, member], refs[k])
+                    np.testing.assert_array_equal(u, batch_u[k][member])
+                np.testing.assert_array_equal(alone.approximators.theta, compiled.approximators.theta[member])
+                assert alone.w_hat == compiled.w_hat[member]
+
+
+def run_log(name, backend, monkeypatch, duration=None):
+    monkeypatch.setenv("FUZZY_SM_BACKEND", backend)
+    result = build(scenario(name, duration)).loop.run()
+    return result.status, result.log.columns()
+
+
+def trajectory_difference(name, monkeypatch, duration=None):
+    """Worst relative difference of every logged column between the two backends over a run."""
+    status_c, (names, compiled) = run_log(name, "numba", monkeypatch, duration)
+    status_n, (_, reference) = run_log(name, "numpy", monkeypatch, duration)
+    assert status_c == status_n and compiled.shape == reference.shape
+    return relative_to_scale(compiled, reference)
+
+
+@pytest.mark.parametrize("name", ["cartpole_hfsmc", "cartpole_afhtsmc"])
+def test_compiled_and_numpy_runs_agree_over_two_seconds(name, monkeypatch):
+    assert trajectory_difference(name, monkeypatch, duration=2.0) <= RUN_TOLERANCE
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", BUNDLED, ids=lambda p: p.stem)
+def test_compiled_and_numpy_runs_agree_over_every_bundled_scenario(path, monkeypatch):
+    assert trajectory_difference(path.stem, monkeypatch) <= RUN_TOLERANCE
+
+
+def test_the_backend_is_chosen_by_name_or_environment(monkeypatch):
+    monkeypatch.setenv("FUZZY_SM_BACKEND", "numpy")
+    assert kernels.resolve_backend() == "numpy"
+    assert kernels.resolve_backend("numba") == "numba"
+    monkeypatch.setenv("FUZZY_SM_BACKEND", "fortran")
+    with pytest.raises(ValueError, match="unknown controller backend 'fortran'"):
+        kernels.resolve_backend()
+    monkeypatch.setattr(kernels, "numba", None)
+    monkeypatch.delenv("FUZZY_SM_BACKEND")
+    assert kernels.resolve_backend() == "numpy"  # the documented fallback without numba
+    with pytest.raises(ValueError, match="numba is not installed"):
+        kernels.resolve_backend("numba")
