@@ -24,9 +24,6 @@ from fuzzy_sm.sim.references import ReferenceSample
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 BUNDLED = sorted(SCENARIOS.glob("*.yaml"))
 STEP_TOLERANCE, RUN_TOLERANCE = 1e-12, 1e-9
-#: Bundled scenarios whose controller has a compiled law (the rest run the numpy code on both backends).
-COMPILED = ("cartpole_hfsmc", "cartpole_afhsmc", "cartpole_afhtsmc", "cartpole_hfsmc_printed")
-
 pytestmark = pytest.mark.skipif(kernels.numba is None, reason="numba is not installed")
 
 
@@ -65,11 +62,25 @@ def relative_to_scale(a, b):
     return float((np.abs(a - b) / scale).max())
 
 
+def synchronise(compiled, reference):
+    """Restart the compiled controller's adaptive state from the reference's."""
+    if hasattr(reference, "approximators"):
+        compiled.approximators.theta[...] = reference.approximators.theta
+        compiled.approximators.norms = reference.approximators.norms.copy()
+        compiled.w_hat = reference.w_hat
+    for name in ("integral", "theta", "E"):
+        if hasattr(reference, name):
+            getattr(compiled, name)[...] = getattr(reference, name)
+
+
 @pytest.mark.parametrize("name, changes", [
     ("cartpole_hfsmc", {}),
     ("cartpole_afhtsmc", {}),  # terminal surfaces, reaching term, 7^4 triangles clipped to a range
     # an active ball (rescaling) and an active floor, on every step
     ("cartpole_hfsmc", {"bounds": {"f": 0.05, "b": 3.0, "rho": 0.01, "b_floor": 4.9, "d_min": 0.2, "w": 1e-3}}),
+    ("arm_afsmc", {}),
+    ("arm_vsc", {}),
+    ("arm_fbsa_vsc", {}),
 ])
 def test_compiled_law_equals_numpy_reference_per_step(name, changes, monkeypatch):
     compiled, reference = controllers(name, monkeypatch, **changes)
@@ -82,32 +93,32 @@ def test_compiled_law_equals_numpy_reference_per_step(name, changes, monkeypatch
             u_n.append(reference.compute(0.0, xk, rk))
             s_c.append(compiled.signals)
             s_n.append(reference.signals)
-            # the same inputs every step: the compiled state restarts from the reference's
-            compiled.approximators.theta[...] = reference.approximators.theta
-            compiled.approximators.norms = reference.approximators.norms.copy()
-            compiled.w_hat = reference.w_hat
+            synchronise(compiled, reference)  # the same inputs every step
     assert relative_to_scale(np.array(u_c), np.array(u_n)) <= STEP_TOLERANCE
     assert relative_to_scale(np.array(s_c), np.array(s_n)) <= STEP_TOLERANCE
     assert np.isfinite(np.array(u_c)).all()
 
 
-def test_a_batch_member_is_bit_identical_to_the_same_simulation_alone(monkeypatch):
-    compiled, _ = controllers("cartpole_afhtsmc", monkeypatch)
+@pytest.mark.parametrize("name", ["cartpole_afhtsmc", "arm_afsmc", "arm_fbsa_vsc"])
+def test_a_batch_member_is_bit_identical_to_the_same_simulation_alone(name, monkeypatch):
+    compiled, _ = controllers(name, monkeypatch)
     rng = np.random.default_rng(3)
-    n_steps, states = 40, rng.normal(0.0, 0.8, (40, 5, 4))
-    refs = [ReferenceSample(*rng.uniform(-0.3, 0.3, (3, 2))) for _ in range(n_steps)]
+    n_steps, n_states = 40, compiled.plant.n_states
+    states = rng.normal(0.0, 0.8, (n_steps, 5, n_states))
+    outputs = len(compiled.plant.output_names)
+    refs = [ReferenceSample(*rng.uniform(-0.3, 0.3, (3, outputs))) for _ in range(n_steps)]
     alone = copy.deepcopy(compiled)
     with np.errstate(all="ignore"):
         for batch_size in (5, 2):
             compiled.reset((batch_size,))
-            batch_u = [compiled.compute(0.0, states[k, :batch_size], refs[k]) for k in range(n_steps)]
+            batch = [(compiled.compute(0.0, states[k, :batch_size], refs[k]), compiled.signals)
+                     for k in range(n_steps)]
             for member in range(batch_size):
                 alone.reset()
                 for k in range(n_steps):
                     u = alone.compute(0.0, states[k, member], refs[k])
-                    np.testing.assert_array_equal(u, batch_u[k][member])
-                np.testing.assert_array_equal(alone.approximators.theta, compiled.approximators.theta[member])
-                assert alone.w_hat == compiled.w_hat[member]
+                    np.testing.assert_array_equal(u, batch[k][0][member])
+                    np.testing.assert_array_equal(alone.signals, batch[k][1][member])
 
 
 def run_log(name, backend, monkeypatch, duration=None):
@@ -124,7 +135,7 @@ def trajectory_difference(name, monkeypatch, duration=None):
     return relative_to_scale(compiled, reference)
 
 
-@pytest.mark.parametrize("name", ["cartpole_hfsmc", "cartpole_afhtsmc"])
+@pytest.mark.parametrize("name", ["cartpole_hfsmc", "cartpole_afhtsmc", "arm_afsmc", "arm_fbsa_vsc"])
 def test_compiled_and_numpy_runs_agree_over_two_seconds(name, monkeypatch):
     assert trajectory_difference(name, monkeypatch, duration=2.0) <= RUN_TOLERANCE
 

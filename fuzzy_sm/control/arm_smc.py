@@ -34,8 +34,10 @@ import numpy as np
 from pydantic import Field
 
 from ..fuzzy import FuzzyBasis, Gaussian
+from ..fuzzy.kernels import basis_tables, flat, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import Number, PositiveNumber, Strict, per_subsystem
+from .arm_kernels import afsmc_step
 from .base import Controller, TracksOutputs, saturate
 
 PerJoint = Number | list[Number]
@@ -143,9 +145,11 @@ class AFSMC(_IntegralSurface):
         learning_rates: AFSMCRates = Field(default_factory=AFSMCRates)
         initial: AFSMCInitial = Field(default_factory=AFSMCInitial)
 
-    def __init__(self, plant, control_period, c1, c2, boundary_layer, universe, sigma, rates, initial):
+    def __init__(self, plant, control_period, c1, c2, boundary_layer, universe, sigma, rates, initial, backend=None):
         super().__init__(plant, control_period, c1, c2, boundary_layer)
         n = self.n
+        #: ``numba`` (the compiled law of :mod:`.arm_kernels`) or ``numpy`` (the reference, this class's code).
+        self.backend = resolve_backend(backend)
         sigma = sigma or universe / math.sqrt(2 * math.log(2))
         self.basis = FuzzyBasis([[Gaussian(-universe, sigma), Gaussian(universe, sigma)]])
         self.alpha1 = np.array(per_subsystem(rates.theta, n))
@@ -154,6 +158,11 @@ class AFSMC(_IntegralSurface):
         self.E0 = np.array(per_subsystem(initial.E, n))
         self.signal_names = self.signal_names + tuple(
             f"theta{i + 1}_{k + 1}" for i in range(n) for k in range(2)) + tuple(f"E_hat{i + 1}" for i in range(n))
+        tables = basis_tables(self.basis)
+        self._kernel_constants = (self._outputs.astype(np.int64), self._rates.astype(np.int64),
+                                  *(np.asarray(c, dtype=float) for c in (self.c1, self.c2, self.phi, self.alpha1,
+                                                                         self.alpha2)), self.dt,
+                                  *(tables[key] for key in ("kind", "center", "gain", "low", "high", "sizes")))
 
     @classmethod
     def from_config(cls, config, plant, control_period):
@@ -167,6 +176,8 @@ class AFSMC(_IntegralSurface):
         self.E = np.broadcast_to(self.E0, tuple(batch_shape) + (self.n,)).copy()
 
     def compute(self, t, x, reference):
+        if self.backend == "numba":
+            return self._compute_compiled(np.asarray(x, dtype=float), reference)
         e, e_dot, s = self.surface(x, reference)
         xi = self.basis(s[..., None])  # one single-input fuzzy system per joint: (..., joints, 2 rules)
         tau = (self.theta * xi).sum(axis=-1) + self.E * saturate(s / self.phi)
@@ -175,6 +186,19 @@ class AFSMC(_IntegralSurface):
         self.E = self.E - self.dt * self.alpha2 * np.abs(s)
         self.integral = self.integral + self.dt * e
         return tau
+
+    def _compute_compiled(self, x, reference):
+        """The same law as :meth:`compute`'s numpy code, one kernel call for the batch."""
+        batch, n = x.shape[:-1], self.n
+        self.integral, self.theta, self.E = flat(self.integral), flat(self.theta), flat(self.E)
+        tau, signals = np.empty(x.shape[:-1] + (n,)), np.empty(x.shape[:-1] + (len(self.signal_names),))
+        r, r_dot, r_ddot = reference
+        afsmc_step(flat(x).reshape(-1, x.shape[-1]), flat(r), flat(r_dot), flat(r_ddot),
+                   *self._kernel_constants, self.integral.reshape(-1, n), self.theta.reshape(-1, n, 2),
+                   self.E.reshape(-1, n), tau.reshape(-1, n), signals.reshape(-1, signals.shape[-1]),
+                   np.zeros((1, 2)))
+        self.signals = signals
+        return tau.reshape(batch + (n,))
 
     def plot_panels(self):
         n = self.n

@@ -47,7 +47,7 @@ from pydantic import Field, model_validator
 
 from .._arrays import stack_last, unstack
 from ..fuzzy import AdaptiveApproximators
-from ..fuzzy.kernels import basis_tables, resolve_backend
+from ..fuzzy.kernels import basis_tables, flat, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import FuzzyPartition, NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
 from .base import Controller
@@ -327,9 +327,9 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
         w_hat = np.array(self.w_hat, dtype=float).reshape(-1)
         norms = np.array(approximators.norms, dtype=float).reshape(-1, approximators.n_functions)
         u, signals = np.empty(theta.shape[0]), np.empty((theta.shape[0], N_HIERARCHICAL_SIGNALS))
-        r, r_dot, r_ddot = (np.ascontiguousarray(part, dtype=float) for part in reference)
-        hierarchical_fuzzy_step(np.ascontiguousarray(x.reshape(-1, x.shape[-1])), r, r_dot, r_ddot, *self._kernel_constants,
-                                theta, w_hat, norms, u, signals, *self._scratch)
+        r, r_dot, r_ddot = reference
+        hierarchical_fuzzy_step(flat(x).reshape(-1, x.shape[-1]), flat(r), flat(r_dot), flat(r_ddot),
+                                *self._kernel_constants, theta, w_hat, norms, u, signals, *self._scratch)
         self.w_hat = w_hat.reshape(batch)[()]
         approximators.norms = norms.reshape(batch + (approximators.n_functions,))
         self.signals = signals.reshape(batch + (N_HIERARCHICAL_SIGNALS,))

@@ -30,8 +30,10 @@ from pydantic import Field
 
 from .._arrays import matvec
 from ..fuzzy import FuzzyBasis, Triangular, seven_set_saturation
+from ..fuzzy.kernels import basis_tables, flat, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import NonNegativeNumber, Number, Strict, per_subsystem
+from .arm_kernels import fbsa_vsc_step, vsc_step
 from .base import Controller, TracksOutputs, saturate
 
 PerJoint = Number | list[Number]
@@ -40,8 +42,10 @@ PerJoint = Number | list[Number]
 class _ModelBasedJointControl(TracksOutputs, Controller):
     """``S = e_dot + lambda e`` and the nominal model ``D_hat``, ``h_hat``."""
 
-    def __init__(self, plant, control_period, slope, boundary_layer, K1):
+    def __init__(self, plant, control_period, slope, boundary_layer, K1, backend=None):
         super().__init__(plant, control_period)
+        #: ``numba`` (the compiled law of :mod:`.arm_kernels`) or ``numpy`` (the reference, the classes' code).
+        self.backend = resolve_backend(backend)
         n = len(plant.output_names)
         if plant.n_inputs != n or plant.n_states != 2 * n:
             raise ValueError(f"{type(self).__name__} needs a fully actuated plant (one input per joint)")
@@ -58,6 +62,22 @@ class _ModelBasedJointControl(TracksOutputs, Controller):
     def torque(self, Q):
         gear = getattr(self.plant, "gear", 1.0)
         return Q / gear
+
+    def _run_kernel(self, kernel, x, reference, constants, state):
+        """One compiled step for the batch: the nominal model from the plant (numpy), the law in ``kernel``."""
+        batch, n = x.shape[:-1], self.n
+        if getattr(self, "_kernel_head", None) is None:  # the indices, gains and gear, as the kernels take them
+            gear = np.broadcast_to(np.asarray(getattr(self.plant, "gear", 1.0), dtype=float), (n,)).copy()
+            self._kernel_head = (self._outputs.astype(np.int64), self._rates.astype(np.int64),
+                                 *(np.asarray(c, dtype=float) for c in constants), gear, self.dt)
+        mass, bias = self.model(x)
+        torque, signals = np.empty(batch + (n,)), np.empty(batch + (len(self.signal_names),))
+        r, r_dot, r_ddot = reference
+        kernel(flat(x).reshape(-1, x.shape[-1]), flat(r), flat(r_dot), flat(r_ddot), *self._kernel_head,
+               flat(mass).reshape(-1, n, n), flat(bias).reshape(-1, n), *state,
+               torque.reshape(-1, n), signals.reshape(-1, signals.shape[-1]))
+        self.signals = signals
+        return torque
 
 
 class VSC(_ModelBasedJointControl):
@@ -91,6 +111,11 @@ class VSC(_ModelBasedJointControl):
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
+        if self.backend == "numba":
+            self.integral = flat(self.integral)
+            return self._run_kernel(vsc_step, np.asarray(x, dtype=float), reference,
+                                    (self.slope, self.phi, self.K1, self.K2, self.K3),
+                                    (self.integral.reshape(-1, self.n),))
         e, e_dot = self.errors(x, reference)
         S = e_dot + self.slope * e
         mass, bias = self.model(x)
@@ -133,6 +158,7 @@ class FBSAVSC(_ModelBasedJointControl):
         self.alpha = seven_set_saturation().tabulate(-1.0, 1.0, table_points)
         centres = [k / 3 for k in range(-3, 4)]
         self.zeta = FuzzyBasis([[Triangular(c, 1 / 3) for c in centres]], [(-1.0, 1.0)])
+        self._zeta_tables = basis_tables(self.zeta)
         self.signal_names = (tuple(f"S{i + 1}" for i in range(n)) + tuple(f"e{i + 1}" for i in range(n))
                              + tuple(f"alpha{i + 1}" for i in range(n)) + tuple(f"tau_fz{i + 1}" for i in range(n))
                              + tuple(f"norm_theta{i + 1}" for i in range(n)))
@@ -147,6 +173,15 @@ class FBSAVSC(_ModelBasedJointControl):
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
+        if self.backend == "numba":
+            self.theta = flat(self.theta)
+            tables = self._zeta_tables
+            return self._run_kernel(
+                fbsa_vsc_step, np.asarray(x, dtype=float), reference,
+                (self.slope, self.phi, self.K1, self.k2, self.gamma),
+                (*(tables[key] for key in ("kind", "center", "gain", "low", "high", "sizes")),
+                 self.alpha.z, self.alpha.y, self.theta.reshape(-1, self.n, 7), np.zeros((1, 7))),
+            )
         e, e_dot = self.errors(x, reference)
         S = e_dot + self.slope * e
         sigma = S / self.phi

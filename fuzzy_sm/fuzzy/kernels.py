@@ -54,6 +54,12 @@ def resolve_backend(backend: str | None = None) -> str:
     return chosen
 
 
+def flat(a) -> np.ndarray:
+    """``a`` as a C-contiguous float array (itself when it is one): kernels advance state in place through views."""
+    return a if isinstance(a, np.ndarray) and a.dtype == np.float64 and a.flags.c_contiguous else (
+        np.ascontiguousarray(a, dtype=float))
+
+
 def njit(function=None, *, reassociate: bool = False):
     """``numba.njit`` with this project's options: cached on disk, no GIL, numpy's division semantics.
 
