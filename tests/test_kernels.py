@@ -35,16 +35,21 @@ def scenario(name, duration=None, **controller):
     return load_scenario_data(data, SCENARIOS / f"{name}.yaml")
 
 
+_BUILT: dict = {}  # a build of an arm scenario runs another to size its noise: once per module
+
+
 def controllers(name, monkeypatch, **controller):
     """The scenario's controller on both backends (numba, numpy), reset for a single run."""
-    pair = []
-    for backend in kernels.BACKENDS:
-        monkeypatch.setenv("FUZZY_SM_BACKEND", backend)
-        built = build(scenario(name, 1.0, **controller))
-        assert built.controller.backend == backend
-        built.controller.reset()
-        pair.append(built.controller)
-    return pair
+    monkeypatch.setenv("FUZZY_SM_BACKEND", "numba")
+    key = (name, repr(controller))
+    if key not in _BUILT:
+        _BUILT[key] = build(scenario(name, 1.0, **controller)).controller
+    compiled = copy.deepcopy(_BUILT[key])
+    assert compiled.backend == "numba"
+    reference = copy.deepcopy(compiled)
+    reference.backend = "numpy"
+    compiled.reset(), reference.reset()
+    return compiled, reference
 
 
 def random_steps(controller, rng, n, n_states):
@@ -79,7 +84,7 @@ def synchronise(compiled, reference):
     # an active ball (rescaling) and an active floor, on every step
     ("cartpole_hfsmc", {"bounds": {"f": 0.05, "b": 3.0, "rho": 0.01, "b_floor": 4.9, "d_min": 0.2, "w": 1e-3}}),
     ("arm_afsmc", {}),
-    ("arm_vsc", {}),
+    ("arm_vsc_noiseless", {}),  # arm_vsc's noise is sized by a whole run of this one
     ("arm_fbsa_vsc", {}),
 ])
 def test_compiled_law_equals_numpy_reference_per_step(name, changes, monkeypatch):
@@ -121,23 +126,25 @@ def test_a_batch_member_is_bit_identical_to_the_same_simulation_alone(name, monk
                     np.testing.assert_array_equal(alone.signals, batch[k][1][member])
 
 
-def run_log(name, backend, monkeypatch, duration=None):
-    monkeypatch.setenv("FUZZY_SM_BACKEND", backend)
-    result = build(scenario(name, duration)).loop.run()
-    return result.status, result.log.columns()
-
-
 def trajectory_difference(name, monkeypatch, duration=None):
     """Worst relative difference of every logged column between the two backends over a run."""
-    status_c, (names, compiled) = run_log(name, "numba", monkeypatch, duration)
-    status_n, (_, reference) = run_log(name, "numpy", monkeypatch, duration)
+    monkeypatch.setenv("FUZZY_SM_BACKEND", "numba")
+    loop = build(scenario(name, duration)).loop  # built once: the arm's noise levels take a run each
+    runs = []
+    for backend in kernels.BACKENDS:
+        if hasattr(loop.controller, "backend"):
+            loop.controller.backend = backend
+        result = loop.run()
+        runs.append((result.status, result.log.columns()[1]))
+    (status_c, compiled), (status_n, reference) = runs
     assert status_c == status_n and compiled.shape == reference.shape
     return relative_to_scale(compiled, reference)
 
 
-@pytest.mark.parametrize("name", ["cartpole_hfsmc", "cartpole_afhtsmc", "arm_afsmc", "arm_fbsa_vsc"])
-def test_compiled_and_numpy_runs_agree_over_two_seconds(name, monkeypatch):
-    assert trajectory_difference(name, monkeypatch, duration=2.0) <= RUN_TOLERANCE
+@pytest.mark.parametrize("name, duration", [("cartpole_hfsmc", 2.0), ("cartpole_afhtsmc", 2.0), ("arm_afsmc", 0.3),
+                                            ("arm_fbsa_vsc", 0.3)])  # the arm steps at 10 kHz
+def test_compiled_and_numpy_runs_agree_over_the_first_seconds(name, duration, monkeypatch):
+    assert trajectory_difference(name, monkeypatch, duration) <= RUN_TOLERANCE
 
 
 @pytest.mark.slow
