@@ -27,24 +27,20 @@ STEP_TOLERANCE, RUN_TOLERANCE = 1e-12, 1e-9
 pytestmark = pytest.mark.skipif(kernels.numba is None, reason="numba is not installed")
 
 
-def scenario(name, duration=None, **controller):
+def scenario(name, duration=None, disturbances=True, **controller):
     data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
+    if not disturbances:  # a controller alone needs none (and the arm's noise levels take a whole run)
+        data.pop("disturbances", None)
     if duration is not None:
         data["simulation"]["duration"] = duration
     data["controller"].update(controller)
     return load_scenario_data(data, SCENARIOS / f"{name}.yaml")
 
 
-_BUILT: dict = {}  # a build of an arm scenario runs another to size its noise: once per module
-
-
 def controllers(name, monkeypatch, **controller):
     """The scenario's controller on both backends (numba, numpy), reset for a single run."""
     monkeypatch.setenv("FUZZY_SM_BACKEND", "numba")
-    key = (name, repr(controller))
-    if key not in _BUILT:
-        _BUILT[key] = build(scenario(name, 1.0, **controller)).controller
-    compiled = copy.deepcopy(_BUILT[key])
+    compiled = build(scenario(name, 1.0, disturbances=False, **controller)).controller
     assert compiled.backend == "numba"
     reference = copy.deepcopy(compiled)
     reference.backend = "numpy"
