@@ -122,10 +122,10 @@ def test_a_batch_member_is_bit_identical_to_the_same_simulation_alone(name, monk
                     np.testing.assert_array_equal(alone.signals, batch[k][1][member])
 
 
-def trajectory_difference(name, monkeypatch, duration=None):
+def trajectory_difference(name, monkeypatch, duration=None, disturbances=True):
     """Worst relative difference of every logged column between the two backends over a run."""
     monkeypatch.setenv("FUZZY_SM_BACKEND", "numba")
-    loop = build(scenario(name, duration)).loop  # built once: the arm's noise levels take a run each
+    loop = build(scenario(name, duration, disturbances)).loop  # built once: the arm's noise levels take a run
     runs = []
     for backend in kernels.BACKENDS:
         if hasattr(loop.controller, "backend"):
@@ -140,7 +140,8 @@ def trajectory_difference(name, monkeypatch, duration=None):
 @pytest.mark.parametrize("name, duration", [("cartpole_hfsmc", 2.0), ("cartpole_afhtsmc", 2.0), ("arm_afsmc", 0.3),
                                             ("arm_fbsa_vsc", 0.3)])  # the arm steps at 10 kHz
 def test_compiled_and_numpy_runs_agree_over_the_first_seconds(name, duration, monkeypatch):
-    assert trajectory_difference(name, monkeypatch, duration) <= RUN_TOLERANCE
+    # without the arm's noise load, whose level is measured by a whole run of another scenario
+    assert trajectory_difference(name, monkeypatch, duration, disturbances=name != "arm_fbsa_vsc") <= RUN_TOLERANCE
 
 
 @pytest.mark.slow
