@@ -18,6 +18,7 @@ import pytest
 import yaml
 
 from fuzzy_sm.fuzzy import kernels
+from fuzzy_sm.fuzzy.type2 import GROUPS
 from fuzzy_sm.scenario import build, load_scenario_data
 from fuzzy_sm.sim.references import ReferenceSample
 
@@ -72,6 +73,10 @@ def synchronise(compiled, reference):
     for name in ("integral", "theta", "E"):
         if hasattr(reference, name):
             getattr(compiled, name)[...] = getattr(reference, name)
+    if hasattr(reference, "net"):  # the TET2FNN: its parameter groups (views of the compiled packs) and Xi
+        for name in GROUPS:
+            getattr(compiled.net.p, name)[...] = getattr(reference.net.p, name)
+        compiled.xi = reference.xi
 
 
 @pytest.mark.parametrize("name, changes", [
@@ -82,6 +87,8 @@ def synchronise(compiled, reference):
     ("arm_afsmc", {}),
     ("arm_vsc_noiseless", {}),  # arm_vsc's noise is sized by a whole run of this one
     ("arm_fbsa_vsc", {}),
+    ("dip_tet2fnn", {}),
+    ("dip_tet2fnn", {"surface": {"kind": "paper"}, "network": {"learning_rate": 0.5}}),  # bounds acting
 ])
 def test_compiled_law_equals_numpy_reference_per_step(name, changes, monkeypatch):
     compiled, reference = controllers(name, monkeypatch, **changes)
@@ -100,7 +107,7 @@ def test_compiled_law_equals_numpy_reference_per_step(name, changes, monkeypatch
     assert np.isfinite(np.array(u_c)).all()
 
 
-@pytest.mark.parametrize("name", ["cartpole_afhtsmc", "arm_afsmc", "arm_fbsa_vsc"])
+@pytest.mark.parametrize("name", ["cartpole_afhtsmc", "arm_afsmc", "arm_fbsa_vsc", "dip_tet2fnn"])
 def test_a_batch_member_is_bit_identical_to_the_same_simulation_alone(name, monkeypatch):
     compiled, _ = controllers(name, monkeypatch)
     rng = np.random.default_rng(3)
@@ -138,7 +145,7 @@ def trajectory_difference(name, monkeypatch, duration=None, disturbances=True):
 
 
 @pytest.mark.parametrize("name, duration", [("cartpole_hfsmc", 2.0), ("cartpole_afhtsmc", 2.0), ("arm_afsmc", 0.3),
-                                            ("arm_fbsa_vsc", 0.3)])  # the arm steps at 10 kHz
+                                            ("arm_fbsa_vsc", 0.3), ("dip_tet2fnn", 2.0)])  # the arm steps at 10 kHz
 def test_compiled_and_numpy_runs_agree_over_the_first_seconds(name, duration, monkeypatch):
     # without the arm's noise load, whose level is measured by a whole run of another scenario
     assert trajectory_difference(name, monkeypatch, duration, disturbances=name != "arm_fbsa_vsc") <= RUN_TOLERANCE

@@ -33,10 +33,13 @@ import numpy as np
 from pydantic import Field
 
 from .._arrays import stack_last, unstack
+from ..fuzzy.kernels import flat, resolve_backend
 from ..fuzzy.type2 import GROUPS, TET2FNN, preset
+from ..fuzzy.type2_kernels import SET_GROUPS
 from ..registry import CONTROLLERS
 from ..schema import MAX_SETS_PER_INPUT, NonNegativeNumber, Number, PositiveNumber, Strict
 from .base import Controller, saturate
+from .decoupled_kernels import surface_constants, tet2fnn_control_step
 
 _D_FLOOR = 1e-3  # |D| is kept at least this (spec §3.2)
 
@@ -197,8 +200,11 @@ class TET2FNNControl(_DecoupledBase):
         compensator: CompensatorConfig = Field(default_factory=CompensatorConfig)
         ds_du_sign: Literal[1, -1] = Field(-1, description="sgn(D0): d s1_dot / du at upright (-1 here)")
 
-    def __init__(self, plant, control_period, surface, use_nn, network: TET2FNNConfig, compensator, ds_du_sign):
+    def __init__(self, plant, control_period, surface, use_nn, network: TET2FNNConfig, compensator, ds_du_sign,
+                 backend=None):
         super().__init__(plant, control_period, surface)
+        #: ``numba`` (the compiled law of :mod:`.decoupled_kernels`) or ``numpy`` (the reference, this class's code).
+        self.backend = resolve_backend(backend)
         self.use_nn = use_nn
         clamp = network.clamp if network.clamp is not None else network.preset == "normalized"
         self.net = TET2FNN(preset(network.preset, 3, network.sets, 1), clamp=clamp)
@@ -212,6 +218,8 @@ class TET2FNNControl(_DecoupledBase):
         self.signal_names = self.signal_names[:4] + ("u_nn", "u_rc", "Xi_hat")
         if not use_nn:
             self.title = "robust compensator only (paper 003's ablation)"
+        self._kernel_constants = (surface_constants(self.surface), bool(use_nn), self.scales.astype(float),
+                                  np.array([self.rates[g] for g in GROUPS]), self.sign, bool(clamp))
 
     @classmethod
     def from_config(cls, config, plant, control_period):
@@ -222,8 +230,17 @@ class TET2FNNControl(_DecoupledBase):
         self.net.reset(batch_shape)
         self.xi = np.broadcast_to(self.xi0, tuple(batch_shape)).astype(float).copy()[()]
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
+        # The kernel advances the network's parameters packed; its groups are views of the packs.
+        p = self.net.p
+        self._sets = np.stack([getattr(p, name) for name in SET_GROUPS], axis=-3)
+        self._weights = np.stack([p.omega, p.chi], axis=-3)
+        for i, name in enumerate(SET_GROUPS):
+            setattr(p, name, self._sets[..., i, :, :])
+        p.omega, p.chi = self._weights[..., 0, :, :], self._weights[..., 1, :, :]
 
     def compute(self, t, x, reference):
+        if self.backend == "numba":
+            return self._compute_compiled(flat(x))
         s1, s2, sc, lam, _, _ = self.surface(x)
         switching = np.sign(s1) if self.eps == 0 else saturate(s1 / self.eps)
         u_rc = -self.sign * self.xi * switching
@@ -236,6 +253,18 @@ class TET2FNNControl(_DecoupledBase):
         self.signals = stack_last(s1, s2, sc, lam, u_nn, u_rc, self.xi)
         self.xi = self.xi + self.dt * self.zeta * np.abs(s1)
         return (u_nn + u_rc)[..., None]
+
+    def _compute_compiled(self, x):
+        """The same law as :meth:`compute`'s numpy code, one kernel call for the batch."""
+        batch = x.shape[:-1]
+        xi = np.array(self.xi, dtype=float).reshape(-1)
+        u, signals = np.empty(xi.shape[0]), np.empty((xi.shape[0], len(self.signal_names)))
+        tet2fnn_control_step(x.reshape(-1, x.shape[-1]), *self._kernel_constants, self.dt, float(self.zeta),
+                             float(self.eps), self._sets.reshape((-1,) + self._sets.shape[-3:]),
+                             self._weights.reshape((-1,) + self._weights.shape[-3:]), xi, u, signals)
+        self.xi = xi.reshape(batch)[()]
+        self.signals = signals.reshape(batch + (len(self.signal_names),))
+        return u.reshape(batch + (1,))
 
     def plot_panels(self):
         return super().plot_panels() + [("control parts: network and compensator", ("u_nn", "u_rc")),
