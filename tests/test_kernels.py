@@ -88,6 +88,8 @@ def synchronise(compiled, reference):
     ("arm_vsc_noiseless", {}),  # arm_vsc's noise is sized by a whole run of this one
     ("arm_fbsa_vsc", {}),
     ("dip_tet2fnn", {}),
+    ("dip_smc", {}),
+    ("dip_paper_dsmc", {}),
     ("dip_tet2fnn", {"surface": {"kind": "paper"}, "network": {"learning_rate": 0.5}}),  # bounds acting
 ])
 def test_compiled_law_equals_numpy_reference_per_step(name, changes, monkeypatch):

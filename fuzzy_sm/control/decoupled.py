@@ -39,7 +39,7 @@ from ..fuzzy.type2_kernels import SET_GROUPS
 from ..registry import CONTROLLERS
 from ..schema import MAX_SETS_PER_INPUT, NonNegativeNumber, Number, PositiveNumber, Strict
 from .base import Controller, saturate
-from .decoupled_kernels import surface_constants, tet2fnn_control_step
+from .decoupled_kernels import decoupled_smc_step, surface_constants, tet2fnn_control_step
 
 _D_FLOOR = 1e-3  # |D| is kept at least this (spec §3.2)
 
@@ -146,9 +146,12 @@ class DecoupledSMC(_DecoupledBase):
         boundary_layer: PositiveNumber = Field(0.5, description="phi")
         nominal: dict[str, Number] = Field(default_factory=dict, description="plant parameters of f, b")
 
-    def __init__(self, plant, control_period, surface, K, boundary_layer):
+    def __init__(self, plant, control_period, surface, K, boundary_layer, backend=None):
         super().__init__(plant, control_period, surface)
+        #: ``numba`` (the compiled law of :mod:`.decoupled_kernels`) or ``numpy`` (the reference, this class's code).
+        self.backend = resolve_backend(backend)
         self.K, self.phi = float(K), float(boundary_layer)
+        self._surface_constants = surface_constants(self.surface)
         self.title = f"decoupled SMC, {surface.kind} surface (paper 003)"
 
     @classmethod
@@ -159,6 +162,16 @@ class DecoupledSMC(_DecoupledBase):
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
+        if self.backend == "numba":
+            x = flat(x)
+            batch = x.shape[:-1]
+            f, b = self.plant.control_affine(x)  # the model's f, b (numpy); the law compiled
+            u, signals = np.empty(batch), np.empty(batch + (len(self.signal_names),))
+            decoupled_smc_step(x.reshape(-1, x.shape[-1]), self._surface_constants, self.K, self.phi, _D_FLOOR,
+                               flat(f).reshape(-1, 3), flat(b).reshape(-1, 3), u.reshape(-1),
+                               signals.reshape(-1, signals.shape[-1]))
+            self.signals = signals
+            return u[..., None]
         s1, s2, sc, lam, G2, Gc = self.surface(x)
         _, x2, _, x4, _, x6 = unstack(x)
         f, b = self.plant.control_affine(x)

@@ -75,3 +75,26 @@ def tet2fnn_control_step(x, surface, use_nn, scales, rates, sign, clamp, dt, zet
         signal[0], signal[1], signal[2], signal[3], signal[4], signal[5], signal[6] = s1, s2, sc, lam, u_nn, u_rc, xi[b]
         xi[b] = xi[b] + dt * zeta * abs(s1)
         u[b] = u_nn + u_rc
+
+
+@njit
+def decoupled_smc_step(x, surface, K, phi, floor, f, g, u, signals):
+    """Paper 003's classical decoupled SMC (:class:`~.decoupled.DecoupledSMC`), one step for a batch.
+
+    ``f``, ``g`` ``(B, 3)`` are the model's ``f, b`` at ``x`` (from the analytic plant);
+    ``u`` ``(B,)`` and ``signals`` ``(B, 5)`` (``s1, s2, s_c, lambda, D``) are written;
+    ``|D|`` is kept at least ``floor``.
+    """
+    for b in range(x.shape[0]):
+        xb = x[b]
+        s1, s2, sc, lam, G2, Gc = decoupled_surface(xb, surface)
+        c1 = surface[C1]
+        D = g[b, 0] - c1 * (G2 * g[b, 1] + Gc * g[b, 2])
+        if abs(D) < floor:
+            D = -floor if D < 0.0 else floor
+        numerator = (-c1 * xb[1] - f[b, 0] + c1 * (G2 * (surface[C2] * xb[3] + f[b, 1])
+                                                   + Gc * (surface[CC] * xb[5] + f[b, 2]))
+                     - K * clipped(s1 / phi))
+        signal = signals[b]
+        signal[0], signal[1], signal[2], signal[3], signal[4] = s1, s2, sc, lam, D
+        u[b] = numerator / D
