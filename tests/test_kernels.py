@@ -171,3 +171,20 @@ def test_the_backend_is_chosen_by_name_or_environment(monkeypatch):
     assert kernels.resolve_backend() == "numpy"  # the documented fallback without numba
     with pytest.raises(ValueError, match="numba is not installed"):
         kernels.resolve_backend("numba")
+
+
+def test_a_kernel_compiles_without_a_writable_cache_folder(monkeypatch):
+    # A read-only installation with no writable user cache and no NUMBA_CACHE_DIR: numba refuses
+    # cache=True at decoration (import) time; the kernel is compiled per process instead.
+    from numba.core import caching
+
+    monkeypatch.setattr(caching.CacheImpl, "_locator_classes", [])
+
+    def twice(z):
+        return 2.0 * z
+
+    with pytest.raises(RuntimeError, match="no locator available"):
+        kernels.numba.njit(cache=True)(twice)
+    compiled = kernels.njit(twice)
+    assert compiled(1.5) == 3.0
+    assert isinstance(compiled._cache, caching.NullCache)

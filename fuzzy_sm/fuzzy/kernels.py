@@ -17,7 +17,8 @@ never between a batch member and the same simulation alone.
 Backend choice (:func:`resolve_backend`): ``numba`` when numba imports, else the
 numpy reference with the same results to ≈ 1e-12; ``FUZZY_SM_BACKEND=numpy`` selects the
 reference everywhere. Compiled code is cached on disk beside this file, or, where that
-folder is read-only, under numba's user cache folder (``NUMBA_CACHE_DIR`` overrides both).
+folder is read-only, under numba's user cache folder (``NUMBA_CACHE_DIR`` overrides both);
+where none is writable, compiled in every process (:func:`njit`).
 """
 
 from __future__ import annotations
@@ -67,12 +68,18 @@ def njit(function=None, *, reassociate: bool = False):
     non-finite check) instead of an exception, as in the numpy reference.
     ``reassociate`` lets LLVM re-associate the sums of that function (SIMD reductions).
     Without numba the function is returned as it is (never called: the numpy reference runs).
+    Where no cache folder is writable (``NUMBA_CACHE_DIR`` unset, the package's folder and the
+    user's cache folder read-only), numba refuses ``cache=True``: the kernel is then compiled
+    in every process instead (docs/performance.md gives the cost).
     """
     def decorate(f):
         if numba is None:  # pragma: no cover
             return f
-        options = {"fastmath": {"reassoc"}} if reassociate else {}
-        return numba.njit(cache=True, nogil=True, error_model="numpy", **options)(f)
+        options = {"nogil": True, "error_model": "numpy", "fastmath": {"reassoc"} if reassociate else False}
+        try:
+            return numba.njit(cache=True, **options)(f)
+        except RuntimeError:  # no writable cache folder anywhere: compile in every process instead
+            return numba.njit(cache=False, **options)(f)
 
     return decorate if function is None else decorate(function)
 
