@@ -188,3 +188,27 @@ def test_a_kernel_compiles_without_a_writable_cache_folder(monkeypatch):
     compiled = kernels.njit(twice)
     assert compiled(1.5) == 3.0
     assert isinstance(compiled._cache, caching.NullCache)
+
+
+def test_the_kernels_can_be_called_from_compiled_code(monkeypatch):
+    # A compiled closed loop can call a law directly (arrays and scalars only): the same bits as the controller.
+    compiled, _ = controllers("cartpole_hfsmc", monkeypatch)
+    from fuzzy_sm.control.kernels import hierarchical_fuzzy_step
+
+    @kernels.numba.njit
+    def steps(xs, r, r_dot, r_ddot, constants, theta, w_hat, norms, u, signals, mu, xi):
+        out = np.empty(xs.shape[0])
+        for k in range(xs.shape[0]):
+            hierarchical_fuzzy_step(xs[k:k + 1], r, r_dot, r_ddot, *constants, theta, w_hat, norms, u, signals, mu, xi)
+            out[k] = u[0]
+        return out
+
+    xs = np.random.default_rng(5).normal(0.0, 0.5, (20, 4))
+    reference = ReferenceSample(np.zeros(2), np.zeros(2), np.zeros(2))
+    alone = copy.deepcopy(compiled)
+    expected = [alone.compute(0.0, x, reference)[0] for x in xs]
+    a = compiled.approximators
+    theta, w_hat, norms = a.theta.reshape(1, 6, -1), np.zeros(1), a.norms.reshape(1, 6).copy()
+    u, signals = np.empty(1), np.empty((1, 18))
+    got = steps(xs, *reference, compiled._kernel_constants, theta, w_hat, norms, u, signals, *compiled._scratch)
+    np.testing.assert_array_equal(got, expected)
