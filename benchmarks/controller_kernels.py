@@ -77,6 +77,7 @@ def step_agreement(setup, steps: int = 300) -> float:
     compiled.reset()
     reference = copy.deepcopy(compiled)
     reference.backend = "numpy"
+    reference.reset()  # reset decides which law compute runs
     rng = np.random.default_rng(7)
     plant, outputs = compiled.plant, len(compiled.plant.output_names)
     rows_c, rows_n = [], []

@@ -212,3 +212,26 @@ def test_the_kernels_can_be_called_from_compiled_code(monkeypatch):
     u, signals = np.empty(1), np.empty((1, 18))
     got = steps(xs, *reference, compiled._kernel_constants, theta, w_hat, norms, u, signals, *compiled._scratch)
     np.testing.assert_array_equal(got, expected)
+
+
+def test_an_overridden_hook_runs_the_numpy_reference(monkeypatch):
+    # The kernel encodes the class's hooks; an ablation that replaces one (or a subclass) must still take effect.
+    compiled, reference = controllers("cartpole_afhtsmc", monkeypatch)
+    assert compiled._compiled and not reference._compiled
+    for controller in (compiled, reference):
+        for surface in (controller.surface1, controller.surface2):
+            surface.factor = lambda e_dot: 1.0
+        controller.reset()
+    assert not compiled._compiled
+    x, r = np.array([0.3, -0.2, 0.1, 0.4]), ReferenceSample(np.zeros(2), np.zeros(2), np.zeros(2))
+    for _ in range(3):
+        np.testing.assert_array_equal(compiled.compute(0.0, x, r), reference.compute(0.0, x, r))
+
+    class Subclass(type(compiled)):
+        def adapt(self, S, u, phi1, phi2):
+            """No adaptation at all."""
+
+    subclass = copy.deepcopy(compiled)
+    subclass.__class__ = Subclass
+    subclass.reset()
+    assert subclass.backend == "numba" and not subclass._compiled

@@ -38,7 +38,7 @@ from ..fuzzy.kernels import basis_tables, flat, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import Number, PositiveNumber, Strict, per_subsystem
 from .arm_kernels import afsmc_step
-from .base import Controller, TracksOutputs, saturate
+from .base import Controller, TracksOutputs, compiled_law_applies, saturate
 
 PerJoint = Number | list[Number]
 
@@ -171,12 +171,13 @@ class AFSMC(_IntegralSurface):
 
     def reset(self, batch_shape=()):
         super().reset(batch_shape)
+        self._compiled = compiled_law_applies(self, AFSMC, ("surface", "errors"))
         shape = tuple(batch_shape) + (self.n, 2)
         self.theta = np.broadcast_to(self.theta0[:, None], shape).copy()
         self.E = np.broadcast_to(self.E0, tuple(batch_shape) + (self.n,)).copy()
 
     def compute(self, t, x, reference):
-        if self.backend == "numba":
+        if self._compiled:
             return self._compute_compiled(np.asarray(x, dtype=float), reference)
         e, e_dot, s = self.surface(x, reference)
         xi = self.basis(s[..., None])  # one single-input fuzzy system per joint: (..., joints, 2 rules)

@@ -29,6 +29,8 @@ class Controller(ABC):
     title: ClassVar[str]
     #: Internal signals that :meth:`run_metrics` reads (the rest need not be kept by a sweep).
     metric_signals: ClassVar[tuple[str, ...]] = ()
+    #: Whether :meth:`compute` runs the compiled law (decided by :meth:`reset`; :func:`compiled_law_applies`).
+    _compiled: bool = False
 
     def __init__(self, plant: Plant, control_period: float):
         self.plant = plant
@@ -75,3 +77,18 @@ class TracksOutputs:
 def saturate(z):
     """``sat(z) = clip(z, -1, 1)``, for scalars and arrays alike."""
     return np.minimum(np.maximum(z, -1.0), 1.0)
+
+
+def compiled_law_applies(controller, base: type, hooks: tuple[str, ...], parts=()) -> bool:
+    """Whether ``controller`` can run its compiled law: the numba backend and ``base``'s own hooks.
+
+    A compiled kernel encodes the hooks of ``base`` (docs/performance.md). A subclass that
+    overrides one, or an instance that replaces one (an ablation does), gets the numpy
+    reference, which calls them. ``parts`` are ``(object, its class, method names)`` of
+    helper objects whose methods the kernel encodes too (a sliding surface).
+    """
+    if getattr(controller, "backend", "numpy") != "numba":
+        return False
+    if any(getattr(type(controller), hook) is not getattr(base, hook) or hook in vars(controller) for hook in hooks):
+        return False
+    return all(type(part) is cls and not set(methods) & set(vars(part)) for part, cls, methods in parts)

@@ -38,7 +38,7 @@ from ..fuzzy.type2 import GROUPS, TET2FNN, preset
 from ..fuzzy.type2_kernels import SET_GROUPS
 from ..registry import CONTROLLERS
 from ..schema import MAX_SETS_PER_INPUT, NonNegativeNumber, Number, PositiveNumber, Strict
-from .base import Controller, saturate
+from .base import Controller, compiled_law_applies, saturate
 from .decoupled_kernels import decoupled_smc_step, surface_constants, tet2fnn_control_step
 
 _D_FLOOR = 1e-3  # |D| is kept at least this (spec §3.2)
@@ -159,10 +159,12 @@ class DecoupledSMC(_DecoupledBase):
         return cls(plant, control_period, config.surface, config.K, config.boundary_layer)
 
     def reset(self, batch_shape=()):
+        self._compiled = compiled_law_applies(self, DecoupledSMC, ("_guard",),
+                                              [(self.surface, DecoupledSurface, ("__call__",))])
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
-        if self.backend == "numba":
+        if self._compiled:
             x = flat(x)
             batch = x.shape[:-1]
             f, b = self.plant.control_affine(x)  # the model's f, b (numpy); the law compiled
@@ -240,6 +242,9 @@ class TET2FNNControl(_DecoupledBase):
                    config.ds_du_sign)
 
     def reset(self, batch_shape=()):
+        self._compiled = compiled_law_applies(self, TET2FNNControl, (), [
+            (self.surface, DecoupledSurface, ("__call__",)),
+            (self.net, TET2FNN, ("forward", "learn", "gradients", "apply_bounds"))])
         self.net.reset(batch_shape)
         self.xi = np.broadcast_to(self.xi0, tuple(batch_shape)).astype(float).copy()[()]
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
@@ -252,7 +257,7 @@ class TET2FNNControl(_DecoupledBase):
         p.omega, p.chi = self._weights[..., 0, :, :], self._weights[..., 1, :, :]
 
     def compute(self, t, x, reference):
-        if self.backend == "numba":
+        if self._compiled:
             return self._compute_compiled(flat(x))
         s1, s2, sc, lam, _, _ = self.surface(x)
         switching = np.sign(s1) if self.eps == 0 else saturate(s1 / self.eps)

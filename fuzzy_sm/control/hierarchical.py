@@ -50,7 +50,7 @@ from ..fuzzy import AdaptiveApproximators
 from ..fuzzy.kernels import basis_tables, flat, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import FuzzyPartition, NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
-from .base import Controller
+from .base import Controller, compiled_law_applies
 from .kernels import N_HIERARCHICAL_SIGNALS, hierarchical_constants, hierarchical_fuzzy_step
 from .surfaces import LinearSurface, TerminalSurface
 
@@ -311,10 +311,15 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
     def reset(self, batch_shape=()):
         super().reset(batch_shape)
         self.approximators.reset(batch_shape)
+        surface_methods = ("value", "factor", "equivalent_term")
+        self._compiled = compiled_law_applies(
+            self, HierarchicalFuzzySMC, ("estimates", "adapt", "extra_signals", "_saturate"),
+            [(s, type(s) if type(s) in (LinearSurface, TerminalSurface) else None, surface_methods)
+             for s in (self.surface1, self.surface2)])
         self.w_hat = np.broadcast_to(self.w_initial, tuple(batch_shape)).astype(float).copy()[()]
 
     def compute(self, t, x, reference):
-        if self.backend == "numpy":
+        if not self._compiled:  # the numpy reference, or hooks of a subclass or an ablation
             return super().compute(t, x, reference)
         return self._compute_compiled(np.asarray(x, dtype=float), reference)
 

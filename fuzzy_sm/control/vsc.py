@@ -34,7 +34,7 @@ from ..fuzzy.kernels import basis_tables, flat, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import NonNegativeNumber, Number, Strict, per_subsystem
 from .arm_kernels import fbsa_vsc_step, vsc_step
-from .base import Controller, TracksOutputs, saturate
+from .base import Controller, TracksOutputs, compiled_law_applies, saturate
 
 PerJoint = Number | list[Number]
 
@@ -107,11 +107,12 @@ class VSC(_ModelBasedJointControl):
         return cls(plant, control_period, config.slope, config.boundary_layer, config.K1, config.K2, config.K3)
 
     def reset(self, batch_shape=()):
+        self._compiled = compiled_law_applies(self, VSC, ("errors", "torque"))
         self.integral = np.zeros(tuple(batch_shape) + (self.n,))
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
-        if self.backend == "numba":
+        if self._compiled:
             self.integral = flat(self.integral)
             return self._run_kernel(vsc_step, np.asarray(x, dtype=float), reference,
                                     (self.slope, self.phi, self.K1, self.K2, self.K3),
@@ -169,11 +170,12 @@ class FBSAVSC(_ModelBasedJointControl):
                    config.table_points)
 
     def reset(self, batch_shape=()):
+        self._compiled = compiled_law_applies(self, FBSAVSC, ("errors", "torque"))
         self.theta = np.zeros(tuple(batch_shape) + (self.n, 7))
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
-        if self.backend == "numba":
+        if self._compiled:
             self.theta = flat(self.theta)
             tables = self._zeta_tables
             return self._run_kernel(
