@@ -210,7 +210,7 @@ def test_the_kernels_can_be_called_from_compiled_code(monkeypatch):
     a = compiled.approximators
     theta, w_hat, norms = a.theta.reshape(1, 6, -1), np.zeros(1), a.norms.reshape(1, 6).copy()
     u, signals = np.empty(1), np.empty((1, 18))
-    got = steps(xs, *reference, compiled._kernel_constants, theta, w_hat, norms, u, signals, *compiled._scratch)
+    got = steps(xs, *reference, compiled._kernel_args, theta, w_hat, norms, u, signals, *compiled._scratch)
     np.testing.assert_array_equal(got, expected)
 
 

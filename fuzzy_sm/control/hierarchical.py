@@ -47,7 +47,7 @@ from pydantic import Field, model_validator
 
 from .._arrays import stack_last, unstack
 from ..fuzzy import AdaptiveApproximators
-from ..fuzzy.kernels import basis_tables, flat, resolve_backend
+from ..fuzzy.kernels import basis_tables, flat, per_simulation, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import FuzzyPartition, NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
 from .base import Controller, compiled_law_applies
@@ -299,6 +299,8 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
             np.array([self._p1, self._v1, self._p2, self._v2], dtype=np.int64), hierarchical_constants(self),
             *(tables[key] for key in ("kind", "center", "gain", "low", "high", "sizes")),
             self._row_weights, approximators.radius, approximators.floor)
+        #: Dimensions of each constant for one run (None: structure, the same in every batch).
+        self._kernel_ndims = (None, 1, None, 2, 2, 1, 1, None, 1, 1, 1)
         self._scratch = (np.zeros(tables["kind"].shape), np.zeros(basis.n_rules))
 
     @classmethod
@@ -316,6 +318,9 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
             self, HierarchicalFuzzySMC, ("estimates", "adapt", "extra_signals", "_saturate"),
             [(s, type(s) if type(s) in (LinearSurface, TerminalSurface) else None, surface_methods)
              for s in (self.surface1, self.surface2)])
+        if self._compiled:
+            self._kernel_args = per_simulation(self._kernel_constants, self._kernel_ndims,
+                                               int(np.prod(batch_shape, dtype=int)))
         self.w_hat = np.broadcast_to(self.w_initial, tuple(batch_shape)).astype(float).copy()[()]
 
     def compute(self, t, x, reference):
@@ -334,7 +339,7 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
         u, signals = np.empty(theta.shape[0]), np.empty((theta.shape[0], N_HIERARCHICAL_SIGNALS))
         r, r_dot, r_ddot = reference
         hierarchical_fuzzy_step(flat(x).reshape(-1, x.shape[-1]), flat(r), flat(r_dot), flat(r_ddot),
-                                *self._kernel_constants, theta, w_hat, norms, u, signals, *self._scratch)
+                                *self._kernel_args, theta, w_hat, norms, u, signals, *self._scratch)
         self.w_hat = w_hat.reshape(batch)[()]
         approximators.norms = norms.reshape(batch + (approximators.n_functions,))
         self.signals = signals.reshape(batch + (N_HIERARCHICAL_SIGNALS,))

@@ -117,24 +117,28 @@ def hierarchical_fuzzy_step(x, r, r_dot, r_ddot, index, law, kind, center, gain,
     (``norms`` holds the norms of ``theta`` before the step on entry, after it on exit);
     ``u`` ``(B,)`` and ``signals`` ``(B, 18)`` are written; ``mu`` ``(n_inputs, max_sets)``
     and ``xi`` ``(n_rules,)`` are scratch. The basis tables come from
-    :func:`fuzzy_sm.fuzzy.kernels.basis_tables`.
+    :func:`fuzzy_sm.fuzzy.kernels.basis_tables`. The numbers a sweep may vary carry the
+    batch axis (:func:`fuzzy_sm.fuzzy.kernels.per_simulation`): ``law`` ``(B, N_LAW)``,
+    ``center, gain`` ``(B, n_inputs, max_sets)``, ``low, high`` ``(B, n_inputs)``,
+    ``row_weights, radius, floor`` ``(B, 6)``; ``index``, ``kind`` and ``sizes`` are shared.
     """
     est = np.empty(6)
     steps = np.empty(6)
     factors = np.empty(6)
-    dt = law[DT]
     for b in range(x.shape[0]):
-        normalised_memberships(x[b], kind, center, gain, low, high, sizes, mu)
+        lb = law[b]
+        normalised_memberships(x[b], kind, center[b], gain[b], low[b], high[b], sizes, mu)
         kronecker(mu, sizes, xi)
         estimates(theta[b], xi, est)
         signal = signals[b]
-        ub, S, phi1, phi2 = _hierarchical_law(x[b], r, r_dot, r_ddot, index, law, est, w_hat[b], signal)
+        ub, S, phi1, phi2 = _hierarchical_law(x[b], r, r_dot, r_ddot, index, lb, est, w_hat[b], signal)
         u[b] = ub
         for j in range(6):  # recorded at time t, before the adaptive step
             signal[6 + j] = est[j]
             signal[12 + j] = norms[b, j]
         abs_S = abs(S)
-        if law[TERMINAL] != 0.0:  # the estimation errors enter S_dot weighted by phi_r
+        dt = lb[DT]
+        if lb[TERMINAL] != 0.0:  # the estimation errors enter S_dot weighted by phi_r
             g1, g2 = S * phi1, S * phi2
             factors[0], factors[1], factors[2], factors[3] = g1, g2, g1 * ub, g2 * ub
             factors[4], factors[5] = abs_S * phi1, abs_S * phi2
@@ -142,8 +146,8 @@ def hierarchical_fuzzy_step(x, r, r_dot, r_ddot, index, law, kind, center, gain,
             Su = S * ub
             factors[0], factors[1], factors[2], factors[3], factors[4], factors[5] = S, S, Su, Su, abs_S, abs_S
         for j in range(6):
-            steps[j] = dt * (row_weights[j] * factors[j])
-        update_approximators(theta[b], steps, xi, radius, floor, norms[b])
+            steps[j] = dt * (row_weights[b, j] * factors[j])
+        update_approximators(theta[b], steps, xi, radius[b], floor[b], norms[b])
         w = w_hat[b]
-        leak = law[W_LEAK] if abs(w) >= law[W_BOUND] else 0.0
-        w_hat[b] = w + dt * (law[GAMMA_W] - leak * w) * abs_S
+        leak = lb[W_LEAK] if abs(w) >= lb[W_BOUND] else 0.0
+        w_hat[b] = w + dt * (lb[GAMMA_W] - leak * w) * abs_S

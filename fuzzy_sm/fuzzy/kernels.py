@@ -61,6 +61,28 @@ def flat(a) -> np.ndarray:
         np.ascontiguousarray(a, dtype=float))
 
 
+def per_simulation(constants, shared_ndims, n: int) -> tuple:
+    """Kernel constants with a leading axis of ``n`` simulations, ``(n, ...)``, contiguous.
+
+    ``shared_ndims[i]`` is the number of dimensions constant ``i`` has for one run
+    (``None``: structure, passed as it is). A sweep's batch merges its runs' controllers,
+    so a constant that differs between runs already carries the batch axis; one that is
+    shared is repeated along it. The kernels read row ``b`` for simulation ``b``.
+    """
+    out = []
+    for constant, ndim in zip(constants, shared_ndims):
+        if ndim is None:
+            out.append(constant)
+            continue
+        constant = np.asarray(constant, dtype=float)
+        if constant.ndim == ndim:
+            constant = np.broadcast_to(constant, (n,) + constant.shape)
+        elif constant.shape[0] != n:
+            raise ValueError(f"a controller constant of shape {constant.shape} does not fit a batch of {n}")
+        out.append(np.ascontiguousarray(constant))
+    return tuple(out)
+
+
 def njit(function=None, *, reassociate: bool = False):
     """``numba.njit`` with this project's options: cached on disk, no GIL, numpy's division semantics.
 
