@@ -235,3 +235,30 @@ def test_an_overridden_hook_runs_the_numpy_reference(monkeypatch):
     subclass.__class__ = Subclass
     subclass.reset()
     assert subclass.backend == "numba" and not subclass._compiled
+
+
+@pytest.mark.parametrize("name, changes", [
+    ("cartpole_hfsmc", [{"k": 10}, {"k": 14}]),
+    ("arm_afsmc", [{"c1": 40}, {"c1": 30}]),
+    ("arm_vsc_noiseless", [{"K1": 30}, {"K1": 20}]),
+    ("arm_fbsa_vsc", [{"gamma": 20}, {"gamma": 5}]),
+    ("dip_smc", [{"K": 20}, {"K": 35}]),
+    ("dip_tet2fnn", [{"compensator": {"rate": 1.0}}, {"compensator": {"rate": 3.0}}]),
+])
+def test_a_sweep_batch_that_varies_a_controller_number_gives_each_member_its_bits_alone(name, changes, monkeypatch):
+    from fuzzy_sm.engine.batch import stack
+
+    monkeypatch.setenv("FUZZY_SM_BACKEND", "numba")
+    members = [build(scenario(name, 1.0, disturbances=False, **change)).controller for change in changes]
+    merged = stack(members, "controller")
+    merged.reset((len(members),))
+    assert merged._compiled
+    rng = np.random.default_rng(11)
+    states = rng.normal(0.0, 0.5, (20, len(members), merged.plant.n_states))
+    r = ReferenceSample(*np.zeros((3, len(merged.plant.output_names))))
+    with np.errstate(all="ignore"):
+        batched = [merged.compute(0.0, x, r) for x in states]
+        for i, member in enumerate(members):
+            member.reset()
+            for k, x in enumerate(states):
+                np.testing.assert_array_equal(member.compute(0.0, x[i], r), batched[k][i])

@@ -28,6 +28,7 @@ def afsmc_step(x, r, r_dot, r_ddot, outputs, rates, c1, c2, phi, alpha1, alpha2,
     Shapes: ``x`` ``(B, n_states)``; ``r, r_dot`` and the gains ``(n,)``; ``integral``,
     ``E`` ``(B, n)`` and ``theta`` ``(B, n, 2)`` advance in place; ``tau`` ``(B, n)`` and
     ``signals`` ``(B, 7 n)`` (``s, e, e_dot, theta, E``) are written; ``mu`` ``(1, 2)`` is scratch.
+    The gains, ``dt``, ``center, gain, low, high`` carry the batch axis (one row per simulation).
     """
     n = outputs.shape[0]
     z = np.empty(1)
@@ -35,18 +36,18 @@ def afsmc_step(x, r, r_dot, r_ddot, outputs, rates, c1, c2, phi, alpha1, alpha2,
         for i in range(n):
             e = x[b, outputs[i]] - r[i]
             e_dot = x[b, rates[i]] - r_dot[i]
-            s = e_dot + c1[i] * e + c2[i] * integral[b, i]
+            s = e_dot + c1[b, i] * e + c2[b, i] * integral[b, i]
             z[0] = s
-            normalised_memberships(z, kind, center, gain, low, high, sizes, mu)
-            tau[b, i] = theta[b, i, 0] * mu[0, 0] + theta[b, i, 1] * mu[0, 1] + E[b, i] * clipped(s / phi[i])
+            normalised_memberships(z, kind, center[b], gain[b], low[b], high[b], sizes, mu)
+            tau[b, i] = theta[b, i, 0] * mu[0, 0] + theta[b, i, 1] * mu[0, 1] + E[b, i] * clipped(s / phi[b, i])
             signals[b, i], signals[b, n + i], signals[b, 2 * n + i] = s, e, e_dot
             signals[b, 3 * n + 2 * i], signals[b, 3 * n + 2 * i + 1] = theta[b, i, 0], theta[b, i, 1]
             signals[b, 5 * n + i] = E[b, i]
-            step = dt * (alpha1[i] * s)
+            step = dt[b] * (alpha1[b, i] * s)
             theta[b, i, 0] = theta[b, i, 0] - step * mu[0, 0]
             theta[b, i, 1] = theta[b, i, 1] - step * mu[0, 1]
-            E[b, i] = E[b, i] - dt * alpha2[i] * abs(s)
-            integral[b, i] = integral[b, i] + dt * e
+            E[b, i] = E[b, i] - dt[b] * alpha2[b, i] * abs(s)
+            integral[b, i] = integral[b, i] + dt[b] * e
 
 
 @njit
@@ -65,7 +66,7 @@ def vsc_step(x, r, r_dot, r_ddot, outputs, rates, slope, phi, K1, K2, K3, gear, 
 
     ``mass`` ``(B, n, n)`` and ``bias`` ``(B, n)`` are the nominal model at ``x``;
     ``integral`` ``(B, n)`` advances in place; ``torque`` ``(B, n)`` and ``signals``
-    ``(B, 3 n)`` (``S, e, int S``) are written.
+    ``(B, 3 n)`` (``S, e, int S``) are written. The gains, ``gear`` and ``dt`` carry the batch axis.
     """
     n = outputs.shape[0]
     demand = np.empty(n)
@@ -74,16 +75,16 @@ def vsc_step(x, r, r_dot, r_ddot, outputs, rates, slope, phi, K1, K2, K3, gear, 
         for i in range(n):
             e = x[b, outputs[i]] - r[i]
             e_dot = x[b, rates[i]] - r_dot[i]
-            surface[i] = e_dot + slope[i] * e
-            demand[i] = r_ddot[i] - slope[i] * e_dot
+            surface[i] = e_dot + slope[b, i] * e
+            demand[i] = r_ddot[i] - slope[b, i] * e_dot
             signals[b, n + i] = e
         for i in range(n):
             S = surface[i]
-            Q = (_model_torque(mass[b], demand, bias[b], i) - K1[i] * clipped(S / phi[i]) - K2[i] * S
-                 - K3[i] * integral[b, i])
-            torque[b, i] = Q / gear[i]
+            Q = (_model_torque(mass[b], demand, bias[b], i) - K1[b, i] * clipped(S / phi[b, i]) - K2[b, i] * S
+                 - K3[b, i] * integral[b, i])
+            torque[b, i] = Q / gear[b, i]
             signals[b, i], signals[b, 2 * n + i] = S, integral[b, i]
-            integral[b, i] = integral[b, i] + dt * S
+            integral[b, i] = integral[b, i] + dt[b] * S
 
 
 @njit
@@ -108,7 +109,8 @@ def fbsa_vsc_step(x, r, r_dot, r_ddot, outputs, rates, slope, phi, K1, k2, gamma
 
     ``theta`` ``(B, n, n_sets)`` advances in place; ``torque`` ``(B, n)`` and ``signals``
     ``(B, 5 n)`` (``S, e, alpha, tau_fz, ||theta||``) are written; ``mu`` ``(1, n_sets)``
-    is scratch; ``table_z, table_y`` tabulate the Mamdani saturation.
+    is scratch; ``table_z, table_y`` tabulate the Mamdani saturation. The gains, ``gear``, ``dt``
+    and ``center, gain, low, high`` carry the batch axis.
     """
     n, n_sets = outputs.shape[0], theta.shape[2]
     demand = np.empty(n)
@@ -117,21 +119,21 @@ def fbsa_vsc_step(x, r, r_dot, r_ddot, outputs, rates, slope, phi, K1, k2, gamma
         for i in range(n):
             e = x[b, outputs[i]] - r[i]
             e_dot = x[b, rates[i]] - r_dot[i]
-            S = e_dot + slope[i] * e
-            demand[i] = r_ddot[i] - slope[i] * e_dot - k2[i] * S - e
+            S = e_dot + slope[b, i] * e
+            demand[i] = r_ddot[i] - slope[b, i] * e_dot - k2[b, i] * S - e
             signals[b, i], signals[b, n + i] = S, e
         for i in range(n):
             S = signals[b, i]
-            sigma[0] = S / phi[i]
-            normalised_memberships(sigma, kind, center, gain, low, high, sizes, mu)
+            sigma[0] = S / phi[b, i]
+            normalised_memberships(sigma, kind, center[b], gain[b], low[b], high[b], sizes, mu)
             tau_fz, squares = 0.0, 0.0
             for k in range(n_sets):
                 tau_fz += theta[b, i, k] * mu[0, k]
                 squares += theta[b, i, k] * theta[b, i, k]
             alpha = interpolate(sigma[0], table_z, table_y)
-            Q = _model_torque(mass[b], demand, bias[b], i) + tau_fz - K1[i] * alpha
-            torque[b, i] = Q / gear[i]
+            Q = _model_torque(mass[b], demand, bias[b], i) + tau_fz - K1[b, i] * alpha
+            torque[b, i] = Q / gear[b, i]
             signals[b, 2 * n + i], signals[b, 3 * n + i], signals[b, 4 * n + i] = alpha, tau_fz, math.sqrt(squares)
-            step = dt * (gamma[i] * S)
+            step = dt[b] * (gamma[b, i] * S)
             for k in range(n_sets):
                 theta[b, i, k] = theta[b, i, k] - step * mu[0, k]

@@ -34,7 +34,7 @@ import numpy as np
 from pydantic import Field
 
 from ..fuzzy import FuzzyBasis, Gaussian
-from ..fuzzy.kernels import basis_tables, flat, resolve_backend
+from ..fuzzy.kernels import basis_tables, flat, per_simulation, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import Number, PositiveNumber, Strict, per_subsystem
 from .arm_kernels import afsmc_step
@@ -159,9 +159,8 @@ class AFSMC(_IntegralSurface):
         self.signal_names = self.signal_names + tuple(
             f"theta{i + 1}_{k + 1}" for i in range(n) for k in range(2)) + tuple(f"E_hat{i + 1}" for i in range(n))
         tables = basis_tables(self.basis)
-        self._kernel_constants = (self._outputs.astype(np.int64), self._rates.astype(np.int64),
-                                  *(np.asarray(c, dtype=float) for c in (self.c1, self.c2, self.phi, self.alpha1,
-                                                                         self.alpha2)), self.dt,
+        self._kernel_constants = (self._outputs.astype(np.int64), self._rates.astype(np.int64), self.c1, self.c2,
+                                  self.phi, self.alpha1, self.alpha2, self.dt,
                                   *(tables[key] for key in ("kind", "center", "gain", "low", "high", "sizes")))
 
     @classmethod
@@ -172,6 +171,9 @@ class AFSMC(_IntegralSurface):
     def reset(self, batch_shape=()):
         super().reset(batch_shape)
         self._compiled = compiled_law_applies(self, AFSMC, ("surface", "errors"))
+        if self._compiled:  # one row of constants per simulation (a sweep's batch may vary them)
+            ndims = (None, None, 1, 1, 1, 1, 1, 0, None, 2, 2, 1, 1, None)
+            self._kernel_args = per_simulation(self._kernel_constants, ndims, int(np.prod(batch_shape, dtype=int)))
         shape = tuple(batch_shape) + (self.n, 2)
         self.theta = np.broadcast_to(self.theta0[:, None], shape).copy()
         self.E = np.broadcast_to(self.E0, tuple(batch_shape) + (self.n,)).copy()
@@ -195,7 +197,7 @@ class AFSMC(_IntegralSurface):
         tau, signals = np.empty(x.shape[:-1] + (n,)), np.empty(x.shape[:-1] + (len(self.signal_names),))
         r, r_dot, r_ddot = reference
         afsmc_step(flat(x).reshape(-1, x.shape[-1]), flat(r), flat(r_dot), flat(r_ddot),
-                   *self._kernel_constants, self.integral.reshape(-1, n), self.theta.reshape(-1, n, 2),
+                   *self._kernel_args, self.integral.reshape(-1, n), self.theta.reshape(-1, n, 2),
                    self.E.reshape(-1, n), tau.reshape(-1, n), signals.reshape(-1, signals.shape[-1]),
                    np.zeros((1, 2)))
         self.signals = signals

@@ -33,7 +33,7 @@ import numpy as np
 from pydantic import Field
 
 from .._arrays import stack_last, unstack
-from ..fuzzy.kernels import flat, resolve_backend
+from ..fuzzy.kernels import flat, per_simulation, resolve_backend
 from ..fuzzy.type2 import GROUPS, TET2FNN, preset
 from ..fuzzy.type2_kernels import SET_GROUPS
 from ..registry import CONTROLLERS
@@ -161,6 +161,9 @@ class DecoupledSMC(_DecoupledBase):
     def reset(self, batch_shape=()):
         self._compiled = compiled_law_applies(self, DecoupledSMC, ("_guard",),
                                               [(self.surface, DecoupledSurface, ("__call__",))])
+        if self._compiled:  # one row of constants per simulation (a sweep's batch may vary them)
+            self._kernel_args = per_simulation((self._surface_constants, self.K, self.phi), (1, 0, 0),
+                                               int(np.prod(batch_shape, dtype=int)))
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
@@ -169,7 +172,8 @@ class DecoupledSMC(_DecoupledBase):
             batch = x.shape[:-1]
             f, b = self.plant.control_affine(x)  # the model's f, b (numpy); the law compiled
             u, signals = np.empty(batch), np.empty(batch + (len(self.signal_names),))
-            decoupled_smc_step(x.reshape(-1, x.shape[-1]), self._surface_constants, self.K, self.phi, _D_FLOOR,
+            K, phi = self._kernel_args[1:]
+            decoupled_smc_step(x.reshape(-1, x.shape[-1]), self._kernel_args[0], K, phi, _D_FLOOR,
                                flat(f).reshape(-1, 3), flat(b).reshape(-1, 3), u.reshape(-1),
                                signals.reshape(-1, signals.shape[-1]))
             self.signals = signals
@@ -233,8 +237,9 @@ class TET2FNNControl(_DecoupledBase):
         self.signal_names = self.signal_names[:4] + ("u_nn", "u_rc", "Xi_hat")
         if not use_nn:
             self.title = "robust compensator only (paper 003's ablation)"
-        self._kernel_constants = (surface_constants(self.surface), bool(use_nn), self.scales.astype(float),
-                                  np.array([self.rates[g] for g in GROUPS]), self.sign, bool(clamp))
+        self._kernel_constants = (surface_constants(self.surface), bool(use_nn), self.scales,
+                                  np.array([self.rates[g] for g in GROUPS]), self.sign, bool(clamp), self.dt,
+                                  self.zeta, self.eps)
 
     @classmethod
     def from_config(cls, config, plant, control_period):
@@ -245,6 +250,9 @@ class TET2FNNControl(_DecoupledBase):
         self._compiled = compiled_law_applies(self, TET2FNNControl, (), [
             (self.surface, DecoupledSurface, ("__call__",)),
             (self.net, TET2FNN, ("forward", "learn", "gradients", "apply_bounds"))])
+        if self._compiled:  # one row of constants per simulation (a sweep's batch may vary them)
+            self._kernel_args = per_simulation(self._kernel_constants, (1, None, 1, 1, 0, None, 0, 0, 0),
+                                               int(np.prod(batch_shape, dtype=int)))
         self.net.reset(batch_shape)
         self.xi = np.broadcast_to(self.xi0, tuple(batch_shape)).astype(float).copy()[()]
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
@@ -277,8 +285,8 @@ class TET2FNNControl(_DecoupledBase):
         batch = x.shape[:-1]
         xi = np.array(self.xi, dtype=float).reshape(-1)
         u, signals = np.empty(xi.shape[0]), np.empty((xi.shape[0], len(self.signal_names)))
-        tet2fnn_control_step(x.reshape(-1, x.shape[-1]), *self._kernel_constants, self.dt, float(self.zeta),
-                             float(self.eps), self._sets.reshape((-1,) + self._sets.shape[-3:]),
+        tet2fnn_control_step(x.reshape(-1, x.shape[-1]), *self._kernel_args,
+                             self._sets.reshape((-1,) + self._sets.shape[-3:]),
                              self._weights.reshape((-1,) + self._weights.shape[-3:]), xi, u, signals)
         self.xi = xi.reshape(batch)[()]
         self.signals = signals.reshape(batch + (len(self.signal_names),))

@@ -54,26 +54,27 @@ def tet2fnn_control_step(x, surface, use_nn, scales, rates, sign, clamp, dt, zet
 
     Shapes: ``x`` ``(B, 6)``; ``sets`` ``(B, 7, 3, n_q)``, ``weights`` ``(B, 2, n_q, 1)``
     and ``xi`` ``(B,)`` advance in place; ``u`` ``(B,)`` and ``signals`` ``(B, 7)``
-    (``s1, s2, s_c, lambda, u_nn, u_rc, Xi``) are written.
+    (``s1, s2, s_c, lambda, u_nn, u_rc, Xi``) are written. ``surface``, ``scales``, ``rates``,
+    ``sign``, ``dt``, ``zeta`` and ``eps`` carry the batch axis (one row per simulation).
     """
     A, out = np.empty(3), np.empty(1)
     for b in range(x.shape[0]):
-        s1, s2, sc, lam, _, _ = decoupled_surface(x[b], surface)
-        if eps == 0.0:
+        s1, s2, sc, lam, _, _ = decoupled_surface(x[b], surface[b])
+        if eps[b] == 0.0:
             switching = 1.0 if s1 > 0.0 else (-1.0 if s1 < 0.0 else s1)  # np.sign (0 and NaN stay)
         else:
-            switching = clipped(s1 / eps)
-        u_rc = -sign * xi[b] * switching
+            switching = clipped(s1 / eps[b])
+        u_rc = -sign[b] * xi[b] * switching
         u_nn = 0.0 * s1
         if use_nn:
-            A[0], A[1], A[2] = s1 / scales[0], s2 / scales[1], sc / scales[2]
+            A[0], A[1], A[2] = s1 / scales[b, 0], s2 / scales[b, 1], sc / scales[b, 2]
             for p in range(3):
                 A[p] = clipped(A[p])
-            tet2fnn_learn_step(A, s1 * sign, sets[b], weights[b], rates, clamp, out)
+            tet2fnn_learn_step(A, s1 * sign[b], sets[b], weights[b], rates[b], clamp, out)
             u_nn = out[0]
         signal = signals[b]
         signal[0], signal[1], signal[2], signal[3], signal[4], signal[5], signal[6] = s1, s2, sc, lam, u_nn, u_rc, xi[b]
-        xi[b] = xi[b] + dt * zeta * abs(s1)
+        xi[b] = xi[b] + dt[b] * zeta[b] * abs(s1)
         u[b] = u_nn + u_rc
 
 
@@ -83,18 +84,18 @@ def decoupled_smc_step(x, surface, K, phi, floor, f, g, u, signals):
 
     ``f``, ``g`` ``(B, 3)`` are the model's ``f, b`` at ``x`` (from the analytic plant);
     ``u`` ``(B,)`` and ``signals`` ``(B, 5)`` (``s1, s2, s_c, lambda, D``) are written;
-    ``|D|`` is kept at least ``floor``.
+    ``|D|`` is kept at least ``floor``; ``surface`` ``(B, 10)``, ``K`` and ``phi`` ``(B,)`` carry the batch axis.
     """
     for b in range(x.shape[0]):
         xb = x[b]
-        s1, s2, sc, lam, G2, Gc = decoupled_surface(xb, surface)
-        c1 = surface[C1]
+        k = surface[b]
+        s1, s2, sc, lam, G2, Gc = decoupled_surface(xb, k)
+        c1 = k[C1]
         D = g[b, 0] - c1 * (G2 * g[b, 1] + Gc * g[b, 2])
         if abs(D) < floor:
             D = -floor if D < 0.0 else floor
-        numerator = (-c1 * xb[1] - f[b, 0] + c1 * (G2 * (surface[C2] * xb[3] + f[b, 1])
-                                                   + Gc * (surface[CC] * xb[5] + f[b, 2]))
-                     - K * clipped(s1 / phi))
+        numerator = (-c1 * xb[1] - f[b, 0] + c1 * (G2 * (k[C2] * xb[3] + f[b, 1]) + Gc * (k[CC] * xb[5] + f[b, 2]))
+                     - K[b] * clipped(s1 / phi[b]))
         signal = signals[b]
         signal[0], signal[1], signal[2], signal[3], signal[4] = s1, s2, sc, lam, D
         u[b] = numerator / D

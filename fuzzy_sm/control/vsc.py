@@ -30,7 +30,7 @@ from pydantic import Field
 
 from .._arrays import matvec
 from ..fuzzy import FuzzyBasis, Triangular, seven_set_saturation
-from ..fuzzy.kernels import basis_tables, flat, resolve_backend
+from ..fuzzy.kernels import basis_tables, flat, per_simulation, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import NonNegativeNumber, Number, Strict, per_subsystem
 from .arm_kernels import fbsa_vsc_step, vsc_step
@@ -63,18 +63,24 @@ class _ModelBasedJointControl(TracksOutputs, Controller):
         gear = getattr(self.plant, "gear", 1.0)
         return Q / gear
 
-    def _run_kernel(self, kernel, x, reference, constants, state):
+    def _kernel_arguments(self, batch_shape, gains, tail=(), tail_ndims=()):
+        """The constants of the kernel, one row per simulation (a sweep's batch may vary them)."""
+        gear = np.asarray(getattr(self.plant, "gear", 1.0), dtype=float)
+        gear = gear if gear.ndim > 1 else np.broadcast_to(gear, (self.n,))
+        head = (self._outputs.astype(np.int64), self._rates.astype(np.int64), *gains, gear, self.dt)
+        ndims = (None, None) + (1,) * (len(gains) + 1) + (0,)
+        n = int(np.prod(batch_shape, dtype=int))
+        self._kernel_head = per_simulation(head, ndims, n)
+        self._kernel_tail = per_simulation(tail, tail_ndims, n)
+
+    def _run_kernel(self, kernel, x, reference, state):
         """One compiled step for the batch: the nominal model from the plant (numpy), the law in ``kernel``."""
         batch, n = x.shape[:-1], self.n
-        if getattr(self, "_kernel_head", None) is None:  # the indices, gains and gear, as the kernels take them
-            gear = np.broadcast_to(np.asarray(getattr(self.plant, "gear", 1.0), dtype=float), (n,)).copy()
-            self._kernel_head = (self._outputs.astype(np.int64), self._rates.astype(np.int64),
-                                 *(np.asarray(c, dtype=float) for c in constants), gear, self.dt)
         mass, bias = self.model(x)
         torque, signals = np.empty(batch + (n,)), np.empty(batch + (len(self.signal_names),))
         r, r_dot, r_ddot = reference
         kernel(flat(x).reshape(-1, x.shape[-1]), flat(r), flat(r_dot), flat(r_ddot), *self._kernel_head,
-               flat(mass).reshape(-1, n, n), flat(bias).reshape(-1, n), *state,
+               flat(mass).reshape(-1, n, n), flat(bias).reshape(-1, n), *self._kernel_tail, *state,
                torque.reshape(-1, n), signals.reshape(-1, signals.shape[-1]))
         self.signals = signals
         return torque
@@ -108,6 +114,8 @@ class VSC(_ModelBasedJointControl):
 
     def reset(self, batch_shape=()):
         self._compiled = compiled_law_applies(self, VSC, ("errors", "torque"))
+        if self._compiled:
+            self._kernel_arguments(batch_shape, (self.slope, self.phi, self.K1, self.K2, self.K3))
         self.integral = np.zeros(tuple(batch_shape) + (self.n,))
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
@@ -115,7 +123,6 @@ class VSC(_ModelBasedJointControl):
         if self._compiled:
             self.integral = flat(self.integral)
             return self._run_kernel(vsc_step, np.asarray(x, dtype=float), reference,
-                                    (self.slope, self.phi, self.K1, self.K2, self.K3),
                                     (self.integral.reshape(-1, self.n),))
         e, e_dot = self.errors(x, reference)
         S = e_dot + self.slope * e
@@ -171,19 +178,19 @@ class FBSAVSC(_ModelBasedJointControl):
 
     def reset(self, batch_shape=()):
         self._compiled = compiled_law_applies(self, FBSAVSC, ("errors", "torque"))
+        if self._compiled:
+            tables = self._zeta_tables
+            self._kernel_arguments(batch_shape, (self.slope, self.phi, self.K1, self.k2, self.gamma),
+                                   (*(tables[key] for key in ("kind", "center", "gain", "low", "high", "sizes")),
+                                    self.alpha.z, self.alpha.y), (None, 2, 2, 1, 1, None, None, None))
         self.theta = np.zeros(tuple(batch_shape) + (self.n, 7))
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
         if self._compiled:
             self.theta = flat(self.theta)
-            tables = self._zeta_tables
-            return self._run_kernel(
-                fbsa_vsc_step, np.asarray(x, dtype=float), reference,
-                (self.slope, self.phi, self.K1, self.k2, self.gamma),
-                (*(tables[key] for key in ("kind", "center", "gain", "low", "high", "sizes")),
-                 self.alpha.z, self.alpha.y, self.theta.reshape(-1, self.n, 7), np.zeros((1, 7))),
-            )
+            return self._run_kernel(fbsa_vsc_step, np.asarray(x, dtype=float), reference,
+                                    (self.theta.reshape(-1, self.n, 7), np.zeros((1, 7))))
         e, e_dot = self.errors(x, reference)
         S = e_dot + self.slope * e
         sigma = S / self.phi
