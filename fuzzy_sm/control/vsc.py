@@ -30,9 +30,11 @@ from pydantic import Field
 
 from .._arrays import matvec
 from ..fuzzy import FuzzyBasis, Triangular, seven_set_saturation
+from ..fuzzy.kernels import basis_tables, flat, per_simulation, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import NonNegativeNumber, Number, Strict, per_subsystem
-from .base import Controller, TracksOutputs, saturate
+from .arm_kernels import fbsa_vsc_step, vsc_step
+from .base import Controller, TracksOutputs, compiled_law_applies, saturate
 
 PerJoint = Number | list[Number]
 
@@ -40,8 +42,10 @@ PerJoint = Number | list[Number]
 class _ModelBasedJointControl(TracksOutputs, Controller):
     """``S = e_dot + lambda e`` and the nominal model ``D_hat``, ``h_hat``."""
 
-    def __init__(self, plant, control_period, slope, boundary_layer, K1):
+    def __init__(self, plant, control_period, slope, boundary_layer, K1, backend=None):
         super().__init__(plant, control_period)
+        #: ``numba`` (the compiled law of :mod:`.arm_kernels`) or ``numpy`` (the reference, the classes' code).
+        self.backend = resolve_backend(backend)
         n = len(plant.output_names)
         if plant.n_inputs != n or plant.n_states != 2 * n:
             raise ValueError(f"{type(self).__name__} needs a fully actuated plant (one input per joint)")
@@ -66,6 +70,28 @@ class _ModelBasedJointControl(TracksOutputs, Controller):
             return to_inputs(x, Q)
         gear = getattr(self.plant, "gear", 1.0)
         return Q / gear
+
+    def _kernel_arguments(self, batch_shape, gains, tail=(), tail_ndims=()):
+        """The constants of the kernel, one row per simulation (a sweep's batch may vary them)."""
+        gear = np.asarray(getattr(self.plant, "gear", 1.0), dtype=float)
+        gear = gear if gear.ndim > 1 else np.broadcast_to(gear, (self.n,))
+        head = (self._outputs.astype(np.int64), self._rates.astype(np.int64), *gains, gear, self.dt)
+        ndims = (None, None) + (1,) * (len(gains) + 1) + (0,)
+        n = int(np.prod(batch_shape, dtype=int))
+        self._kernel_head = per_simulation(head, ndims, n)
+        self._kernel_tail = per_simulation(tail, tail_ndims, n)
+
+    def _run_kernel(self, kernel, x, reference, state):
+        """One compiled step for the batch: the nominal model from the plant (numpy), the law in ``kernel``."""
+        batch, n = x.shape[:-1], self.n
+        mass, bias = self.model(x)
+        torque, signals = np.empty(batch + (n,)), np.empty(batch + (len(self.signal_names),))
+        r, r_dot, r_ddot = reference
+        kernel(flat(x).reshape(-1, x.shape[-1]), flat(r), flat(r_dot), flat(r_ddot), *self._kernel_head,
+               flat(mass).reshape(-1, n, n), flat(bias).reshape(-1, n), *self._kernel_tail, *state,
+               torque.reshape(-1, n), signals.reshape(-1, signals.shape[-1]))
+        self.signals = signals
+        return torque
 
 
 class VSC(_ModelBasedJointControl):
@@ -95,10 +121,17 @@ class VSC(_ModelBasedJointControl):
         return cls(plant, control_period, config.slope, config.boundary_layer, config.K1, config.K2, config.K3)
 
     def reset(self, batch_shape=()):
+        self._compiled = compiled_law_applies(self, VSC, ("errors", "torque"))
+        if self._compiled:
+            self._kernel_arguments(batch_shape, (self.slope, self.phi, self.K1, self.K2, self.K3))
         self.integral = np.zeros(tuple(batch_shape) + (self.n,))
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
+        if self._compiled:
+            self.integral = flat(self.integral)
+            return self._run_kernel(vsc_step, np.asarray(x, dtype=float), reference,
+                                    (self.integral.reshape(-1, self.n),))
         e, e_dot = self.errors(x, reference)
         S = e_dot + self.slope * e
         mass, bias = self.model(x)
@@ -141,6 +174,7 @@ class FBSAVSC(_ModelBasedJointControl):
         self.alpha = seven_set_saturation().tabulate(-1.0, 1.0, table_points)
         centres = [k / 3 for k in range(-3, 4)]
         self.zeta = FuzzyBasis([[Triangular(c, 1 / 3) for c in centres]], [(-1.0, 1.0)])
+        self._zeta_tables = basis_tables(self.zeta)
         self.signal_names = (tuple(f"S{i + 1}" for i in range(n)) + tuple(f"e{i + 1}" for i in range(n))
                              + tuple(f"alpha{i + 1}" for i in range(n)) + tuple(f"tau_fz{i + 1}" for i in range(n))
                              + tuple(f"norm_theta{i + 1}" for i in range(n)))
@@ -151,10 +185,20 @@ class FBSAVSC(_ModelBasedJointControl):
                    config.table_points)
 
     def reset(self, batch_shape=()):
+        self._compiled = compiled_law_applies(self, FBSAVSC, ("errors", "torque"))
+        if self._compiled:
+            tables = self._zeta_tables
+            self._kernel_arguments(batch_shape, (self.slope, self.phi, self.K1, self.k2, self.gamma),
+                                   (*(tables[key] for key in ("kind", "center", "gain", "low", "high", "sizes")),
+                                    self.alpha.z, self.alpha.y), (None, 2, 2, 1, 1, None, None, None))
         self.theta = np.zeros(tuple(batch_shape) + (self.n, 7))
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
+        if self._compiled:
+            self.theta = flat(self.theta)
+            return self._run_kernel(fbsa_vsc_step, np.asarray(x, dtype=float), reference,
+                                    (self.theta.reshape(-1, self.n, 7), np.zeros((1, 7))))
         e, e_dot = self.errors(x, reference)
         S = e_dot + self.slope * e
         sigma = S / self.phi
