@@ -73,7 +73,10 @@ class _ModelBasedJointControl(TracksOutputs, Controller):
 
     def _kernel_arguments(self, batch_shape, gains, tail=(), tail_ndims=()):
         """The constants of the kernel, one row per simulation (a sweep's batch may vary them)."""
-        gear = np.asarray(getattr(self.plant, "gear", 1.0), dtype=float)
+        # A plant that maps generalized forces to its inputs itself (the continuum robot's
+        # F_coeff(q)^-1) gets the kernel's Q unscaled, and the mapping after it (see torque()).
+        mapped = getattr(self.plant, "inputs_from_generalized", None) is not None
+        gear = np.asarray(1.0 if mapped else getattr(self.plant, "gear", 1.0), dtype=float)
         gear = gear if gear.ndim > 1 else np.broadcast_to(gear, (self.n,))
         head = (self._outputs.astype(np.int64), self._rates.astype(np.int64), *gains, gear, self.dt)
         ndims = (None, None) + (1,) * (len(gains) + 1) + (0,)
@@ -91,7 +94,8 @@ class _ModelBasedJointControl(TracksOutputs, Controller):
                flat(mass).reshape(-1, n, n), flat(bias).reshape(-1, n), *self._kernel_tail, *state,
                torque.reshape(-1, n), signals.reshape(-1, signals.shape[-1]))
         self.signals = signals
-        return torque
+        to_inputs = getattr(self.plant, "inputs_from_generalized", None)
+        return torque if to_inputs is None else to_inputs(x, torque)
 
 
 class VSC(_ModelBasedJointControl):
