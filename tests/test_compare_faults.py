@@ -37,11 +37,11 @@ def state_of(path, folder) -> str:
     return "unfinished" if stamp is None or stamp.get("status") == "interrupted" else "LOOKS FINISHED"
 
 
-@pytest.mark.parametrize("jobs", [1, 2])
+@pytest.mark.parametrize("jobs", [1, pytest.param(2, marks=pytest.mark.slow)])  # two workers: slow suite
 def test_ctrl_c_keeps_the_finished_runs_and_the_same_command_reuses_them(tmp_path, jobs):
     # a short run that finishes first, then two long ones that Ctrl-C stops
-    paths = [scenario(tmp_path, "cartpole_lqr", 0.5, "short"), scenario(tmp_path, "cartpole_hsmc", 8.0, "long_a"),
-             scenario(tmp_path, "cartpole_lqr", 8.0, "long_b")]
+    paths = [scenario(tmp_path, "cartpole_lqr", 0.5, "short"), scenario(tmp_path, "cartpole_hsmc", 12.0, "long_a"),
+             scenario(tmp_path, "cartpole_lqr", 12.0, "long_b")]  # long enough to outlast a busy machine's signal
     out = tmp_path / "out"
     command = [sys.executable, "-m", "fuzzy_sm", "compare", *map(str, paths), "--out", str(out), "--no-video",
                "--jobs", str(jobs)]

@@ -82,13 +82,16 @@ def controller_files_pending(relative: str) -> bool:
 def resolve(relative: str, reference: str) -> str | None:
     """The docs page (``docs/...md``) a reference in file ``relative`` means, or None if it is none.
 
-    ``docs/x.md`` is itself; in a docs page a relative path is relative to the page; elsewhere a
+    ``docs/x.md`` is itself; in a docs page a relative path is relative to the page (a bare name
+    that is no page there is an output file's name, such as ``comparison.md``); elsewhere a
     bare name is the one citable page of that name (a controller page before it exists).
     """
     if reference.startswith("docs/"):
         return reference
     if relative.startswith("docs/") and relative.endswith(".md"):
         path = posixpath.normpath(posixpath.join(posixpath.dirname(relative), reference))
+        if "/" not in reference and not (ROOT / path).is_file():
+            return None  # a bare file name in prose is an output (comparison.md, summary.md); links are checked below
         return path if path.startswith("docs/") else None
     if posixpath.basename(reference) == "README.md" or reference.startswith("../"):
         return None

@@ -181,7 +181,8 @@ def test_a_streamed_log_gives_the_metrics_of_the_same_log_in_memory(tmp_path):
 
 # --- Ctrl-C ------------------------------------------------------------------------------
 def test_ctrl_c_during_a_run_keeps_the_partial_run_and_exits_130(tmp_path):
-    scenario = variant(tmp_path, simulation={"duration": 30}, outputs={"plot": True})
+    # 300 s: with the compiled laws a 30 s run can end before a busy machine delivers the signal
+    scenario = variant(tmp_path, simulation={"duration": 300}, outputs={"plot": True})
     out = tmp_path / "out"
     process = subprocess.Popen([sys.executable, "-m", "fuzzy_sm", "run", str(scenario), "--out", str(out)],
                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -196,7 +197,7 @@ def test_ctrl_c_during_a_run_keeps_the_partial_run_and_exits_130(tmp_path):
     lines = [line for line in stderr.splitlines() if line.strip()]
     assert process.returncode == 130 and len(lines) == 1 and "interrupted at t =" in lines[0], stderr
     metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["status"] == "interrupted" and 0 < metrics["simulated_time"] < 30
+    assert metrics["status"] == "interrupted" and 0 < metrics["simulated_time"] < 300
     assert json.loads((out / "run.json").read_text())["status"] == "interrupted"
     rows = (out / "trajectory.csv").read_text().splitlines()
     assert len(rows) - 1 == -(-round(metrics["simulated_time"] / 0.001) // 20)  # every 20th sample: 50 Hz

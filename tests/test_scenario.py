@@ -139,9 +139,9 @@ def test_every_bundled_scenario_is_valid():
 
 
 def test_documented_example_in_readme_is_valid(root, tmp_path):
-    # The README's scenario-format example is a complete, valid scenario.
-    text = (root / "README.md").read_text()
-    start = text.index("```yaml\n", text.index("## Scenario format")) + len("```yaml\n")
+    # The scenario-format page's example is a complete, valid scenario.
+    text = (root / "docs" / "scenarios.md").read_text()
+    start = text.index("```yaml\n") + len("```yaml\n")
     example = textwrap.dedent(text[start : text.index("```", start)])
     path = tmp_path / "example.yaml"
     path.write_text(example)

@@ -58,9 +58,9 @@ def test_runs_that_go_unstable_print_nothing_of_mujoco_and_leave_nothing_in_the_
     assert rows[2]["message"].startswith("MuJoCo became unstable at t = 0.0060 s: Nan, Inf or huge value in QACC")
 
 
-@pytest.mark.parametrize("jobs", [1, 2])
+@pytest.mark.parametrize("jobs", [1, pytest.param(2, marks=pytest.mark.slow)])  # two workers: slow suite
 def test_ctrl_c_keeps_the_finished_chunks_and_the_same_command_finishes_the_sweep(tmp_path, jobs):
-    scenario, out = cartpole(tmp_path, 1.5), tmp_path / "out"  # chunks long enough to interrupt on a busy machine
+    scenario, out = cartpole(tmp_path, 3.0), tmp_path / "out"  # chunks long enough to interrupt on a busy machine
     command = sweep_command(scenario, out, "--runs", "12", "--vary", "plant.pole_mass=uniform(0.03,0.2)",
                             "--chunk", "3", "--jobs", jobs)
     process = subprocess.Popen(command, cwd=tmp_path, env=CHILD_ENV, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
