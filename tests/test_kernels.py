@@ -262,3 +262,16 @@ def test_a_sweep_batch_that_varies_a_controller_number_gives_each_member_its_bit
             member.reset()
             for k, x in enumerate(states):
                 np.testing.assert_array_equal(member.compute(0.0, x[i], r), batched[k][i])
+
+
+def test_a_loop_batched_twice_keeps_its_bits():
+    # A batch merges its runs' controllers; the compiled law's work arrays belong to each reset,
+    # so loops that already served one batch serve the next (one of them twice) unchanged.
+    from fuzzy_sm.engine.batch import run_batch
+
+    a, b = (build(scenario("cartpole_hfsmc", 0.05, k=k)).loop for k in (10.0, 12.0))
+    alone = [a.run(), b.run()]
+    run_batch([a, b], nthread=1)
+    again = run_batch([a, a, b], nthread=1)
+    for member, reference in zip(again, [alone[0], alone[0], alone[1]]):
+        assert np.array_equal(member.log.u, reference.log.u) and np.array_equal(member.log.x, reference.log.x)

@@ -301,7 +301,9 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
             self._row_weights, approximators.radius, approximators.floor)
         #: Dimensions of each constant for one run (None: structure, the same in every batch).
         self._kernel_ndims = (None, 1, None, 2, 2, 1, 1, None, 1, 1, 1)
-        self._scratch = (np.zeros(tables["kind"].shape), np.zeros(basis.n_rules))
+        #: Shapes of the kernel's work arrays, allocated by reset(): scratch is a run's state, never
+        #: shared with the controller a batch merged it from (its values would then differ between runs).
+        self._scratch_shapes = (tables["kind"].shape, (basis.n_rules,))
 
     @classmethod
     def from_config(cls, config, plant, control_period):
@@ -321,6 +323,7 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
         if self._compiled:
             self._kernel_args = per_simulation(self._kernel_constants, self._kernel_ndims,
                                                int(np.prod(batch_shape, dtype=int)))
+            self._scratch = tuple(np.zeros(shape) for shape in self._scratch_shapes)
         self.w_hat = np.broadcast_to(self.w_initial, tuple(batch_shape)).astype(float).copy()[()]
 
     def compute(self, t, x, reference):
