@@ -77,6 +77,7 @@ def test_arm_pd_tracks_seed_002_trajectories_under_random_masses(tmp_path):
     assert -7 <= log["load_j2"].min() and log["load_j2"].max() <= 0
 
 
+@pytest.mark.slow  # three whole arm runs; determinism per seed is also held by the API and sweep tests
 def test_arm_pd_is_deterministic_per_seed(tmp_path):
     first = runner.run(arm_variant(tmp_path, 3), tmp_path / "a").result.log
     again = runner.run(arm_variant(tmp_path, 3), tmp_path / "b").result.log

@@ -107,6 +107,7 @@ def test_compare_reuses_finished_runs_and_reruns_changed_ones(tmp_path):
     assert [e[3] for e in events] == [False, False]
 
 
+@pytest.mark.slow  # renders and reads back a tiled video: the slow suite keeps the default one under 3 min
 def test_compare_tiles_a_converging_and_a_diverging_run_on_one_clock(tmp_path):
     import imageio_ffmpeg
     import mediapy
