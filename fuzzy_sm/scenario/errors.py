@@ -17,7 +17,8 @@ class ScenarioError(InputError):
 
 
 def _shown(value, limit: int = 80, quote: bool = True) -> str:
-    """A value as a message shows it: its repr (or the text itself), cut to ``limit`` characters."""
-    text = repr(value) if quote else str(value)
+    """A value as a message shows it: its repr (or the text itself, unless it holds a newline or
+    another unprintable character, which would break the one-line message), cut to ``limit`` characters."""
+    text = repr(value) if quote or not str(value).isprintable() else str(value)
     return text if len(text) <= limit else text[:limit] + f"... ({len(text)} characters)"
 
