@@ -54,6 +54,7 @@ def measure_levels(loaded: LoadedScenario, run: Callable) -> dict[str, float]:
 
 _RMS_CACHE: dict[tuple, float] = {}
 _RMS_ACTIVE: set[Path] = set()
+_LAST_RUN: dict = {}  # {"key": (path, contents, run), "result": RunResult}: see _reference_run
 
 
 def reference_rms(file: Path, spec: RmsOf, where: str, run: Callable | None = None) -> float:
@@ -75,13 +76,10 @@ def reference_rms(file: Path, spec: RmsOf, where: str, run: Callable | None = No
         raise ScenarioError(file, f"{where}.scenario", f"file not found: {_shown(spec.scenario, quote=False)}")
     if path in _RMS_ACTIVE:
         raise ScenarioError(file, f"{where}.scenario", "a scenario cannot take its noise level from itself")
-    key = (path, path.read_bytes(), spec.signal, spec.about)
+    contents = path.read_bytes()
+    key = (path, contents, spec.signal, spec.about)
     if key not in _RMS_CACHE:
-        _RMS_ACTIVE.add(path)
-        try:
-            result = (run or _build_and_run)(load_scenario(path))
-        finally:
-            _RMS_ACTIVE.discard(path)
+        result = _reference_run(path, contents, run)
         if spec.signal not in result.log:
             raise ScenarioError(file, f"{where}.signal", f"{spec.scenario} logs no signal {spec.signal!r}")
         if result.diverged:
@@ -91,6 +89,22 @@ def reference_rms(file: Path, spec: RmsOf, where: str, run: Callable | None = No
             signal = signal - signal[-1]
         _RMS_CACHE[key] = float(np.sqrt(np.mean(np.square(signal))))
     return spec.fraction * _RMS_CACHE[key]
+
+
+def _reference_run(path: Path, contents: bytes, run):
+    """The run of the reference scenario at ``path``; the latest is kept, because a scenario
+    usually takes several levels from the same one (paper 004's six actuator forces): one
+    run serves them all, and only one log is held."""
+    key = (path, contents, run)
+    if _LAST_RUN.get("key") != key:
+        _RMS_ACTIVE.add(path)
+        try:
+            result = (run or _build_and_run)(load_scenario(path))
+        finally:
+            _RMS_ACTIVE.discard(path)
+        _LAST_RUN.clear()
+        _LAST_RUN.update(key=key, result=result)
+    return _LAST_RUN["result"]
 
 
 def _build_and_run(loaded: LoadedScenario):
