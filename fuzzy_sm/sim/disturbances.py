@@ -76,27 +76,29 @@ class AccelerationDisturbance:
 
 
 @dataclass
-class JointTorque:
-    """A generalized force on named joints: dof index -> signal (N m for hinges, N for slides)."""
+class _NamedChannels:
+    """Signals on indexed channels, each logged under its own name."""
 
     channels: dict[int, Signal]
-    names: dict[int, str]  # dof index -> logged name
+    names: dict[int, str]  # channel index -> logged name
     window: Window = field(default_factory=Window)
-    name: str = "torque"
+    name: str = ""
     scale: float = 1.0  # multiplies every channel (a sweepable amplitude)
     needs_kinematics = False
 
 
 @dataclass
-class InputLoad:
+class JointTorque(_NamedChannels):
+    """A generalized force on named joints: dof index -> signal (N m for hinges, N for slides)."""
+
+    name: str = "torque"
+
+
+@dataclass
+class InputLoad(_NamedChannels):
     """A load added to the plant's inputs: input index -> signal (in the inputs' units)."""
 
-    channels: dict[int, Signal]
-    names: dict[int, str]  # input index -> logged name
-    window: Window = field(default_factory=Window)
     name: str = "load"
-    scale: float = 1.0  # multiplies every channel (a sweepable amplitude)
-    needs_kinematics = False
 
 
 @dataclass
