@@ -241,15 +241,8 @@ class DisturbanceSet:
             else:
                 tau[...] = 0.0
             column = self.n_channels
-            for disturbance in self.torques:
-                inside = disturbance.window.contains(step)
-                for dof, signal in disturbance.channels.items():
-                    if inside:
-                        value = disturbance.scale * signal.value(step, t, env)
-                        tau[..., dof] += value
-                        values[..., column] = value
-                        active = True
-                    column += 1
+            active |= _add_channels(self.torques, tau, values, column, step, t, env)
+            column += sum(len(d.channels) for d in self.torques)
             if self._loads(step, t, env, values, column) and not self.wrenched_inputs:
                 tau += self.plant.actuator_force(self._load)
                 active = True
@@ -270,18 +263,25 @@ class DisturbanceSet:
 
     def _loads(self, step: int, t: float, env: dict, values: np.ndarray, column: int) -> bool:
         """Fill ``self._load`` with the input loads of step ``step`` (logged from ``column``); any active?"""
-        load, active = self._load, False
-        load[...] = 0.0
-        for disturbance in self.loads:
-            inside = disturbance.window.contains(step)
-            for index, signal in disturbance.channels.items():
-                if inside:
-                    value = disturbance.scale * signal.value(step, t, env)
-                    load[..., index] += value
-                    values[..., column] = value
-                    active = True
-                column += 1
-        return active
+        self._load[...] = 0.0
+        return _add_channels(self.loads, self._load, values, column, step, t, env)
+
+
+def _add_channels(disturbances, out: np.ndarray, values: np.ndarray, column: int, step: int, t: float,
+                  env: dict) -> bool:
+    """Add the channels of named-channel disturbances (joint torques, input loads) active at
+    ``step`` into ``out[..., index]``, logging each value from ``values[..., column]`` on; any active?"""
+    active = False
+    for disturbance in disturbances:
+        inside = disturbance.window.contains(step)
+        for index, signal in disturbance.channels.items():
+            if inside:
+                value = disturbance.scale * signal.value(step, t, env)
+                out[..., index] += value
+                values[..., column] = value
+                active = True
+            column += 1
+    return active
 
 
 def _signals_of(disturbance) -> list[Signal]:
