@@ -17,14 +17,19 @@ from __future__ import annotations
 import argparse
 import copy
 import os
+import sys
 import timeit
 from pathlib import Path
 
 import numpy as np
 
-from fuzzy_sm.fuzzy.type2 import GROUPS
 from fuzzy_sm.scenario import build, load_scenario
 from fuzzy_sm.sim.references import ReferenceSample
+
+# The agreement check restarts the compiled controller from the reference exactly as the tests do
+# (one copy of that bookkeeping: the tests' own, which also carries the TET2FNN's Xi).
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from test_kernels import synchronise  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -46,21 +51,6 @@ def compute_time(setup, batch: int, number: int) -> float:
         controller.compute(0.0, x, reference)  # compile or load from the cache
         best = min(timeit.repeat(lambda: controller.compute(0.0, x, reference), number=number, repeat=5))
     return best / number / max(batch, 1)
-
-
-def synchronise(compiled, reference) -> None:
-    """Copy the reference's adaptive state into the compiled controller (in place: kernels hold views)."""
-    if hasattr(reference, "approximators"):
-        compiled.approximators.theta[...] = reference.approximators.theta
-        compiled.approximators.norms = reference.approximators.norms.copy()
-        compiled.w_hat = reference.w_hat
-    for name in ("integral", "theta", "E"):
-        if hasattr(reference, name):
-            getattr(compiled, name)[...] = getattr(reference, name)
-    if hasattr(reference, "net"):
-        for name in GROUPS:
-            getattr(compiled.net.p, name)[...] = getattr(reference.net.p, name)
-        compiled.xi = reference.xi
 
 
 def step_agreement(setup, steps: int = 300) -> float:
