@@ -162,6 +162,36 @@ class Plant(ABC):
                       for h in eye_u], axis=-1)
         return A, B
 
+    # --- compiled forms (docs/performance.md, "Compiled closed loop") -----------------
+    # Each returns a CompiledPart (a numba function and its trailing arguments, one
+    # simulation) or None: no compiled form, the engine takes the Python path.
+    def compiled_observe(self):
+        """``observe(qpos (nq,), qvel (nv,), x (n_states,) OUT, *args)``, or ``None``."""
+        return None
+
+    def compiled_mass_matrix(self):
+        """``mass_matrix(qpos (nq,), M (nv, nv) OUT, *args)``, or ``None``."""
+        return None
+
+    def compiled_bias_force(self):
+        """``bias_force(qpos (nq,), qvel (nv,), bias (nv,) OUT, *args)``, or ``None``."""
+        return None
+
+    def compiled_actuator_force(self):
+        """``actuator_force(u (n_inputs,), tau (nv,) OUT, *args)``, or ``None``."""
+        return None
+
+    def compiled_disturbance_to_qacc(self):
+        """``to_qacc(d (n_d,), qacc (nv,) OUT, *args)``, or ``None``."""
+        return None
+
+    def compiled_passive(self):
+        """``passive(qpos (nq,), qvel (nv,), qfrc (nv,) OUT, *args)`` (overwrites), or ``None``.
+
+        ``None`` also when :meth:`passive_force` is ``None`` (the plant applies no passive force).
+        """
+        return None
+
     def refresh(self, model: mujoco.MjModel) -> None:
         """Re-read the parameters after the model changed during a run (time-varying masses)."""
         self.__dict__.update(type(self).from_model(model).__dict__)

@@ -24,6 +24,7 @@ import numpy as np
 
 from .._arrays import stack_last, unstack
 from ..registry import register_plant
+from . import cartpole_kernels as kernels
 from .base import (
     ModelStructureError,
     Parameter,
@@ -32,6 +33,7 @@ from .base import (
     model_name,
     require,
 )
+from .kernel_parts import part, scalars
 
 _SLIDE_AXIS = np.array([1.0, 0.0, 0.0])
 _HINGE_AXIS = np.array([0.0, -1.0, 0.0])
@@ -212,6 +214,28 @@ class CartPole(Plant):
     def disturbance_to_qacc(self, d):
         # d1 adds to theta'' (MuJoCo's qacc[1]), d2 to x'' (qacc[0]): docs/models/cartpole.md §5.
         return np.asarray(d, dtype=float)[..., ::-1]
+
+    # --- compiled forms (fuzzy_sm.plants.cartpole_kernels) ----------------------
+    def compiled_observe(self):
+        return part(kernels.observe)
+
+    def compiled_mass_matrix(self):
+        return part(kernels.mass_matrix, scalars(self.total_mass, -self.pole_mass * self.half_length,
+                                                 self.hinge_inertia))
+
+    def compiled_bias_force(self):
+        return part(kernels.bias_force, scalars(self.pole_mass * self.half_length, self.gravity))
+
+    def compiled_actuator_force(self):
+        return part(kernels.actuator_force, scalars(self.gear))
+
+    def compiled_disturbance_to_qacc(self):
+        return part(kernels.disturbance_to_qacc)
+
+    def compiled_control_affine(self):
+        """``control_affine(x (4,), f (2,) OUT, b (2,) OUT, *args)``: :meth:`control_affine` compiled."""
+        return part(kernels.control_affine, scalars(self.total_mass, self.pole_mass, self.half_length,
+                                                    self.gravity, self.hinge_inertia, self.gear))
 
 
 register_plant(CartPole)  # the analytic model of MJCF files of its model_name (fuzzy_sm.registry)
