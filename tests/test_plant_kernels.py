@@ -25,7 +25,7 @@ SAMPLES, TOLERANCE = 500, 1e-12
 pytestmark = pytest.mark.skipif(kernels.numba is None, reason="numba is not installed")
 
 
-@pytest.fixture(scope="module", params=["cartpole"])
+@pytest.fixture(scope="module", params=["cartpole", "double_pendulum_cart", "two_link_arm"])
 def sample(request):
     """``(plant, qpos, qvel, u, d, x)``: one bundled plant and SAMPLES random single states."""
     model, plant, _ = load(request.param)
@@ -42,7 +42,13 @@ CASES = {
     "actuator_force": (("u",), lambda p, u: (p.actuator_force(u),), True),
     "disturbance_to_qacc": (("d",), lambda p, d: (p.disturbance_to_qacc(d),), True),
     "control_affine": (("x",), lambda p, x: p.control_affine(x), False),
+    "passive": (("qpos", "qvel"), lambda p, qpos, qvel: (p.passive_force(qpos, qvel),), False),
+    "joint_space_model": (("x",), lambda p, x: p.joint_space_model(x) if hasattr(p, "joint_space_model") else (
+        p.mass_matrix(p.joint_state(x)[0]), p.bias_force(*p.joint_state(x))), False),
 }
+#: Terms a plant has no numpy method of (or no compiled form of, by design).
+ABSENT = {"cartpole": {"passive", "joint_space_model"}, "double_pendulum_cart": {"passive", "joint_space_model"},
+          "two_link_arm": {"control_affine"}}
 
 
 def compare(plant, method, inputs, reference, exact):
@@ -68,8 +74,9 @@ def compare(plant, method, inputs, reference, exact):
 def test_compiled_terms_equal_the_numpy_methods(sample, method):
     plant, qpos, qvel, u, d, x = sample
     names, reference, exact = CASES[method]
-    if getattr(plant, method, None) is None:
-        pytest.skip(f"{type(plant).__name__} has no {method}")
+    if method in ABSENT[plant.model_name]:
+        assert getattr(plant, f"compiled_{method}", lambda: None)() is None
+        return
     values = {"qpos": qpos, "qvel": qvel, "u": u, "d": d, "x": x}
     assert compare(plant, method, [values[n] for n in names], reference, exact) <= TOLERANCE
 

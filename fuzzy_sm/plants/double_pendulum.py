@@ -26,7 +26,9 @@ import numpy as np
 
 from .._arrays import stack_last, unstack
 from ..registry import register_plant
+from . import double_pendulum_kernels as kernels
 from .base import ModelStructureError, Parameter, Plant, axis_inertia, model_name, require
+from .kernel_parts import part, scalars
 
 _SLIDE_AXIS = np.array([1.0, 0.0, 0.0])
 _HINGE_AXIS = np.array([0.0, 1.0, 0.0])
@@ -207,6 +209,28 @@ class DoublePendulumCart(Plant):
         # (d1, d2, d3) add to (x1'', x3'', x5''): qacc = (x5'', x1'', x3'' - x1''), docs/models/double_pendulum.md §5.
         d1, d2, d3 = unstack(np.asarray(d, dtype=float))
         return stack_last(d3, d1, d2 - d1)
+
+    # --- compiled forms (fuzzy_sm.plants.double_pendulum_kernels) ---------------
+    def compiled_observe(self):
+        return part(kernels.observe)
+
+    def compiled_mass_matrix(self):
+        return part(kernels.mass_matrix, scalars(self.cart_mass, self.m1, self.m2, self.l1, self.l2,
+                                                 self.inertia1, self.inertia2))
+
+    def compiled_bias_force(self):
+        return part(kernels.bias_force, scalars(self.m1, self.m2, self.l1, self.l2, self.gravity))
+
+    def compiled_actuator_force(self):
+        return part(kernels.actuator_force, scalars(self.gear))
+
+    def compiled_disturbance_to_qacc(self):
+        return part(kernels.disturbance_to_qacc)
+
+    def compiled_control_affine(self):
+        """``control_affine(x (6,), f (3,) OUT, b (3,) OUT, *args)``: :meth:`control_affine` compiled."""
+        return part(kernels.control_affine, scalars(self.cart_mass, self.m1, self.m2, self.l1, self.l2,
+                                                    self.gravity, self.gear))
 
 
 register_plant(DoublePendulumCart)  # the analytic model of MJCF files of its model_name (fuzzy_sm.registry)

@@ -34,7 +34,9 @@ import numpy as np
 
 from .._arrays import stack_last, unstack
 from ..registry import register_plant
+from . import two_link_arm_kernels as kernels
 from .base import ModelStructureError, Parameter, Plant, axis_inertia, model_name, require
+from .kernel_parts import part, scalars
 
 _HINGE_AXIS = np.array([0.0, -1.0, 0.0])
 _FRICTION = ("viscous_friction", "coulomb_friction")
@@ -203,6 +205,38 @@ class TwoLinkArm(Plant):
 
     def disturbance_to_qacc(self, d):
         return np.asarray(d, dtype=float)
+
+    # --- compiled forms (fuzzy_sm.plants.two_link_arm_kernels) -------------------
+    def _constants(self, *names):
+        """The named parameters as one simulation's floats; ``None`` for a merged sweep plant."""
+        return scalars(*(getattr(self, name) for name in names))
+
+    def compiled_observe(self):
+        return part(kernels.observe)
+
+    def compiled_mass_matrix(self):
+        return part(kernels.mass_matrix, self._constants("m1", "m2", "l1", "l2", "inertia1", "inertia2"))
+
+    def compiled_bias_force(self):
+        return part(kernels.bias_force, self._constants("m1", "m2", "l1", "l2", "gravity"))
+
+    def compiled_joint_space_model(self):
+        """``model(x (4,), M (2, 2) OUT, h (2,) OUT, *args)``: ``M(q)`` and ``C q' + G`` at the state."""
+        return part(kernels.joint_space_model,
+                    self._constants("m1", "m2", "l1", "l2", "inertia1", "inertia2", "gravity"))
+
+    def compiled_passive(self):
+        if not (np.any(self.viscous) or np.any(self.coulomb)):
+            return None
+        friction = None if self.viscous.ndim != 1 or self.coulomb.ndim != 1 else scalars(
+            *self.viscous, *self.coulomb)
+        return part(kernels.passive, friction)
+
+    def compiled_actuator_force(self):
+        return part(kernels.actuator_force, None if self.gear.ndim != 1 else scalars(*self.gear))
+
+    def compiled_disturbance_to_qacc(self):
+        return part(kernels.disturbance_to_qacc)
 
 
 register_plant(TwoLinkArm)  # the analytic model of MJCF files of its model_name (fuzzy_sm.registry)
