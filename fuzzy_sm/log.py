@@ -342,6 +342,17 @@ class LogRecorder:
         self._filled += 1
         return self._filled - 1
 
+    def rows(self, m: int) -> tuple[int, int]:
+        """``(first buffer row, count)`` of the next ``count <= m`` samples, within one block.
+
+        A compiled loop writes a chunk of rows at once (a full block is saved first).
+        """
+        if self._filled == self.block_rows:
+            self._flush()
+        count = min(m, self.block_rows - self._filled)
+        self._filled += count
+        return self._filled - count, count
+
     def _flush(self) -> None:
         m = self._filled
         if m == 0:

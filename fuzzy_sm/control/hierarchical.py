@@ -51,7 +51,8 @@ from ..fuzzy.kernels import basis_tables, flat, per_simulation, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import FuzzyPartition, NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
 from .base import Controller, compiled_law_applies
-from .kernels import N_HIERARCHICAL_SIGNALS, hierarchical_constants, hierarchical_fuzzy_step
+from ..compiled import CompiledPart
+from .kernels import N_HIERARCHICAL_SIGNALS, hierarchical_constants, hierarchical_fuzzy_run_step, hierarchical_fuzzy_step
 from .surfaces import LinearSurface, TerminalSurface
 
 PerSubsystem = Number | list[Number]
@@ -347,6 +348,25 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
         approximators.norms = norms.reshape(batch + (approximators.n_functions,))
         self.signals = signals.reshape(batch + (N_HIERARCHICAL_SIGNALS,))
         return u.reshape(batch + (1,))
+
+    def compiled_step(self) -> CompiledPart | None:
+        """The law for the compiled closed loop (docs/engine.md), after ``reset(())``; None where
+        :meth:`compute` runs the numpy reference (that backend, or overridden hooks).
+
+        The adaptive state it advances is this object's own: ``theta`` and the norms through
+        views with a batch axis of one, ``w_hat`` as a 0-d view of a one-element array.
+        """
+        approximators = self.approximators
+        if not self._compiled or approximators.theta.ndim != 2:
+            return None
+        approximators.theta = np.ascontiguousarray(approximators.theta, dtype=float)
+        approximators.norms = np.array(approximators.norms, dtype=float)
+        w_hat = np.array(self.w_hat, dtype=float).reshape(1)
+        self.w_hat = w_hat.reshape(())
+        theta = approximators.theta
+        return CompiledPart(hierarchical_fuzzy_run_step, (
+            *self._kernel_args, theta.reshape((1,) + theta.shape), w_hat, approximators.norms.reshape(1, -1),
+            *self._scratch))
 
     def estimates(self, x):
         self._xi = xi = self.basis(x)

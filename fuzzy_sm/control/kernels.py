@@ -151,3 +151,37 @@ def hierarchical_fuzzy_step(x, r, r_dot, r_ddot, index, law, kind, center, gain,
         w = w_hat[b]
         leak = lb[W_LEAK] if abs(w) >= lb[W_BOUND] else 0.0
         w_hat[b] = w + dt * (lb[GAMMA_W] - leak * w) * abs_S
+
+
+@njit
+def hierarchical_fuzzy_run_step(t, x, r, r_dot, r_ddot, u, signals, index, law, kind, center, gain, low, high,
+                                sizes, row_weights, radius, floor, theta, w_hat, norms, mu, xi):
+    """:func:`hierarchical_fuzzy_step` for one simulation, in the compiled loop's convention (docs/engine.md).
+
+    ``x`` ``(n_states,)``, ``u`` ``(1,)`` and ``signals`` ``(18,)`` of one run; the constants and
+    the state (``theta`` ``(1, 6, n_rules)``, ``w_hat`` ``(1,)``, ``norms`` ``(1, 6)``) carry a
+    batch axis of one, as :meth:`HierarchicalFuzzySMC.compiled_step` hands them over.
+    """
+    hierarchical_fuzzy_step(x.reshape((1, x.shape[0])), r, r_dot, r_ddot, index, law, kind, center, gain, low,
+                            high, sizes, row_weights, radius, floor, theta, w_hat, norms, u,
+                            signals.reshape((1, signals.shape[0])), mu, xi)
+
+
+@njit
+def lqr_step(t, x, r, r_dot, r_ddot, u, signals, gain, outputs, rates, error):
+    """``u = -K (x - x_ref)`` of :class:`~fuzzy_sm.control.linear.LQR` for one simulation.
+
+    ``gain`` ``(n_inputs, n_states)``; ``x_ref`` holds ``r`` at ``outputs`` and ``r_dot`` at
+    ``rates`` (zero elsewhere); ``error`` ``(n_states,)`` is scratch. The sum runs in the
+    order of :func:`fuzzy_sm._arrays.matvec` (left to right along a row).
+    """
+    error[:] = x
+    for i in range(outputs.shape[0]):
+        error[outputs[i]] -= r[i]
+    for i in range(rates.shape[0]):
+        error[rates[i]] -= r_dot[i]
+    for i in range(gain.shape[0]):
+        total = gain[i, 0] * error[0]
+        for j in range(1, gain.shape[1]):
+            total += gain[i, j] * error[j]
+        u[i] = -total

@@ -23,7 +23,9 @@ from pydantic import Field
 from .._arrays import matvec
 from ..registry import CONTROLLERS
 from ..schema import NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
+from ..compiled import CompiledPart
 from .base import Controller
+from .kernels import lqr_step
 
 
 def _matrix(spec, n: int, name: str) -> np.ndarray:
@@ -89,6 +91,13 @@ class LQR(Controller):
         error[..., self._outputs] -= reference.value
         error[..., self._rates] -= reference.rate
         return -matvec(self.K, error)
+
+    def compiled_step(self) -> CompiledPart | None:
+        """The law for the compiled closed loop (docs/engine.md); None for a subclass that overrides :meth:`compute`."""
+        if type(self).compute is not LQR.compute or "compute" in vars(self):
+            return None
+        return CompiledPart(lqr_step, (np.ascontiguousarray(self.K, dtype=float), self._outputs.astype(np.int64),
+                                       self._rates.astype(np.int64), np.zeros(self.plant.n_states)))
 
 
 class ComputedTorquePD(Controller):

@@ -36,6 +36,7 @@ import numpy as np
 
 from ..errors import DomainError
 from ..log import RunResult
+from .compiled import compiled_form, run_periods
 
 
 class Engine:
@@ -64,6 +65,8 @@ class Engine:
         self.wrenched = bool(getattr(plant, "inputs_as_wrenches", False))
         self._held = None
         self.external = not disturbances.empty or bool(self.schedules) or self.passive or self.wrenched
+        #: Why the last run took the Python path, in one line (None: it ran compiled, :mod:`.compiled`).
+        self.compiled_reason: str | None = None
 
     def reset(self) -> None:
         """Every simulation at its initial state, every signal and controller restarted."""
@@ -79,33 +82,43 @@ class Engine:
         self.controller.reset(backend.shape)
 
     def run(self, recorder, progress: Callable[[float], None] | None = None,
-            keep_interrupted: bool = True) -> list[RunResult]:
+            keep_interrupted: bool = True, said: list[str] | None = None, cancelled=None) -> list[RunResult]:
         """Run every simulation for the duration; one :class:`~fuzzy_sm.log.RunResult` each.
 
         ``recorder`` takes the log's rows (:mod:`fuzzy_sm.engine.recording`);
         ``progress(fraction)`` is called about 100 times. Ctrl-C ends the runs as
         ``interrupted`` and keeps them (``keep_interrupted``) or, for a sweep's chunk,
-        discards them and raises again.
+        discards them and raises again. The periods run compiled where every part offers
+        a compiled form (:mod:`.compiled`; :attr:`compiled_reason` says why not).
+        ``said`` collects MuJoCo's warning texts where the caller installed the handler (a
+        batch's threads share one), and ``cancelled`` stops a compiled run between chunks.
         """
         self.reset()
+        run, self.compiled_reason = compiled_form(self)
         out = Outcomes(self.backend)
-        said: list[str] = []  # MuJoCo's warnings, here instead of the terminal and a MUJOCO_LOG.TXT
-        previous_handler = mujoco.get_mju_user_warning()
-        mujoco.set_mju_user_warning(said.append)
+        own_handler = said is None
+        if own_handler:  # MuJoCo's warnings, here instead of the terminal and a MUJOCO_LOG.TXT
+            said = []
+            previous_handler = mujoco.get_mju_user_warning()
+            mujoco.set_mju_user_warning(said.append)
         started = _time.perf_counter()
         try:
             with np.errstate(all="ignore"):  # non-finite values are caught below, not warned about
-                self._periods(recorder, out, said, progress)
+                if run is not None:
+                    run_periods(run, recorder, out, said, progress, cancelled)
+                else:
+                    self._periods(recorder, out, said, progress)
         except KeyboardInterrupt:
             if not keep_interrupted:
                 recorder.discard()
                 raise
-            out.stop(out.alive, "interrupted", out.t, out.complete, lambda i: f"interrupted at t = {out.t:.4f} s")
+            out.stop(out.alive, "interrupted", out.t, out.complete, lambda i: self.interrupted_message(out.t))
         except BaseException:
             recorder.discard()
             raise
         finally:
-            mujoco.set_mju_user_warning(previous_handler)
+            if own_handler:
+                mujoco.set_mju_user_warning(previous_handler)
         wall = _time.perf_counter() - started
         out.finish()
         if progress is not None and all(s == "ok" for s in out.status):
@@ -143,7 +156,7 @@ class Engine:
             u = compute(t, x, r)
             if not isfinite(u.sum()) and out.stop(  # a finite sum: every element is finite
                     ~np.isfinite(u).all(axis=-1).reshape(nsim), "diverged", t, k,
-                    lambda i: f"the control became non-finite at t = {t:.4f} s"):
+                    lambda i: self.nonfinite_message(t)):
                 return
             if self.wrenched:
                 self._held = u
@@ -166,6 +179,14 @@ class Engine:
             seen = len(said)
             if progress is not None and k % report_every == 0:
                 progress(k / n)
+
+    @staticmethod
+    def nonfinite_message(t: float) -> str:
+        return f"the control became non-finite at t = {t:.4f} s"
+
+    @staticmethod
+    def interrupted_message(t: float) -> str:
+        return f"interrupted at t = {t:.4f} s"
 
     def _left_limits(self, out: "Outcomes", broken: np.ndarray, value: np.ndarray, t: float, k: int) -> bool:
         """Stop the simulations that left a limit (the first in the scenario's order names it)."""

@@ -29,6 +29,7 @@ class FullRecorder:
         self._t, self._x, self._r, self._u = rows.t, rows.x, rows.reference, rows.u
         self._d, self._s, self._q = rows.disturbance, rows.signals, rows.qpos
         self._row = 0
+        self._columns = np.arange(self._s.shape[1], dtype=np.int64)
 
     def record(self, t: float, x, r, u, signals, qpos) -> None:
         self._row = row = self.rows.row()
@@ -41,6 +42,15 @@ class FullRecorder:
 
     def record_disturbance(self, values) -> None:
         self._d[self._row] = values
+
+    def reserve(self, m: int) -> tuple[int, int, tuple, np.ndarray]:
+        """Buffers for up to ``m`` rows a compiled loop writes at once (:mod:`.compiled`).
+
+        ``(first row, count, (t, x, r, u, d, s, q) buffers, signal columns kept)``.
+        """
+        row0, count = self.rows.rows(m)
+        self._row = row0 + count - 1
+        return row0, count, (self._t, self._x, self._r, self._u, self._d, self._s, self._q), self._columns
 
     def finish(self, recorded: np.ndarray) -> list[Log | LogFile]:
         return [self.rows.finish(int(recorded[0]))]
@@ -61,6 +71,7 @@ class MetricsRecorder:
         self.s = np.zeros((nsim, n, len(self.keep)))
         self.reference = np.zeros((n, len(plant.reference_names)))  # one reference for every simulation
         self._k = -1
+        self._columns = np.array(self.keep, dtype=np.int64)
 
     def record(self, t: float, x, r, u, signals, qpos) -> None:
         self._k = k = self._k + 1
@@ -71,6 +82,15 @@ class MetricsRecorder:
 
     def record_disturbance(self, values) -> None:
         """Not kept: no metric reads the disturbances."""
+
+    def reserve(self, m: int) -> tuple[int, int, tuple, np.ndarray]:
+        """Buffers for the next ``m`` rows of a batch of one run compiled (:meth:`FullRecorder.reserve`);
+        ``None`` for the groups not kept (the disturbances, qpos)."""
+        if self.x.shape[0] != 1:
+            raise ValueError("a compiled loop records one simulation")
+        row0 = self._k + 1
+        self._k += m
+        return row0, m, (self.t, self.x[0], self.reference, self.u[0], None, self.s[0], None), self._columns
 
     def finish(self, recorded: np.ndarray) -> list[Log]:
         plant = self.plant

@@ -28,6 +28,8 @@ import os
 
 import numpy as np
 
+from ..compiled import cache_closure
+
 try:  # numba is a dependency; a platform without it runs the numpy reference
     import numba
 except ImportError:  # pragma: no cover - exercised on platforms without numba wheels
@@ -99,7 +101,8 @@ def njit(function=None, *, reassociate: bool = False):
             return f
         options = {"nogil": True, "error_model": "numpy", "fastmath": {"reassoc"} if reassociate else False}
         try:
-            return numba.njit(cache=True, **options)(f)
+            # A function made in a factory closes over other kernels: cache_closure keys it stably.
+            return cache_closure(numba.njit(cache=True, **options)(f))
         except RuntimeError:  # no writable cache folder anywhere: compile in every process instead
             return numba.njit(cache=False, **options)(f)
 

@@ -1,0 +1,225 @@
+"""The compiled closed loop: whole control periods of one simulation in one numba function.
+
+When every part of a run offers a compiled form (:class:`~fuzzy_sm.compiled.CompiledPart`:
+the plant's state map and, where it has them, passive forces and input wrenches; the
+controller's law; the reference; the disturbances), the engine runs the control periods
+of :mod:`fuzzy_sm.engine.core` here instead of in Python: observe, limits, reference,
+control law, the non-finite check, ``ctrl``, the log's row, then for every physics step
+the passive forces, disturbances and input wrenches and MuJoCo's ``mj_step`` (its C
+function, :mod:`fuzzy_sm.compiled`), and MuJoCo's warning counters at the end of the
+period. The steps, their order and their arithmetic are the Python path's, so a run
+gives the same numbers on both paths (docs/engine.md, "The compiled path").
+
+Python runs the loop in chunks of periods (:func:`run_periods`): between chunks it
+reports progress, honours Ctrl-C and hands the recorder its rows; a stop ends a chunk
+with a code, the period and a column, and the engine words it with the same functions as
+the Python path (:mod:`.core`).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import os
+
+import numpy as np
+
+from .. import compiled
+from ..fuzzy.kernels import njit
+
+#: How a chunk of periods ended: it ran every period, a state left its limits, the control
+#: became non-finite, MuJoCo warned (the period's column is then the warning's kind).
+DONE, LIMIT, NONFINITE, UNSTABLE = 0, 1, 2, 3
+#: About how many chunks a run is cut into (progress and Ctrl-C are handled between chunks).
+CHUNKS = 100
+
+
+@njit
+def no_disturbances(step, t, x, qpos, qvel, xfrc, values, model_ptr, data_ptr):
+    """An empty disturbance set: ``xfrc_applied`` is zero (as :meth:`DisturbanceSet.apply` leaves it)."""
+    xfrc[:] = 0.0
+
+
+@njit
+def _nothing(*args):
+    """Stands for a part a run does not have (its call is never reached)."""
+
+
+@functools.lru_cache(maxsize=None)
+def make_loop(observe, control, reference, disturb, passive, input_wrenches, limited: bool, external: bool,
+              wrenched: bool, geared: bool):
+    """The compiled loop over the parts' functions (one specialisation per combination, cached).
+
+    The flags are the run's structure: limits to check, anything acting per physics step
+    (``external``: passive forces, disturbances, input wrenches), inputs held as body
+    wrenches, an actuator gear other than 1 (``ctrl = u / gear``).
+    """
+    passive_on = passive is not None
+    passive = passive or _nothing
+    input_wrenches = input_wrenches or _nothing
+    mj_step = compiled.mj_step
+
+    @njit
+    def loop(k0, k1, times, substeps, dt, model_ptr, data_ptr, qpos, qvel, ctrl, xfrc, qfrc, warnings,
+             limit_index, lows, highs, gear, x, x_step, r, r_dot, r_ddot, u, signals, values,
+             log_t, log_x, log_r, log_u, log_d, log_s, signal_columns, log_q, row0,
+             observe_args, control_args, reference_args, disturb_args, passive_args, wrench_args):
+        """Periods ``k0 .. k1 - 1``, logged from buffer row ``row0``; returns ``(code, period, column)``."""
+        for k in range(k0, k1):
+            t = times[k]
+            observe(qpos, qvel, x, *observe_args)
+            if limited:
+                for c in range(limit_index.shape[0]):  # the first limit in the scenario's order names the stop
+                    value = x[limit_index[c]]
+                    if not (value >= lows[c] and value <= highs[c]):
+                        return LIMIT, k, c
+            reference(k, t, r, r_dot, r_ddot, *reference_args)
+            control(t, x, r, r_dot, r_ddot, u, signals, *control_args)
+            for i in range(u.shape[0]):
+                if not math.isfinite(u[i]):
+                    return NONFINITE, k, i
+            if not wrenched:
+                for i in range(u.shape[0]):
+                    ctrl[i] = u[i] / gear[i] if geared else u[i]
+            row = row0 + k - k0
+            log_t[row] = t
+            log_x[row] = x
+            log_r[row] = r
+            log_u[row] = u
+            for j in range(signal_columns.shape[0]):
+                log_s[row, j] = signals[signal_columns[j]]
+            log_q[min(row, log_q.shape[0] - 1)] = qpos  # a one-row buffer: not kept
+            for j in range(substeps):
+                if external:
+                    state = x
+                    if j > 0:
+                        observe(qpos, qvel, x_step, *observe_args)
+                        state = x_step
+                    if passive_on:
+                        passive(qpos, qvel, qfrc, *passive_args)
+                    disturb(k * substeps + j, t + j * dt, state, qpos, qvel, xfrc, values, model_ptr, data_ptr,
+                            *disturb_args)
+                    if wrenched:  # after the disturbances, which overwrite xfrc_applied
+                        input_wrenches(qpos, u, xfrc, *wrench_args)
+                    if j == 0:
+                        log_d[min(row, log_d.shape[0] - 1)] = values
+                mj_step(model_ptr, data_ptr)
+            for w in range(warnings.shape[0]):
+                if warnings[w] != 0:
+                    return UNSTABLE, k, w
+        return DONE, k1, -1
+
+    return loop
+
+
+def _offer(owner, method: str, *args):
+    """``owner.method(*args)``, or None where ``owner`` has no such method."""
+    offer = getattr(owner, method, None)
+    return offer(*args) if offer is not None else None
+
+
+class CompiledRun:
+    """A run's compiled loop and everything it is called with, made by :func:`compiled_form`."""
+
+    def __init__(self, engine, parts: dict):
+        backend, plant, data = engine.backend, engine.plant, engine.backend.data
+        self.engine, self.parts = engine, parts
+        gear = getattr(plant, "actuator_gear", None)
+        gear = np.ones(backend.ctrl.shape) if gear is None else np.asarray(gear, dtype=float).reshape(-1).copy()
+        geared = bool(np.any(gear != 1.0))
+        external = engine.external
+        function = {name: (part.function if part is not None else None) for name, part in parts.items()}
+        self.loop = make_loop(function["observe"], function["control"], function["reference"],
+                              function["disturb"] or no_disturbances, function["passive"],
+                              function["input_wrenches"], bool(engine.limits), external, engine.wrenched, geared)
+        n = engine.n_control
+        self.times = np.array([round(k * engine.control_period, 12) for k in range(n)])  # as core.py's periods
+        n_states, n_r = plant.n_states, len(plant.reference_names)
+        self.x, self.x_step = np.zeros(n_states), np.zeros(n_states)
+        self.r, self.r_dot, self.r_ddot = np.zeros(n_r), np.zeros(n_r), np.zeros(n_r)
+        self.u = np.zeros(plant.n_inputs)
+        self.signals = np.zeros(len(engine.controller.signal_names))
+        self.values = np.zeros(len(engine.disturbances.log_names))
+        # Where the rows of the groups a recorder does not keep go (a one-row buffer is not kept).
+        self.unkept = {4: self.values[None, :], 6: np.zeros((1, backend.qpos.shape[-1]))}
+        self.physics = (engine.substeps, engine.timestep, engine.backend.model._address, data._address,
+                        backend.qpos, backend.qvel, backend.ctrl, backend.xfrc, backend.qfrc, data.warning.number,
+                        engine._limit_index.astype(np.int64), engine._lows, engine._highs, gear)
+        self.part_args = tuple(tuple(parts[name].args) if parts[name] is not None else ()
+                               for name in ("observe", "control", "reference", "disturb", "passive", "input_wrenches"))
+
+    def chunk(self, k0: int, k1: int, buffers: tuple, signal_columns: np.ndarray, row0: int) -> tuple[int, int, int]:
+        """Run periods ``k0 .. k1 - 1`` into the recorder's ``buffers`` (t, x, r, u, d, s, q) from ``row0``;
+        ``None`` for a group it does not keep."""
+        t, x, r, u, d, s, q = (self.unkept[i] if b is None else b for i, b in enumerate(buffers))
+        return self.loop(k0, k1, self.times, *self.physics, self.x, self.x_step, self.r, self.r_dot, self.r_ddot,
+                         self.u, self.signals, self.values, t, x, r, u, d, s, signal_columns, q, row0,
+                         *self.part_args)
+
+
+def compiled_form(engine) -> tuple[CompiledRun | None, str | None]:
+    """The run's compiled loop, or ``(None, why not)`` in one line; call after ``engine.reset()``."""
+    if compiled.UNAVAILABLE:
+        return None, compiled.UNAVAILABLE
+    if os.environ.get("FUZZY_SM_BACKEND") == "numpy":
+        return None, "FUZZY_SM_BACKEND=numpy selects the Python path"
+    if engine.backend.shape != ():
+        return None, "the run is on a mujoco.batch backend"
+    if engine.schedules:
+        return None, "a parameter schedule changes the model during the run"
+    plant, controller, disturbances = engine.plant, engine.controller, engine.disturbances
+    wanted = (("observe", plant, "compiled_observe", (), True),
+              ("passive", plant, "compiled_passive", (), engine.passive),
+              ("input_wrenches", plant, "compiled_input_wrenches", (), engine.wrenched),
+              ("control", controller, "compiled_step", (), True),
+              ("reference", engine.reference, "compiled", (), True),
+              ("disturb", disturbances, "compiled", (plant,), engine.external and not disturbances.empty))
+    parts = {}
+    for name, owner, method, args, needed in wanted:
+        parts[name] = _offer(owner, method, *args) if needed else None
+        if needed and parts[name] is None:
+            return None, f"the {type(owner).__name__} has no compiled form ({method})"
+    return CompiledRun(engine, parts), None
+
+
+def run_periods(run: CompiledRun, recorder, out, said: list[str], progress, cancelled=None) -> None:
+    """The run's control periods on the compiled loop, chunk by chunk; stops are noted in ``out``.
+
+    ``cancelled`` (a :class:`threading.Event`) ends the run between chunks as Ctrl-C would
+    (a batch's worker threads do not receive Ctrl-C themselves).
+    """
+    engine = run.engine
+    n = engine.n_control
+    per_chunk = max(1, math.ceil(n / CHUNKS))
+    k, seen = 0, len(said)
+    while k < n:
+        if cancelled is not None and cancelled.is_set():
+            raise KeyboardInterrupt
+        row0, count, buffers, columns = recorder.reserve(min(per_chunk, n - k))
+        code, stop, column = run.chunk(k, k + count, buffers, columns, row0)
+        if code == DONE:
+            out.t, out.complete, k = float(run.times[stop - 1]), stop, stop
+            if progress is not None:
+                progress(k / n)
+            continue
+        out.t = t = float(run.times[stop])
+        out.complete = stop + 1 if code == UNSTABLE else stop
+        if code == LIMIT:
+            engine._left_limits(out, _column_mask(column, len(engine.limits)),
+                                run.x[engine._limit_index][None, :], t, stop)
+        elif code == NONFINITE:
+            out.stop(np.ones(1, dtype=bool), "diverged", t, stop, lambda i: engine.nonfinite_message(t))
+        else:
+            engine._unstable(out, np.ones(1, dtype=bool), said[seen:], t + engine.control_period, stop + 1)
+        break
+    engine.controller.signals = run.signals.copy()  # the latest signals, as the Python path leaves them
+
+
+def _column_mask(column: int, n: int) -> np.ndarray:
+    """``(1, n)``: only ``column`` broken (the loop returns the first broken limit)."""
+    mask = np.zeros((1, n), dtype=bool)
+    mask[0, column] = True
+    return mask
+
+
+__all__ = ["CHUNKS", "CompiledRun", "compiled_form", "make_loop", "no_disturbances", "run_periods"]
