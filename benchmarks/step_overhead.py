@@ -70,10 +70,20 @@ def per_call(function, number=3000) -> float:
     return min(timeit.repeat(function, number=number, repeat=5)) / number
 
 
+def path_of(setup) -> str:
+    """Which path the last run took: ``compiled``, or ``python (why)``."""
+    reason = setup.loop.engine.compiled_reason
+    return "compiled" if reason is None else f"python ({reason})"
+
+
 def measure(setup, repeats: int) -> tuple[float, float, int]:
-    """Medians of the closed-loop and bare step times (s per physics step), and the steps per run."""
+    """Medians of the closed-loop and bare step times (s per physics step), and the steps per run.
+
+    The first run is not timed: it loads (or compiles) the compiled loop.
+    """
     loop, model = setup.loop, setup.model
     closed, bare = [], []
+    loop.run()
     for _ in range(repeats):
         result = loop.run()
         closed.append(result.wall_time / result.physics_steps)
@@ -119,13 +129,15 @@ def main() -> None:
     if args.all:
         seconds = args.seconds or 1.0
         print(f"runs         {seconds:g} s of each scenario, {args.repeats} runs of each loop, alternating")
-        print(f"{'scenario':<20} {'controller':<18} {'mj_step us':>10} {'closed us':>10} {'ratio':>8}  goal")
+        print(f"{'scenario':<20} {'controller':<18} {'mj_step us':>10} {'closed us':>10} {'ratio':>8}  goal"
+              f"           path")
         for path in bundled_controllers():
             setup = build(load_short(path, seconds))
             closed, bare, _ = measure(setup, args.repeats)
             ratio = closed / bare
             print(f"{setup.scenario.name:<20} {setup.scenario.config.controller['type']:<18} {bare * 1e6:10.2f} "
-                  f"{closed * 1e6:10.2f} {ratio:7.1f}x  <= {GOAL:g}x {'met' if ratio <= GOAL else 'not met'}")
+                  f"{closed * 1e6:10.2f} {ratio:7.2f}x  <= {GOAL:g}x {'met    ' if ratio <= GOAL else 'not met'}  "
+                  f"{path_of(setup)}")
         return
     setup = build(load_short(Path(args.scenario), args.seconds))
     closed, bare, steps = measure(setup, args.repeats)
@@ -134,6 +146,7 @@ def main() -> None:
     print(f"bare mj_step {bare * 1e6:8.2f} us/step (median)")
     print(f"closed loop  {closed * 1e6:8.2f} us/step (median)")
     print(f"ratio        {closed / bare:8.2f}x  (closed loop / bare mj_step; goal <= {GOAL:g}x)")
+    print(f"path         {path_of(setup)}")
     breakdown(setup)
 
 

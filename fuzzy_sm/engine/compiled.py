@@ -30,8 +30,9 @@ from ..fuzzy.kernels import njit
 #: How a chunk of periods ended: it ran every period, a state left its limits, the control
 #: became non-finite, MuJoCo warned (the period's column is then the warning's kind).
 DONE, LIMIT, NONFINITE, UNSTABLE = 0, 1, 2, 3
-#: About how many chunks a run is cut into (progress and Ctrl-C are handled between chunks).
-CHUNKS = 100
+#: About how many chunks a run is cut into (progress and Ctrl-C are handled between chunks), and the
+#: fewest periods of a chunk (a call into the loop costs tens of microseconds: spread over 1000 periods).
+CHUNKS, MIN_CHUNK = 100, 1000
 
 
 @njit
@@ -190,7 +191,7 @@ def run_periods(run: CompiledRun, recorder, out, said: list[str], progress, canc
     """
     engine = run.engine
     n = engine.n_control
-    per_chunk = max(1, math.ceil(n / CHUNKS))
+    per_chunk = max(MIN_CHUNK, math.ceil(n / CHUNKS))
     k, seen = 0, len(said)
     while k < n:
         if cancelled is not None and cancelled.is_set():
@@ -222,4 +223,4 @@ def _column_mask(column: int, n: int) -> np.ndarray:
     return mask
 
 
-__all__ = ["CHUNKS", "CompiledRun", "compiled_form", "make_loop", "no_disturbances", "run_periods"]
+__all__ = ["CHUNKS", "MIN_CHUNK", "CompiledRun", "compiled_form", "make_loop", "no_disturbances", "run_periods"]
