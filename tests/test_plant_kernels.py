@@ -12,6 +12,7 @@ relative to the largest magnitude the output reaches over the sample.
 from __future__ import annotations
 
 import copy
+import dataclasses
 
 import numpy as np
 import pytest
@@ -25,16 +26,20 @@ SAMPLES, TOLERANCE = 500, 1e-12
 pytestmark = pytest.mark.skipif(kernels.numba is None, reason="numba is not installed")
 
 
-@pytest.fixture(scope="module", params=["cartpole", "double_pendulum_cart", "two_link_arm"])
+@pytest.fixture(scope="module", params=["cartpole", "double_pendulum_cart", "two_link_arm", "continuum3"])
 def sample(request):
     """``(plant, qpos, qvel, u, d, x)``: one bundled plant and SAMPLES random single states."""
-    model, plant, _ = load(request.param)
+    return _sample(request.param)
+
+
+def _sample(name):
+    model, plant, _ = load(name)
     qpos, qvel, u, d = random_states(plant, model, np.random.default_rng(7), SAMPLES)
     x = plant.observe(qpos, qvel)
     return plant, qpos, qvel, u, d, x
 
 
-#: method -> (the inputs of one sample by name, the numpy reference, shapes of the outputs, bit-identical).
+#: method -> (names of its inputs, the numpy reference giving its outputs, whether bit-identical is required).
 CASES = {
     "observe": (("qpos", "qvel"), lambda p, qpos, qvel: (p.observe(qpos, qvel),), True),
     "mass_matrix": (("qpos",), lambda p, qpos: (p.mass_matrix(qpos),), False),
@@ -48,7 +53,9 @@ CASES = {
 }
 #: Terms a plant has no numpy method of (or no compiled form of, by design).
 ABSENT = {"cartpole": {"passive", "joint_space_model"}, "double_pendulum_cart": {"passive", "joint_space_model"},
-          "two_link_arm": {"control_affine"}}
+          "two_link_arm": {"control_affine"},
+          # its inputs are body wrenches (tested below) and MuJoCo's tendons its passive forces
+          "continuum3": {"control_affine", "passive", "actuator_force"}}
 
 
 def compare(plant, method, inputs, reference, exact):
@@ -88,5 +95,37 @@ def test_no_compiled_parts_on_the_numpy_backend(sample, monkeypatch):
 
 def test_a_merged_sweep_plant_has_no_compiled_constants(sample):
     plant = copy.copy(sample[0])
-    plant.gravity = np.array([9.8, 9.81])  # one value per simulation: each run's own plant gives its part
+    gravity = np.array([9.8, 9.81])  # one value per simulation: each run's own plant gives its part
+    if hasattr(plant, "constants"):
+        plant.constants = dataclasses.replace(plant.constants, gravity=gravity)
+    else:
+        plant.gravity = gravity
     assert plant.compiled_bias_force() is None
+
+
+@pytest.fixture(scope="module")
+def continuum():
+    """The continuum robot's sample: its inputs are body wrenches, and it maps generalized forces to them."""
+    return _sample("continuum3")
+
+
+def test_the_continuum_input_wrenches_add_to_xfrc(continuum):
+    plant, qpos, _, u, _, _ = continuum
+    compiled = plant.compiled_input_wrenches()
+    start = np.random.default_rng(3).normal(size=(SAMPLES, plant.nbody, 6))
+    got = start.copy()
+    for k in range(SAMPLES):
+        compiled.function(qpos[k], u[k], got[k], *compiled.args)
+    expected = np.array([start[k] + plant.input_wrenches(qpos[k], u[k]) for k in range(SAMPLES)])
+    assert float((np.abs(got - expected) / np.abs(expected).max(axis=0).clip(1e-300)).max()) <= TOLERANCE
+
+
+def test_the_continuum_inputs_from_generalized_forces(continuum):
+    """Back-substitution through F_coeff's blocks against LAPACK's solve: ≤ 1e-12 relative."""
+    plant, _, _, _, d, x = continuum
+    compiled, Q = plant.compiled_inputs_from_generalized(), d * 10.0
+    got = np.empty_like(Q)
+    for k in range(SAMPLES):
+        compiled.function(x[k], Q[k], got[k], *compiled.args)
+    expected = np.array([plant.inputs_from_generalized(x[k], Q[k]) for k in range(SAMPLES)])
+    assert float((np.abs(got - expected) / np.abs(expected).max(axis=0)).max()) <= TOLERANCE

@@ -25,7 +25,9 @@ import numpy as np
 from .._arrays import matvec
 from ..registry import register_plant
 from . import continuum_equations as eq
+from . import continuum_kernels as kernels
 from .base import ModelStructureError, Parameter, Plant, axis_inertia, model_name, require
+from .kernel_parts import part
 
 _HINGE_AXIS = np.array([0.0, 1.0, 0.0])
 _SLIDE_AXIS = np.array([0.0, 0.0, -1.0])
@@ -274,5 +276,51 @@ class Continuum3(Plant):
     def disturbance_to_qacc(self, d):
         return self._to_mujoco(np.asarray(d, dtype=float))
 
+    # --- compiled forms (fuzzy_sm.plants.continuum_kernels) ----------------------
+    # No compiled actuator_force: the inputs are body wrenches (compiled_input_wrenches), and no
+    # compiled passive force: MuJoCo's tendons are the springs and dampers.
+    def _arrays(self, *names) -> tuple | None:
+        """The named constants as contiguous float arrays of one simulation; ``None`` for a merged sweep plant."""
+        p = self.constants
+        values = [np.ascontiguousarray(getattr(p, name), dtype=float) for name in names]
+        return None if any(v.shape != (3,) for v in values) else tuple(values)
+
+    def _scalars(self) -> tuple | None:
+        p = self.constants
+        return None if np.ndim(p.width) or np.ndim(p.gravity) else (float(p.width), float(p.gravity))
+
+    def compiled_observe(self):
+        return part(kernels.observe, (PAPER_TO_MUJOCO,))
+
+    def compiled_mass_matrix(self):
+        arrays = self._arrays("masses", "inertias", "link_inertias")
+        return part(kernels.mass_matrix, None if arrays is None else (PAPER_TO_MUJOCO, MUJOCO_TO_PAPER, *arrays))
+
+    def compiled_bias_force(self):
+        arrays, numbers = self._arrays("masses"), self._scalars()
+        return part(kernels.bias_force, None if arrays is None or numbers is None else (
+            PAPER_TO_MUJOCO, MUJOCO_TO_PAPER, *arrays, numbers[1]))
+
+    def compiled_disturbance_to_qacc(self):
+        return part(kernels.disturbance_to_qacc, (MUJOCO_TO_PAPER,))
+
+    def compiled_joint_space_model(self):
+        """``model(x (12,), D (6, 6) OUT, h (6,) OUT, *args)``: :meth:`joint_space_model` compiled."""
+        arrays, numbers = self._arrays("masses", "inertias", "link_inertias", "k1", "k2", "rest"), self._scalars()
+        damping = np.ascontiguousarray(self.damping, dtype=float)
+        if arrays is None or numbers is None or damping.shape != (6, 6):
+            return None
+        return part(kernels.joint_space_model, (*arrays, damping, *numbers))
+
+    def compiled_input_wrenches(self):
+        """``input_wrenches(qpos (6,), u (6,), xfrc (nbody, 6) INOUT, *args)``: adds :meth:`input_wrenches`."""
+        numbers = self._scalars()
+        return part(kernels.input_wrenches, None if numbers is None else (
+            self.bodies.astype(np.int64), self.tips.astype(np.int64), numbers[0] / 2))
+
+    def compiled_inputs_from_generalized(self):
+        """``inputs(x (12,), Q (6,), u (6,) OUT, *args)``: :meth:`inputs_from_generalized` compiled."""
+        numbers = self._scalars()
+        return part(kernels.inputs_from_generalized, None if numbers is None else (numbers[0] / 2,))
 
 register_plant(Continuum3)  # the analytic model of MJCF files of its model_name (fuzzy_sm.registry)
