@@ -42,6 +42,7 @@ def _sample(name):
 #: method -> (names of its inputs, the numpy reference giving its outputs, whether bit-identical is required).
 CASES = {
     "observe": (("qpos", "qvel"), lambda p, qpos, qvel: (p.observe(qpos, qvel),), True),
+    "joint_state": (("x",), lambda p, x: p.joint_state(x), True),
     "mass_matrix": (("qpos",), lambda p, qpos: (p.mass_matrix(qpos),), False),
     "bias_force": (("qpos", "qvel"), lambda p, qpos, qvel: (p.bias_force(qpos, qvel),), False),
     "actuator_force": (("u",), lambda p, u: (p.actuator_force(u),), True),

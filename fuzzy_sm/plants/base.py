@@ -169,6 +169,10 @@ class Plant(ABC):
         """``observe(qpos (nq,), qvel (nv,), x (n_states,) OUT, *args)``, or ``None``."""
         return None
 
+    def compiled_joint_state(self):
+        """``joint_state(x (n_states,), qpos (nq,) OUT, qvel (nv,) OUT, *args)``, or ``None``."""
+        return None
+
     def compiled_mass_matrix(self):
         """``mass_matrix(qpos (nq,), M (nv, nv) OUT, *args)``, or ``None``."""
         return None

@@ -219,6 +219,9 @@ class CartPole(Plant):
     def compiled_observe(self):
         return part(kernels.observe)
 
+    def compiled_joint_state(self):
+        return part(kernels.joint_state)
+
     def compiled_mass_matrix(self):
         return part(kernels.mass_matrix, scalars(self.total_mass, -self.pole_mass * self.half_length,
                                                  self.hinge_inertia))

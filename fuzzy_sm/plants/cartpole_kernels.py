@@ -24,6 +24,12 @@ def observe(qpos, qvel, x):
 
 
 @njit
+def joint_state(x, qpos, qvel):
+    """MuJoCo's ``(qpos, qvel)`` (``(2,)`` each) from the paper's state ``x``, the inverse of :func:`observe`."""
+    qpos[0], qpos[1], qvel[0], qvel[1] = x[2], x[0], x[3], x[1]
+
+
+@njit
 def mass_matrix(qpos, M, total_mass, neg_pole_moment, hinge_inertia):
     """``M(q)`` into ``M`` (``(2, 2)``); ``neg_pole_moment = -m_p l``."""
     coupling = neg_pole_moment * math.cos(qpos[1])

@@ -292,6 +292,9 @@ class Continuum3(Plant):
     def compiled_observe(self):
         return part(kernels.observe, (PAPER_TO_MUJOCO,))
 
+    def compiled_joint_state(self):
+        return part(kernels.joint_state, (MUJOCO_TO_PAPER,))
+
     def compiled_mass_matrix(self):
         arrays = self._arrays("masses", "inertias", "link_inertias")
         return part(kernels.mass_matrix, None if arrays is None else (PAPER_TO_MUJOCO, MUJOCO_TO_PAPER, *arrays))

@@ -34,6 +34,14 @@ def observe(qpos, qvel, x, to_mujoco):
 
 
 @njit
+def joint_state(x, qpos, qvel, to_paper):
+    """MuJoCo's ``(qpos, qvel)`` (``(6,)`` each) from the paper's state ``x``, the inverse of :func:`observe`."""
+    for a in range(6):
+        qpos[a] = x[to_paper[a]]
+        qvel[a] = x[6 + to_paper[a]]
+
+
+@njit
 def inertia_matrix(q, D, masses, inertias, link_inertias):
     """``D(q)`` (paper order) into ``D`` (``(6, 6)``), as :func:`~.continuum_equations.inertia_matrix`."""
     s2, s3, t1, t2 = q[1], q[2], q[3], q[4]
@@ -81,7 +89,7 @@ def coriolis_force(q, q_dot, out, masses):
 
 @njit
 def gravity_force(q, out, masses, gravity):
-    """The gravity part of ``G`` (paper order) into ``out`` (``(6,)``), as :func:`~.continuum_equations.gravity_force`."""
+    """The gravity part of ``G`` (paper order) into ``out`` (``(6,)``), as ``continuum_equations.gravity_force``."""
     s2, s3, t1, t2 = q[1], q[2], q[3], q[4]
     m1, m2, m3 = masses[0], masses[1], masses[2]
     g, m23 = gravity, m2 + m3

@@ -214,6 +214,9 @@ class DoublePendulumCart(Plant):
     def compiled_observe(self):
         return part(kernels.observe)
 
+    def compiled_joint_state(self):
+        return part(kernels.joint_state)
+
     def compiled_mass_matrix(self):
         return part(kernels.mass_matrix, scalars(self.cart_mass, self.m1, self.m2, self.l1, self.l2,
                                                  self.inertia1, self.inertia2))

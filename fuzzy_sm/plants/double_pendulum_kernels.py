@@ -30,6 +30,13 @@ def observe(qpos, qvel, x):
 
 
 @njit
+def joint_state(x, qpos, qvel):
+    """MuJoCo's ``(qpos, qvel)`` (``(3,)`` each, relative hinge 2) from the paper's state (inverse of observe)."""
+    qpos[0], qpos[1], qpos[2] = x[4], x[0], x[2] - x[0]
+    qvel[0], qvel[1], qvel[2] = x[5], x[1], x[3] - x[1]
+
+
+@njit
 def _absolute_mass_matrix(theta1, theta2, A, cart_mass, m1, m2, l1, l2, inertia1, inertia2):
     """M of ``q_abs = (theta1, theta2, x)`` into ``A`` (``(3, 3)``), as ``absolute_mass_matrix``."""
     m12 = m2 * l1 * l2 * math.cos(theta1 - theta2)

@@ -214,6 +214,9 @@ class TwoLinkArm(Plant):
     def compiled_observe(self):
         return part(kernels.observe)
 
+    def compiled_joint_state(self):
+        return part(kernels.joint_state)
+
     def compiled_mass_matrix(self):
         return part(kernels.mass_matrix, self._constants("m1", "m2", "l1", "l2", "inertia1", "inertia2"))
 

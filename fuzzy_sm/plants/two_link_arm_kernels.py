@@ -24,6 +24,12 @@ def observe(qpos, qvel, x):
 
 
 @njit
+def joint_state(x, qpos, qvel):
+    """``(qpos, qvel)`` (``(2,)`` each) from ``x``, the inverse of :func:`observe`."""
+    qpos[0], qpos[1], qvel[0], qvel[1] = x[0], x[1], x[2], x[3]
+
+
+@njit
 def mass_matrix(qpos, M, m1, m2, l1, l2, inertia1, inertia2):
     """``M(q)`` of Appendix A plus the links' inertias into ``M`` (``(2, 2)``)."""
     c2 = math.cos(qpos[1])
