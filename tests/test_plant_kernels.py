@@ -19,7 +19,7 @@ import pytest
 
 from fuzzy_sm.fuzzy import kernels
 from fuzzy_sm.plants import load
-from fuzzy_sm.plants.kernel_parts import CompiledPart
+from fuzzy_sm.compiled import CompiledPart
 from fuzzy_sm.plants.validation import random_states
 
 SAMPLES, TOLERANCE = 500, 1e-12

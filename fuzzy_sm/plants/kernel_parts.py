@@ -11,18 +11,12 @@ gives its simulation's constants).
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
+from ..compiled import CompiledPart
 from ..fuzzy.kernels import resolve_backend
 
-
-class CompiledPart(NamedTuple):
-    """A numba dispatcher and its trailing arguments (constants and in-place state) for one simulation."""
-
-    function: object
-    args: tuple
+__all__ = ["CompiledPart", "compiled_available", "part", "scalars"]
 
 
 def compiled_available() -> bool:
