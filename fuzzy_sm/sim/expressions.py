@@ -80,6 +80,8 @@ class Expression:
         if _depth(tree) > MAX_DEPTH:
             raise ExpressionError(f"expression nested deeper than {MAX_DEPTH} levels")
         self._evaluate = self._build(tree.body)
+        #: The validated tree (only whitelisted nodes): what compiled forms are generated from.
+        self.tree = tree.body
         self.is_constant = not self.names
 
     def __call__(self, values: Mapping[str, object] | None = None):
