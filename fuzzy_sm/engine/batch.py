@@ -19,7 +19,10 @@ merged numbers are not numbers (see docs/engine.md).
 
 from __future__ import annotations
 
+import concurrent.futures
 import copy
+import os
+import threading
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import fields, is_dataclass
@@ -34,6 +37,7 @@ from ..log import RunResult
 from ..sim.expressions import Expression
 from ..sim.signals import ExpressionSignal, Signal
 from .backends import BatchBackend, varied_fields
+from .compiled import compiled_form
 from .core import Engine
 from .recording import MetricsRecorder
 
@@ -169,11 +173,60 @@ def batch_engine(loops: Sequence, nthread: int = 0) -> Engine:
 def run_batch(loops: Sequence, nthread: int = 0, progress: Callable[[float], None] | None = None) -> list[RunResult]:
     """Run ``loops`` as one batch (raises :class:`NotBatchable`); one result each, logs of what the metrics read.
 
-    Ctrl-C discards the batch and raises again (a sweep keeps only whole chunks).
+    Runs with a compiled form run on threads (:func:`run_threaded`); the others on
+    ``mujoco.batch``. Ctrl-C discards the batch and raises again (a sweep keeps only whole chunks).
     """
+    if loops and compiled_batch_reason(loops) is None:
+        return run_threaded(loops, nthread, progress)
     engine = batch_engine(loops, nthread)
     recorder = MetricsRecorder(engine.backend.nsim, engine.n_control, engine.plant, engine.controller)
     return engine.run(recorder, progress, keep_interrupted=False)
+
+
+def compiled_batch_reason(loops: Sequence) -> str | None:
+    """Why ``loops`` do not run compiled on threads (None: they do), judged on the first
+    (the runs of a sweep's chunk share their structure; one that has no compiled form
+    would still run correctly, on the Python path, in its thread)."""
+    engine = loops[0].engine
+    engine.reset()
+    return compiled_form(engine)[1]
+
+
+def run_threaded(loops: Sequence, nthread: int = 0, progress: Callable[[float], None] | None = None
+                 ) -> list[RunResult]:
+    """Each run on its own ``MjData`` through the compiled loop, the runs spread over threads.
+
+    ``nthread`` threads (0: one per CPU); the loop releases the GIL, so runs step in parallel,
+    and each run is the very computation it is alone (bit for bit). MuJoCo's warning texts
+    are collected per thread (a run stays on one thread). Ctrl-C stops every run between
+    chunks, discards them and raises again.
+    """
+    texts: dict[int, list[str]] = {}
+
+    def run_one(loop) -> RunResult:
+        said = texts[threading.get_ident()] = []
+        recorder = MetricsRecorder(1, loop.n_control, loop.plant, loop.controller)
+        (result,) = loop.engine.run(recorder, keep_interrupted=False, said=said, cancelled=cancelled)
+        return result
+
+    cancelled = threading.Event()
+    previous_handler = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda text: texts.setdefault(threading.get_ident(), []).append(text))
+    workers = min(len(loops), nthread or os.cpu_count() or 1)
+    try:
+        with concurrent.futures.ThreadPoolExecutor(workers) as pool:
+            futures = [pool.submit(run_one, loop) for loop in loops]
+            try:
+                while not all(f.done() for f in futures):
+                    concurrent.futures.wait(futures, timeout=0.2)
+                    if progress is not None:
+                        progress(sum(f.done() for f in futures) / len(futures))
+            except KeyboardInterrupt:
+                cancelled.set()
+                raise
+            return [f.result() for f in futures]
+    finally:
+        mujoco.set_mju_user_warning(previous_handler)
 
 
 def run_one_by_one(loops: Sequence) -> list[RunResult]:
@@ -192,5 +245,5 @@ def physics_steps_per_second(model: mujoco.MjModel, nsim: int, steps: int, nthre
     return nsim * steps / (time.perf_counter() - started)
 
 
-__all__ = ["NotBatchable", "StackedSignals", "batch_engine", "physics_steps_per_second", "run_batch", "run_one_by_one",
-           "stack"]
+__all__ = ["NotBatchable", "StackedSignals", "batch_engine", "compiled_batch_reason", "physics_steps_per_second",
+           "run_batch", "run_one_by_one", "run_threaded", "stack"]
