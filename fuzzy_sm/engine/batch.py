@@ -187,9 +187,12 @@ def compiled_batch_reason(loops: Sequence) -> str | None:
     """Why ``loops`` do not run compiled on threads (None: they do), judged on the first
     (the runs of a sweep's chunk share their structure; one that has no compiled form
     would still run correctly, on the Python path, in its thread)."""
-    engine = loops[0].engine
-    engine.reset()
-    return compiled_form(engine)[1]
+    loops[0].engine.reset()
+    reason = compiled_form(loops[0].engine)[1]
+    if reason is not None:  # every run restarted alike, so that their objects stack (the batch resets them again)
+        for loop in loops[1:]:
+            loop.engine.reset()
+    return reason
 
 
 def run_threaded(loops: Sequence, nthread: int = 0, progress: Callable[[float], None] | None = None
