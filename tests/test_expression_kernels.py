@@ -1,5 +1,4 @@
-"""Compiled expressions against the numpy closures they are generated beside (docs/performance.md,
-"Compiled expressions").
+"""Compiled expressions against the numpy closures they are generated beside (docs/compiled_expressions.md).
 
 Every function and operator of the whitelist is evaluated on random arguments and on
 the awkward ones (±0, ±inf, NaN, domain edges), one sample at a time as a single run

@@ -182,6 +182,8 @@ class DisturbanceSet:
         )
         self._modulated = any(d.amplitude is not None for d in self.wrenches)
         self._environment: dict = {}
+        #: Why :meth:`compiled` gave no compiled form (one line), ``None`` when it gave one.
+        self.compiled_reason: str | None = None
         self.reset()
 
     @property
@@ -260,6 +262,24 @@ class DisturbanceSet:
                 xfrc[..., disturbance.body, :] += wrench
                 values[..., offset + i] = np.sqrt((wrench[..., :3] ** 2).sum(axis=-1))
         return values
+
+    def compiled(self, plant: Plant | None = None, steps: int | None = None):
+        """The compiled form of :meth:`apply` for one simulation (a ``CompiledPart``), or ``None``.
+
+        ``disturb(step, t, x, qpos, qvel, xfrc (nbody, 6) OUT, values (n_log,) OUT, model_ptr, data_ptr,
+        *args)`` (:mod:`.disturbance_kernels`), built after :meth:`reset` for ``plant`` (default: the
+        set's). ``steps``, the run's number of physics steps, is needed when a random signal is
+        tabulated. ``None`` when something has no compiled form: :attr:`compiled_reason` says what.
+        """
+        from .disturbance_kernels import compile_set
+
+        try:
+            part = compile_set(self, plant if plant is not None else self.plant, steps)
+        except ValueError as why:
+            self.compiled_reason = f"the disturbances are not compiled: {why}"
+            return None
+        self.compiled_reason = None
+        return part
 
     def _loads(self, step: int, t: float, env: dict, values: np.ndarray, column: int) -> bool:
         """Fill ``self._load`` with the input loads of step ``step`` (logged from ``column``); any active?"""

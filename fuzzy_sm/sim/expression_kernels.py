@@ -5,8 +5,7 @@ generator here walks that tree and writes one Python expression in numba's subse
 for it (:func:`expression_code`); the kernels that need expressions (the
 disturbances' signals, the references: :mod:`fuzzy_sm.sim.generated`) paste such
 texts into a module of their own, which is written to a cache folder and imported so
-that numba can cache its machine code on disk (docs/performance.md, "Compiled
-expressions").
+that numba can cache its machine code on disk (docs/compiled_expressions.md).
 
 Why the generated code executes nothing a scenario wrote: the scenario's text is
 never copied into it. Only the validated tree is read, and every node it can hold

@@ -12,8 +12,8 @@ text of a scenario reaches it), and :class:`KernelSource` turns it into a module
   temporary directory;
 * the module is imported from that file and its function compiled with
   ``cache=True``, so that numba keeps the machine code beside it and a later process
-  with the same structure loads it instead of compiling (docs/performance.md,
-  "Compiled expressions", gives both costs).
+  with the same structure loads it instead of compiling (docs/compiled_expressions.md,
+  "Costs", gives both).
 
 Numbers that may change between runs of one structure (gains, windows, seeds'
 tables) are arguments, not literals, so that a sweep compiles once. The plant's

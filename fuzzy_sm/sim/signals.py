@@ -16,6 +16,11 @@ the time and the current state. Three kinds:
 Random signals draw from their own ``numpy.random.Generator``, spawned from the
 scenario seed (:class:`numpy.random.SeedSequence`): the same scenario and seed
 give the same numbers, and adding a signal does not change the others'.
+
+Compiled form (:meth:`Signal.compiled_code`): an expression signal is its expression
+in numba source (:mod:`.expression_kernels`); a held random signal is a table of its
+draws for the whole run, made from its seed before the run (the same numbers, in
+the same order, as its :meth:`~_Held.value` calls draw), read by index in the kernel.
 """
 
 from __future__ import annotations
@@ -39,6 +44,16 @@ class Signal:
     def value(self, step: int, t: float, environment: dict) -> float:  # pragma: no cover
         raise NotImplementedError
 
+    def compiled_code(self, source, names: dict[str, str], first: str, window: tuple[int, int]) -> str | None:
+        """Numba source of the value at physics step ``step`` inside a kernel being generated, or ``None``.
+
+        ``source`` is the :class:`~fuzzy_sm.sim.generated.KernelSource` (constants become its
+        arguments), ``names`` maps the expression variables to source text, ``first`` is the
+        source text of the first step of the signal's window and ``window`` that window's
+        ``(first, stop)`` steps for this run. ``None``: no compiled form (a plugin's signal).
+        """
+        return None
+
 
 class ExpressionSignal(Signal):
     def __init__(self, expression: Expression):
@@ -46,6 +61,11 @@ class ExpressionSignal(Signal):
 
     def value(self, step, t, environment):
         return self.expression(environment)
+
+    def compiled_code(self, source, names, first, window):
+        from .expression_kernels import expression_code
+
+        return expression_code(self.expression, names)
 
 
 class _Held(Signal):
@@ -73,6 +93,23 @@ class _Held(Signal):
     def draw(self) -> float:  # pragma: no cover
         raise NotImplementedError
 
+    def table(self, first: int, stop: int) -> np.ndarray:
+        """The values held from physics step ``first`` (the first evaluated) to ``stop`` (excluded), one per
+        period, ``(ceil((stop - first) / hold),)``: what :meth:`value` returns at step ``first + i hold``.
+
+        Drawn from a new generator of the same seed (the signal's own is untouched), in one call
+        (numpy fills an array with the same draws, in order, as repeated single draws).
+        """
+        count = max(0, -(-(stop - first) // self.hold))
+        return self.draws(np.random.default_rng(self.seed), count)
+
+    def draws(self, rng: np.random.Generator, count: int) -> np.ndarray:  # pragma: no cover
+        raise NotImplementedError
+
+    def compiled_code(self, source, names, first, window):
+        table, hold = source.argument(self.table(*window), "table"), source.argument(self.hold, "hold")
+        return f"_d.held({table}, (step - {first}) // {hold})"
+
     def value(self, step, t, environment):
         if self._first is None:
             self._first = step
@@ -91,6 +128,9 @@ class RandomSteps(_Held):
 
     def draw(self):
         return float(self.rng.uniform(self.low, self.high))
+
+    def draws(self, rng, count):
+        return rng.uniform(self.low, self.high, count)
 
 
 class WhiteNoise(_Held):
@@ -114,3 +154,6 @@ class WhiteNoise(_Held):
 
     def draw(self):
         return float(self.mean + self.std * self.rng.standard_normal())
+
+    def draws(self, rng, count):
+        return self.mean + self.std * rng.standard_normal(count)

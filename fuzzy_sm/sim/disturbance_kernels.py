@@ -1,0 +1,244 @@
+"""The compiled form of a :class:`~fuzzy_sm.sim.disturbances.DisturbanceSet`: one numba function per structure.
+
+:func:`compile_set` writes, for one simulation, the numba twin of
+``DisturbanceSet.apply`` (docs/compiled_expressions.md, "Disturbances") with the
+signature of the compiled closed loop::
+
+    disturb(step, t, x (n_states,), qpos (nq,), qvel (nv,), xfrc (nbody, 6) OUT, values (n_log,) OUT,
+            model_ptr, data_ptr, *args)
+
+It overwrites ``xfrc`` and ``values`` exactly as ``apply`` does, in the same order:
+the acceleration disturbances ``d`` (logged in the plant's channel columns), then
+``tau = M(q) delta_qacc(d)`` through the plant's compiled kernels, the joint torques
+added to ``tau``, the mapped input loads (``tau += actuator_force(load)``), ``xfrc +=
+W tau`` with the constant wrench map ``W`` (docs/models/cartpole.md §5), the loads of a
+plant whose inputs are body wrenches (its compiled ``input_wrenches``, which adds), and
+the body wrenches. Products and sums keep numpy's order (``matvec``'s sums follow
+numpy's pairwise summation, :func:`row_dot`), so the result is bit for bit the
+Python one except where an expression calls the C library (see
+:mod:`.expression_kernels`).
+
+What has no compiled form makes :func:`compile_set` return ``None`` with the reason in
+``DisturbanceSet.compiled_reason``: a plugin's signal, a batch-merged set, a plant
+without the kernels needed, a configuration-dependent wrench map, a push at a point
+or in a body frame (both need the bodies' current kinematics).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..fuzzy.kernels import njit
+from ..plants.kernel_parts import CompiledPart, compiled_available
+from .expression_kernels import IMPORTS, state_names_map
+from .generated import KernelSource
+
+FIXED = ("step", "t", "x", "qpos", "qvel", "xfrc", "values", "model_ptr", "data_ptr")
+
+
+@njit
+def held(table, index):
+    """``table[index]``, or NaN past its end (a run longer than the table: it diverges, it reads no memory)."""
+    if 0 <= index < table.shape[0]:
+        return table[index]
+    return math.nan
+
+
+#: Longest row :func:`row_dot` sums in numpy's order (numpy's pairwise block; beyond it numpy splits the row).
+MAX_ROW = 128
+
+
+@njit
+def row_dot(row, vector, n):
+    """``sum(row[:n] * vector[:n])`` in numpy's order (``matvec`` of one row; ``n <= MAX_ROW``).
+
+    numpy sums fewer than 8 terms one after another from 0.0, and up to 128 in 8
+    interleaved partial sums added as a tree, then the remainder.
+    """
+    if n < 8:
+        total = 0.0
+        for j in range(n):
+            total += row[j] * vector[j]
+        return total
+    r0, r1, r2, r3 = row[0] * vector[0], row[1] * vector[1], row[2] * vector[2], row[3] * vector[3]
+    r4, r5, r6, r7 = row[4] * vector[4], row[5] * vector[5], row[6] * vector[6], row[7] * vector[7]
+    end = n - n % 8
+    for i in range(8, end, 8):
+        r0, r1, r2, r3 = r0 + row[i] * vector[i], r1 + row[i + 1] * vector[i + 1], \
+            r2 + row[i + 2] * vector[i + 2], r3 + row[i + 3] * vector[i + 3]
+        r4, r5, r6, r7 = r4 + row[i + 4] * vector[i + 4], r5 + row[i + 5] * vector[i + 5], \
+            r6 + row[i + 6] * vector[i + 6], r7 + row[i + 7] * vector[i + 7]
+    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    for i in range(end, n):
+        total += row[i] * vector[i]
+    return total
+
+
+class _Unsupported(Exception):
+    """Why a set has no compiled form (its message is the reason shown)."""
+
+
+def compile_set(disturbances, plant, steps: int | None) -> CompiledPart:
+    """The compiled ``disturb`` of ``disturbances`` for ``plant``, over a run of ``steps`` physics steps
+    (needed only to tabulate random signals).
+
+    Raises :class:`ValueError` with the reason when the set has no compiled form.
+    """
+    try:
+        return _Generator(disturbances, plant, steps).part()
+    except _Unsupported as why:
+        raise ValueError(str(why)) from None
+
+
+class _Generator:
+    """Writes the kernel of one set: each ``_emit_*`` writes one group of ``apply`` in its order."""
+
+    def __init__(self, disturbances, plant, steps: int | None):
+        if not compiled_available():
+            raise _Unsupported("compiled kernels are off (numba missing or FUZZY_SM_BACKEND=numpy)")
+        self.set, self.plant, self.steps = disturbances, plant, steps
+        self.source = KernelSource("disturbances", FIXED, IMPORTS + "import math\n"
+                                   "import fuzzy_sm.sim.disturbance_kernels as _d\n")
+        self.names = state_names_map(plant.state_names)
+        self.nv = disturbances.model.nv
+        if self.nv > MAX_ROW:
+            raise _Unsupported(f"{self.nv} degrees of freedom: numpy's summation order is followed up to {MAX_ROW}")
+
+    def part(self) -> CompiledPart:
+        s = self.set
+        self.source.line("xfrc[:, :] = 0.0")
+        self.source.line("values[:] = 0.0")
+        if s.needs_kinematics:
+            raise _Unsupported("a push at a point or in a body frame, or a configuration-dependent wrench map, "
+                               "needs the bodies' kinematics: not compiled")
+        if s.map is not None:
+            self._emit_mapped()
+        if s.wrenched_inputs and s.loads:
+            self._emit_wrenched_loads()
+        self._emit_wrenches()
+        return CompiledPart(self.source.function(), tuple(self.source.args))
+
+    # --- pieces ----------------------------------------------------------------------
+    def _scalar(self, value, prefix: str) -> str:
+        if np.ndim(value) != 0:
+            raise _Unsupported("the set carries a batch axis (a merged sweep): each run's own set is compiled")
+        return self.source.argument(float(value), prefix)
+
+    def _window(self, disturbance) -> tuple[str, str, tuple[int, int] | None]:
+        """``(first, stop)`` argument names and the steps of the window this run reaches (``None``: unknown)."""
+        w = disturbance.window
+        first, stop = self.source.argument(int(w.first), "first"), self.source.argument(int(w.stop), "stop")
+        reached = None if self.steps is None else (int(w.first), int(min(w.stop, max(self.steps, w.first))))
+        return first, stop, reached
+
+    def _signal(self, signal, first: str, window) -> str:
+        if window is None and hasattr(signal, "table"):
+            raise _Unsupported("a random signal is tabulated for the whole run: its number of physics steps "
+                               "(steps=) is needed")
+        code = signal.compiled_code(self.source, self.names, first, window)
+        if code is None:
+            raise _Unsupported(f"the signal {type(signal).__name__} has no compiled form")
+        return code
+
+    def _kernel(self, method: str) -> tuple[str, list[str]]:
+        """``(alias, argument names)`` of the plant's ``compiled_<method>()`` part, imported by name."""
+        part = getattr(self.plant, f"compiled_{method}", lambda: None)()
+        if part is None:
+            raise _Unsupported(f"the plant {type(self.plant).__name__} has no compiled {method}")
+        alias = self.source.use(part.function)
+        if alias is None:
+            raise _Unsupported(f"the plant's compiled {method} is not a top-level function: it cannot be cached")
+        return alias, self.source.arguments(part.args, "p")
+
+    def _work(self, shape) -> str:
+        return self.source.argument(np.zeros(shape), "work")
+
+    def _emit_channels(self, disturbances, out: str, column: int, flag: str) -> int:
+        """Joint torques or input loads into ``out`` (logged from ``column``); sets ``flag``; the next column."""
+        line = self.source.line
+        for d in disturbances:
+            first, stop, window = self._window(d)
+            scale = self._scalar(d.scale, "scale")
+            line(f"if {first} <= step < {stop}:")
+            for index, signal in d.channels.items():
+                line(f"value = {scale} * {self._signal(signal, first, window)}", 2)
+                line(f"{out}[{index}] += value", 2)
+                line(f"values[{column}] = value", 2)
+                line(f"{flag} = True", 2)
+                column += 1
+            if not d.channels:
+                line("pass", 2)
+        return column
+
+    def _emit_mapped(self) -> None:
+        s, line, nv = self.set, self.source.line, self.nv
+        if not s.map.constant:
+            raise _Unsupported("the wrench map depends on the configuration: not compiled")
+        tau = self._work(nv)
+        line("active = False")
+        line(f"{tau}[:] = 0.0")
+        if s.accelerations:
+            for d in s.accelerations:
+                first, stop, window = self._window(d)
+                scale = self._scalar(d.scale, "scale")
+                line(f"if {first} <= step < {stop}:")
+                for index, signal in d.channels.items():
+                    line(f"values[{index}] += {scale} * {self._signal(signal, first, window)}", 2)
+                line("active = True", 2)
+            to_qacc, qacc_args = self._kernel("disturbance_to_qacc")
+            mass, mass_args = self._kernel("mass_matrix")
+            delta, matrix = self._work(nv), self._work((nv, nv))
+            line("if active:")
+            line(f"{to_qacc}(values[0:{s.n_channels}], {delta}, {', '.join(qacc_args)})", 2)
+            line(f"{mass}(qpos, {matrix}, {', '.join(mass_args)})", 2)
+            line(f"for i in range({nv}):", 2)
+            line(f"{tau}[i] = _d.row_dot({matrix}[i], {delta}, {nv})", 3)
+        column = self._emit_channels(s.torques, tau, s.n_channels, "active")
+        if s.loads:
+            load, force = self._work(self.plant.n_inputs), self._work(nv)
+            line(f"{load}[:] = 0.0")
+            line("loaded = False")
+            self._emit_channels(s.loads, load, column, "loaded")
+            actuator, actuator_args = self._kernel("actuator_force")
+            line("if loaded:")
+            line(f"{actuator}({load}, {force}, {', '.join(actuator_args)})", 2)
+            line(f"for i in range({nv}):", 2)
+            line(f"{tau}[i] += {force}[i]", 3)
+            line("active = True", 2)
+        wrench_map = self.source.argument(np.ascontiguousarray(s.map.matrix, dtype=float), "map")
+        line("if active:")
+        line(f"for row in range({s.model.nbody * 6}):", 2)
+        line(f"xfrc[row // 6, row % 6] += _d.row_dot({wrench_map}[row], {tau}, {nv})", 3)
+
+    def _emit_wrenched_loads(self) -> None:
+        s, line = self.set, self.source.line
+        column = len(s.log_names) - len(s.wrenches) - sum(len(d.channels) for d in s.loads)
+        load = self._work(self.plant.n_inputs)
+        line(f"{load}[:] = 0.0")
+        line("loaded = False")
+        self._emit_channels(s.loads, load, column, "loaded")
+        wrenches, wrench_args = self._kernel("input_wrenches")
+        line("if loaded:")
+        line(f"{wrenches}(qpos, {load}, xfrc, {', '.join(wrench_args)})", 2)
+
+    def _emit_wrenches(self) -> None:
+        s, line = self.set, self.source.line
+        offset = len(s.log_names) - len(s.wrenches)
+        for i, d in enumerate(s.wrenches):
+            first, stop, window = self._window(d)
+            scale = self._scalar(d.scale, "scale")
+            vector = self.source.argument(np.concatenate([d.force, d.torque]).astype(float), "wrench")
+            line(f"if {first} <= step < {stop}:")
+            if d.amplitude is not None:
+                line(f"amplitude = {self._signal(d.amplitude, first, window)}", 2)
+            line("w0, w1, w2, w3, w4, w5 = " + ", ".join(
+                f"{scale} * {vector}[{k}]" if d.amplitude is None else f"amplitude * ({scale} * {vector}[{k}])"
+                for k in range(6)), 2)
+            for k in range(6):
+                line(f"xfrc[{int(d.body)}, {k}] += w{k}", 2)
+            line(f"values[{offset + i}] = math.sqrt(((0.0 + w0 * w0) + w1 * w1) + w2 * w2)", 2)
+
+
+__all__ = ["FIXED", "MAX_ROW", "compile_set", "held", "row_dot"]
