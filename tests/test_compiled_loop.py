@@ -10,37 +10,13 @@ from fuzzy_sm.engine import batch as batch_module
 from fuzzy_sm.engine import core
 from fuzzy_sm.engine.batch import run_threaded
 from fuzzy_sm.scenario import LoadedScenario, Scenario, build
-from fuzzy_sm.sim.references import Reference
 
-#: Whether references offer compiled forms of their own (they arrive in their own change).
-REFERENCES_COMPILED = hasattr(Reference, "compiled")
 pytestmark = pytest.mark.skipif(not compiled.available(), reason=str(compiled.UNAVAILABLE))
-
-
-@pytest.fixture(autouse=True)
-def constant_references(monkeypatch):
-    """Until references offer compiled forms everywhere: a constant one, for these tests only."""
-    if REFERENCES_COMPILED:
-        return
-    from fuzzy_sm.compiled import CompiledPart
-    from fuzzy_sm.fuzzy.kernels import njit
-
-    @njit
-    def constant(k, t, r, r_dot, r_ddot, value):
-        r[:] = value
-        r_dot[:] = 0.0
-        r_ddot[:] = 0.0
-
-    monkeypatch.setattr(Reference, "compiled", lambda self: CompiledPart(constant, (self._fixed.value.copy(),))
-                        if self.constant else None, raising=False)
 
 
 def loaded(name, duration, **changes):
     raw = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
     raw["simulation"]["duration"] = duration
-    raw.pop("disturbances", None)  # disturbances get compiled forms in their own change
-    if not REFERENCES_COMPILED:
-        raw.pop("reference", None)
     for key, value in changes.items():
         raw[key] = value
     return LoadedScenario(Scenario.model_validate(raw), SCENARIOS / f"{name}.yaml", yaml.safe_dump(raw))
@@ -83,7 +59,7 @@ def test_a_compiled_run_is_the_python_path_bit_for_bit(name, monkeypatch):
 
 
 @pytest.mark.parametrize("initial_state, message", [
-    ([1.5, 0, 0, 0], "x1 = -1.628 left its limits [-1.571, 1.571] at t = 0.1230 s"),
+    ([1.5, 0, 0, 0], "x1 = -1.577 left its limits [-1.571, 1.571] at t = 0.1380 s"),
     ([0.1, 1e200, 0, 0], "MuJoCo became unstable at t = 0.0010 s"),
 ])
 def test_stops_are_the_python_path_s_with_its_messages(initial_state, message, monkeypatch):
