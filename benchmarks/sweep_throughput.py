@@ -1,19 +1,22 @@
 """Sweep throughput: each bundled controller's closed loop on mujoco.batch, against physics alone.
 
-    python benchmarks/sweep_throughput.py [--nsim 64 1024] [--periods 100] [--threads 0] [--full]
+    python benchmarks/sweep_throughput.py [--nsim 64 1024] [--periods 1000] [--distinct 64] [--threads 0] [--full]
 
 1. For every bundled controller (the scenarios of ``step_overhead.py --all``) and every
    batch size: environment steps per second (physics steps times simulations) of the
-   scenario's closed loop run as one batch (:func:`fuzzy_sm.engine.batch.batch_engine`:
-   state read, limits, reference, the batched controller with its adaptive updates,
-   parameter schedules, disturbances as wrenches, logging) against physics-only stepping
-   of the same model by ``mujoco.batch`` with the same number of simulations and
-   threads, in the same process: the ratio is the figure, with the issue's goal beside
-   it. The batch's members are ``--distinct`` runs built with seeds 0, 1, ... (their
-   own random signals), repeated to fill larger batches.
+   scenario's closed loop run as a sweep's batch does (:func:`fuzzy_sm.engine.batch.run_batch`:
+   on threads through the compiled loop where the runs have a compiled form, else on
+   ``mujoco.batch``; the ``path`` column says which) against physics-only stepping of the
+   same model by ``mujoco.batch`` with the same number of simulations and threads, in the
+   same process: the ratio is the figure, with the issue's goal beside it. The members
+   are ``--distinct`` runs built with seeds 0, 1, ... (their own random signals); a larger
+   batch runs them again round after round on threads (a run on threads is independent
+   of the others: its throughput does not depend on how many wait), or repeats them
+   within one ``mujoco.batch``.
 2. The wall time of 1000 runs x 30 s of the 1296-rule HFSMC, estimated from its
-   throughput at 64 simulations on one process per CPU; with ``--full`` also measured
-   for real (``fuzzy-sm sweep`` with pole masses drawn uniformly on 0.03..0.2).
+   throughput at 64 simulations (threads on every CPU); with ``--full`` also measured for
+   real (``fuzzy-sm sweep`` on one process per CPU, one thread each, pole masses drawn
+   uniformly on 0.03..0.2).
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from fuzzy_sm.engine.batch import NotBatchable, batch_engine, physics_steps_per_second
+from fuzzy_sm.engine.batch import NotBatchable, batch_engine, compiled_batch_reason, physics_steps_per_second, run_threaded
 from fuzzy_sm.engine.recording import MetricsRecorder
 from fuzzy_sm.scenario import build, load_scenario
 from fuzzy_sm.scenario.noise_levels import measure_levels
@@ -44,41 +47,44 @@ HFSMC = ROOT / "scenarios" / "cartpole_hfsmc.yaml"
 GOAL, SWEEP_GOAL_MIN = 0.5, 3.0
 
 
-def batched_run(loops, nthread: int):
-    """A function that runs ``loops`` as one batch (built here, outside the timing)."""
-    engine = batch_engine(loops, nthread)
-    return lambda: engine.run(MetricsRecorder(engine.backend.nsim, engine.n_control, engine.plant,
-                                              engine.controller), keep_interrupted=False)
+def batched_run(built, nsim: int, nthread: int):
+    """``(a function that runs nsim runs of built as a sweep's batch does, which path)``, built outside the timing."""
+    reason = compiled_batch_reason(built)
+    if reason is None:
+        rounds = -(-nsim // len(built))
+        return (lambda: [r for _ in range(rounds) for r in run_threaded(built, nthread)][:nsim]), "compiled, threads"
+    engine = batch_engine([built[i % len(built)] for i in range(nsim)], nthread)
+    return (lambda: engine.run(MetricsRecorder(engine.backend.nsim, engine.n_control, engine.plant,
+                                               engine.controller), keep_interrupted=False)), f"mujoco.batch ({reason})"
 
 
 def throughput(path: Path, nsims: list[int], periods: int, distinct: int, nthread: int) -> list[tuple]:
-    """``(nsim, closed env-steps/s, physics env-steps/s)`` per batch size, for one scenario."""
+    """``(nsim, closed env-steps/s, physics env-steps/s, why not batchable, path)`` per batch size, for one scenario."""
     simulation = load_short(path, None).config.simulation
     seconds = periods * (simulation.control_period or simulation.timestep)
     levels = measure_levels(load_short(path, seconds), lambda loaded: build(loaded).loop.run())  # rms_of, once
     built = [build(load_short(path, seconds, seed), levels).loop for seed in range(min(distinct, max(nsims)))]
     rows = []
     for nsim in nsims:
-        loops = [built[i % len(built)] for i in range(nsim)]
         try:
-            run = batched_run(loops, nthread)
+            run, path_taken = batched_run(built[:nsim], nsim, nthread)
         except NotBatchable as err:
-            rows.append((nsim, None, None, str(err)))
+            rows.append((nsim, None, None, str(err), ""))
             continue
         started = time.perf_counter()
         results = run()
         wall = time.perf_counter() - started
         steps = sum(r.physics_steps for r in results)
         physics = physics_steps_per_second(built[0].model, nsim, steps // nsim, nthread)
-        rows.append((nsim, steps / wall, physics, None))
+        rows.append((nsim, steps / wall, physics, None, path_taken))
     return rows
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--nsim", type=int, nargs="+", default=[64, 1024])
-    parser.add_argument("--periods", type=int, default=100, help="control periods per run")
-    parser.add_argument("--distinct", type=int, default=16, help="distinct runs built (seeds 0, 1, ...)")
+    parser.add_argument("--periods", type=int, default=1000, help="control periods per run")
+    parser.add_argument("--distinct", type=int, default=64, help="distinct runs built (seeds 0, 1, ...)")
     parser.add_argument("--threads", type=int, default=0)
     parser.add_argument("--only", nargs="*", help="scenario names (default: every bundled controller)")
     parser.add_argument("--full", action="store_true", help="also run 1000 HFSMC runs x 30 s for real")
@@ -86,32 +92,35 @@ def main() -> None:
     cpus = os.cpu_count() or 1
     print(f"machine      {platform.machine()}, {cpus} CPUs, python {platform.python_version()}, "
           f"mujoco {mujoco.__version__}, numpy {np.__version__}")
-    print(f"batches      {args.periods} control periods per run, mujoco.batch threads: {args.threads or 'all'}")
-    print(f"{'scenario':<20} {'controller':<18} {'nsim':>5} {'physics /s':>12} {'closed /s':>12} {'ratio':>7}  goal")
+    print(f"batches      {args.periods} control periods per run, threads: {args.threads or 'all'}, "
+          f"{args.distinct} distinct runs")
+    print(f"{'scenario':<20} {'controller':<18} {'nsim':>5} {'physics /s':>12} {'closed /s':>12} {'ratio':>7}  goal"
+          f"          path")
     hfsmc_64 = None
     for path in bundled_controllers():
         if args.only and path.stem not in args.only:
             continue
         setup_type = load_scenario(path).config.controller["type"]
-        for nsim, closed, physics, why in throughput(path, args.nsim, args.periods, args.distinct, args.threads):
+        for nsim, closed, physics, why, path_taken in throughput(path, args.nsim, args.periods, args.distinct,
+                                                                   args.threads):
             if why:
                 print(f"{path.stem:<20} {setup_type:<18} {nsim:5d}  not batchable: {why}")
                 continue
             ratio = closed / physics
             print(f"{path.stem:<20} {setup_type:<18} {nsim:5d} {physics:12,.0f} {closed:12,.0f} {ratio:7.3f}  "
-                  f">= {GOAL:g} {'met' if ratio >= GOAL else 'not met'}")
+                  f">= {GOAL:g} {'met    ' if ratio >= GOAL else 'not met'}  {path_taken}")
             if path == HFSMC and nsim == 64:
                 hfsmc_64 = closed
     if hfsmc_64:
-        estimate = 1000 * 30_000 / (hfsmc_64 * cpus)  # one process per CPU, each at the measured rate
-        print(f"1000 x 30 s  {estimate / 60:8.1f} min estimated for HFSMC on {cpus} processes "
+        estimate = 1000 * 30_000 / hfsmc_64  # the measured rate already uses every CPU
+        print(f"1000 x 30 s  {estimate / 60:8.1f} min estimated for HFSMC on {cpus} CPUs "
               f"(goal <= {SWEEP_GOAL_MIN:g} min)")
     if args.full:
         with tempfile.TemporaryDirectory() as folder:
             config = SweepConfig(vary={"plant.pole_mass": Spec(uniform=(0.03, 0.2))}, runs=1000)
             the_plan = plan([load_scenario(HFSMC)], config, "benchmark")
             started = time.perf_counter()
-            store = run_sweep(the_plan, Path(folder), jobs=cpus)
+            store = run_sweep(the_plan, Path(folder), jobs=cpus, nthread=1)
             wall = time.perf_counter() - started
         ok = sum(r["status"] == "ok" for r in store.rows)
         print(f"1000 x 30 s  {wall / 60:8.1f} min measured ({len(store.rows)} runs, {ok} ok, {cpus} processes; "

@@ -113,6 +113,14 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
     return loop
 
 
+@functools.lru_cache(maxsize=16)
+def _period_times(n: int, control_period: float) -> np.ndarray:
+    """``t_k = k T`` rounded to 12 digits, as core.py's periods take it (read-only: shared by runs)."""
+    times = np.array([round(k * control_period, 12) for k in range(n)])
+    times.flags.writeable = False
+    return times
+
+
 def _offer(owner, method: str, *args):
     """``owner.method(*args)``, or None where ``owner`` has no such method."""
     offer = getattr(owner, method, None)
@@ -133,8 +141,7 @@ class CompiledRun:
         self.loop = make_loop(function["observe"], function["control"], function["reference"],
                               function["disturb"] or no_disturbances, function["passive"],
                               function["input_wrenches"], bool(engine.limits), external, engine.wrenched, geared)
-        n = engine.n_control
-        self.times = np.array([round(k * engine.control_period, 12) for k in range(n)])  # as core.py's periods
+        self.times = _period_times(engine.n_control, engine.control_period)
         n_states, n_r = plant.n_states, len(plant.reference_names)
         self.x, self.x_step = np.zeros(n_states), np.zeros(n_states)
         self.r, self.r_dot, self.r_ddot = np.zeros(n_r), np.zeros(n_r), np.zeros(n_r)
