@@ -91,8 +91,50 @@ def measure(setup, repeats: int) -> tuple[float, float, int]:
     return statistics.median(closed), statistics.median(bare), result.physics_steps
 
 
+def repeater(function):
+    """A compiled loop calling ``function(*leading, *args)`` ``n`` times (one part, timed alone)."""
+    from fuzzy_sm.fuzzy.kernels import njit
+
+    @njit
+    def repeat(n, leading, args):
+        for _ in range(n):
+            function(*(leading + args))
+
+    return repeat
+
+
+def compiled_breakdown(setup, calls: int = 2000) -> None:
+    """Where one step of the compiled loop goes: each compiled part called alone from numba, best of 5."""
+    from fuzzy_sm import compiled
+    from fuzzy_sm.engine.compiled import compiled_form
+
+    loop, model = setup.loop, setup.model
+    loop.reset()
+    run, why = compiled_form(loop.engine)
+    if run is None:
+        return
+    data = loop.data
+    x, r = run.x, (run.r, run.r_dot, run.r_ddot)
+    leading = {
+        "observe": (data.qpos, data.qvel, x),
+        "passive": (data.qpos, data.qvel, data.qfrc_applied),
+        "input_wrenches": (data.qpos, run.u, data.xfrc_applied),
+        "control": (0.0, x, *r, run.u, run.signals),
+        "reference": (0, 0.5, *r),
+        "disturb": (0, 0.0, x, data.qpos, data.qvel, data.xfrc_applied, run.values, model._address, data._address),
+    }
+    steps = [("mj_step (compiled call)", compiled.mj_step, (model._address, data._address), ())]
+    steps += [(name, part.function, leading[name], tuple(part.args)) for name, part in run.parts.items() if part]
+    print(f"compiled breakdown (us per call, {loop.substeps} physics step(s) per control period):")
+    for name, function, first, args in steps:
+        repeat = repeater(function)
+        repeat(1, first, args)  # compiled (or loaded) before timing
+        best = min(timeit.repeat(lambda: repeat(calls, first, args), number=1, repeat=5)) / calls
+        print(f"  {name:<32} {best * 1e6:8.2f}")
+
+
 def breakdown(setup) -> None:
-    """Where one control step goes (each part timed alone, best of 5)."""
+    """Where one control step goes on the Python path (each part timed alone, best of 5)."""
     loop, model = setup.loop, setup.model
     loop.reset()
     data, plant, controller = loop.data, loop.plant, loop.controller
@@ -147,6 +189,7 @@ def main() -> None:
     print(f"closed loop  {closed * 1e6:8.2f} us/step (median)")
     print(f"ratio        {closed / bare:8.2f}x  (closed loop / bare mj_step; goal <= {GOAL:g}x)")
     print(f"path         {path_of(setup)}")
+    compiled_breakdown(setup)
     breakdown(setup)
 
 

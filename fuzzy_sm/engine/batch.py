@@ -11,7 +11,9 @@ same batch-first code that serves a single run, in the one engine of
 parameters, pushes at a point or in a body frame and configuration-dependent
 wrench maps batch too (per-simulation model fields, per-simulation kinematics).
 
-What does not batch raises :class:`NotBatchable` (and the sweep runs those
+Runs that have compiled forms do not need ``mujoco.batch``: :func:`run_batch` runs them
+on threads, each on its own ``MjData`` through the compiled loop (:func:`run_threaded`).
+For the others, what does not batch raises :class:`NotBatchable` (and the sweep runs those
 simulations one by one): runs of different durations, time steps or model
 structures, different limits, references or varied parameters, and anything whose
 merged numbers are not numbers (see docs/engine.md).

@@ -22,7 +22,9 @@ A stopped simulation is frozen where it stopped (it is not stepped again), keeps
 sample recorded before it, and the others go on bit for bit as they would alone.
 Ctrl-C ends every running simulation as ``interrupted``. The plant, controller and
 disturbances are batch-first: one code path serves a backend of shape ``()`` (one
-``MjData``) and of shape ``(nsim,)`` (``mujoco.batch``). See docs/engine.md.
+``MjData``) and of shape ``(nsim,)`` (``mujoco.batch``). Where every part of a single
+run offers a compiled form, the same periods run compiled (:mod:`.compiled`), and
+their stops are worded by this module's messages. See docs/engine.md.
 """
 
 from __future__ import annotations
