@@ -1,6 +1,6 @@
 """Sweep throughput: each bundled controller's closed loop on mujoco.batch, against physics alone.
 
-    python benchmarks/sweep_throughput.py [--nsim 64 1024] [--periods 1000] [--distinct 64] [--threads 0] [--full]
+    python benchmarks/sweep_throughput.py [--nsim 64 1024] [--periods 3000] [--distinct 64] [--threads 0] [--full]
 
 1. For every bundled controller (the scenarios of ``step_overhead.py --all``) and every
    batch size: environment steps per second (physics steps times simulations) of the
@@ -83,7 +83,8 @@ def throughput(path: Path, nsims: list[int], periods: int, distinct: int, nthrea
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--nsim", type=int, nargs="+", default=[64, 1024])
-    parser.add_argument("--periods", type=int, default=1000, help="control periods per run")
+    parser.add_argument("--periods", type=int, default=3000,
+                        help="control periods per run (each run pays its setup in Python once)")
     parser.add_argument("--distinct", type=int, default=64, help="distinct runs built (seeds 0, 1, ...)")
     parser.add_argument("--threads", type=int, default=0)
     parser.add_argument("--only", nargs="*", help="scenario names (default: every bundled controller)")
