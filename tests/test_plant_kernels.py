@@ -1,4 +1,4 @@
-"""The plants' compiled kernels against their numpy methods (docs/performance.md, "Compiled closed loop").
+"""The plants' compiled kernels and the controllers' compiled steps against their numpy code (docs/performance.md).
 
 Each ``plant.compiled_*()`` part is called for one simulation at a time on random
 states from the plant's validation ranges and compared with the numpy method on the
@@ -7,20 +7,29 @@ transcendental functions (state maps, disturbance maps, constant actuator maps) 
 bit-identical; the others use the numpy method's operations in its order, and differ
 only where numba's libm ``sin``/``cos`` differ from numpy's by an ulp: ≤ 1e-12
 relative to the largest magnitude the output reaches over the sample.
+
+Each controller's ``compiled_step()`` runs beside its ``compute`` on 200 random
+states and references, both advancing their adaptive state: u, the signals and the
+state at the end agree to ≤ 1e-12 relative, bit for bit where the step runs the batch
+kernel ``compute`` runs.
 """
 
 from __future__ import annotations
 
 import copy
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
+from fuzzy_sm.compiled import CompiledPart
 from fuzzy_sm.fuzzy import kernels
 from fuzzy_sm.plants import load
-from fuzzy_sm.compiled import CompiledPart
 from fuzzy_sm.plants.validation import random_states
+from fuzzy_sm.scenario import build, load_scenario_data
+from fuzzy_sm.sim.references import ReferenceSample
 
 SAMPLES, TOLERANCE = 500, 1e-12
 pytestmark = pytest.mark.skipif(kernels.numba is None, reason="numba is not installed")
@@ -130,3 +139,128 @@ def test_the_continuum_inputs_from_generalized_forces(continuum):
         compiled.function(x[k], Q[k], got[k], *compiled.args)
     expected = np.array([plant.inputs_from_generalized(x[k], Q[k]) for k in range(SAMPLES)])
     assert float((np.abs(got - expected) / np.abs(expected).max(axis=0)).max()) <= TOLERANCE
+
+
+# --- the controllers' compiled steps ---------------------------------------------------------------
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+#: The adaptive state of each controller family, compared after the run.
+STATE = ("integral", "theta", "E", "xi", "_sets", "_weights")
+
+
+def controller_of(name, monkeypatch, **changes):
+    """A bundled scenario's controller on the numba backend, reset for a single run (no disturbances built)."""
+    monkeypatch.setenv("FUZZY_SM_BACKEND", "numba")
+    data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
+    data.pop("disturbances", None)
+    data["simulation"]["duration"] = 0.1
+    data["controller"].update(changes)
+    controller = build(load_scenario_data(data, SCENARIOS / f"{name}.yaml")).controller
+    controller.reset()
+    return controller
+
+
+def run_side_by_side(compiled_controller, reference, steps, seed=7):
+    """``steps`` random states and references through ``compiled_step`` and ``compute``: the worst
+    relative differences of u, the signals and the adaptive state, and whether all were bit-identical."""
+    part = compiled_controller.compiled_step()
+    assert isinstance(part, CompiledPart), f"{type(compiled_controller).__name__} offers no compiled step"
+    rng = np.random.default_rng(seed)
+    n_states, n_r = reference.plant.n_states, len(reference.plant.output_names)
+    scale = np.where(rng.uniform(size=(steps, 1)) < 0.2, 4.0, 1.0)
+    states = rng.normal(0.0, 0.5, (steps, n_states)) * scale
+    if reference.plant.model_name == "continuum3":  # module lengths stay lengths
+        states[:, :3] = rng.uniform(0.1, 0.6, (steps, 3))
+    u_c, u_p = np.empty((steps, reference.plant.n_inputs)), np.empty((steps, reference.plant.n_inputs))
+    s_c, s_p = np.empty((steps, len(reference.signal_names))), np.empty((steps, len(reference.signal_names)))
+    with np.errstate(all="ignore"):
+        for k in range(steps):
+            r, r_dot, r_ddot = (np.ascontiguousarray(a) for a in rng.uniform(-0.3, 0.3, (3, n_r)))
+            part.function(0.01 * k, states[k], r, r_dot, r_ddot, u_c[k], s_c[k], *part.args)
+            u_p[k] = reference.compute(0.01 * k, states[k], ReferenceSample(r, r_dot, r_ddot))
+            s_p[k] = reference.signals
+    pairs = [(u_c, u_p), (s_c, s_p)] + [(np.asarray(getattr(compiled_controller, n), dtype=float),
+                                         np.asarray(getattr(reference, n), dtype=float))
+                                        for n in STATE if hasattr(reference, n)]
+    return max(relative_difference(a, b) for a, b in pairs), all(np.array_equal(a, b, equal_nan=True)
+                                                                  for a, b in pairs)
+
+
+def relative_difference(a, b) -> float:
+    """``|a - b|`` over the largest finite magnitude of each column of ``b``; equal infinities and NaNs agree."""
+    with np.errstate(all="ignore"):
+        same = (a == b) | (np.isnan(a) & np.isnan(b))
+        scale = np.maximum(np.where(np.isfinite(b), np.abs(b), 0.0).max(axis=0), 1e-300)
+        return float(np.where(same, 0.0, np.abs(a - b) / scale).max())
+
+
+#: (scenario, controller changes, bit-identical to compute): bit-identical where the step runs the batch
+#: kernel compute runs, on the same inputs (the model-based ones read the plant's compiled terms, ≤ 1e-12).
+STEPS = [
+    ("arm_afsmc", {}, True),
+    ("arm_smc", {}, False),
+    ("arm_smc", {"f_hat": "nominal_model"}, False),
+    ("arm_smc", {"f_hat": "half_model"}, False),
+    ("arm_smc", {"f_hat": "zero"}, False),
+    ("arm_vsc_noiseless", {}, False),
+    ("arm_fbsa_vsc", {}, False),
+    ("arm_pd", {}, False),
+    ("continuum_vsc_noiseless", {}, False),
+    ("continuum_fbsa_vsc_noiseless", {}, False),
+    ("dip_smc", {}, False),
+    ("dip_paper_dsmc", {}, False),
+    ("dip_tet2fnn", {}, True),
+    ("dip_compensator_only", {}, True),
+]
+
+
+@pytest.mark.parametrize("name, changes, bit_identical", STEPS)
+def test_compiled_steps_equal_compute(name, changes, bit_identical, monkeypatch):
+    controller = controller_of(name, monkeypatch, **changes)
+    reference = copy.deepcopy(controller)
+    worst, same = run_side_by_side(controller, reference, 200)
+    assert worst <= TOLERANCE
+    assert same or not bit_identical
+
+
+def test_no_compiled_step_on_the_numpy_backend_or_for_an_overridden_hook(monkeypatch):
+    controller = controller_of("arm_afsmc", monkeypatch)
+    controller.surface = lambda x, reference: None  # an ablation replacing a hook the kernel encodes
+    controller.reset()
+    assert controller.compiled_step() is None
+    monkeypatch.setenv("FUZZY_SM_BACKEND", "numpy")
+    for name in ("arm_smc", "arm_pd", "dip_smc"):
+        controller = controller_of(name, monkeypatch)
+        monkeypatch.setenv("FUZZY_SM_BACKEND", "numpy")
+        controller.backend = "numpy"
+        controller.reset()
+        assert controller.compiled_step() is None, name
+
+
+class _WithHSMCStep:
+    """The model-based hierarchical SMC offering the step of :func:`fuzzy_sm.control.simo_steps.hierarchical_smc_part`."""
+
+    def __init__(self, controller):
+        self.controller = controller
+
+    def __getattr__(self, name):
+        return getattr(self.controller, name)
+
+    def compiled_step(self):
+        from fuzzy_sm.control.simo_steps import hierarchical_smc_part
+
+        return hierarchical_smc_part(self.controller)
+
+
+@pytest.mark.parametrize("changes", [{}, {"surface": {"kind": "terminal"}, "reaching_gain": 2.0},
+                                     {"d_min": 0.0, "a1": 1.1}])
+def test_the_model_based_hierarchical_step_equals_compute(changes, monkeypatch):
+    controller = controller_of("cartpole_hsmc", monkeypatch, **changes)
+    reference = copy.deepcopy(controller)
+    worst, _ = run_side_by_side(_WithHSMCStep(controller), reference, 200)
+    assert worst <= TOLERANCE
+
+
+def test_no_hierarchical_smc_step_for_the_adaptive_fuzzy_subclasses(monkeypatch):
+    from fuzzy_sm.control.simo_steps import hierarchical_smc_part
+
+    assert hierarchical_smc_part(controller_of("cartpole_hfsmc", monkeypatch)) is None

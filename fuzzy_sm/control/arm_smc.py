@@ -37,6 +37,7 @@ from ..fuzzy import FuzzyBasis, Gaussian
 from ..fuzzy.kernels import basis_tables, flat, per_simulation, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import Number, PositiveNumber, Strict, per_subsystem
+from . import joint_steps
 from .arm_kernels import afsmc_step
 from .base import Controller, TracksOutputs, compiled_law_applies, saturate
 
@@ -91,8 +92,10 @@ class ArmSMC(_IntegralSurface):
         f_hat: Literal["printed", "zero", "nominal_model", "half_model"] = "printed"
         nominal: dict[str, Number] = Field(default_factory=dict, description="plant parameters of the f_hat models")
 
-    def __init__(self, plant, control_period, c1, c2, mass_estimate, K, boundary_layer, f_hat):
+    def __init__(self, plant, control_period, c1, c2, mass_estimate, K, boundary_layer, f_hat, backend=None):
         super().__init__(plant, control_period, c1, c2, boundary_layer)
+        #: ``numba`` (a compiled step for the compiled loop, :meth:`compiled_step`) or ``numpy``; ``compute`` is numpy.
+        self.backend = resolve_backend(backend)
         self.mass_estimate = float(mass_estimate)
         self.K = np.array(per_subsystem(K, self.n))
         self.f_hat_kind = f_hat
@@ -118,6 +121,14 @@ class ArmSMC(_IntegralSurface):
         self.signals = np.concatenate([s, e, e_dot], axis=-1)
         self.integral = self.integral + self.dt * e
         return tau
+
+    def compiled_step(self):
+        """The law for the compiled closed loop (:mod:`.joint_steps`), after ``reset(())``; ``None`` on the
+        numpy backend, for an overridden hook, or a nominal plant without compiled terms."""
+        if not compiled_law_applies(self, ArmSMC, ("surface", "errors", "f_hat", "compute")) or self.integral.ndim != 1:
+            return None
+        self.integral = flat(self.integral)  # advanced in place from here on
+        return joint_steps.arm_smc_part(self)
 
 
 class AFSMCRates(Strict):
@@ -202,6 +213,15 @@ class AFSMC(_IntegralSurface):
                    np.zeros((1, 2)))
         self.signals = signals
         return tau.reshape(batch + (n,))
+
+    def compiled_step(self):
+        """The law for the compiled closed loop (:func:`.joint_steps.afsmc`), after ``reset(())``; ``None``
+        where :meth:`compute` runs the numpy reference. ``integral``, ``theta`` and ``E`` advance in place."""
+        if not self._compiled or not joint_steps.law_is_the_class_own(self, AFSMC) or self.integral.ndim != 1:
+            return None
+        self.integral, self.theta, self.E = flat(self.integral), flat(self.theta), flat(self.E)
+        return joint_steps.CompiledPart(joint_steps.afsmc, (*self._kernel_args, self.integral, self.theta, self.E,
+                                                            np.zeros((1, 2))))
 
     def plot_panels(self):
         n = self.n

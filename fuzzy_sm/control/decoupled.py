@@ -39,6 +39,7 @@ from ..fuzzy.type2_kernels import SET_GROUPS
 from ..registry import CONTROLLERS
 from ..schema import MAX_SETS_PER_INPUT, NonNegativeNumber, Number, PositiveNumber, Strict
 from .base import Controller, compiled_law_applies, saturate
+from . import simo_steps
 from .decoupled_kernels import decoupled_smc_step, surface_constants, tet2fnn_control_step
 
 _D_FLOOR = 1e-3  # |D| is kept at least this (decoupled_smc.md §3.2)
@@ -189,6 +190,13 @@ class DecoupledSMC(_DecoupledBase):
         self.signals = stack_last(s1, s2, sc, lam, D)
         return (numerator / D)[..., None]
 
+    def compiled_step(self):
+        """The law for the compiled closed loop (:func:`.simo_steps.decoupled_smc`), after ``reset(())``;
+        ``None`` where :meth:`compute` runs the numpy reference or the plant has no compiled ``f, b``."""
+        if not self._compiled or not simo_steps.law_is_the_class_own(self, DecoupledSMC) or self.signals.ndim != 1:
+            return None
+        return simo_steps.decoupled_smc_part(self, _D_FLOOR)
+
 
 class TET2FNNConfig(Strict):
     preset: Literal["normalized", "paper_table2"] = "normalized"
@@ -291,6 +299,13 @@ class TET2FNNControl(_DecoupledBase):
         self.xi = xi.reshape(batch)[()]
         self.signals = signals.reshape(batch + (len(self.signal_names),))
         return u.reshape(batch + (1,))
+
+    def compiled_step(self):
+        """The law for the compiled closed loop (:func:`.simo_steps.tet2fnn`), after ``reset(())``; ``None``
+        where :meth:`compute` runs the numpy reference. The network's packs and ``Xi`` advance in place."""
+        if not self._compiled or not simo_steps.law_is_the_class_own(self, TET2FNNControl) or self.signals.ndim != 1:
+            return None
+        return simo_steps.tet2fnn_part(self)
 
     def plot_panels(self):
         return super().plot_panels() + [("control parts: network and compensator", ("u_nn", "u_rc")),

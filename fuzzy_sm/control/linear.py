@@ -21,9 +21,11 @@ import numpy as np
 from pydantic import Field
 
 from .._arrays import matvec
+from ..fuzzy.kernels import resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import NonNegativeNumber, Number, PositiveNumber, Strict, per_subsystem
 from .base import Controller
+from .joint_steps import computed_torque_pd_part, law_is_the_class_own
 
 
 def _matrix(spec, n: int, name: str) -> np.ndarray:
@@ -130,6 +132,13 @@ class ComputedTorquePD(Controller):
         tau = matvec(mass, acceleration) + self.plant.bias_force(qpos, qvel)
         self.signals = e
         return tau / self.plant.gear if hasattr(self.plant, "gear") else tau
+
+    def compiled_step(self):
+        """The law for the compiled closed loop (:func:`.joint_steps.computed_torque_pd`); ``None`` on the
+        numpy backend (``FUZZY_SM_BACKEND``), for an overridden :meth:`compute`, or a plant without compiled terms."""
+        if resolve_backend() != "numba" or not law_is_the_class_own(self, ComputedTorquePD):
+            return None
+        return computed_torque_pd_part(self)
 
     def plot_panels(self):
         return [("tracking errors e = x - r", self.signal_names)]

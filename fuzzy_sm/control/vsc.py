@@ -33,6 +33,7 @@ from ..fuzzy import FuzzyBasis, Triangular, seven_set_saturation
 from ..fuzzy.kernels import basis_tables, flat, per_simulation, resolve_backend
 from ..registry import CONTROLLERS
 from ..schema import NonNegativeNumber, Number, Strict, per_subsystem
+from . import joint_steps
 from .arm_kernels import fbsa_vsc_step, vsc_step
 from .base import Controller, TracksOutputs, compiled_law_applies, saturate
 
@@ -146,6 +147,16 @@ class VSC(_ModelBasedJointControl):
         self.integral = self.integral + self.dt * S
         return self.torque(Q, x)
 
+    def compiled_step(self):
+        """The law for the compiled closed loop (:func:`.joint_steps.model_based`), after ``reset(())``;
+        ``None`` where :meth:`compute` runs the numpy reference. ``integral`` advances in place."""
+        if not self._compiled or not joint_steps.law_is_the_class_own(self, VSC, ("compute", "model")):
+            return None
+        if self.integral.ndim != 1:
+            return None
+        self.integral = flat(self.integral)
+        return joint_steps.model_based_part(self, "vsc", self._kernel_head, self._kernel_tail, (self.integral,))
+
     def plot_panels(self):
         n = self.n
         return [("sliding surfaces S = e_dot + lambda e", self.signal_names[:n]),
@@ -215,6 +226,17 @@ class FBSAVSC(_ModelBasedJointControl):
         self.signals = np.concatenate([S, e, alpha, tau_fz, np.linalg.norm(self.theta, axis=-1)], axis=-1)
         self.theta = self.theta - self.dt * (self.gamma * S)[..., None] * zeta
         return self.torque(Q, x)
+
+    def compiled_step(self):
+        """The law for the compiled closed loop (:func:`.joint_steps.model_based`), after ``reset(())``;
+        ``None`` where :meth:`compute` runs the numpy reference. ``theta`` advances in place."""
+        if not self._compiled or not joint_steps.law_is_the_class_own(self, FBSAVSC, ("compute", "model")):
+            return None
+        if self.theta.ndim != 2:
+            return None
+        self.theta = flat(self.theta)
+        return joint_steps.model_based_part(self, "fbsa_vsc", self._kernel_head, self._kernel_tail,
+                                            (self.theta, np.zeros((1, 7))))
 
     def plot_panels(self):
         n = self.n
