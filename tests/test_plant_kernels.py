@@ -1,4 +1,6 @@
-"""The plants' compiled kernels and the controllers' compiled steps against their numpy code (docs/performance.md).
+"""The plants' compiled kernels and the controllers' compiled steps against their numpy code.
+
+The figures are docs/compiled_kernels.md's (benchmarks/compiled_parts.py prints them).
 
 Each ``plant.compiled_*()`` part is called for one simulation at a time on random
 states from the plant's validation ranges and compared with the numpy method on the
@@ -237,7 +239,7 @@ def test_no_compiled_step_on_the_numpy_backend_or_for_an_overridden_hook(monkeyp
 
 
 class _WithHSMCStep:
-    """The model-based hierarchical SMC offering the step of :func:`fuzzy_sm.control.simo_steps.hierarchical_smc_part`."""
+    """The model-based hierarchical SMC, offering the step of ``simo_steps.hierarchical_smc_part``."""
 
     def __init__(self, controller):
         self.controller = controller

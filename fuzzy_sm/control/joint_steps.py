@@ -1,10 +1,9 @@
 """Compiled steps of the joint-space controllers for one simulation: AFSMC, SMC, VSC, FBSA-VSC, computed-torque PD.
 
-The compiled closed loop (docs/engine.md) calls a controller's law once per control
+The compiled closed loop (docs/compiled_kernels.md, "Controller steps") calls a controller's law once per control
 period as ``step(t, x, r, r_dot, r_ddot, u, signals, *args)``: ``x`` ``(n_states,)``,
 the reference ``(n,)`` each, ``u`` ``(n,)`` and ``signals`` ``(n_signals,)`` written,
-the adaptive state in ``args`` advanced in place, exactly like ``compute``
-(docs/performance.md, "Compiled controller laws").
+the adaptive state in ``args`` advanced in place, exactly like ``compute``.
 
 The adaptive laws (AFSMC, VSC, FBSA-VSC) run their batch kernels of
 :mod:`.arm_kernels` with a batch of one, so a compiled run gets the bits of the

@@ -1,6 +1,6 @@
 """Compiled steps of the under-actuated (SIMO) controllers for one simulation: DSMC, TET2FNN, HSMC.
 
-The compiled closed loop's convention (docs/engine.md; :mod:`.joint_steps`):
+The compiled closed loop's convention (docs/compiled_kernels.md, "Controller steps"):
 ``step(t, x, r, r_dot, r_ddot, u, signals, *args)`` for one simulation, the adaptive
 state in ``args`` advanced in place exactly like ``compute``.
 

@@ -162,7 +162,7 @@ class Plant(ABC):
                       for h in eye_u], axis=-1)
         return A, B
 
-    # --- compiled forms (docs/performance.md, "Compiled closed loop") -----------------
+    # --- compiled forms (docs/compiled_kernels.md, "Plant kernels") -----------------
     # Each returns a CompiledPart (a numba function and its trailing arguments, one
     # simulation) or None: no compiled form, the engine takes the Python path.
     def compiled_observe(self):

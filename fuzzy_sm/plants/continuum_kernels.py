@@ -3,7 +3,7 @@
 Each function is the numba twin of a :class:`~fuzzy_sm.plants.continuum.Continuum3`
 method or of an equation of :mod:`~fuzzy_sm.plants.continuum_equations`, with the
 plant's constants as trailing arguments (handed out by its ``compiled_*`` methods)
-and results written into output arrays (docs/performance.md, "Compiled closed loop").
+and results written into output arrays (docs/compiled_kernels.md, "Plant kernels").
 The arithmetic is numpy's, in the same order (``B q'`` summed from the first column,
 as numpy sums six entries): bit-identical except where numba's libm ``sin``/``cos``
 differ from numpy's by an ulp. :func:`inputs_from_generalized` is the exception: it

@@ -3,8 +3,8 @@
 Each function is the numba twin of a
 :class:`~fuzzy_sm.plants.double_pendulum.DoublePendulumCart` method, with the
 plant's constants as trailing arguments (handed out by its ``compiled_*`` methods)
-and the result written into output arrays (docs/performance.md, "Compiled closed
-loop"). The arithmetic is the numpy method's, in the same order (the products with
+and the result written into output arrays (docs/compiled_kernels.md, "Plant
+kernels"). The arithmetic is the numpy method's, in the same order (the products with
 the 0/1 matrix ``T`` of the absolute coordinates written out as the sums they are):
 results are bit-identical except where numba's libm ``sin``/``cos`` differ from
 numpy's by an ulp (≈ 1e-16 relative).

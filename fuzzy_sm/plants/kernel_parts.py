@@ -2,8 +2,8 @@
 
 A compiled part is a numba function and the tuple of its trailing arguments (the
 plant's constants), for one simulation: the compiled closed loop calls
-``function(<fixed leading arguments>, *args)`` (docs/performance.md, "Compiled
-closed loop"). The plants' ``compiled_*`` methods return one, or ``None`` where the
+``function(<fixed leading arguments>, *args)`` (docs/compiled_kernels.md,
+"Plant kernels"). The plants' ``compiled_*`` methods return one, or ``None`` where the
 plant has no compiled form of that term (numba missing, ``FUZZY_SM_BACKEND=numpy``,
 or a merged sweep plant whose parameters carry a batch axis: each run's own plant
 gives its simulation's constants).

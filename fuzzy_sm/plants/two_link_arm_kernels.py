@@ -3,7 +3,7 @@
 Each function is the numba twin of a :class:`~fuzzy_sm.plants.two_link_arm.TwoLinkArm`
 method, with the plant's constants as trailing arguments (handed out by its
 ``compiled_*`` methods) and the result written into output arrays
-(docs/performance.md, "Compiled closed loop"). The arithmetic is the numpy method's,
+(docs/compiled_kernels.md, "Plant kernels"). The arithmetic is the numpy method's,
 in the same order: results are bit-identical except where numba's libm
 ``sin``/``cos`` differ from numpy's by an ulp (≈ 1e-16 relative).
 
