@@ -63,6 +63,23 @@ def plant_rows():
             same = np.logical_and.reduce([(g == e).reshape(checks.SAMPLES, -1).all(axis=1)
                                           for g, e in zip(got, expected)])
             yield name, method, int(same.sum()), max(checks.relative_difference(g, e) for g, e in zip(got, expected))
+    yield from continuum_rows()
+
+
+def continuum_rows():
+    """The continuum robot's input wrenches (added to xfrc) and ``F_coeff(q)^-1 Q``, as the rows above."""
+    plant, qpos, _, u, d, x = checks._sample("continuum3")
+    wrenches, inputs = plant.compiled_input_wrenches(), plant.compiled_inputs_from_generalized()
+    got_w, got_u, Q = np.zeros((checks.SAMPLES, plant.nbody, 6)), np.empty_like(d), d * 10.0
+    for k in range(checks.SAMPLES):
+        wrenches.function(qpos[k], u[k], got_w[k], *wrenches.args)
+        inputs.function(x[k], Q[k], got_u[k], *inputs.args)
+    expected_w = np.array([plant.input_wrenches(qpos[k], u[k]) for k in range(checks.SAMPLES)])
+    expected_u = np.array([plant.inputs_from_generalized(x[k], Q[k]) for k in range(checks.SAMPLES)])
+    pairs = (("input_wrenches", got_w, expected_w), ("inputs_from_generalized", got_u, expected_u))
+    for method, got, expected in pairs:
+        same = (got == expected).reshape(checks.SAMPLES, -1).all(axis=1)
+        yield "continuum3", method, int(same.sum()), checks.relative_difference(got, expected)
 
 
 @njit

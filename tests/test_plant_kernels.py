@@ -133,14 +133,20 @@ def test_the_continuum_input_wrenches_add_to_xfrc(continuum):
 
 
 def test_the_continuum_inputs_from_generalized_forces(continuum):
-    """Back-substitution through F_coeff's blocks against LAPACK's solve: ≤ 1e-12 relative."""
+    """The kernel is the numpy method's back-substitution (bit for bit but libm's cos), and both solve
+    F_coeff(q) u = Q as LAPACK does to ≤ 1e-12 relative."""
+    from fuzzy_sm.plants import continuum_equations as eq
+
     plant, _, _, _, d, x = continuum
     compiled, Q = plant.compiled_inputs_from_generalized(), d * 10.0
     got = np.empty_like(Q)
     for k in range(SAMPLES):
         compiled.function(x[k], Q[k], got[k], *compiled.args)
     expected = np.array([plant.inputs_from_generalized(x[k], Q[k]) for k in range(SAMPLES)])
-    assert float((np.abs(got - expected) / np.abs(expected).max(axis=0)).max()) <= TOLERANCE
+    assert relative_difference(got, expected) <= TOLERANCE
+    np.testing.assert_array_equal(plant.inputs_from_generalized(x, Q), expected)  # a batch gets each run's bits
+    F = eq.input_matrix(plant.constants, x[:, :6])
+    assert relative_difference(expected, np.linalg.solve(F, Q[..., None])[..., 0]) <= TOLERANCE
 
 
 # --- the controllers' compiled steps ---------------------------------------------------------------
@@ -266,3 +272,20 @@ def test_no_hierarchical_smc_step_for_the_adaptive_fuzzy_subclasses(monkeypatch)
     from fuzzy_sm.control.simo_steps import hierarchical_smc_part
 
     assert hierarchical_smc_part(controller_of("cartpole_hfsmc", monkeypatch)) is None
+
+
+@pytest.mark.parametrize("name, duration", [("arm_vsc_noiseless", 0.1), ("continuum_fbsa_vsc_noiseless", 0.2),
+                                            ("dip_smc", 0.5), ("dip_tet2fnn", 0.5)])
+def test_a_compiled_run_with_these_steps_is_the_python_path_bit_for_bit(name, duration, monkeypatch):
+    from fuzzy_sm.engine import core
+
+    data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
+    data["simulation"]["duration"] = duration
+    scenario = load_scenario_data(data, SCENARIOS / f"{name}.yaml")
+    fast = build(scenario).loop
+    compiled_run = fast.run()
+    assert fast.engine.compiled_reason is None
+    monkeypatch.setattr(core, "compiled_form", lambda engine: (None, "the test asks for the Python path"))
+    python_run = build(scenario).loop.run()
+    assert compiled_run.status == python_run.status
+    np.testing.assert_array_equal(compiled_run.log.columns()[1], python_run.log.columns()[1])

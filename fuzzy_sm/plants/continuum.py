@@ -22,7 +22,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from .._arrays import matvec
+from .._arrays import matvec, stack_last, unstack
 from ..registry import register_plant
 from . import continuum_equations as eq
 from . import continuum_kernels as kernels
@@ -195,9 +195,27 @@ class Continuum3(Plant):
         return eq.inertia_matrix(p, q), h
 
     def inputs_from_generalized(self, x, Q):
-        """The actuator forces ``u = F_coeff(q)^-1 Q`` giving the generalized force ``Q`` (paper order)."""
-        F = eq.input_matrix(self.constants, np.asarray(x, dtype=float)[..., :6])
-        return np.linalg.solve(F, np.asarray(Q, dtype=float)[..., None])[..., 0]
+        """The actuator forces ``u = F_coeff(q)^-1 Q`` giving the generalized force ``Q`` (paper order).
+
+        ``F_coeff`` acts on the pushes ``P_j = u_{2j-1} + u_{2j}`` and the couples
+        ``C_j = u_{2j-1} - u_{2j}`` through two triangular blocks (see :func:`eq.input_matrix`):
+        ``Q_1..Q_3`` are the pushes along the chain, ``Q_4..Q_6`` the couples plus the lever
+        ``s2 sin(theta2)`` of the last push on module 1's bending. Back-substitution through
+        them is exact where a general solve is not, and is what the compiled kernel does
+        (:func:`fuzzy_sm.plants.continuum_kernels.inputs_from_generalized`), operation for operation.
+        """
+        _, s2, _, t1, t2 = unstack(np.asarray(x, dtype=float))[:5]
+        Q = unstack(np.asarray(Q, dtype=float))
+        h = self.constants.width / 2
+        c1, c12, c2, lever = np.cos(t1), np.cos(t1 + t2), np.cos(t2), s2 * np.sin(t2)
+        push3 = Q[2]
+        push2 = Q[1] - c2 * push3
+        push1 = Q[0] - c1 * push2 - c12 * push3
+        couple3 = Q[5] / h
+        couple2 = Q[4] / h - couple3
+        couple1 = (Q[3] - lever * push3) / h - couple2 - couple3
+        return stack_last((push1 + couple1) / 2, (push1 - couple1) / 2, (push2 + couple2) / 2,
+                          (push2 - couple2) / 2, (push3 + couple3) / 2, (push3 - couple3) / 2)
 
     # --- dynamics in MuJoCo's coordinates ----------------------------------------------
     def _to_mujoco(self, paper):

@@ -6,9 +6,9 @@ plant's constants as trailing arguments (handed out by its ``compiled_*`` method
 and results written into output arrays (docs/compiled_kernels.md, "Plant kernels").
 The arithmetic is numpy's, in the same order (``B q'`` summed from the first column,
 as numpy sums six entries): bit-identical except where numba's libm ``sin``/``cos``
-differ from numpy's by an ulp. :func:`inputs_from_generalized` is the exception: it
-solves ``F_coeff(q) u = Q`` by back-substitution through the matrix's block
-structure instead of LAPACK's LU, ≈ 1e-16 relative to the forces.
+differ from numpy's by an ulp. :func:`inputs_from_generalized` solves
+``F_coeff(q) u = Q`` by back-substitution through the matrix's blocks, as
+``Continuum3.inputs_from_generalized`` does.
 
 The constants: ``masses, inertias, link_inertias, k1, k2, rest`` ``(3,)`` per module,
 ``damping`` ``(6, 6)`` (``B``), ``width`` ``d`` and ``gravity``. Paper order
