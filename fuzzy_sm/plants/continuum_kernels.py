@@ -3,12 +3,12 @@
 Each function is the numba twin of a :class:`~fuzzy_sm.plants.continuum.Continuum3`
 method or of an equation of :mod:`~fuzzy_sm.plants.continuum_equations`, with the
 plant's constants as trailing arguments (handed out by its ``compiled_*`` methods)
-and results written into output arrays (docs/performance.md, "Compiled closed loop").
+and results written into output arrays (docs/compiled_kernels.md, "Plant kernels").
 The arithmetic is numpy's, in the same order (``B q'`` summed from the first column,
 as numpy sums six entries): bit-identical except where numba's libm ``sin``/``cos``
-differ from numpy's by an ulp. :func:`inputs_from_generalized` is the exception: it
-solves ``F_coeff(q) u = Q`` by back-substitution through the matrix's block
-structure instead of LAPACK's LU, ≈ 1e-16 relative to the forces.
+differ from numpy's by an ulp. :func:`inputs_from_generalized` solves
+``F_coeff(q) u = Q`` by back-substitution through the matrix's blocks, as
+``Continuum3.inputs_from_generalized`` does.
 
 The constants: ``masses, inertias, link_inertias, k1, k2, rest`` ``(3,)`` per module,
 ``damping`` ``(6, 6)`` (``B``), ``width`` ``d`` and ``gravity``. Paper order
