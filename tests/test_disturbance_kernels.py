@@ -110,6 +110,15 @@ def cartpole_variants(timestep):
             BodyWrench(pole, np.array([0.0, 0.0, 2.0]), np.array([0.1, 0.0, 0.0]), window=Window(0.0, 0.3),
                        name="shake", scale=0.5, amplitude=expression("sat(x1/0.1) * step(t - 0.05)")),
         ],
+        "pushes at a point and in the body frame (kinematics)": [
+            BodyWrench(pole, np.array([2.0, 0.0, 0.5]), np.zeros(3), point=np.array([0.0, 0.0, 0.4]), name="tip"),
+            BodyWrench(pole, np.array([0.0, 0.0, 1.5]), np.array([0.0, 0.3, 0.0]), frame="body",
+                       window=Window(0.05, 0.2), name="along", scale=0.8),
+            impulse(pole, np.array([0.4, 0.0, 0.1]), np.array([0.0, 0.05, 0.0]), 0.1, 0.02, timestep,
+                    point=np.array([0.01, 0.0, 0.3]), frame="body", name="kick"),
+            BodyWrench(cart, np.array([1.0, 0.0, 0.0]), np.zeros(3), point=np.array([0.0, 0.1, 0.0]), frame="body",
+                       name="cart", amplitude=RandomSteps(seed.spawn(1)[0], -1, 1, 0.02)),
+        ],
     }
 
 
@@ -123,10 +132,15 @@ def test_every_kind_of_disturbance_compiles_to_the_same_wrenches(variant):
 
 
 def test_what_cannot_be_compiled_says_why():
+    from types import SimpleNamespace
+
+    from test_disturbances import SPATIAL_CHAIN
+
+    chain = mujoco.MjModel.from_xml_string(SPATIAL_CHAIN)
+    stub = SimpleNamespace(disturbance_names=(), state_names=("a", "b", "c"))
+    dset = DisturbanceSet(chain, stub, [JointTorque({0: expression("1.5")}, {0: "yaw"})], 1e-3)
+    assert dset.compiled(stub, STEPS) is None and "depends on the configuration" in dset.compiled_reason
     model, plant, _ = load("cartpole")
-    at_a_point = BodyWrench(2, np.array([1.0, 0, 0]), np.zeros(3), point=np.array([0, 0, 0.5]))
-    dset = DisturbanceSet(model, plant, [at_a_point], model.opt.timestep)
-    assert dset.compiled(plant, STEPS) is None and "kinematics" in dset.compiled_reason
 
     class Plugin(Signal):
         def value(self, step, t, environment):

@@ -143,3 +143,12 @@ def test_a_deeply_nested_expression_compiles():
     text = "sin(" * 45 + "x1" + ")" * 45
     expected, got = evaluate([text], np.array([[0.3, 0, 0], [-1.2, 0, 0], [2.0, 0, 0]]))
     assert_agree(expected[:, 0], got[:, 0], exact=False, what="nested sin")
+
+
+def test_a_generated_module_names_the_sources_it_was_compiled_against():
+    """numba's cache does not see a changed callee: the digest of every module called into is in the text."""
+    from fuzzy_sm.sim.generated import KernelSource
+
+    source = KernelSource("probe", ("t",), "import fuzzy_sm.sim.disturbance_kernels as _d\n").source()
+    for module in ("fuzzy_sm.fuzzy.kernels", "fuzzy_sm.sim.expression_kernels", "fuzzy_sm.sim.disturbance_kernels"):
+        assert f"# compiled against {module} " in source

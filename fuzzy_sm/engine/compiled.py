@@ -174,7 +174,8 @@ def compiled_form(engine) -> tuple[CompiledRun | None, str | None]:
               ("input_wrenches", plant, "compiled_input_wrenches", (), engine.wrenched),
               ("control", controller, "compiled_step", (), True),
               ("reference", engine.reference, "compiled", (), True),
-              ("disturb", disturbances, "compiled", (plant,), engine.external and not disturbances.empty))
+              ("disturb", disturbances, "compiled", (plant, engine.n_control * engine.substeps),
+               engine.external and not disturbances.empty))
     parts = {}
     for name, owner, method, args, needed in wanted:
         parts[name] = _offer(owner, method, *args) if needed else None

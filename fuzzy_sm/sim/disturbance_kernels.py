@@ -18,24 +18,48 @@ numpy's pairwise summation, :func:`row_dot`), so the result is bit for bit the
 Python one except where an expression calls the C library (see
 :mod:`.expression_kernels`).
 
-What has no compiled form makes :func:`compile_set` return ``None`` with the reason in
-``DisturbanceSet.compiled_reason``: a plugin's signal, a batch-merged set, a plant
-without the kernels needed, a configuration-dependent wrench map, a push at a point
-or in a body frame (both need the bodies' current kinematics).
+A push at a point or in a body frame reads the bodies' current kinematics as
+``apply`` does: ``mj_kinematics`` and ``mj_comPos`` on ``data_ptr`` (MuJoCo's C
+functions, :mod:`fuzzy_sm.compiled`), then the body's position, rotation and centre of
+mass copied out by ``mj_local2Global`` (:func:`body_kinematics`).
+
+What has no compiled form makes :func:`compile_set` raise, and ``DisturbanceSet.compiled``
+return ``None`` with the reason in ``DisturbanceSet.compiled_reason``: a plugin's signal,
+a batch-merged set, a plant without the kernels needed, a configuration-dependent
+wrench map, MuJoCo's C library unavailable for a push that needs kinematics.
 """
 
 from __future__ import annotations
 
 import math
 
+import mujoco
 import numpy as np
 
+from .. import compiled as mujoco_c
 from ..fuzzy.kernels import njit
 from ..plants.kernel_parts import CompiledPart, compiled_available
 from .expression_kernels import IMPORTS, state_names_map
 from .generated import KernelSource
 
 FIXED = ("step", "t", "x", "qpos", "qvel", "xfrc", "values", "model_ptr", "data_ptr")
+# mjtSameFrame: mj_local2Global copies the body's frame, or its inertial frame
+_SAME_BODY, _SAME_INERTIA = int(mujoco.mjtSameFrame.mjSAMEFRAME_BODY), int(mujoco.mjtSameFrame.mjSAMEFRAME_INERTIA)
+
+
+def _bind_local_to_global():
+    """``mj_local2Global(data, xpos OUT, xmat OUT, pos, quat, body, sameframe)`` for numba (pointers as integers)."""
+    if mujoco_c.UNAVAILABLE:
+        return None
+    from numba import types
+
+    pointer = types.intp
+    return types.ExternalFunction("mj_local2Global", types.void(types.int64, pointer, pointer, pointer, pointer,
+                                                                 types.intc, types.uint8))
+
+
+mj_local2Global = _bind_local_to_global()
+mj_kinematics, mj_comPos = mujoco_c.mj_kinematics, mujoco_c.mj_comPos
 
 
 @njit
@@ -44,6 +68,28 @@ def held(table, index):
     if 0 <= index < table.shape[0]:
         return table[index]
     return math.nan
+
+
+@njit
+def body_kinematics(data_ptr, body, position, rotation, com, scratch):
+    """The body's ``xpos`` (3,), ``xmat`` (9,) and ``xipos`` (3,) copied out of the ``MjData`` at ``data_ptr``.
+
+    ``mj_local2Global`` with a "same frame" code copies them exactly; ``scratch`` is ``(16,)``
+    (the unused local position and quaternion, and the inertial rotation).
+    """
+    zero, quat, inertial = scratch[0:3], scratch[3:7], scratch[7:16]
+    quat[0] = 1.0
+    mj_local2Global(data_ptr, position.ctypes.data, rotation.ctypes.data, zero.ctypes.data, quat.ctypes.data,
+                    body, _SAME_BODY)
+    mj_local2Global(data_ptr, com.ctypes.data, inertial.ctypes.data, zero.ctypes.data, quat.ctypes.data,
+                    body, _SAME_INERTIA)
+
+
+@njit
+def mujoco_kinematics(model_ptr, data_ptr):
+    """``mj_kinematics`` then ``mj_comPos``: the bodies' frames and centres of mass at the current ``qpos``."""
+    mj_kinematics(model_ptr, data_ptr)
+    mj_comPos(model_ptr, data_ptr)
 
 
 #: Longest row :func:`row_dot` sums in numpy's order (numpy's pairwise block; beyond it numpy splits the row).
@@ -110,9 +156,13 @@ class _Generator:
         s = self.set
         self.source.line("xfrc[:, :] = 0.0")
         self.source.line("values[:] = 0.0")
+        if s.map is not None and not s.map.constant:
+            raise _Unsupported("the wrench map depends on the configuration: not compiled")
         if s.needs_kinematics:
-            raise _Unsupported("a push at a point or in a body frame, or a configuration-dependent wrench map, "
-                               "needs the bodies' kinematics: not compiled")
+            if mj_local2Global is None:
+                raise _Unsupported(f"a push at a point or in a body frame needs MuJoCo's C functions: "
+                                   f"{mujoco_c.UNAVAILABLE}")
+            self.source.line("_d.mujoco_kinematics(model_ptr, data_ptr)")
         if s.map is not None:
             self._emit_mapped()
         if s.wrenched_inputs and s.loads:
@@ -174,8 +224,6 @@ class _Generator:
 
     def _emit_mapped(self) -> None:
         s, line, nv = self.set, self.source.line, self.nv
-        if not s.map.constant:
-            raise _Unsupported("the wrench map depends on the configuration: not compiled")
         tau = self._work(nv)
         line("active = False")
         line(f"{tau}[:] = 0.0")
@@ -229,16 +277,40 @@ class _Generator:
         for i, d in enumerate(s.wrenches):
             first, stop, window = self._window(d)
             scale = self._scalar(d.scale, "scale")
-            vector = self.source.argument(np.concatenate([d.force, d.torque]).astype(float), "wrench")
+            force, torque = (self.source.argument(np.asarray(v, dtype=float).copy(), "wrench") for v in (d.force, d.torque))
             line(f"if {first} <= step < {stop}:")
+            line(f"f0, f1, f2 = {scale} * {force}[0], {scale} * {force}[1], {scale} * {force}[2]", 2)
+            line(f"m0, m1, m2 = {scale} * {torque}[0], {scale} * {torque}[1], {scale} * {torque}[2]", 2)
+            if d.needs_kinematics:
+                self._emit_kinematic_wrench(d)
             if d.amplitude is not None:
                 line(f"amplitude = {self._signal(d.amplitude, first, window)}", 2)
-            line("w0, w1, w2, w3, w4, w5 = " + ", ".join(
-                f"{scale} * {vector}[{k}]" if d.amplitude is None else f"amplitude * ({scale} * {vector}[{k}])"
-                for k in range(6)), 2)
-            for k in range(6):
-                line(f"xfrc[{int(d.body)}, {k}] += w{k}", 2)
-            line(f"values[{offset + i}] = math.sqrt(((0.0 + w0 * w0) + w1 * w1) + w2 * w2)", 2)
+                line("f0, f1, f2, m0, m1, m2 = (amplitude * f0, amplitude * f1, amplitude * f2, amplitude * m0, "
+                     "amplitude * m1, amplitude * m2)", 2)
+            for k, name in enumerate(("f0", "f1", "f2", "m0", "m1", "m2")):
+                line(f"xfrc[{int(d.body)}, {k}] += {name}", 2)
+            line(f"values[{offset + i}] = math.sqrt(((0.0 + f0 * f0) + f1 * f1) + f2 * f2)", 2)
+
+    def _emit_kinematic_wrench(self, d) -> None:
+        """The body-frame rotation and the moment of a force off the centre of mass, as ``BodyWrench.wrench``."""
+        line = self.source.line
+        position, rotation, com = self._work(3), self._work(9), self._work(3)
+        line(f"_d.body_kinematics(data_ptr, {int(d.body)}, {position}, {rotation}, {com}, {self._work(16)})", 2)
+        R = [[f"{rotation}[{3 * i + j}]" for j in range(3)] for i in range(3)]
+
+        def rotate(v):  # matvec(R, v): each row summed from 0.0, as numpy sums three terms
+            return ", ".join(f"((0.0 + {R[i][0]} * {v[0]}) + {R[i][1]} * {v[1]}) + {R[i][2]} * {v[2]}"
+                             for i in range(3))
+
+        if d.frame == "body":
+            line(f"f0, f1, f2 = {rotate(('f0', 'f1', 'f2'))}", 2)
+            line(f"m0, m1, m2 = {rotate(('m0', 'm1', 'm2'))}", 2)
+        if d.point is not None:
+            point = self.source.argument(np.asarray(d.point, dtype=float).copy(), "point")
+            line(f"r0, r1, r2 = {rotate(tuple(f'{point}[{k}]' for k in range(3)))}", 2)
+            line(f"r0, r1, r2 = ({position}[0] + r0) - {com}[0], ({position}[1] + r1) - {com}[1], "
+                 f"({position}[2] + r2) - {com}[2]", 2)
+            line("m0, m1, m2 = m0 + (r1 * f2 - r2 * f1), m1 + (r2 * f0 - r0 * f2), m2 + (r0 * f1 - r1 * f0)", 2)
 
 
-__all__ = ["FIXED", "MAX_ROW", "compile_set", "held", "row_dot"]
+__all__ = ["FIXED", "MAX_ROW", "body_kinematics", "compile_set", "held", "mujoco_kinematics", "row_dot"]
