@@ -6,12 +6,16 @@ For each bundled scenario with disturbances (or those named), two fresh child pr
 build the scenario and make the compiled forms of its disturbance set and reference
 (:meth:`DisturbanceSet.compiled`, :meth:`Reference.compiled`), then call each once:
 the first with an empty kernel cache (cold: the generated modules are written and
-numba compiles them), the second with the cache the first left (warm: numba loads the
-machine code). Each prints the seconds from the first ``compiled()`` call to the end
-of the first calls. In this process, it then times one physics step's disturbances:
-``DisturbanceSet.apply`` (Python) against the compiled ``disturb`` called from Python
-(a lower bound of the gain: inside the compiled loop the call costs less still), in
-microseconds (best of 5). The figures of docs/compiled_expressions.md come from here.
+numba compiles them, with the helpers and plant kernels they call), the second with the
+cache the first left (warm: numba loads the machine code). Each measures the seconds
+from the first ``compiled()`` call to the end of the first calls, after numba's own
+start-up in the process (``start``: loading one small cached function, in the warm
+process; a run pays it once for all its compiled parts, the controller's included). In
+this process, it then times one physics step's disturbances: ``DisturbanceSet.apply``
+(Python) against the compiled ``disturb`` called from Python (an upper bound of its
+cost: inside the compiled loop there is no Python call), in microseconds (best of 5).
+The cold figure includes numba's first compilation in the process where the scenario's
+controller has no compiled law that compiled before it (LQR, HSMC). The figures of docs/compiled_expressions.md come from here.
 """
 
 from __future__ import annotations
@@ -40,6 +44,9 @@ setup = build(loaded, {field: 0.5 for field in rms_references(loaded.config)})
 loop = setup.loop
 loop.disturbances.reset(())
 started = time.perf_counter()
+from fuzzy_sm.sim import expression_kernels
+expression_kernels.sign(0.0)  # numba's own start-up: loading (or compiling) one small cached function
+ready = time.perf_counter()
 part = loop.disturbances.compiled(loop.plant, loop.n_control * loop.substeps)
 reference = loop.reference.compiled()
 if part is not None:
@@ -50,15 +57,17 @@ if part is not None:
 if reference is not None:
     n = len(loop.reference.signals)
     reference.function(0, 0.0, np.zeros(n), np.zeros(n), np.zeros(n), *reference.args)
-print(json.dumps({"seconds": time.perf_counter() - started, "reason": loop.disturbances.compiled_reason}))
+print(json.dumps({"startup": ready - started, "seconds": time.perf_counter() - ready,
+                  "reason": loop.disturbances.compiled_reason}))
 """
 
 
 def compile_seconds(path: Path, cache: str) -> dict:
     environment = dict(os.environ, FUZZY_SM_KERNEL_CACHE=cache, NUMBA_CACHE_DIR=cache,
                        PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")])))
-    done = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, env=environment,
-                          check=True)
+    done = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, env=environment)
+    if done.returncode != 0:
+        raise SystemExit(f"{path}: the measuring process failed: {done.stderr.strip().splitlines()[-1:]}")
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
@@ -93,14 +102,14 @@ def main() -> None:
     parser.add_argument("scenarios", nargs="*", help="scenario files (default: every bundled one with disturbances)")
     paths = [Path(p) for p in parser.parse_args().scenarios] or sorted(
         p for p in (ROOT / "scenarios").glob("*.yaml") if "\ndisturbances:" in p.read_text())
-    print(f"{'scenario':28} {'cold s':>7} {'warm s':>7} {'apply us':>9} {'compiled us':>12}  note")
+    print(f"{'scenario':28} {'start s':>7} {'cold s':>7} {'warm s':>7} {'apply us':>9} {'compiled us':>12}  note")
     for path in paths:
         with tempfile.TemporaryDirectory(prefix="fuzzy_sm_bench_") as cache:
             cold, warm = compile_seconds(path, cache), compile_seconds(path, cache)
         timing = per_step(path)
         cells = ("-", "-") if timing is None else (f"{timing[0]:9.2f}", f"{timing[1]:12.2f}")
-        print(f"{path.stem:28} {cold['seconds']:7.2f} {warm['seconds']:7.2f} {cells[0]:>9} {cells[1]:>12}  "
-              f"{cold['reason'] or ''}")
+        print(f"{path.stem:28} {warm['startup']:7.2f} {cold['seconds']:7.2f} {warm['seconds']:7.2f} {cells[0]:>9} "
+              f"{cells[1]:>12}  {cold['reason'] or ''}")
 
 
 if __name__ == "__main__":

@@ -100,8 +100,8 @@ def cartpole_variants(timestep):
             AccelerationDisturbance({0: RandomSteps(seed.spawn(1)[0], -2, 3, 0.01)}, Window(0.1, math.inf), scale=0.7),
         ],
         "joint torques and a mapped input load": [
-            JointTorque({0: WhiteNoise(seed.spawn(1)[0], 2.0, 0.004), 1: expression("0.3*x4 + t")}, {0: "slider", 1: "hinge"},
-                        Window(0.02, 0.25), "noise", 1.5),
+            JointTorque({0: WhiteNoise(seed.spawn(1)[0], 2.0, 0.004), 1: expression("0.3*x4 + t")},
+                        {0: "slider", 1: "hinge"}, Window(0.02, 0.25), "noise", 1.5),
             InputLoad({0: expression("max(x2, 0.1) % 0.07")}, {0: "u"}, Window(0.0, 0.1), "load"),
         ],
         "pushes and impulses in the world frame, one modulated": [

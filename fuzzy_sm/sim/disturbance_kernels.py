@@ -277,7 +277,8 @@ class _Generator:
         for i, d in enumerate(s.wrenches):
             first, stop, window = self._window(d)
             scale = self._scalar(d.scale, "scale")
-            force, torque = (self.source.argument(np.asarray(v, dtype=float).copy(), "wrench") for v in (d.force, d.torque))
+            force, torque = (self.source.argument(np.asarray(v, dtype=float).copy(), "wrench")
+                             for v in (d.force, d.torque))
             line(f"if {first} <= step < {stop}:")
             line(f"f0, f1, f2 = {scale} * {force}[0], {scale} * {force}[1], {scale} * {force}[2]", 2)
             line(f"m0, m1, m2 = {scale} * {torque}[0], {scale} * {torque}[1], {scale} * {torque}[2]", 2)

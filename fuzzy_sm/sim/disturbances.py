@@ -23,7 +23,8 @@ docs/models/two_link_arm.md §5, docs/models/double_pendulum.md §5).
 
 :class:`DisturbanceSet` evaluates all of them at the state at the start of each
 physics step and overwrites ``xfrc_applied`` (which MuJoCo otherwise keeps from
-step to step).
+step to step). :meth:`DisturbanceSet.compiled` is the same for one simulation as a
+generated numba kernel (:mod:`.disturbance_kernels`, docs/compiled_expressions.md).
 """
 
 from __future__ import annotations

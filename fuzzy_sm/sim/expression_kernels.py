@@ -139,7 +139,8 @@ def expression_code(expression: Expression, names: dict[str, str]) -> str:
     """
     missing = sorted(expression.names - set(names))
     if missing:
-        raise ExpressionError(f"{expression.text!r} uses {', '.join(missing)}, which the compiled form does not provide")
+        raise ExpressionError(f"{expression.text!r} uses {', '.join(missing)}, "
+                              "which the compiled form does not provide")
     return _code(expression.tree, names)
 
 

@@ -7,7 +7,8 @@ subscripts, keywords, strings, lambdas and every other construct are rejected,
 so an expression can compute numbers and nothing else. The accepted tree is then
 turned into a tree of small Python closures over numpy functions (no ``eval``,
 no ``compile``), which evaluate element-wise: a variable may be a float or an
-array of batch values.
+array of batch values. The validated tree is kept (``Expression.tree``): the compiled
+closed loop's kernels are generated from it (:mod:`.expression_kernels`).
 """
 
 from __future__ import annotations
