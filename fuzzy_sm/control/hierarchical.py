@@ -178,6 +178,13 @@ class HierarchicalSMC(Controller):
         (f1, f2), (b1, b2) = unstack(f), unstack(b)
         return f1, f2, b1, b2, self.switching_gain
 
+    def compiled_step(self):
+        """The law for the compiled closed loop (docs/engine.md) over the plant's compiled ``f, b``, or None
+        (the numpy backend, overridden hooks or surfaces: :func:`.simo_steps.hierarchical_smc_part`)."""
+        from .simo_steps import hierarchical_smc_part
+
+        return hierarchical_smc_part(self)
+
     def adapt(self, S, u, phi1, phi2):
         """Advance adaptive parameters by one control period (nothing adapts here)."""
 
