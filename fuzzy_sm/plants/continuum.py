@@ -22,10 +22,12 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from .._arrays import matvec
+from .._arrays import matvec, stack_last, unstack
 from ..registry import register_plant
 from . import continuum_equations as eq
+from . import continuum_kernels as kernels
 from .base import ModelStructureError, Parameter, Plant, axis_inertia, model_name, require
+from .kernel_parts import part
 
 _HINGE_AXIS = np.array([0.0, 1.0, 0.0])
 _SLIDE_AXIS = np.array([0.0, 0.0, -1.0])
@@ -193,9 +195,27 @@ class Continuum3(Plant):
         return eq.inertia_matrix(p, q), h
 
     def inputs_from_generalized(self, x, Q):
-        """The actuator forces ``u = F_coeff(q)^-1 Q`` giving the generalized force ``Q`` (paper order)."""
-        F = eq.input_matrix(self.constants, np.asarray(x, dtype=float)[..., :6])
-        return np.linalg.solve(F, np.asarray(Q, dtype=float)[..., None])[..., 0]
+        """The actuator forces ``u = F_coeff(q)^-1 Q`` giving the generalized force ``Q`` (paper order).
+
+        ``F_coeff`` acts on the pushes ``P_j = u_{2j-1} + u_{2j}`` and the couples
+        ``C_j = u_{2j-1} - u_{2j}`` through two triangular blocks (see :func:`eq.input_matrix`):
+        ``Q_1..Q_3`` are the pushes along the chain, ``Q_4..Q_6`` the couples plus the lever
+        ``s2 sin(theta2)`` of the last push on module 1's bending. Back-substitution through
+        them is exact where a general solve is not, and is what the compiled kernel does
+        (:func:`fuzzy_sm.plants.continuum_kernels.inputs_from_generalized`), operation for operation.
+        """
+        _, s2, _, t1, t2 = unstack(np.asarray(x, dtype=float))[:5]
+        Q = unstack(np.asarray(Q, dtype=float))
+        h = self.constants.width / 2
+        c1, c12, c2, lever = np.cos(t1), np.cos(t1 + t2), np.cos(t2), s2 * np.sin(t2)
+        push3 = Q[2]
+        push2 = Q[1] - c2 * push3
+        push1 = Q[0] - c1 * push2 - c12 * push3
+        couple3 = Q[5] / h
+        couple2 = Q[4] / h - couple3
+        couple1 = (Q[3] - lever * push3) / h - couple2 - couple3
+        return stack_last((push1 + couple1) / 2, (push1 - couple1) / 2, (push2 + couple2) / 2,
+                          (push2 - couple2) / 2, (push3 + couple3) / 2, (push3 - couple3) / 2)
 
     # --- dynamics in MuJoCo's coordinates ----------------------------------------------
     def _to_mujoco(self, paper):
@@ -274,5 +294,54 @@ class Continuum3(Plant):
     def disturbance_to_qacc(self, d):
         return self._to_mujoco(np.asarray(d, dtype=float))
 
+    # --- compiled forms (fuzzy_sm.plants.continuum_kernels) ----------------------
+    # No compiled actuator_force: the inputs are body wrenches (compiled_input_wrenches), and no
+    # compiled passive force: MuJoCo's tendons are the springs and dampers.
+    def _arrays(self, *names) -> tuple | None:
+        """The named constants as contiguous float arrays of one simulation; ``None`` for a merged sweep plant."""
+        p = self.constants
+        values = [np.ascontiguousarray(getattr(p, name), dtype=float) for name in names]
+        return None if any(v.shape != (3,) for v in values) else tuple(values)
+
+    def _scalars(self) -> tuple | None:
+        p = self.constants
+        return None if np.ndim(p.width) or np.ndim(p.gravity) else (float(p.width), float(p.gravity))
+
+    def compiled_observe(self):
+        return part(kernels.observe, (PAPER_TO_MUJOCO,))
+
+    def compiled_joint_state(self):
+        return part(kernels.joint_state, (MUJOCO_TO_PAPER,))
+
+    def compiled_mass_matrix(self):
+        arrays = self._arrays("masses", "inertias", "link_inertias")
+        return part(kernels.mass_matrix, None if arrays is None else (PAPER_TO_MUJOCO, MUJOCO_TO_PAPER, *arrays))
+
+    def compiled_bias_force(self):
+        arrays, numbers = self._arrays("masses"), self._scalars()
+        return part(kernels.bias_force, None if arrays is None or numbers is None else (
+            PAPER_TO_MUJOCO, MUJOCO_TO_PAPER, *arrays, numbers[1]))
+
+    def compiled_disturbance_to_qacc(self):
+        return part(kernels.disturbance_to_qacc, (MUJOCO_TO_PAPER,))
+
+    def compiled_joint_space_model(self):
+        """``model(x (12,), D (6, 6) OUT, h (6,) OUT, *args)``: :meth:`joint_space_model` compiled."""
+        arrays, numbers = self._arrays("masses", "inertias", "link_inertias", "k1", "k2", "rest"), self._scalars()
+        damping = np.ascontiguousarray(self.damping, dtype=float)
+        if arrays is None or numbers is None or damping.shape != (6, 6):
+            return None
+        return part(kernels.joint_space_model, (*arrays, damping, *numbers))
+
+    def compiled_input_wrenches(self):
+        """``input_wrenches(qpos (6,), u (6,), xfrc (nbody, 6) INOUT, *args)``: adds :meth:`input_wrenches`."""
+        numbers = self._scalars()
+        return part(kernels.input_wrenches, None if numbers is None else (
+            self.bodies.astype(np.int64), self.tips.astype(np.int64), numbers[0] / 2))
+
+    def compiled_inputs_from_generalized(self):
+        """``inputs(x (12,), Q (6,), u (6,) OUT, *args)``: :meth:`inputs_from_generalized` compiled."""
+        numbers = self._scalars()
+        return part(kernels.inputs_from_generalized, None if numbers is None else (numbers[0] / 2,))
 
 register_plant(Continuum3)  # the analytic model of MJCF files of its model_name (fuzzy_sm.registry)

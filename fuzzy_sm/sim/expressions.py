@@ -7,7 +7,8 @@ subscripts, keywords, strings, lambdas and every other construct are rejected,
 so an expression can compute numbers and nothing else. The accepted tree is then
 turned into a tree of small Python closures over numpy functions (no ``eval``,
 no ``compile``), which evaluate element-wise: a variable may be a float or an
-array of batch values.
+array of batch values. The validated tree is kept (``Expression.tree``): the compiled
+closed loop's kernels are generated from it (:mod:`.expression_kernels`).
 """
 
 from __future__ import annotations
@@ -80,6 +81,8 @@ class Expression:
         if _depth(tree) > MAX_DEPTH:
             raise ExpressionError(f"expression nested deeper than {MAX_DEPTH} levels")
         self._evaluate = self._build(tree.body)
+        #: The validated tree (only whitelisted nodes): what compiled forms are generated from.
+        self.tree = tree.body
         self.is_constant = not self.names
 
     def __call__(self, values: Mapping[str, object] | None = None):
