@@ -21,7 +21,8 @@ LAYERS = [
     ("outputs", {"plots", "render", "provenance"}),  # read a log
     ("scenario", {"scenario"}),  # YAML -> everything below
     ("runs and reports", {"runner", "compare", "sweep", "reproduce"}),
-    ("front", {"api", "api_run", "cli", "__main__", "__init__"}),
+    # envs: every scenario as a dm_env environment; it loads scenarios through the API
+    ("front", {"api", "api_run", "cli", "__main__", "__init__", "envs"}),
 ]
 
 

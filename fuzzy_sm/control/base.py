@@ -21,6 +21,7 @@ import numpy as np
 
 from ..plants import Plant
 from ..sim.references import ReferenceSample
+from .policy import ControllerPolicy
 
 
 class Controller(ABC):
@@ -53,6 +54,14 @@ class Controller(ABC):
     @abstractmethod
     def compute(self, t: float, x: np.ndarray, reference: ReferenceSample) -> np.ndarray:
         """The control ``u`` (``(..., n_inputs)``) to hold over the next control period."""
+
+    def as_policy(self) -> ControllerPolicy:
+        """This controller as a policy of a :mod:`fuzzy_sm.envs` environment: ``policy(time_step) -> u``.
+
+        The policy keeps this controller's adaptive state from step to step and
+        restarts it on the first step of each episode (docs/envs.md).
+        """
+        return ControllerPolicy(self)
 
     def plot_panels(self) -> list[tuple[str, tuple[str, ...]]]:
         """Panels of internal signals for the run's plot: ``(title, signal names)``."""
