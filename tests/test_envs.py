@@ -6,6 +6,11 @@ its policy and compare the trajectory with the run of the same scenario, bit for
 """
 
 import math
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
 
 import dm_env
 import mujoco
@@ -18,6 +23,7 @@ import fuzzy_sm
 import fuzzy_sm.envs as envs
 from fuzzy_sm.scenario import ScenarioError
 
+ROOT = Path(__file__).resolve().parents[1]
 #: Short copies of bundled scenarios: a cart-pole with state-dependent disturbances, an arm
 #: with time-varying masses, a random load and friction, and a double pendulum.
 SHORT = {"cartpole_hfsmc": 0.02, "arm_afsmc": 0.002, "dip_smc": 0.02}
@@ -183,3 +189,29 @@ def test_an_initial_state_outside_the_limits_is_refused_in_one_line():
     scenario = short("cartpole_hfsmc").replace({"initial_state[0]": 2.0})
     with pytest.raises(ScenarioError, match=r"initial_state: x1 = 2 is outside limits.x1 \[-1.571, 1.571\]"):
         envs.load(scenario)
+
+
+def test_the_example_of_the_docs_page_runs(capsys):
+    page = (ROOT / "docs" / "envs.md").read_text()
+    block = re.search(r"```python\n(.*?)```", page, re.S).group(1)
+    exec(compile(block, "docs/envs.md", "exec"), {})
+    assert capsys.readouterr().out == "ok None\n"
+
+
+def test_the_example_script_drives_the_environment_with_two_policies(tmp_path):
+    script = ROOT / "docs" / "examples" / "env_policy.py"
+    done = subprocess.run([sys.executable, str(script), "0.5"], capture_output=True, text=True, timeout=300,
+                          cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert done.returncode == 0, done.stderr
+    found = re.findall(r"^(hfsmc.*?): ok after 500 steps, return (\S+), max \|u\| = (\S+) N$", done.stdout, re.M)
+    largest = {label: float(force) for label, _, force in found}
+    assert set(largest) == {"hfsmc", "hfsmc, |u| <= 20 N"}
+    assert largest["hfsmc, |u| <= 20 N"] == 20.0 < largest["hfsmc"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["cartpole_hfsmc", "arm_afsmc"])
+def test_the_whole_bundled_run_is_retraced_bit_for_bit(name):
+    # 30 s of paper 001 and 3 s of paper 002, as bundled (30,000 control periods each)
+    run, _, _ = assert_follows_the_run(fuzzy_sm.load(name))
+    assert run.status == "ok" and len(run) == 30000
