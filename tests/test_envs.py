@@ -80,17 +80,32 @@ def stacked(steps, key: str) -> np.ndarray:
     return np.array([s.observation[key] for s in steps])
 
 
+#: How close the environment must stay to a run that the engine executed as compiled code, whose
+#: transcendental functions may round the last bit unlike numpy's (docs/envs.md §6); a run on the
+#: engine's Python path computes what the environment computes, in the same order: bit for bit.
+COMPILED_TOLERANCE = 1e-9
+
+
 def assert_follows_the_run(scenario, seed=None):
-    """The environment driven by the scenario's controller retraces ``fuzzy_sm.simulate``'s run, bit for bit."""
+    """The environment driven by the scenario's controller retraces ``fuzzy_sm.simulate``'s run."""
     run = fuzzy_sm.simulate(scenario, seed=seed)
     env = envs.load(scenario, seed=seed)
     steps, actions = episode(env, env.controller.as_policy())
+    exact = getattr(run.setup.loop.engine, "compiled_reason", "the Python path") is not None
+
+    def same(actual, expected):
+        if exact:
+            np.testing.assert_array_equal(actual, expected)
+        else:
+            np.testing.assert_allclose(actual, expected, rtol=COMPILED_TOLERANCE, atol=COMPILED_TOLERANCE)
+
     n = len(run)
     # The run logs the instants it computed a control at; the episode has one observation more, the last state.
     assert len(steps) == n + 1 and len(actions) == n
-    np.testing.assert_array_equal(stacked(steps, "state")[:n], run.x)
-    np.testing.assert_array_equal(actions, run.u)
-    np.testing.assert_array_equal(stacked(steps, "qpos")[:n], run.qpos)
+    same(stacked(steps, "state")[:n], run.x)
+    gear = getattr(env.task.plant, "actuator_gear", None)  # the action is the command a run writes into ctrl
+    same(actions, run.u if gear is None else run.u / gear)
+    same(stacked(steps, "qpos")[:n], run.qpos)
     np.testing.assert_array_equal(stacked(steps, "time")[:n], run.t)
     np.testing.assert_array_equal(stacked(steps, "reference")[:n], run.reference)
     assert env.task.status == run.status and env.task.message == run.message
@@ -98,7 +113,7 @@ def assert_follows_the_run(scenario, seed=None):
     # The rewards of the steps between logged samples sum to minus the run's ISE (trapezoidal, summed
     # over the outputs); only the order of the additions differs.
     ise = sum(run.metrics["outputs"][o]["ise"] for o in env.task.plant.output_names)
-    assert math.isclose(-sum(s.reward for s in steps[1:n]), ise, rel_tol=1e-12)
+    assert math.isclose(-sum(s.reward for s in steps[1:n]), ise, rel_tol=1e-12 if exact else COMPILED_TOLERANCE)
     return run, env, steps
 
 
@@ -114,6 +129,12 @@ def test_arm_with_varying_masses_load_and_friction_follows_its_run_bit_for_bit()
     # (halved: two physics steps per control period)
     run, env, _ = assert_follows_the_run(short("arm_afsmc", 0.2, timestep=0.00005))
     assert run.status == "ok" and run.setup.stochastic and env.task.substeps == 2
+
+
+def test_on_the_numpy_reference_the_environment_follows_the_engines_python_path_bit_for_bit(monkeypatch):
+    monkeypatch.setenv("FUZZY_SM_BACKEND", "numpy")  # the controllers' numpy reference; no compiled code anywhere
+    run, env, _ = assert_follows_the_run(short("cartpole_hfsmc", 0.5, timestep=0.0005))
+    assert env.controller.backend == run.setup.controller.backend == "numpy"
 
 
 def test_a_seed_given_to_the_environment_is_the_seed_of_the_run():
