@@ -236,3 +236,25 @@ def test_the_whole_bundled_run_is_retraced_bit_for_bit(name):
     # 30 s of paper 001 and 3 s of paper 002, as bundled (30,000 control periods each)
     run, _, _ = assert_follows_the_run(fuzzy_sm.load(name))
     assert run.status == "ok" and len(run) == 30000
+
+
+def test_a_parameter_leaving_its_domain_ends_the_episode_as_invalid_where_the_run_stops():
+    changes = {"simulation.duration": 0.05, "simulation.timestep": 0.0005,  # two physics steps per period
+               "variations": [{"parameter": "pole_mass", "value": "0.1 - 10*t"}]}  # 0 at t = 0.01 s
+    scenario = fuzzy_sm.load("cartpole_lqr").replace(changes)
+    run, env = fuzzy_sm.simulate(scenario), envs.load(scenario)
+    steps, _ = episode(env, env.controller.as_policy())
+    assert run.status == env.task.status == "invalid" and env.task.message == run.message
+    assert run.message == "pole_mass became 0.0 at t = 0.0100 s; it must stay positive"
+    # The run keeps the samples before t = 0.01 s; the episode took its action at 0.01 s, then stopped unstepped.
+    states = stacked(steps, "state")
+    np.testing.assert_array_equal(states[: len(run)], run.x)
+    assert len(steps) == len(run) + 2 and np.array_equal(states[-1], states[-2]) and steps[-1].discount == 0.0
+
+
+def test_mujoco_s_warning_ends_the_episode_with_its_text():
+    env = envs.load(fuzzy_sm.load("cartpole_lqr").replace({"simulation.duration": 0.05}))
+    env.reset()
+    last = env.step(np.array([1e30]))  # MuJoCo refuses a huge control, resets the state and warns
+    assert last.last() and last.discount == 0.0 and env.task.status == "diverged"
+    assert env.task.message.startswith("MuJoCo became unstable at t = 0.0010 s: Nan, Inf or huge value in CTRL")

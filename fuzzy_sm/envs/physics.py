@@ -58,11 +58,10 @@ class ScenarioPhysics(Physics):
                     mujoco.mj_step(model, data)
         finally:
             mujoco.set_mju_user_warning(previous)
-        if (counts > before).any():
-            named = [mujoco.mjtWarning(i).name for i in np.flatnonzero(counts > before)]
-            self.warnings = [text.strip() for text in said] or named
-        else:
-            self.warnings = []
+        raised = np.flatnonzero(counts > before)
+        # Without a text (another handler took it), the first warning by name, as a run words it.
+        named = [f"{mujoco.mjtWarning(kind).name} (info {int(data.warning.lastinfo[kind])})" for kind in raised[:1]]
+        self.warnings = ([text.strip() for text in said] or named) if len(raised) else []
 
 
 __all__ = ["ScenarioPhysics"]
