@@ -6,9 +6,8 @@ its policy and compare the trajectory with the run of the same scenario, bit for
 """
 
 import math
-import os
 import re
-import subprocess
+import runpy
 import sys
 from pathlib import Path
 
@@ -219,12 +218,11 @@ def test_the_example_of_the_docs_page_runs(capsys):
     assert capsys.readouterr().out == "ok None\n"
 
 
-def test_the_example_script_drives_the_environment_with_two_policies(tmp_path):
-    script = ROOT / "docs" / "examples" / "env_policy.py"
-    done = subprocess.run([sys.executable, str(script), "0.5"], capture_output=True, text=True, timeout=300,
-                          cwd=tmp_path, env=dict(os.environ, PYTHONPATH=str(ROOT)))
-    assert done.returncode == 0, done.stderr
-    found = re.findall(r"^(hfsmc.*?): ok after 500 steps, return (\S+), max \|u\| = (\S+) N$", done.stdout, re.M)
+def test_the_example_script_drives_the_environment_with_two_policies(monkeypatch, capsys):
+    monkeypatch.setattr(sys, "argv", ["env_policy.py", "0.5"])
+    runpy.run_path(str(ROOT / "docs" / "examples" / "env_policy.py"), run_name="__main__")
+    found = re.findall(r"^(hfsmc.*?): ok after 500 steps, return (\S+), max \|u\| = (\S+) N$",
+                       capsys.readouterr().out, re.M)
     largest = {label: float(force) for label, _, force in found}
     assert set(largest) == {"hfsmc", "hfsmc, |u| <= 20 N"}
     assert largest["hfsmc, |u| <= 20 N"] == 20.0 < largest["hfsmc"]
@@ -241,7 +239,7 @@ def test_the_whole_bundled_run_is_retraced_bit_for_bit(name):
 def test_a_parameter_leaving_its_domain_ends_the_episode_as_invalid_where_the_run_stops():
     changes = {"simulation.duration": 0.05, "simulation.timestep": 0.0005,  # two physics steps per period
                "variations": [{"parameter": "pole_mass", "value": "0.1 - 10*t"}]}  # 0 at t = 0.01 s
-    scenario = fuzzy_sm.load("cartpole_lqr").replace(changes)
+    scenario = fuzzy_sm.load("cartpole_hsmc").replace(changes)
     run, env = fuzzy_sm.simulate(scenario), envs.load(scenario)
     steps, _ = episode(env, env.controller.as_policy())
     assert run.status == env.task.status == "invalid" and env.task.message == run.message
@@ -253,7 +251,7 @@ def test_a_parameter_leaving_its_domain_ends_the_episode_as_invalid_where_the_ru
 
 
 def test_mujoco_s_warning_ends_the_episode_with_its_text():
-    env = envs.load(fuzzy_sm.load("cartpole_lqr").replace({"simulation.duration": 0.05}))
+    env = envs.load(fuzzy_sm.load("cartpole_hsmc").replace({"simulation.duration": 0.05}))
     env.reset()
     last = env.step(np.array([1e30]))  # MuJoCo refuses a huge control, resets the state and warns
     assert last.last() and last.discount == 0.0 and env.task.status == "diverged"
