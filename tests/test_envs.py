@@ -130,6 +130,12 @@ def test_arm_with_varying_masses_load_and_friction_follows_its_run_bit_for_bit()
     assert run.status == "ok" and run.setup.stochastic and env.task.substeps == 2
 
 
+def test_the_continuum_robot_whose_inputs_are_body_wrenches_follows_its_run_bit_for_bit():
+    # The action is the robot's six inputs, held and turned into body wrenches before every physics step
+    run, env, _ = assert_follows_the_run(short("continuum_vsc_noiseless", 0.05))
+    assert run.status == "ok" and env.action_spec().shape == (6,) and env.physics.model.nu == 0
+
+
 def test_on_the_numpy_reference_the_environment_follows_the_engines_python_path_bit_for_bit(monkeypatch):
     monkeypatch.setenv("FUZZY_SM_BACKEND", "numpy")  # the controllers' numpy reference; no compiled code anywhere
     run, env, _ = assert_follows_the_run(short("cartpole_hfsmc", 0.5, timestep=0.0005))
