@@ -7,6 +7,7 @@ against the same equations.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 
 import mujoco
@@ -17,27 +18,27 @@ from .base import ModelStructureError, Parameter, Plant, model_name
 from .cartpole import CartPole
 from .continuum import Continuum3
 from .double_pendulum import DoublePendulumCart
+from .sources import ModelNotFoundError, ModelOrigin, model_files, package_model, package_models
 from .two_link_arm import TwoLinkArm
 
 #: The bundled MJCF files (``models/`` of the repository, carried by the wheel: :mod:`fuzzy_sm.bundled`).
 MODELS_DIR = bundled.folder("models")
 
 
-class ModelNotFoundError(FileNotFoundError):
-    pass
-
-
 def bundled_models() -> list[str]:
     return bundled.names("models")
 
 
-def locate_model(reference: str, relative_to: Path | None = None) -> Path:
-    """Resolve a model reference: a bundled model name (``cartpole``) or a path to an MJCF file.
+def locate_model(reference: str | Mapping[str, str], relative_to: Path | None = None) -> Path:
+    """Resolve a model reference: a bundled model name (``cartpole``), a path to an MJCF file,
+    or a package's model (``{"dm_control": "cartpole"}``, :func:`~fuzzy_sm.plants.sources.package_model`).
 
     Relative paths are tried against ``relative_to`` (the scenario's folder), then
     the current directory. A reference the file system cannot even look up (a
     name too long, ``~nobody/...``) raises :class:`ModelNotFoundError` with the reason.
     """
+    if isinstance(reference, Mapping):
+        return model_origin(reference).path
     shown = reference if reference.isprintable() else repr(reference)  # a NUL or newline stays visible, one line
     shown = shown if len(shown) <= 80 else f"{shown[:80]}... ({len(shown)} characters)"
     if not reference.endswith(".xml") and "/" not in reference:
@@ -55,6 +56,14 @@ def locate_model(reference: str, relative_to: Path | None = None) -> Path:
         if _is_file(candidate, shown):
             return candidate.resolve()
     raise ModelNotFoundError(f"MJCF file not found: {shown}")
+
+
+def model_origin(reference: str | Mapping[str, str]) -> ModelOrigin | None:
+    """The package a model reference reads its file from (``None`` for a bundled name or a path)."""
+    if not isinstance(reference, Mapping):
+        return None
+    (package, name), = reference.items()
+    return package_model(package, name)
 
 
 def _is_file(path: Path, shown: str) -> bool:
@@ -104,6 +113,7 @@ __all__ = [
     "TwoLinkArm",
     "MODELS_DIR",
     "ModelNotFoundError",
+    "ModelOrigin",
     "ModelStructureError",
     "PLANTS",
     "Parameter",
@@ -112,6 +122,9 @@ __all__ = [
     "bundled_models",
     "load",
     "locate_model",
+    "model_files",
     "model_name",
+    "model_origin",
+    "package_models",
     "plant_class",
 ]

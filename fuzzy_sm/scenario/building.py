@@ -21,7 +21,7 @@ from ..control import CONTROLLERS, Controller
 from ..engine.loop import ClosedLoop
 from ..files import available_memory
 from ..metrics import metrics_of
-from ..plants import ModelNotFoundError, ModelStructureError, Plant
+from ..plants import ModelNotFoundError, ModelOrigin, ModelStructureError, Plant, model_files
 from ..registry import DISTURBANCES, REFERENCES
 from ..sim.disturbances import AccelerationDisturbance, DisturbanceSet
 from ..sim.references import Constant, Reference
@@ -51,6 +51,8 @@ class Setup:
     dependencies: tuple[Path, ...] = ()
     #: ``trajectory.csv`` holds every ``csv_every``-th logged sample; ``None``: no ``trajectory.csv``.
     csv_every: int | None = 1
+    #: The package the model was read from (``plant: {model: {dm_control: cartpole}}``), else ``None``.
+    model_origin: ModelOrigin | None = None
 
 
 def build(loaded: LoadedScenario, levels: Mapping[str, float] | None = None) -> Setup:
@@ -84,9 +86,11 @@ def build(loaded: LoadedScenario, levels: Mapping[str, float] | None = None) -> 
     if not math.isclose(loop.n_control * loop.control_period, sim.duration, rel_tol=1e-9):
         fail("simulation.duration", f"expected a whole number of control periods ({loop.control_period} s)")
     _claims(cfg, plant, fail)
-    dependencies = (model_path, *(file.parent / r.scenario for r in rms_references(cfg).values()))
+    # The model's <include>d files (dm_control's ./common) are part of it.
+    dependencies = (*model_files(model_path), *(file.parent / r.scenario for r in rms_references(cfg).values()))
     return Setup(loaded, model, model_path, plant, controller, loop, bands, camera, bool(context.random),
-                 tuple(Path(d).resolve() for d in dependencies), _csv_every(cfg, loop.control_period, fail))
+                 tuple(Path(d).resolve() for d in dependencies), _csv_every(cfg, loop.control_period, fail),
+                 plant_registry.model_origin(cfg.plant.model))
 
 
 def _csv_every(cfg, control_period: float, fail) -> int | None:
@@ -106,10 +110,12 @@ def _run(loaded: LoadedScenario):
 
 def _plant(cfg, file: Path, fail):
     """The model, compiled with the scenario's plant parameters, and its analytic plant."""
+    reference = cfg.plant.model
+    field = "plant.model" if isinstance(reference, str) else f"plant.model.{next(iter(reference))}"
     try:
-        model_path = plant_registry.locate_model(cfg.plant.model, file.parent)
+        model_path = plant_registry.locate_model(reference, file.parent)
     except ModelNotFoundError as err:
-        fail("plant.model", str(err))
+        fail(field, str(err))
     try:
         model = mujoco.MjModel.from_xml_path(str(model_path))
     except ValueError as err:

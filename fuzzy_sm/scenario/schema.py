@@ -24,11 +24,34 @@ _NAME = re.compile(r"^[A-Za-z0-9_.-]+\Z")
 _MAX_NAME = 100
 
 
+#: The packages whose models ``plant.model`` may name (``{dm_control: cartpole}``), with where they keep them.
+MODEL_PACKAGES = ("dm_control", "gymnasium")
+
+
+def _model_reference(value):
+    """A bundled name or MJCF path (a string), or ``{package: name}`` naming one model of an installed
+    package (docs/scenarios.md, "The plant"); the package is looked up when the scenario is built."""
+    if isinstance(value, str):
+        return value
+    expected = f"a bundled model name, an MJCF path, or {{<{'|'.join(MODEL_PACKAGES)}>: <model name>}}"
+    if not isinstance(value, dict):
+        raise ValueError(f"expected {expected}, got {_shown(value)}")
+    unknown = [key for key in value if key not in MODEL_PACKAGES]
+    if unknown or len(value) != 1:
+        what = f"unknown package {_shown(unknown[0])}" if unknown else f"{len(value)} packages"
+        raise ValueError(f"{what}; expected exactly one of: {', '.join(MODEL_PACKAGES)} (a mapping {{package: model}})")
+    (package, name), = value.items()
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"{package}: expected the name of one of {package}'s models, got {_shown(name)}")
+    return {package: name}
+
+
 class PlantConfig(Strict):
-    """``model``: a bundled model name or an MJCF path; every other key is a named plant parameter."""
+    """``model``: a bundled model name, an MJCF path or ``{package: name}``; every other key is a named
+    plant parameter."""
 
     model_config = Strict.model_config | {"extra": "allow"}
-    model: str
+    model: Annotated[str | dict[str, str], BeforeValidator(_model_reference)]
 
     @model_validator(mode="after")
     def _numeric_parameters(self):
