@@ -129,7 +129,7 @@ class ComputedTorquePD(Controller):
         mass = self.plant.mass_matrix(qpos)
         tau = matvec(mass, acceleration) + self.plant.bias_force(qpos, qvel)
         self.signals = e
-        return tau / self.plant.gear if hasattr(self.plant, "gear") else tau
+        return tau  # the inputs are generalized forces: the loop divides by the actuators' gear
 
     def plot_panels(self):
         return [("tracking errors e = x - r", self.signal_names)]

@@ -63,21 +63,20 @@ class _ModelBasedJointControl(TracksOutputs, Controller):
         return self.plant.mass_matrix(qpos), self.plant.bias_force(qpos, qvel)
 
     def torque(self, Q, x):
-        """The inputs realising the generalized force ``Q``: ``Q / gear``, or for the continuum
-        robot the actuator forces ``F_coeff(q)^-1 Q`` (docs/models/continuum3.md)."""
+        """The inputs realising the generalized force ``Q``: ``Q`` itself (the loop divides it by the
+        actuators' gear), or for the continuum robot the actuator forces ``F_coeff(q)^-1 Q``
+        (docs/models/continuum3.md)."""
         to_inputs = getattr(self.plant, "inputs_from_generalized", None)
         if to_inputs is not None:
             return to_inputs(x, Q)
-        gear = getattr(self.plant, "gear", 1.0)
-        return Q / gear
+        return Q
 
     def _kernel_arguments(self, batch_shape, gains, tail=(), tail_ndims=()):
         """The constants of the kernel, one row per simulation (a sweep's batch may vary them)."""
-        # A plant that maps generalized forces to its inputs itself (the continuum robot's
-        # F_coeff(q)^-1) gets the kernel's Q unscaled, and the mapping after it (see torque()).
-        mapped = getattr(self.plant, "inputs_from_generalized", None) is not None
-        gear = np.asarray(1.0 if mapped else getattr(self.plant, "gear", 1.0), dtype=float)
-        gear = gear if gear.ndim > 1 else np.broadcast_to(gear, (self.n,))
+        # The kernel's divisor of Q is one: the inputs are generalized forces (the loop applies the
+        # actuators' gear), and a plant that maps them itself (the continuum robot's F_coeff(q)^-1)
+        # gets Q unscaled, with the mapping after the kernel (see torque()).
+        gear = np.ones(self.n)
         head = (self._outputs.astype(np.int64), self._rates.astype(np.int64), *gains, gear, self.dt)
         ndims = (None, None) + (1,) * (len(gains) + 1) + (0,)
         n = int(np.prod(batch_shape, dtype=int))

@@ -6,7 +6,8 @@ Every control period (a whole number of physics steps), for every simulation sti
 2. the state limits (leaving one ends the simulation as ``diverged``);
 3. the reference at t and the controller's ``u`` (it also advances its adaptive
    parameters by one period); a non-finite ``u`` ends the simulation;
-4. ``u`` into ``ctrl``, held for the period (zero-order hold), and the log's row (a
+4. ``u / gear`` into ``ctrl`` (``u`` is a generalized force; MuJoCo's motor applies ``gear * ctrl``,
+   clamped by ``ctrlrange`` and ``forcerange``), held for the period (zero-order hold), and the log's row (a
    plant whose inputs are body wrenches it computes, the continuum robot, holds ``u``
    itself: step 5 adds its wrenches);
 5. for every physics step of the period, from the state at its start: the parameter
@@ -63,6 +64,9 @@ class Engine:
         #: The plant's inputs act as body wrenches it computes each physics step (the continuum robot).
         self.wrenched = bool(getattr(plant, "inputs_as_wrenches", False))
         self._held = None
+        #: ``ctrl = u / gear``: the controller's u is a generalized force, the motor applies gear * ctrl
+        #: (``u / 1.0`` is ``u`` bit for bit: the bundled models' gear is 1).
+        self._gear = np.asarray(plant.actuator_gear, dtype=float)
         self.external = not disturbances.empty or bool(self.schedules) or self.passive or self.wrenched
 
     def reset(self) -> None:
@@ -148,7 +152,7 @@ class Engine:
             if self.wrenched:
                 self._held = u
             else:
-                ctrl[...] = u
+                ctrl[...] = u / self._gear
             recorder.record(t, x, r.value, u, controller.signals, qpos)
             if not external:
                 out.complete = k + 1  # a sample counts once its row is whole

@@ -84,6 +84,20 @@ class Plant(ABC):
     def n_inputs(self) -> int:
         return len(self.input_names)
 
+    @property
+    def actuator_gear(self) -> np.ndarray:
+        """The gear of each input's actuator, ``(n_inputs,)`` (ones unless the plant read them from its model).
+
+        The input ``u`` is a generalized force; the closed loop writes ``ctrl = u / actuator_gear``
+        and MuJoCo's motor applies ``gear * ctrl`` (docs/engine.md, :mod:`fuzzy_sm.plants.actuators`).
+        """
+        gear = self.__dict__.get("_actuator_gear")
+        return np.ones(self.n_inputs) if gear is None else gear
+
+    @actuator_gear.setter
+    def actuator_gear(self, gear) -> None:
+        self.__dict__["_actuator_gear"] = np.asarray(gear, dtype=float)
+
     # --- state mappings -------------------------------------------------------
     @abstractmethod
     def observe(self, qpos: np.ndarray, qvel: np.ndarray) -> np.ndarray:

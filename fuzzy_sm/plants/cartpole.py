@@ -111,7 +111,8 @@ class CartPole(Plant):
         #: Pole inertia about its centre of mass, around the hinge axis.
         self.pole_inertia = pole_inertia
         self.gravity = gravity
-        self.gear = gear
+        #: ``u`` is the cart's force; the loop writes ``ctrl = u / gear`` (docs/models/cartpole.md §3).
+        self.actuator_gear = (gear,)
 
     @property
     def total_mass(self):
@@ -150,10 +151,8 @@ class CartPole(Plant):
             model.actuator_dyntype[0] == mujoco.mjtDyn.mjDYN_NONE
             and model.actuator_gaintype[0] == mujoco.mjtGain.mjGAIN_FIXED
             and model.actuator_biastype[0] == mujoco.mjtBias.mjBIAS_NONE
-            and model.actuator_gainprm[0, 0] == 1.0
-            and not model.actuator_ctrllimited[0]
-            and not model.actuator_forcelimited[0],
-            "the actuator must be an unlimited <motor> (force = gear * ctrl)",
+            and model.actuator_gainprm[0, 0] == 1.0,
+            "the actuator must be a <motor> (force = gear * ctrl; ctrlrange and forcerange are MuJoCo's clamps)",
         )
         contact_off = bool(model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CONTACT)
         require(contact_off or not np.any(model.geom_contype | model.geom_conaffinity), "contacts must be disabled")
@@ -187,8 +186,8 @@ class CartPole(Plant):
         det = self.total_mass * jh - (mp * l * c) ** 2
         f1 = (self.total_mass * mp * g * l * s - (mp * l) ** 2 * s * c * rate2) / det
         f2 = (-jh * mp * l * s * rate2 + mp**2 * l**2 * g * s * c) / det
-        b1 = self.gear * mp * l * c / det
-        b2 = self.gear * jh / det
+        b1 = mp * l * c / det
+        b2 = jh / det
         return stack_last(f1, f2), stack_last(b1, b2)
 
     # --- Lagrangian form in MuJoCo's coordinates ---------------------------
@@ -202,7 +201,7 @@ class CartPole(Plant):
         return stack_last(mpl * s * unstack(qvel)[1] ** 2, -mpl * self.gravity * s)
 
     def actuator_force(self, u):
-        return stack_last(self.gear * unstack(u)[0], 0.0)
+        return stack_last(unstack(u)[0], 0.0)
 
     def paper_qacc(self, qpos, qvel, u):
         """Paper 001 eq. (62) (``f + b u``, docs/models/cartpole.md §2), in MuJoCo's order ``(x'', theta'')``."""

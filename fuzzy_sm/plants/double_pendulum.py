@@ -92,7 +92,8 @@ class DoublePendulumCart(Plant):
         self.gravity = gravity
         #: Rotational inertias of the tip bodies about their centres, around the hinge axis.
         self.inertia1, self.inertia2 = inertia1, inertia2
-        self.gear = gear
+        #: ``u`` is the cart's force; the loop writes ``ctrl = u / gear``.
+        self.actuator_gear = (gear,)
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> "DoublePendulumCart":
@@ -122,8 +123,8 @@ class DoublePendulumCart(Plant):
             require(not np.any(values), f"joint {name} must be 0")
         require(np.allclose(model.opt.gravity[:2], 0) and model.opt.gravity[2] < 0, "gravity must point along -z")
         require(model.nu == 1 and model.actuator_trnid[0, 0] == slider and model.actuator_gainprm[0, 0] == 1.0
-                and model.actuator_biastype[0] == mujoco.mjtBias.mjBIAS_NONE and not model.actuator_ctrllimited[0],
-                "one unlimited <motor> on the slider")
+                and model.actuator_biastype[0] == mujoco.mjtBias.mjBIAS_NONE,
+                "one <motor> on the slider (its ctrlrange and forcerange are MuJoCo's clamps)")
         return cls(float(model.body_mass[cart]), float(model.body_mass[pole1]), float(model.body_mass[pole2]),
                    float(l1), float(l2), float(-model.opt.gravity[2]), axis_inertia(model, pole1, _HINGE_AXIS),
                    axis_inertia(model, pole2, _HINGE_AXIS), float(model.actuator_gear[0, 0]))
@@ -163,8 +164,7 @@ class DoublePendulumCart(Plant):
         b2 = -A12 * s21 / (l2 * m1)
         f3 = A11 * s1 / mc
         b3 = 1 / mc + A12 * s1 / mc
-        gear = self.gear
-        return stack_last(f1, f2, f3), stack_last(gear * b1, gear * b2, gear * b3)
+        return stack_last(f1, f2, f3), stack_last(b1, b2, b3)
 
     def paper_qacc(self, qpos, qvel, u):
         f, b = self.control_affine(self.observe(qpos, qvel))
@@ -201,7 +201,7 @@ class DoublePendulumCart(Plant):
         return -(r @ _T)  # -T^T r
 
     def actuator_force(self, u):
-        return stack_last(self.gear * unstack(u)[0], 0.0, 0.0)
+        return stack_last(unstack(u)[0], 0.0, 0.0)
 
     def disturbance_to_qacc(self, d):
         # (d1, d2, d3) add to (x1'', x3'', x5''): qacc = (x5'', x1'', x3'' - x1''), docs/models/double_pendulum.md §5.

@@ -110,7 +110,8 @@ class TwoLinkArm(Plant):
         self.inertia1, self.inertia2 = inertia1, inertia2
         self.viscous = np.asarray(viscous, dtype=float)
         self.coulomb = np.asarray(coulomb, dtype=float)
-        self.gear = np.asarray(gear, dtype=float)
+        #: ``u`` are the joint torques; the loop writes ``ctrl = u / gear``.
+        self.actuator_gear = gear
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> "TwoLinkArm":
@@ -136,8 +137,8 @@ class TwoLinkArm(Plant):
             require(not np.any(values), f"joint {name} must be 0 (paper 002's friction is applied by the plant)")
         require(np.allclose(model.opt.gravity[:2], 0) and model.opt.gravity[2] < 0, "gravity must point along -z")
         require(model.nu == 2 and list(model.actuator_trnid[:, 0]) == [j1, j2]
-                and np.all(model.actuator_gainprm[:, 0] == 1.0) and not model.actuator_ctrllimited.any(),
-                "two unlimited <motor>s, on j1 then j2")
+                and np.all(model.actuator_gainprm[:, 0] == 1.0),
+                "two <motor>s, on j1 then j2 (their ctrlrange and forcerange are MuJoCo's clamps)")
         return cls(float(model.body_mass[link1]), float(model.body_mass[link2]), float(l1), float(l2),
                    float(-model.opt.gravity[2]), axis_inertia(model, link1, _HINGE_AXIS),
                    axis_inertia(model, link2, _HINGE_AXIS), _numeric(model, "viscous_friction", (0.0, 0.0)),
@@ -194,7 +195,7 @@ class TwoLinkArm(Plant):
         return -self.friction_force(qpos, qvel)
 
     def actuator_force(self, u):
-        return self.gear * np.asarray(u, dtype=float)
+        return np.asarray(u, dtype=float)
 
     def paper_qacc(self, qpos, qvel, u):
         """Paper 002 eq. (1) with Appendix A (point masses, I = 0), friction included, T_d = 0."""

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from .actuators import actuators_of
 from .base import Plant
 
 NAMES = {
@@ -79,6 +80,9 @@ def cross_check(model: mujoco.MjModel, plant: Plant, samples: int = 2000, seed: 
     data = mujoco.MjData(model)
     wrench_map = WrenchMap(model)
     qpos, qvel, ctrl, d = random_states(plant, model, rng, samples)
+    # The samples are inputs u (generalized forces): MuJoCo gets ctrl = u / gear, and the analytic
+    # model the force MuJoCo's clamps leave of u (ctrlrange, forcerange: plants/actuators.py).
+    commands, ctrl = ctrl / plant.actuator_gear, _applied_inputs(model, ctrl)
     has_paper = plant.paper_qacc(qpos[0], qvel[0], ctrl[0]) is not None
     wrenched = getattr(plant, "inputs_as_wrenches", False)
     has_passive = hasattr(plant, "joint_passive_force")
@@ -92,7 +96,7 @@ def cross_check(model: mujoco.MjModel, plant: Plant, samples: int = 2000, seed: 
             inputs = plant.input_wrenches(qpos[i], ctrl[i])
             data.xfrc_applied[:] = inputs
         else:
-            data.ctrl[:] = ctrl[i]
+            data.ctrl[:] = commands[i]
             data.xfrc_applied[:] = 0.0
         mujoco.mj_forward(model, data)
         qacc = data.qacc.copy()
@@ -122,6 +126,14 @@ def cross_check(model: mujoco.MjModel, plant: Plant, samples: int = 2000, seed: 
         Check(key, NAMES[key], worst[key], plant.validation_tolerances.get(key, DEFAULT_TOLERANCE))
         for key in NAMES if not skipped.get(key, False)
     ]
+
+
+def _applied_inputs(model: mujoco.MjModel, u: np.ndarray) -> np.ndarray:
+    """The inputs ``(n, n_inputs)`` as MuJoCo's actuator clamps leave them (``u`` where nothing clamps)."""
+    actuators = actuators_of(model)
+    if not actuators or len(actuators) != u.shape[-1] or not any(a.limited for a in actuators):
+        return u
+    return np.stack([a.applied(u[:, i]) for i, a in enumerate(actuators)], axis=-1)
 
 
 def _applied(model: mujoco.MjModel, data: mujoco.MjData, wrenches: np.ndarray) -> np.ndarray:
