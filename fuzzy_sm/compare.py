@@ -50,8 +50,12 @@ def metric_rows(documents: Sequence[dict]) -> list[Row]:
     from .metrics import metrics_of
     from .registry import METRICS
 
+    def present(name, m):  # a metric of actuator limits only where some run's inputs have them
+        return not m.limited or any(name in d.get("control", {}) for d in documents)
+
     def ranked(kind):
-        return sorted(((name, m) for name, m in metrics_of(kind) if m.row), key=lambda item: item[1].rank)
+        return sorted(((name, m) for name, m in metrics_of(kind) if m.row and present(name, m)),
+                      key=lambda item: item[1].rank)
 
     rows = [Row("status", ("status",)), Row("diverged at [s]", ("diverged_at",))]
     for output in documents[0]["outputs"]:
@@ -73,7 +77,8 @@ def metric_rows(documents: Sequence[dict]) -> list[Row]:
     inputs = [k for k, v in control.items() if isinstance(v, dict) and k not in METRICS]
     for name, m in ranked("control"):
         if m.input_row:
-            rows += [Row(m.input_row.format(input=k), ("control", k, name), missing=m.missing or "-") for k in inputs]
+            rows += [Row(m.input_row.format(input=k), ("control", k, name), missing=m.missing or "-") for k in inputs
+                     if not m.limited or any(name in d["control"].get(k, {}) for d in documents)]
     for name, m in ranked("control"):
         summed = " (sum)" if inputs and m.input_row and m.combine == "sum" else ""
         rows.append(Row(m.row + summed, ("control", name), missing=m.missing or "-"))

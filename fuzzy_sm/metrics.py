@@ -14,8 +14,12 @@ Per tracked output, with the tracking error ``e = x - r``:
   default): the residual error once transients are over.
 
 For the control ``u``: ``isv = int u^2 dt`` (integral of squared value, paper 002's
-Table 1), ``max_abs``, and ``chattering``, the total variation ``sum |du|`` per
-second of run.
+Table 1), ``max_abs`` (the largest commanded ``|u|``), and ``chattering``, the total
+variation ``sum |du|`` per second of run. For an input whose actuator MuJoCo clamps
+(``ctrlrange``, ``forcerange``; docs/metrics.md §3.1): ``saturated_fraction``, the
+fraction of control periods whose command is clamped, and ``max_applied``, the largest
+``|force|`` MuJoCo applies, both computed from the logged ``u`` through the model's
+clamps (:class:`fuzzy_sm.plants.actuators.Actuator`); an input without limits has neither.
 
 Each metric is registered in :data:`fuzzy_sm.registry.METRICS` at the end of this
 module, with its labels; the metrics documents, ``compare``'s table, the command
@@ -98,12 +102,24 @@ def late_max_abs(t, e, window: float) -> float | None:
     return float(np.abs(np.asarray(e)[t >= t[-1] - window]).max())
 
 
+def saturated_fraction(u, actuator) -> float:
+    """The fraction of samples of ``u`` ``(n,)`` that ``actuator``'s clamps change (docs/metrics.md §3.1)."""
+    return float(np.mean(actuator.saturated(u))) if len(u) else math.nan
+
+
+def max_applied(u, actuator) -> float:
+    """The largest ``|force|`` MuJoCo applies for the commands ``u`` ``(n,)`` (docs/metrics.md §3.1)."""
+    return max_abs(actuator.applied(u))
+
+
 @dataclass(frozen=True)
 class MetricContext:
-    """What a metric may need besides its signal: the settling band of the output, the late window."""
+    """What a metric may need besides its signal: the settling band of the output, the late window,
+    and an input's actuator (an :class:`~fuzzy_sm.plants.actuators.Actuator`, ``None`` when unknown)."""
 
     band: float = 0.01
     late_window: float = 10.0
+    actuator: object | None = None
 
 
 @dataclass(frozen=True)
@@ -117,6 +133,8 @@ class Metric:
     command line's table, ``row`` (with ``rank`` for its place) in ``compare``'s
     (``input_row``, a template of ``{input}``, adds a row per input when there are
     several); ``combine`` says how a control metric of several inputs adds up (``sum`` or ``max``).
+    A ``limited`` control metric exists only for an input whose actuator MuJoCo clamps
+    (``context.actuator.limited``): absent from ``metrics.json`` otherwise.
     """
 
     kind: str
@@ -129,6 +147,7 @@ class Metric:
     combine: str = "sum"
     input_row: str | None = None  # compare's row of one input of several, a template of {input}
     unit: str = ""  # as the command line's caption shows it after the value
+    limited: bool = False  # only for an input with actuator limits
 
     def __post_init__(self):
         if self.kind not in ("output", "control"):
@@ -139,14 +158,15 @@ class Metric:
 
 def register_metric(name: str, function: Callable, *, kind: str = "output", label: str = "", column: str | None = None,
                     row: str | None = None, rank: int = 100, missing: str | None = None, combine: str = "sum",
-                    input_row: str | None = None, unit: str = "", replace: bool = False) -> Metric:
+                    input_row: str | None = None, unit: str = "", limited: bool = False,
+                    replace: bool = False) -> Metric:
     """Add a metric to every run's ``metrics.json`` (and, with ``row``, to ``compare``'s table).
 
     An output metric appears as ``outputs.<output>.<name>``, a control metric as
     ``control.<name>`` (and ``control.<input>.<name>`` with several inputs); claims,
     ``expect`` blocks and sweeps may then name it.
     """
-    metric = Metric(kind, function, label or name, column, row, rank, missing, combine, input_row, unit)
+    metric = Metric(kind, function, label or name, column, row, rank, missing, combine, input_row, unit, limited)
     METRICS.register(name, metric, label=metric.label, replace=replace)
     return metric
 
@@ -162,30 +182,37 @@ def output_metrics(t, e, band: float, late_window: float = 10.0) -> dict:
     return {name: metric.function(t, e, context) for name, metric in metrics_of("output")}
 
 
-def control_metrics(t, u) -> dict:
-    """Every registered control metric of one input ``u`` ``(n,)``."""
-    context = MetricContext()
-    return {name: metric.function(t, u, context) for name, metric in metrics_of("control")}
+def control_metrics(t, u, actuator=None) -> dict:
+    """Every registered control metric of one input ``u`` ``(n,)``; the ``limited`` ones only when
+    ``actuator`` (an :class:`~fuzzy_sm.plants.actuators.Actuator`) clamps."""
+    context = MetricContext(actuator=actuator)
+    limited = actuator is not None and actuator.limited
+    return {name: metric.function(t, u, context) for name, metric in metrics_of("control")
+            if limited or not metric.limited}
 
 
-def compute(log: Log, output_names, reference_names, settling_band: dict[str, float], late_window: float = 10.0) -> dict:
+def compute(log: Log, output_names, reference_names, settling_band: dict[str, float], late_window: float = 10.0,
+            actuators=None) -> dict:
     """``{"outputs": {name: {...}}, "control": {...}}`` for a log (see module docstring).
 
     With several inputs, ``control`` holds the totals (each metric combined over
-    the inputs as it says: ISV and chattering summed, the peak the largest) and one
-    entry per input.
+    the inputs that have it as it says: ISV and chattering summed, the peak the
+    largest) and one entry per input. ``actuators`` are the inputs' actuators in
+    order (:func:`fuzzy_sm.plants.actuators.actuators_of`), ``None`` when unknown.
     """
     t = log.t
     outputs = {}
     for output, ref in zip(output_names, reference_names):
         outputs[output] = output_metrics(t, log[output] - log[ref], settling_band[output], late_window)
-    per_input = {name: control_metrics(t, log[name]) for name in log.input_names}
+    actuators = actuators if actuators is not None else [None] * len(log.input_names)
+    per_input = {name: control_metrics(t, log[name], actuator)
+                 for name, actuator in zip(log.input_names, actuators, strict=True)}
     if len(per_input) == 1:
         control = next(iter(per_input.values()))
     else:
         combine = {"sum": sum, "max": max}
-        control = {name: combine[metric.combine](m[name] for m in per_input.values())
-                   for name, metric in metrics_of("control")}
+        control = {name: combine[metric.combine](m[name] for m in per_input.values() if name in m)
+                   for name, metric in metrics_of("control") if any(name in m for m in per_input.values())}
         control.update(per_input)
     return {"outputs": outputs, "control": control}
 
@@ -207,3 +234,9 @@ register_metric("max_abs", lambda t, u, c: max_abs(u), kind="control", label="ma
                 combine="max")
 register_metric("chattering", lambda t, u, c: chattering(t, u), kind="control", label="chattering",
                 row="chattering [per s]", rank=3, unit="per s")
+register_metric("saturated_fraction", lambda t, u, c: saturated_fraction(u, c.actuator), kind="control",
+                label="saturated", row="in saturation (fraction of periods)", rank=4, combine="max",
+                input_row="{input}: in saturation (fraction of periods)", limited=True)
+register_metric("max_applied", lambda t, u, c: max_applied(u, c.actuator), kind="control", label="max |applied|",
+                row="max |applied force|", rank=5, combine="max", input_row="{input}: max |applied force|",
+                limited=True)

@@ -41,6 +41,7 @@ from . import metrics as metrics_module
 from .errors import InputError, Interrupted, MachineError, NoRendererError, VideoError
 from .files import PARTIAL_PREFIX, atomic_path, free_bytes, remove, writable_folder, write_text
 from .log import LogFile, RunResult
+from .plants.actuators import actuators_of
 from .provenance import code_version, fingerprint, read_stamp
 from .scenario import LoadedScenario, Setup, build
 
@@ -79,9 +80,10 @@ def _json_safe(value):
 
 def metrics_document(setup: Setup, result: RunResult) -> dict:
     plant, options = setup.plant, setup.scenario.config.metrics
+    actuators = input_actuators(setup)
     with np.errstate(all="ignore"):  # a diverging run's huge values give inf metrics, written as null
         computed = metrics_module.compute(result.log, plant.output_names, plant.reference_names,
-                                          setup.settling_band, options.late_window)
+                                          setup.settling_band, options.late_window, actuators)
         if len(result.log):
             computed["controller"] = setup.controller.run_metrics(result.log, tuple(options.transition_bands),
                                                                   options.late_window)
@@ -94,8 +96,30 @@ def metrics_document(setup: Setup, result: RunResult) -> dict:
         "message": result.message,
         "simulated_time": round(len(result.log) * setup.loop.control_period, 9),
         "settling_band": setup.settling_band,
+        **({"model": setup.model_origin.as_dict()} if setup.model_origin is not None else {}),
+        # The limits MuJoCo clamps the inputs with, where it clamps any (docs/metrics.md §3.1).
+        **({"actuators": {name: a.ranges() for name, a in zip(plant.input_names, actuators, strict=True)}}
+           if actuators and any(a.limited for a in actuators) else {}),
         **computed,
     })
+
+
+def input_actuators(setup: Setup):
+    """The actuators of the plant's inputs, in order (:func:`~fuzzy_sm.plants.actuators.actuators_of`), or
+    ``None`` where the inputs are not the model's motors one for one (the continuum robot's wrenches)."""
+    found = actuators_of(setup.model)
+    wrenched = getattr(setup.plant, "inputs_as_wrenches", False)
+    return found if found is not None and len(found) == setup.plant.n_inputs and not wrenched else None
+
+
+def saturation_note(metrics: dict, input_names) -> str | None:
+    """One line for the run's summary when an input spent control periods in saturation, else ``None``."""
+    control = metrics.get("control", {})
+    inputs = {name: control[name] for name in input_names} if len(input_names) > 1 else {input_names[0]: control}
+    said = [f"{name} in {m['saturated_fraction']:.1%} of the periods (max commanded |u| {m['max_abs']:.4g}, "
+            f"applied {m['max_applied']:.4g})"
+            for name, m in inputs.items() if (m.get("saturated_fraction") or 0) > 0 and m.get("max_abs") is not None]
+    return f"actuator saturation: {'; '.join(said)}" if said else None
 
 
 def write_trajectory(result: RunResult, path: Path, every: int = 1) -> Path:
@@ -282,8 +306,9 @@ def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], N
     if isinstance(result.log, LogFile) and result.log.folder is not None:
         result.log = LogFile.open(out_dir / "log.npz")  # the streamed files are about to go
     outputs.files["log"] = out_dir / "log.npz"
+    origin = {"model": setup.model_origin.as_dict()} if setup.model_origin is not None else {}
     write_text(out_dir / "run.json", json.dumps({**stamp(setup), "video": "video" in outputs.files,
-                                                 "status": result.status}, indent=2) + "\n")
+                                                 "status": result.status, **origin}, indent=2) + "\n")
 
 
 def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) -> None:

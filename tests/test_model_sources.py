@@ -1,5 +1,5 @@
 """Scenarios naming a package's model: ``plant: {model: {dm_control: cartpole}}`` and ``{gymnasium: ...}``
-(docs/scenarios.md, "The plant"): the file found in the installed package, and one-line errors."""
+(docs/scenarios.md, "Models from installed packages"): the file found in the installed package, and one-line errors."""
 
 import importlib.metadata
 import importlib.util
@@ -75,7 +75,8 @@ def test_a_model_name_is_a_plain_name(name, tmp_path):
 
 
 @pytest.mark.parametrize("model, message", [
-    ({"mujoco_menagerie": "franka"}, "unknown package 'mujoco_menagerie'; expected exactly one of: dm_control, gymnasium"),
+    ({"mujoco_menagerie": "franka"},
+     "unknown package 'mujoco_menagerie'; expected exactly one of: dm_control, gymnasium"),
     ({"dm_control": "cartpole", "gymnasium": "reacher"}, "2 packages; expected exactly one of"),
     ({}, "0 packages; expected exactly one of"),
     ({"dm_control": 3}, "dm_control: expected the name of one of dm_control's models, got 3"),
@@ -111,3 +112,25 @@ def test_a_package_model_no_plant_accepts_is_refused_in_one_line(tmp_path):
     assert done.returncode == 2, done.stderr
     line, = done.stderr.strip().splitlines()
     assert line.startswith(f"{path}: plant.model: ")
+
+
+def test_the_run_records_where_its_model_came_from(tmp_path):
+    """metrics.json and run.json carry the package, version and file of a package's model (the
+    plumbing, shown on the bundled cart-pole given a package origin: no plant takes a package model yet)."""
+    import dataclasses
+    import json
+
+    from fuzzy_sm import runner
+
+    data = yaml.safe_load(scenario_text("cartpole"))
+    data["simulation"]["duration"] = 0.01
+    data["outputs"] = {"plot": False, "video": {"enabled": False}, "csv": False}
+    setup = build(load_scenario_text(yaml.safe_dump(data), tmp_path / "scenario.yaml"))
+    assert setup.model_origin is None
+    assert "model" not in runner.metrics_document(setup, setup.loop.run())
+    origin = model_origin({"dm_control": "cartpole"})
+    setup = dataclasses.replace(setup, model_origin=origin)
+    out = runner.start_folder(setup, tmp_path / "out")
+    runner.write_outputs(setup, setup.loop.run(), out, video=False)
+    for name in ("metrics.json", "run.json"):
+        assert json.loads((out / name).read_text())["model"] == origin.as_dict()

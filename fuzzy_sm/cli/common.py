@@ -37,6 +37,6 @@ def metrics_table(document: dict):
     control = document["control"]
     table.caption = "control: " + ", ".join(
         f"{m.label} = {_format(control.get(name))}" + (f" {m.unit}" if m.unit else "")
-        for name, m in metrics_of("control"))
+        for name, m in metrics_of("control") if name in control or not m.limited)
     table.caption_justify = "left"
     return table

@@ -1,7 +1,7 @@
 """Where a model's MJCF comes from: a bundled name, a path, or a model shipped by an installed package.
 
 A scenario names a package's model as ``plant: {model: {dm_control: cartpole}}`` or
-``{model: {gymnasium: inverted_double_pendulum}}`` (docs/scenarios.md, "The plant").
+``{model: {gymnasium: inverted_double_pendulum}}`` (docs/scenarios.md, "Models from installed packages").
 The file is read by path from the installed package, never copied, so that its
 ``<include>`` files (dm_control's ``./common/*.xml``) resolve beside it, and no module
 of the package is imported to find it (Gymnasium's environments import rendering

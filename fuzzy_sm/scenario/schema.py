@@ -30,7 +30,8 @@ MODEL_PACKAGES = ("dm_control", "gymnasium")
 
 def _model_reference(value):
     """A bundled name or MJCF path (a string), or ``{package: name}`` naming one model of an installed
-    package (docs/scenarios.md, "The plant"); the package is looked up when the scenario is built."""
+    package (docs/scenarios.md, "Models from installed packages"); the package is looked up when the
+    scenario is built."""
     if isinstance(value, str):
         return value
     expected = f"a bundled model name, an MJCF path, or {{<{'|'.join(MODEL_PACKAGES)}>: <model name>}}"
