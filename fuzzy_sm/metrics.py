@@ -235,7 +235,7 @@ register_metric("max_abs", lambda t, u, c: max_abs(u), kind="control", label="ma
 register_metric("chattering", lambda t, u, c: chattering(t, u), kind="control", label="chattering",
                 row="chattering [per s]", rank=3, unit="per s")
 register_metric("saturated_fraction", lambda t, u, c: saturated_fraction(u, c.actuator), kind="control",
-                label="saturated", row="in saturation (fraction of periods)", rank=4, combine="max",
+                label="in saturation", row="in saturation (fraction of periods)", rank=4, combine="max",
                 input_row="{input}: in saturation (fraction of periods)", limited=True)
 register_metric("max_applied", lambda t, u, c: max_applied(u, c.actuator), kind="control", label="max |applied|",
                 row="max |applied force|", rank=5, combine="max", input_row="{input}: max |applied force|",

@@ -168,3 +168,35 @@ def test_an_actuator_that_is_not_a_motor_has_no_saturation_model():
         '<motor joint="hinge" />', '<position joint="hinge" kp="10"/>')
     assert actuators_of(mujoco.MjModel.from_xml_string(xml)) is None
     assert Actuator("a", 1.0, 1.0).applied(np.array([3.0]))[0] == 3.0
+
+
+def test_validate_holds_on_a_limited_model(tmp_path):
+    """The analytic model gets the force MuJoCo's clamps leave of u, so a limited copy still validates."""
+    from fuzzy_sm.plants import CartPole
+    from fuzzy_sm.plants.validation import cross_check
+
+    path = cartpole_copy(tmp_path, 'gear="4" ctrllimited="true" ctrlrange="-2 2" forcelimited="true" '
+                                   'forcerange="-1.5 1"')
+    model = mujoco.MjModel.from_xml_path(str(path))
+    plant = CartPole.from_model(model)
+    assert plant.validation_ranges["ctrl"] > 8  # the samples reach past every clamp
+    for check in cross_check(model, plant, samples=200):
+        assert check.passed, check
+
+
+def test_run_prints_the_saturation_and_compare_shows_it(saturated_run, tmp_path, capsys):
+    from fuzzy_sm.cli import main
+    from fuzzy_sm.compare import metric_rows
+
+    setup, result = saturated_run
+    path = tmp_path / "limited.yaml"
+    path.write_text(setup.scenario.text)
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-video"]) == 0
+    lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("actuator saturation")]
+    assert lines == [saturation_note(metrics_document(setup, result), ("u",))]
+    limited = metrics_document(setup, result)
+    unlimited = {**limited, "control": {k: v for k, v in limited["control"].items()
+                                        if k not in ("saturated_fraction", "max_applied")}}
+    rows = {"in saturation (fraction of periods)", "max |applied force|"}
+    assert rows <= {row.label for row in metric_rows([limited])}
+    assert not rows & {row.label for row in metric_rows([unlimited])}

@@ -29,7 +29,7 @@ def command_run(args) -> int:
     console.print(metrics_table(outputs.metrics))
     note = runner.saturation_note(outputs.metrics, outputs.setup.plant.input_names)
     if note:
-        console.print(note)
+        console.print(note, soft_wrap=True)  # one line, however narrow the terminal
     steps_per_second = result.physics_steps / result.wall_time if result.wall_time > 0 else float("nan")
     console.print(f"simulated {outputs.metrics['simulated_time']:.3f} s in {result.wall_time:.2f} s "
                   f"({steps_per_second:,.0f} physics steps/s)")
