@@ -8,7 +8,7 @@ from pathlib import Path
 import mujoco
 import pytest
 import yaml
-from conftest import SCENARIOS, cli
+from conftest import SCENARIOS
 
 from fuzzy_sm.plants import locate_model, model_origin, sources
 from fuzzy_sm.scenario import ScenarioError, build, load_scenario_text
@@ -104,13 +104,14 @@ def test_the_gymnasium_extra_is_declared():
     assert any(r.startswith("gymnasium") for r in project["optional-dependencies"]["gymnasium"])
 
 
-def test_a_package_model_no_plant_accepts_is_refused_in_one_line(tmp_path):
+def test_a_package_model_no_plant_accepts_is_refused_in_one_line(tmp_path, capsys):
     """dm_control's acrobot has no slide joint: whatever plant family takes package models, not this one."""
+    from fuzzy_sm.cli import main
+
     path = tmp_path / "acrobot.yaml"
     path.write_text(scenario_text({"dm_control": "acrobot"}))
-    done = cli("run", path, "--out", tmp_path / "out", "--no-video")
-    assert done.returncode == 2, done.stderr
-    line, = done.stderr.strip().splitlines()
+    assert main(["run", str(path), "--out", str(tmp_path / "out"), "--no-video"]) == 2
+    line, = capsys.readouterr().err.strip().splitlines()
     assert line.startswith(f"{path}: plant.model: ")
 
 
