@@ -191,6 +191,22 @@ def register_plant(plant: type, *, replace: bool = False) -> type:
                            replace=replace)
 
 
+#: Plant family name -> ``identify(model) -> Plant``, which raises ``ModelStructureError(reason)`` for a model
+#: of another structure (:mod:`fuzzy_sm.plants.families`, docs/models/families.md).
+FAMILIES = Registry("plant family")
+
+
+def register_family(name: str, identify, *, label: str = "", replace: bool = False):
+    """Make ``identify(model) -> Plant`` a plant family, asked for models no named plant realises (and return it).
+
+    ``identify`` reads the compiled model's structure and returns the analytic plant, or raises
+    :class:`~fuzzy_sm.plants.base.ModelStructureError` with a one-line reason (what it found, what it needs).
+    """
+    if not callable(identify):
+        raise RegistryError(f"the plant family {name!r} needs a callable identify(model) -> Plant")
+    return FAMILIES.register(name, identify, label=label, replace=replace)
+
+
 #: ``disturbances[i].type`` -> its pydantic config class; ``details["build"]`` makes the runtime disturbance.
 DISTURBANCES = Registry("disturbance type")
 #: ``reference.<output>.type`` -> its pydantic config class; ``details["build"]`` makes the trajectory.
@@ -199,6 +215,6 @@ REFERENCES = Registry("reference type")
 #: (a plain expression string is a signal too, and needs no registration).
 SIGNALS = Registry("signal type")
 
-__all__ = ["CONTROLLERS", "DISTURBANCES", "METRICS", "PLANTS", "REFERENCES", "SIGNALS", "Entry", "Registry",
-           "RegistryError", "register_controller", "register_disturbance", "register_plant", "register_reference",
+__all__ = ["CONTROLLERS", "DISTURBANCES", "FAMILIES", "METRICS", "PLANTS", "REFERENCES", "SIGNALS", "Entry", "Registry",
+           "RegistryError", "register_controller", "register_disturbance", "register_family", "register_plant", "register_reference",
            "register_signal"]

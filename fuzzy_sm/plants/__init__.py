@@ -2,7 +2,9 @@
 
 The analytic plant of a model is chosen by the model's ``<mujoco model="...">``
 name, so ``fuzzy-sm validate my_edited_cartpole.xml`` checks an edited copy
-against the same equations.
+against the same equations. A model that no named plant realises (a foreign file,
+or an edit beyond what the named plant allows) is identified by its structure
+instead, by the plant families (:mod:`fuzzy_sm.plants.families`, docs/models/families.md).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ from .base import ModelStructureError, Parameter, Plant, model_name
 from .cartpole import CartPole
 from .continuum import Continuum3
 from .double_pendulum import DoublePendulumCart
+from .families import identify as identify_family
 from .two_link_arm import TwoLinkArm
 
 #: The bundled MJCF files (``models/`` of the repository, carried by the wheel: :mod:`fuzzy_sm.bundled`).
@@ -66,13 +69,25 @@ def _is_file(path: Path, shown: str) -> bool:
 
 
 def plant_class(model: mujoco.MjModel) -> type[Plant]:
+    """The class of :func:`analytic_plant`'s plant (its ``from_model`` builds it again, after parameter edits)."""
+    return type(analytic_plant(model))
+
+
+def analytic_plant(model: mujoco.MjModel) -> Plant:
+    """The named plant of the model's ``<mujoco model=...>`` name if it realises the model, else the plant of
+    the first family that identifies the model's structure; else ModelStructureError with both reasons."""
     name = model_name(model)
-    if name not in PLANTS:
-        raise ModelStructureError(
-            f"no analytic plant for model {name!r} (known: {', '.join(sorted(PLANTS))}); "
-            "the <mujoco model=...> name selects it (a plugin adds more: --plugin FILE)"
-        )
-    return PLANTS[name]
+    named = None
+    if name in PLANTS:
+        try:
+            return PLANTS[name].from_model(model)
+        except ModelStructureError as err:
+            named = f"not the {name!r} plant ({' '.join(str(err).split())})"
+    try:
+        return identify_family(model)
+    except ModelStructureError as err:
+        named = named or f"no plant is named {name!r} (named: {', '.join(sorted(PLANTS))}; --plugin FILE adds more)"
+        raise ModelStructureError(f"{err}; {named}") from None
 
 
 def load(reference: str, relative_to: Path | None = None, parameters: dict[str, float] | None = None):
@@ -82,9 +97,11 @@ def load(reference: str, relative_to: Path | None = None, parameters: dict[str, 
     """
     path = locate_model(reference, relative_to)
     model = mujoco.MjModel.from_xml_path(str(path))
-    cls = plant_class(model)
-    apply_parameters(model, cls, parameters or {})
-    return model, cls.from_model(model), path
+    plant = analytic_plant(model)
+    if parameters:
+        apply_parameters(model, type(plant), parameters)
+        plant = type(plant).from_model(model)
+    return model, plant, path
 
 
 def apply_parameters(model: mujoco.MjModel, cls: type[Plant], parameters: dict[str, float]) -> None:
@@ -108,6 +125,7 @@ __all__ = [
     "PLANTS",
     "Parameter",
     "Plant",
+    "analytic_plant",
     "apply_parameters",
     "bundled_models",
     "load",
