@@ -29,12 +29,21 @@ def test_validate_prints_the_worst_errors():
 
 
 def test_validate_reports_an_edited_model_that_breaks_the_structure(tmp_path, root):
+    xml = (root / "models" / "cartpole.xml").read_text().replace('type="slide" axis="1 0 0"', 'type="hinge" axis="0 0 1"')
+    path = tmp_path / "no_slider.xml"
+    path.write_text(xml)
+    done = cli("validate", path)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert "no slide joint (2 hinge joints)" in done.stderr and "not the 'cartpole' plant" in done.stderr
+
+
+def test_validate_takes_an_edit_the_named_plant_refuses_as_a_family_member(tmp_path, root):
+    # A flipped hinge is no longer the papers' cart-pole file, but it is a cart-pole: docs/models/families.md.
     xml = (root / "models" / "cartpole.xml").read_text().replace('axis="0 -1 0"', 'axis="0 1 0"')
     path = tmp_path / "flipped.xml"
     path.write_text(xml)
-    done = cli("validate", path)
-    assert done.returncode == 2
-    assert "hinge axis must be 0 -1 0" in done.stderr and "Traceback" not in done.stderr
+    done = cli("validate", path, "--samples", "200")
+    assert done.returncode == 0 and "CartPendulum" in done.stdout and "FAIL" not in done.stdout
 
 
 def test_validate_checks_edited_numbers(tmp_path, root):

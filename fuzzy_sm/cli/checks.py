@@ -27,6 +27,8 @@ def command_validate(args) -> int:
         print(f"{args.model}: {kind}: {' '.join(str(err).split())}", file=sys.stderr)
         return EXIT_BAD_INPUT
     checks = cross_check(model, plant, samples=args.samples, seed=args.seed)
+    if hasattr(plant, "describe"):  # a plant identified by structure says what it found (docs/models/families.md)
+        _console().print(plant.describe(), soft_wrap=True, markup=False)
     table = Table(title=f"{path.name}: analytic {type(plant).__name__} vs MuJoCo {mujoco.__version__}, "
                         f"{args.samples} random states", title_justify="left")
     for column in ("check", "worst error", "tolerance", ""):

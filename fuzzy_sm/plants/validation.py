@@ -7,7 +7,8 @@ Each check reports its worst error over all samples, measured as
 for large ones (accelerations of a light link reach 1e3).
 
 * ``paper``: ``qacc`` after ``mj_forward`` vs the paper's printed equations
-  (``f + b u`` of the SIMO papers, Appendix A of paper 002), where the plant has them;
+  (``f + b u`` of the SIMO papers, Appendix A of paper 002), where the plant has them
+  (a family plant's ``f + b u``, what the controllers use; its ``check_names`` says so);
 * ``lagrange``: vs ``M(q)^-1 (B u - bias + passive)``;
 * ``mass``: ``mj_fullM`` vs ``M(q)``; ``bias``: ``qfrc_bias`` vs ``bias(q, qdot)``;
 * ``disturbance``: the papers' acceleration disturbance d written as body wrenches
@@ -119,7 +120,8 @@ def cross_check(model: mujoco.MjModel, plant: Plant, samples: int = 2000, seed: 
         worst["applyft"] = max(worst["applyft"], scaled_error(_applied(model, data, wrenches), tau))
     skipped = {"paper": not has_paper, "passive": not has_passive, "inputs": not wrenched}
     return [
-        Check(key, NAMES[key], worst[key], plant.validation_tolerances.get(key, DEFAULT_TOLERANCE))
+        Check(key, getattr(plant, "check_names", {}).get(key, NAMES[key]), worst[key],
+              plant.validation_tolerances.get(key, DEFAULT_TOLERANCE))
         for key in NAMES if not skipped.get(key, False)
     ]
 

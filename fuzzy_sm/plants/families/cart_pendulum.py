@@ -57,6 +57,8 @@ class CartPendulum(Plant):
                              lambda m: float(np.linalg.norm(m.opt.gravity)), _set_gravity_magnitude),
     }
     validation_ranges: dict  # per model: see _validation_ranges
+    #: What the ``paper`` check of :func:`~fuzzy_sm.plants.validation.cross_check` compares for a family.
+    check_names = {"paper": "qacc vs f + b u (the controllers' form)"}
 
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> "CartPendulum":
