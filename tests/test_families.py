@@ -134,7 +134,7 @@ def test_what_the_awkward_chain_carries_reaches_the_equations(foreign):
 
 
 @pytest.mark.parametrize("name", NAMES[:4])
-def test_validate_passes_on_the_installed_foreign_files(foreign, name, tmp_path):
+def test_validate_passes_on_the_installed_foreign_files(name, tmp_path, capsys):
     if name == "dm_control cartpole, 2 poles":  # written beside copies of the suite's include files
         shutil.copytree(SUITE / "common", tmp_path / "common")
         path = tmp_path / "cartpole_2_poles.xml"
@@ -143,10 +143,11 @@ def test_validate_passes_on_the_installed_foreign_files(foreign, name, tmp_path)
         path = {"dm_control cartpole": SUITE / "cartpole.xml",
                 "gymnasium inverted_pendulum": GYM / "inverted_pendulum.xml",
                 "gymnasium inverted_double_pendulum": GYM / "inverted_double_pendulum.xml"}[name]
-    done = cli("validate", path, "--samples", "200")
-    assert done.returncode == 0, done.stderr
-    assert "CartPendulum" in done.stdout and f"cart + {LINKS[name]}-link pendulum" in done.stdout
-    assert "FAIL" not in done.stdout
+    from fuzzy_sm.cli import main
+
+    assert main(["validate", str(path), "--samples", "200"]) == 0  # in this process: the command's code, faster
+    out = capsys.readouterr().out
+    assert "CartPendulum" in out and f"cart + {LINKS[name]}-link pendulum" in out and "FAIL" not in out
 
 
 def test_acrobot_is_refused_in_one_line():
@@ -278,3 +279,19 @@ def test_models_of_another_structure_are_refused_with_the_reason(case):
 
 def test_the_family_is_registered_in_one_line():
     assert "cart_pendulum" in FAMILIES and FAMILIES.entry("cart_pendulum").module.endswith("cart_pendulum")
+
+
+# --- the existing controllers run on a family plant ------------------------------------------
+@pytest.mark.parametrize("scenario, model, initial", [
+    ("cartpole_hfsmc", SUITE / "cartpole.xml", [-np.pi / 6, 0, 0, 0]),
+    ("dip_smc", GYM / "inverted_double_pendulum.xml", [15 * np.pi / 180, 0, 2.5 * np.pi / 180, 0, 0, 0])])
+def test_bundled_controllers_run_on_foreign_models(scenario, model, initial):
+    import fuzzy_sm
+
+    loaded = fuzzy_sm.load(scenario)
+    changed = loaded.replace({"plant.model": str(model), "simulation.duration": 0.05,
+                              "outputs.video.enabled": False, "outputs.video.camera": None})
+    run = fuzzy_sm.simulate(changed)
+    assert run.metrics["status"] == "ok" and np.isfinite(run.x).all()
+    # The paper state reaches MuJoCo and comes back through the family's mapping unchanged.
+    np.testing.assert_allclose(run.x[0], initial, rtol=0, atol=1e-12)

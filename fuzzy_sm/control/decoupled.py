@@ -120,7 +120,8 @@ def zero_dynamics(A, B, C, reaching=5.0) -> np.ndarray:
 class _DecoupledBase(Controller):
     def __init__(self, plant, control_period, surface: SurfaceConfig):
         super().__init__(plant, control_period)
-        if getattr(plant, "model_name", None) != "double_pendulum_cart":
+        # A family plant with the double pendulum's paper state qualifies too (docs/models/families.md §5).
+        if getattr(plant, "paper_state", getattr(plant, "model_name", None)) != "double_pendulum_cart":
             raise ValueError("the decoupled controllers of paper 003 are written for the double pendulum on a cart")
         self.surface = DecoupledSurface(surface)
         self.signal_names = ("s1", "s2", "s_cart", "lambda", "D")

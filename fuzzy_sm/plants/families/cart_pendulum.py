@@ -114,6 +114,8 @@ class CartPendulum(Plant):
         self.reference_names = tuple(f"r{i + 1}" for i in range(n + 1))
         self.disturbance_names = tuple(f"d{i + 1}" for i in range(n + 1))
         self.subsystems = tuple((2 * i, 2 * i + 1) for i in range(n + 1))
+        #: The bundled plant whose paper state this one exposes (controllers written for it accept this plant).
+        self.paper_state = {1: "cartpole", 2: "double_pendulum_cart"}.get(n)
         self.input_names = ("u",)
         self.input_descriptions = (f"actuator command (force on the cart = {self.gear:g} u [N])",)
 
