@@ -295,3 +295,15 @@ def test_bundled_controllers_run_on_foreign_models(scenario, model, initial):
     assert run.metrics["status"] == "ok" and np.isfinite(run.x).all()
     # The paper state reaches MuJoCo and comes back through the family's mapping unchanged.
     np.testing.assert_allclose(run.x[0], initial, rtol=0, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_readme_figures_of_the_standard_models_are_what_validate_prints(foreign):
+    from conftest import readme_table
+
+    rows = readme_table(ROOT, "qacc vs f + b u")
+    for column, name in enumerate(NAMES[:4]):
+        model = foreign[name]
+        for check in cross_check(model, CartPendulum.from_model(model), samples=2000, seed=0):
+            assert rows[check.name][column] == f"{check.worst:.1e}", (name, check.name)
+            assert rows[check.name][4] == f"{check.tolerance:.0e}"

@@ -123,7 +123,7 @@ class CartPendulum(Plant):
         """One line: the structure found and the convention applied (for ``fuzzy-sm validate``)."""
         hinges = ", ".join(repr(name) for name in self.joint_names[1:])
         return (f"cart + {self.n}-link pendulum: slide {self.joint_names[0]!r} carrying hinge(s) {hinges}; "
-                f"upright at phi = {np.array2string(self.upright, precision=4)} rad from qpos0, "
+                f"upright at phi = {np.array2string(self.upright + 0.0, precision=4)} rad from qpos0, "
                 f"paper angle = {self.convention:+.0f} (phi - upright)")
 
     # --- paper state <-> MuJoCo ---------------------------------------------
