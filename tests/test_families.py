@@ -264,7 +264,8 @@ REFUSED = {
     "branch": (simple_cart_pole(extra='<body><joint type="hinge" axis="0 1 0"/><geom size=".1" mass="1"/></body>'),
                "a branch, not a chain"),
     "no gravity in the plane": (simple_cart_pole().replace("0 0 -9.81", "0 -9.81 0"), "no component in the plane"),
-    "colliding geoms": (simple_cart_pole().replace('<flag contact="disable"/>', ""), "can collide"),
+    "colliding geoms": (simple_cart_pole().replace('<flag contact="disable"/>', "").replace(
+        "<worldbody>", '<worldbody><geom name="floor" type="plane" size="5 5 .1" pos="0 0 -1"/>'), "'floor' and"),
 }
 
 
@@ -275,6 +276,12 @@ def test_models_of_another_structure_are_refused_with_the_reason(case):
     with pytest.raises(ModelStructureError, match=reason.replace("(", r"\(").replace(")", r"\)")) as err:
         identify(model)
     assert "\n" not in str(err.value)
+
+
+def test_contacts_mujoco_filters_out_do_not_refuse_a_model():
+    # Contacts on, but the only geoms are the cart's and the pole's: a body and its parent never collide.
+    plant = identify(mujoco.MjModel.from_xml_string(simple_cart_pole().replace('<flag contact="disable"/>', "")))
+    assert isinstance(plant, CartPendulum)
 
 
 def test_the_family_is_registered_in_one_line():

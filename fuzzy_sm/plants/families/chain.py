@@ -145,21 +145,32 @@ def require_no_foreign_forces(model: mujoco.MjModel) -> None:
     pair = colliding_pair(model)
     if pair is not None:
         raise ModelStructureError(f"geoms {pair[0]!r} and {pair[1]!r} can collide; the family needs contacts "
-                                  "off (<flag contact=\"disable\"/>, or contype/conaffinity that never match)")
+                                  "off (<flag contact=\"disable\"/>, or contype/conaffinity that match only "
+                                  "between a body and its parent)")
 
 
 def colliding_pair(model: mujoco.MjModel) -> tuple[str, str] | None:
-    """Two geoms of different bodies whose contype/conaffinity match (or an explicit ``<pair>``), if contacts are on."""
+    """Two geoms MuJoCo may test for contact, if contacts are on: an explicit ``<pair>``, or geoms of two bodies
+    whose contype/conaffinity match and that MuJoCo does not filter (same weld, a body and its parent unless
+    the parent is the world, an ``<exclude>``)."""
     if _disabled(model, mujoco.mjtDisableBit.mjDSBL_CONTACT) or _disabled(model, mujoco.mjtDisableBit.mjDSBL_CONSTRAINT):
         return None
     if model.npair:
         return _geom_name(model, model.pair_geom1[0]), _geom_name(model, model.pair_geom2[0])
-    kind, affinity, body = model.geom_contype, model.geom_conaffinity, model.geom_bodyid
-    for g1 in range(model.ngeom):
-        for g2 in range(g1 + 1, model.ngeom):
-            if body[g1] != body[g2] and (kind[g1] & affinity[g2] or kind[g2] & affinity[g1]):
-                return _geom_name(model, g1), _geom_name(model, g2)
-    return None
+    kind, affinity = model.geom_contype, model.geom_conaffinity
+    weld = model.body_weldid[model.geom_bodyid]
+    parent = model.body_weldid[model.body_parentid[weld]]
+    can = ((kind[:, None] & affinity[None, :]) | (kind[None, :] & affinity[:, None])) != 0
+    can &= weld[:, None] != weld[None, :]
+    if not _disabled(model, mujoco.mjtDisableBit.mjDSBL_FILTERPARENT):
+        both_moving = (weld[:, None] != 0) & (weld[None, :] != 0)
+        can &= ~(both_moving & ((parent[:, None] == weld[None, :]) | (parent[None, :] == weld[:, None])))
+    body = model.geom_bodyid
+    for signature in model.exclude_signature:  # (body1 << 16) + body2
+        first, second = int(signature) >> 16, int(signature) & 0xFFFF
+        can &= ~(((body[:, None] == first) & (body[None, :] == second)) | ((body[:, None] == second) & (body[None, :] == first)))
+    pairs = np.argwhere(np.triu(can, 1))
+    return None if not len(pairs) else (_geom_name(model, pairs[0][0]), _geom_name(model, pairs[0][1]))
 
 
 def _geom_name(model: mujoco.MjModel, geom: int) -> str:
