@@ -314,3 +314,16 @@ def test_readme_figures_of_the_standard_models_are_what_validate_prints(foreign)
         for check in cross_check(model, CartPendulum.from_model(model), samples=2000, seed=0):
             assert rows[check.name][column] == f"{check.worst:.1e}", (name, check.name)
             assert rows[check.name][4] == f"{check.tolerance:.0e}"
+
+
+def test_a_batch_row_gets_the_bits_of_a_single_state(foreign):
+    plant = CartPendulum.from_model(foreign["awkward three-link chain"])
+    x, u = random_paper_states(plant.n_states, count=64, seed=9)
+    qpos, qvel = plant.joint_state(x)
+    batched = (plant.mass_matrix(qpos), plant.bias_force(qpos, qvel), *plant.control_affine(x),
+               plant.state_derivative(x, u), plant.disturbance_to_qacc(x[:, :4]), plant.observe(qpos, qvel))
+    for i in (0, 17, 63):
+        alone = (plant.mass_matrix(qpos[i]), plant.bias_force(qpos[i], qvel[i]), *plant.control_affine(x[i]),
+                 plant.state_derivative(x[i], u[i]), plant.disturbance_to_qacc(x[i, :4]), plant.observe(qpos[i], qvel[i]))
+        for many, one in zip(batched, alone):
+            assert np.array_equal(many[i], one)

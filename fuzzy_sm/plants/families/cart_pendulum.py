@@ -28,7 +28,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from ..._arrays import stack_last
+from ..._arrays import matvec, stack_last
 from ...registry import register_family
 from ..base import ModelStructureError, Parameter, Plant
 from . import chain as tree
@@ -159,7 +159,7 @@ class CartPendulum(Plant):
         # observe() has an offset (the upright angles): map rates and accelerations by its linear part.
         qpos, qvel = self.joint_state(x)
         P = self._paper_from_joints
-        return _interleave(qvel @ P.T, self.qacc(qpos, qvel, u, tau) @ P.T)
+        return _interleave(matvec(P, qvel), matvec(P, self.qacc(qpos, qvel, u, tau)))
 
     # --- the Lagrangian in MuJoCo's coordinates -----------------------------
     def _kinematics(self, qpos):
@@ -182,7 +182,10 @@ class CartPendulum(Plant):
 
     def mass_matrix(self, qpos):
         J, _, _ = self._kinematics(qpos)
-        M = np.einsum("...kci,...kcj->...ij", J * self.masses[:, None, None], J)
+        M = np.zeros(J.shape[:-3] + (self.n + 1, self.n + 1))
+        for k in range(self.n):  # elementwise sums in a fixed order: a batch row gets the bits of a single run
+            a, b = J[..., k, 0, :], J[..., k, 1, :]
+            M = M + self.masses[k] * (a[..., :, None] * a[..., None, :] + b[..., :, None] * b[..., None, :])
         rotation = np.zeros(self.n + 1)
         for k in range(self.n):  # j_k = d(phi_k)/dq = (0, s_1, ..., s_k, 0, ...)
             rotation[1:] = np.where(np.arange(self.n) <= k, self.signs, 0.0)
@@ -196,8 +199,10 @@ class CartPendulum(Plant):
         acceleration = -rotated_com * squared[..., :, None]  # a_k = -sum_{j<=k} w_kj phi_j'^2
         centripetal_hinges = np.cumsum(rotated_hinge * squared[..., :-1, None], axis=-2)
         acceleration[..., 1:, :] -= centripetal_hinges
-        weighted = self.masses[:, None] * (acceleration - self.gravity_vector)
-        bias = np.einsum("...kci,...kc->...i", J, weighted)
+        weighted = self.masses[:, None] * (acceleration - self.gravity_vector)  # m_k (a_k - g), (..., n, 2)
+        bias = np.zeros(J.shape[:-3] + (self.n + 1,))
+        for k in range(self.n):
+            bias = bias + J[..., k, 0, :] * weighted[..., k, 0:1] + J[..., k, 1, :] * weighted[..., k, 1:2]
         bias[..., 0] -= self.cart_mass * self.gravity_vector[0]
         return bias
 
@@ -224,7 +229,7 @@ class CartPendulum(Plant):
         inputs = np.broadcast_to(self.actuator_force(np.ones(1)), free.shape)
         solved = np.linalg.solve(self.mass_matrix(qpos), np.stack((free, inputs), axis=-1))
         P = self._paper_from_joints
-        return solved[..., 0] @ P.T, solved[..., 1] @ P.T
+        return matvec(P, solved[..., 0]), matvec(P, solved[..., 1])
 
     def paper_qacc(self, qpos, qvel, u):
         """``f + b u`` of :meth:`control_affine` (what the controllers see), in MuJoCo's order."""
@@ -232,8 +237,9 @@ class CartPendulum(Plant):
         return self.disturbance_to_qacc(f + b * np.asarray(u, dtype=float)[..., :1])
 
     def disturbance_to_qacc(self, d):
-        # d_i adds to the i-th paper acceleration (links' absolute angles, then the cart).
-        return np.asarray(d, dtype=float) @ self._joints_from_paper.T
+        # d_i adds to the i-th paper acceleration (links' absolute angles, then the cart). Products by matvec
+    # here and above: a simulation of a batch gets the bits it gets alone.
+        return matvec(self._joints_from_paper, np.asarray(d, dtype=float))
 
 
 def identify_cart_pendulum(model: mujoco.MjModel) -> CartPendulum:
