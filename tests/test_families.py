@@ -327,3 +327,24 @@ def test_a_batch_row_gets_the_bits_of_a_single_state(foreign):
                  plant.state_derivative(x[i], u[i]), plant.disturbance_to_qacc(x[i, :4]), plant.observe(qpos[i], qvel[i]))
         for many, one in zip(batched, alone):
             assert np.array_equal(many[i], one)
+
+
+@pytest.mark.parametrize("name", NAMES[:6])
+def test_the_upright_found_is_an_equilibrium_of_the_pendulum(foreign, name):
+    # Upright and at rest, with the force that holds the cart still (zero where gravity is across the slide;
+    # Gymnasium's double pendulum has gravity 1e-5 along it), nothing accelerates.
+    plant = CartPendulum.from_model(foreign[name])
+    f, b = plant.control_affine(np.zeros(plant.n_states))
+    hold = -f[-1] / b[-1]
+    np.testing.assert_allclose(f + b * hold, 0.0, rtol=0, atol=1e-12)
+    total_mass = plant.cart_mass + plant.masses.sum()  # the force holds the whole chain against gravity's pull
+    assert hold * plant.gear == pytest.approx(-total_mass * plant.gravity_vector[0], rel=1e-9, abs=1e-15)
+    x = np.zeros(plant.n_states)
+    x[0] = 0.1  # leaning: the first link falls further the way it leans
+    assert plant.control_affine(x)[0][0] > 0
+
+
+def test_named_parameters_edit_the_model_a_family_plant_reads():
+    model, plant, _ = load(str(SUITE / "cartpole.xml"), parameters={"cart_mass": 2.5, "gravity": 3.0})
+    assert isinstance(plant, CartPendulum) and plant.cart_mass == 2.5 and plant.gravity == pytest.approx(3.0)
+    assert max(c.worst for c in cross_check(model, plant, samples=100)) <= 1e-10
