@@ -7,8 +7,6 @@ file's axis signs and zero angles.
 """
 
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import mujoco
@@ -150,17 +148,13 @@ def test_validate_passes_on_the_installed_foreign_files(name, tmp_path, capsys):
     assert "CartPendulum" in out and f"cart + {LINKS[name]}-link pendulum" in out and "FAIL" not in out
 
 
-def test_acrobot_is_refused_in_one_line():
-    done = cli("validate", SUITE / "acrobot.xml")
-    assert done.returncode == 2 and "Traceback" not in done.stderr
-    assert len(done.stderr.strip().splitlines()) == 1
-    assert "no slide joint (2 hinge joints)" in done.stderr and "needs one slide joint carrying a chain of hinges" \
-        in done.stderr
+def test_acrobot_is_refused_in_one_line(capsys):
+    from fuzzy_sm.cli import main
 
-
-def cli(*args):
-    return subprocess.run([sys.executable, "-m", "fuzzy_sm", *map(str, args)], capture_output=True, text=True,
-                          cwd=ROOT, timeout=300)
+    assert main(["validate", str(SUITE / "acrobot.xml")]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert "no slide joint (2 hinge joints)" in err and "needs one slide joint carrying a chain of hinges" in err
 
 
 # --- the bundled models: still their own plants, and the family agrees with them -------------
@@ -272,7 +266,8 @@ REFUSED = {
 @pytest.mark.parametrize("case", REFUSED)
 def test_models_of_another_structure_are_refused_with_the_reason(case):
     xml, reason = REFUSED[case]
-    model = mujoco.MjModel.from_xml_path(str(SUITE / "acrobot.xml")) if xml is None else mujoco.MjModel.from_xml_string(xml)
+    model = mujoco.MjModel.from_xml_path(str(SUITE / "acrobot.xml")) if xml is None \
+        else mujoco.MjModel.from_xml_string(xml)
     with pytest.raises(ModelStructureError, match=reason.replace("(", r"\(").replace(")", r"\)")) as err:
         identify(model)
     assert "\n" not in str(err.value)
@@ -324,7 +319,8 @@ def test_a_batch_row_gets_the_bits_of_a_single_state(foreign):
                plant.state_derivative(x, u), plant.disturbance_to_qacc(x[:, :4]), plant.observe(qpos, qvel))
     for i in (0, 17, 63):
         alone = (plant.mass_matrix(qpos[i]), plant.bias_force(qpos[i], qvel[i]), *plant.control_affine(x[i]),
-                 plant.state_derivative(x[i], u[i]), plant.disturbance_to_qacc(x[i, :4]), plant.observe(qpos[i], qvel[i]))
+                 plant.state_derivative(x[i], u[i]), plant.disturbance_to_qacc(x[i, :4]),
+                 plant.observe(qpos[i], qvel[i]))
         for many, one in zip(batched, alone):
             assert np.array_equal(many[i], one)
 

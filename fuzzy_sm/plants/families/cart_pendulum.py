@@ -106,9 +106,10 @@ class CartPendulum(Plant):
     def _names(self) -> None:
         n = self.n
         self.state_names = tuple(f"x{i + 1}" for i in range(2 * n + 2))
-        angle = ["pole angle theta [rad]"] if n == 1 else [f"link {k + 1} angle, absolute [rad]" for k in range(n)]
-        self.state_descriptions = tuple(d for k in range(n) for d in (angle[k], f"{angle[k].split(' angle')[0]} rate [rad/s]")) \
-            + ("cart position [m]", "cart velocity [m/s]")
+        links = ["pole"] if n == 1 else [f"link {k + 1}" for k in range(n)]
+        kind = " theta" if n == 1 else ", absolute"
+        pairs = [(f"{link} angle{kind} [rad]", f"{link} rate [rad/s]") for link in links]
+        self.state_descriptions = tuple(d for pair in pairs for d in pair) + ("cart position [m]", "cart velocity [m/s]")
         self.output_names = tuple(f"x{2 * i + 1}" for i in range(n + 1))
         self.output_rates = tuple(f"x{2 * i + 2}" for i in range(n + 1))
         self.reference_names = tuple(f"r{i + 1}" for i in range(n + 1))
@@ -151,7 +152,8 @@ class CartPendulum(Plant):
         x = np.asarray(x, dtype=float)
         phi = self.convention * x[..., 0:2 * self.n:2] + self.upright
         rate = self.convention * x[..., 1:2 * self.n:2]
-        qpos = np.concatenate((x[..., 2 * self.n:2 * self.n + 1], self.qpos0[1:] + self.signs * _relative(phi)), axis=-1)
+        hinges = self.qpos0[1:] + self.signs * _relative(phi)
+        qpos = np.concatenate((x[..., 2 * self.n:2 * self.n + 1], hinges), axis=-1)
         qvel = np.concatenate((x[..., 2 * self.n + 1:], self.signs * _relative(rate)), axis=-1)
         return qpos, qvel
 
@@ -259,14 +261,16 @@ def _identify(model: mujoco.MjModel) -> tuple[int, list[int]]:
         raise ModelStructureError(f"found {found}; {need}, and no other kind of joint")
     cart = int(model.jnt_bodyid[slides[0]])
     if tree._carrier(model, cart) != 0:
-        raise ModelStructureError(f"the slide joint {tree.joint_label(model, slides[0])} moves a body carried by another "
+        raise ModelStructureError(f"the slide joint {tree.joint_label(model, slides[0])} moves a body carried by "
+                                  "another "
                                   f"joint; {need}, the slide's body carried by the world")
     chain = tree.moving_chain(model, cart)
     if len(chain) == 1:
         raise ModelStructureError(f"the slide joint carries no hinge ({found}); {need}")
     jointed = int(np.count_nonzero(model.body_jntnum[1:]))
     if jointed != len(chain) or any(model.body_jntnum[b] != 1 for b in chain):
-        raise ModelStructureError(f"found {found}, not all on one chain below the slide with one joint per body; {need}")
+        raise ModelStructureError(f"found {found}, not all on one chain below the slide with one joint per body; "
+                                  f"{need}")
     if model.nu != 1:
         raise ModelStructureError(f"{model.nu} actuators; the family needs one motor on the slide joint")
     _require_motor_on_slide(model, int(slides[0]))
@@ -291,7 +295,8 @@ def _plane(model: mujoco.MjModel, data: mujoco.MjData, joints: list[int]) -> tre
     for joint in joints[2:]:
         if np.linalg.norm(np.cross(data.xaxis[joint], normal)) > tree.AXIS_TOLERANCE:
             angle = np.degrees(np.arccos(np.clip(abs(data.xaxis[joint] @ normal), 0, 1)))
-            raise ModelStructureError(f"hinges {tree.joint_label(model, joints[1])} and {tree.joint_label(model, joint)} "
+            first, other = tree.joint_label(model, joints[1]), tree.joint_label(model, joint)
+            raise ModelStructureError(f"hinges {first} and {other} "
                                       f"are {angle:.3g} deg from parallel; the cart-pendulum family needs parallel "
                                       "hinge axes (a planar chain)")
     if abs(slide_axis @ normal) > tree.AXIS_TOLERANCE:

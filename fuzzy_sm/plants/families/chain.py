@@ -153,7 +153,8 @@ def colliding_pair(model: mujoco.MjModel) -> tuple[str, str] | None:
     """Two geoms MuJoCo may test for contact, if contacts are on: an explicit ``<pair>``, or geoms of two bodies
     whose contype/conaffinity match and that MuJoCo does not filter (same weld, a body and its parent unless
     the parent is the world, an ``<exclude>``)."""
-    if _disabled(model, mujoco.mjtDisableBit.mjDSBL_CONTACT) or _disabled(model, mujoco.mjtDisableBit.mjDSBL_CONSTRAINT):
+    flags = mujoco.mjtDisableBit
+    if _disabled(model, flags.mjDSBL_CONTACT) or _disabled(model, flags.mjDSBL_CONSTRAINT):
         return None
     if model.npair:
         return _geom_name(model, model.pair_geom1[0]), _geom_name(model, model.pair_geom2[0])
@@ -162,13 +163,14 @@ def colliding_pair(model: mujoco.MjModel) -> tuple[str, str] | None:
     parent = model.body_weldid[model.body_parentid[weld]]
     can = ((kind[:, None] & affinity[None, :]) | (kind[None, :] & affinity[:, None])) != 0
     can &= weld[:, None] != weld[None, :]
-    if not _disabled(model, mujoco.mjtDisableBit.mjDSBL_FILTERPARENT):
+    if not _disabled(model, flags.mjDSBL_FILTERPARENT):
         both_moving = (weld[:, None] != 0) & (weld[None, :] != 0)
         can &= ~(both_moving & ((parent[:, None] == weld[None, :]) | (parent[None, :] == weld[:, None])))
     body = model.geom_bodyid
     for signature in model.exclude_signature:  # (body1 << 16) + body2
         first, second = int(signature) >> 16, int(signature) & 0xFFFF
-        can &= ~(((body[:, None] == first) & (body[None, :] == second)) | ((body[:, None] == second) & (body[None, :] == first)))
+        one_way = (body[:, None] == first) & (body[None, :] == second)
+        can &= ~(one_way | one_way.T)
     pairs = np.argwhere(np.triu(can, 1))
     return None if not len(pairs) else (_geom_name(model, pairs[0][0]), _geom_name(model, pairs[0][1]))
 
