@@ -228,7 +228,7 @@ def pole_tip_and_paper_acceleration(model, plant, x, u):
     data.qpos[:], data.qvel[:] = plant.joint_state(x)
     data.ctrl[:] = u / plant.gear  # the same force on the cart
     mujoco.mj_forward(model, data)
-    paper_rates = plant.observe(data.qvel, data.qacc) - plant.observe(data.qvel, 0 * data.qacc)
+    paper_rates = plant.observe(data.qpos, data.qacc)  # the rates' slots hold the accelerations
     return data.xipos[2].copy(), paper_rates[1::2]
 
 
@@ -344,3 +344,27 @@ def test_named_parameters_edit_the_model_a_family_plant_reads():
     model, plant, _ = load(str(SUITE / "cartpole.xml"), parameters={"cart_mass": 2.5, "gravity": 3.0})
     assert isinstance(plant, CartPendulum) and plant.cart_mass == 2.5 and plant.gravity == pytest.approx(3.0)
     assert max(c.worst for c in cross_check(model, plant, samples=100)) <= 1e-10
+
+
+def test_two_links_mean_the_same_pose_whatever_the_second_hinge_says():
+    # dm_control's two poles, and a copy whose second hinge turns the other way and starts bent by 0.4 rad.
+    from dm_control.suite import common
+
+    xml = dm_cartpole_xml(2).decode()
+    flipped = xml.replace('<joint name="hinge_2"/>', '<joint name="hinge_2" axis="0 -1 0" ref="0.4"/>')
+    assert flipped != xml
+    models = [mujoco.MjModel.from_xml_string(text, common.ASSETS) for text in (xml, flipped)]
+    plants = [CartPendulum.from_model(model) for model in models]
+    rng = np.random.default_rng(11)
+    for _ in range(30):
+        x, force = rng.uniform(-2, 2, 6), rng.uniform(-5, 5)
+        seen = []
+        for model, plant in zip(models, plants):
+            data = mujoco.MjData(model)
+            data.qpos[:], data.qvel[:] = plant.joint_state(x)
+            data.ctrl[:] = force / plant.gear
+            mujoco.mj_forward(model, data)
+            accelerations = plant.observe(data.qpos, data.qacc)  # the rates' slots hold the accelerations
+            seen.append((data.xipos[2:4].copy(), accelerations[1::2]))
+        np.testing.assert_allclose(seen[1][0], seen[0][0], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(seen[1][1], seen[0][1], rtol=1e-10, atol=1e-10)
