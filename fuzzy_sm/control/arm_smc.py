@@ -103,12 +103,18 @@ class ArmSMC(_IntegralSurface):
                    config.boundary_layer, config.f_hat)
 
     def f_hat(self, x):
-        qpos, qvel = self.plant.joint_state(x)
+        # The joint rates from x itself: a plant's joint_state is MuJoCo-wide, and may hold
+        # joints that are not the arm's (the reacher's target, docs/models/planar_arm.md §4).
+        rates = x[..., self._rates]
         if self.f_hat_kind == "printed":
-            return 0.5 * qvel + np.array([2.0, 1.0])
+            return 0.5 * rates + np.array([2.0, 1.0])
         if self.f_hat_kind == "zero":
-            return 0.0 * qvel
-        model = self.plant.bias_force(qpos, qvel)  # C x' + G of the nominal plant
+            return 0.0 * rates
+        joint_space = getattr(self.plant, "joint_space_model", None)
+        if joint_space is not None:  # the plant's own C x' + G, in its output order
+            model = joint_space(x)[1]
+        else:
+            model = self.plant.bias_force(*self.plant.joint_state(x))  # C x' + G of the nominal plant
         return model if self.f_hat_kind == "nominal_model" else 0.5 * model
 
     def compute(self, t, x, reference):

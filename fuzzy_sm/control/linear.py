@@ -122,12 +122,18 @@ class ComputedTorquePD(Controller):
         self.signals = np.zeros(tuple(batch_shape) + (len(self.signal_names),))
 
     def compute(self, t, x, reference):
-        qpos, qvel = self.plant.joint_state(x)
         e = x[..., self._outputs] - reference.value
         e_dot = x[..., self._rates] - reference.rate
         acceleration = reference.acceleration - self.kd * e_dot - self.kp * e
-        mass = self.plant.mass_matrix(qpos)
-        tau = matvec(mass, acceleration) + self.plant.bias_force(qpos, qvel)
+        # The plant's own (M, bias) in its output order where it has one: its MuJoCo-wide terms may
+        # hold joints that are not its own (the reacher's target, docs/models/planar_arm.md §4).
+        joint_space = getattr(self.plant, "joint_space_model", None)
+        if joint_space is not None:
+            mass, bias = joint_space(x)
+        else:
+            qpos, qvel = self.plant.joint_state(x)
+            mass, bias = self.plant.mass_matrix(qpos), self.plant.bias_force(qpos, qvel)
+        tau = matvec(mass, acceleration) + bias
         self.signals = e
         return tau / self.plant.gear if hasattr(self.plant, "gear") else tau
 
