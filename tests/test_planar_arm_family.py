@@ -65,6 +65,9 @@ def test_reacher_is_accepted_with_its_parameters_read_from_the_model(reacher):
     # the target's two slides are passengers; the jointless fingertip rides on link 2
     target = [model.joint(name).dofadr[0] for name in ("target_x", "target_y")]
     assert plant.passenger_dofs.tolist() == target and plant.arm_dofs.tolist() == [0, 1]
+    found = plant.describe()
+    assert "\n" not in found and "link 2 = body1 + fingertip" in found and "gear [200.0, 200.0]" in found
+    assert "passenger joints: 'target_x', 'target_y'" in found
     # link 2 by hand: the capsule body1 (COM 0.05 m out) and the fingertip sphere (0.11 m), about the elbow axis
     masses = np.array([model.body("body1").mass[0], model.body("fingertip").mass[0]])
     spins = [axis_inertia(model, model.body(name).id, np.array([0.0, 0.0, 1.0])) for name in ("body1", "fingertip")]

@@ -150,6 +150,11 @@ def _plane(normal, towards):
     return e1, np.cross(normal, e1)
 
 
+def _in_plane(vector, normal) -> float:
+    """The length of ``vector``'s projection on the plane of unit ``normal``."""
+    return float(np.linalg.norm(vector - (vector @ normal) * normal))
+
+
 def _cross(a, b) -> float:
     return float(a[0] * b[1] - a[1] * b[0])
 
@@ -188,6 +193,16 @@ def _arm_constants(model, data, arm: ArmStructure, gravity) -> dict[str, float]:
                 armature1=float(model.dof_armature[dofs[0]]), armature2=float(model.dof_armature[dofs[1]]),
                 gravity_cos1=_cross(first1, g), gravity_sin1=float(first1 @ g),
                 gravity_cos2=_cross(first2, g), gravity_sin2=float(first2 @ g))
+
+
+def _structure_words(model, arm: ArmStructure) -> str:
+    """``shoulder 'a' -> elbow 'b'; link 1 = ..., ...``: names only (equal across a sweep's runs)."""
+    def bodies(link):
+        return " + ".join(_name(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in link)
+
+    passengers = ", ".join(_joint(model, j) for j in arm.passengers) or "none"
+    return (f"shoulder {_joint(model, arm.hinges[0])} -> elbow {_joint(model, arm.hinges[1])}; "
+            f"link 1 = {bodies(arm.links[0])}, link 2 = {bodies(arm.links[1])}; passenger joints: {passengers}")
 
 
 def identify_planar_arm(model: mujoco.MjModel) -> "PlanarArm":
@@ -261,7 +276,16 @@ class PlanarArm(Plant):
             arm_dofs=model.jnt_dofadr[list(arm.hinges)].astype(np.int64),
             passenger_dofs=model.jnt_dofadr[list(arm.passengers)].astype(np.int64),
             passenger_mass=passenger_mass, passenger_bias=passenger_bias,
-            qpos_box=_sampling_box(model), ctrl_bound=_ctrl_bound(model))
+            qpos_box=_sampling_box(model), ctrl_bound=_ctrl_bound(model), structure=_structure_words(model, arm),
+            masses=np.array([model.body_mass[list(link)].sum() for link in arm.links]),
+            in_plane_gravity=_in_plane(gravity, data.xaxis[arm.hinges[0]]))
+
+    def describe(self) -> str:
+        """One line: what :func:`arm_structure` found and the numbers read (for ``fuzzy-sm validate``)."""
+        numbers = (f"link masses {np.round(self.masses, 6).tolist()} kg, armature [{self.armature1:g}, "
+                   f"{self.armature2:g}], damping {self.damping[self.arm_dofs].tolist()}, gear {self.gear.tolist()}, "
+                   f"gravity in the plane {self.in_plane_gravity:.4g} m/s^2")
+        return f"planar arm: {self.structure}; {numbers}"
 
     # --- state --------------------------------------------------------------------
     def observe(self, qpos, qvel):
