@@ -307,13 +307,13 @@ def test_the_model_based_vsc_steers_the_reacher_in_mujoco(reacher):
     np.testing.assert_array_equal(data.qpos[2:], model.qpos0[2:])  # the target never moved
 
 
-def test_a_scenario_on_the_reacher_runs_through_the_engine(reacher, tmp_path):
-    """MuJoCo-wide vectors end to end: reset, observe, and every kind of disturbance on the arm's dofs."""
-    from fuzzy_sm.api import simulate
+@pytest.fixture(scope="module")
+def reacher_scenario(tmp_path_factory):
+    """A VSC scenario on the reacher file, its plant registered under the reacher's model name meanwhile."""
     from fuzzy_sm.registry import PLANTS
 
     model_file = _package_file("gymnasium", "envs", "mujoco", "assets", "reacher.xml")
-    scenario = tmp_path / "reacher.yaml"
+    scenario = tmp_path_factory.mktemp("reacher") / "reacher.yaml"
     scenario.write_text(f"""name: reacher_vsc
 plant: {{model: {model_file}}}
 controller: {{type: vsc, slope: 10, boundary_layer: 0.2, K1: 30, K2: 20, K3: 35}}
@@ -325,15 +325,31 @@ disturbances:
   - {{type: input_load, name: extra, input: {{tau2: "0.1"}}}}
 simulation: {{duration: 1.5, timestep: 0.01, integrator: RK4}}
 """)
-    reacher_plant = type("Reacher", (PlanarArm,), {"model_name": "reacher"})  # until plants are chosen by family
-    PLANTS.register("reacher", reacher_plant)
-    try:
-        run = simulate(scenario)
-    finally:
-        PLANTS.unregister("reacher")
+    PLANTS.register("reacher", type("Reacher", (PlanarArm,), {"model_name": "reacher"}))
+    yield scenario
+    PLANTS.unregister("reacher")
+
+
+def test_a_scenario_on_the_reacher_runs_through_the_engine(reacher, reacher_scenario):
+    """MuJoCo-wide vectors end to end: reset, observe, and every kind of disturbance on the arm's dofs."""
+    from fuzzy_sm.api import simulate
+
+    run = simulate(reacher_scenario)
     assert run.status == "ok" and run.qpos.shape[-1] == 4
     np.testing.assert_array_equal(run.qpos[:, 2:], np.broadcast_to(reacher[0].qpos0[2:], (len(run.t), 2)))
     assert np.all(np.abs(run.x[-1, :2] - [0.5, -0.8]) < 0.02)
+
+
+@pytest.mark.slow  # a sweep and two single runs (~3 s)
+def test_a_sweep_over_the_reacher_batches_and_each_member_is_its_single_run(reacher_scenario, tmp_path):
+    from fuzzy_sm.api import load, simulate, sweep
+
+    result = sweep(reacher_scenario, vary={"plant.link2_mass": "values(0.02,0.08)"}, out=tmp_path / "sweep")
+    assert [row["engine"] for row in result.rows] == ["batch", "batch"]
+    for row in result.rows:
+        alone = simulate(load(reacher_scenario).replace({"plant.link2_mass": float(row["plant.link2_mass"])}))
+        assert float(row["outputs.x1.iae"]) == alone.metrics["outputs"]["x1"]["iae"]
+        assert float(row["control.isv"]) == alone.metrics["control"]["isv"]
 
 
 def test_a_batch_member_gets_the_bits_it_gets_alone(random_arms):
