@@ -185,6 +185,17 @@ def test_the_cross_check_catches_a_wrong_arm_or_passenger_term(random_arms):
     assert "mass" in {c.key for c in cross_check(model, wrong, samples=50) if not c.passed}
 
 
+def test_the_cross_check_samples_inside_every_actuator_limit():
+    xml = ARM.format(a1="0 0 1", a2="0 0 1", g1="", m2="j2", extra="", more="")
+    xml = xml.replace('<joint name="j1" axis="0 0 1"/>', '<joint name="j1" axis="0 0 1" actuatorfrcrange="-0.6 0.6"/>')
+    xml = xml.replace('<motor joint="j1"/>', '<motor joint="j1" gear="2" forcerange="-4 4"/>')
+    xml = xml.replace('<motor joint="j2"/>', '<motor joint="j2" ctrlrange="-0.5 2"/>')
+    model = mujoco.MjModel.from_xml_string(xml)
+    plant = identify_planar_arm(model)
+    assert plant.validation_ranges["ctrl"] == pytest.approx(0.3)  # actuatorfrcrange 0.6 / gear 2 (ctrlrange: 0.5)
+    _assert_exact(model, plant, samples=100)
+
+
 def test_parameters_are_found_by_structure_and_refresh_follows_them():
     model = mujoco.MjModel.from_xml_string(random_arm(np.random.default_rng(5), passenger_first=True, tilted=True))
     plant = identify_planar_arm(model)
@@ -259,6 +270,7 @@ ARM = """<mujoco><worldbody>
     (dict(extra='<body pos="0 2 0"><joint type="ball"/><geom size=".1"/></body>'), "is a ball joint"),
     (dict(more='<equality><joint joint1="j1" joint2="j2"/></equality>'), "equality constraints"),
     (dict(g1='fluidshape="ellipsoid"', more='<option density="1.2"/>'), "fluid forces"),
+    (dict(more='<option><flag actuation="disable"/></option>'), "actuation disabled"),
 ])
 def test_structures_outside_the_family_are_refused(change, reason):
     fields = dict(a1="0 0 1", a2="0 0 1", g1="", m2="j2", extra="", more="") | change

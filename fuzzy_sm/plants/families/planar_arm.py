@@ -103,6 +103,8 @@ def _require_modelled_physics(model: mujoco.MjModel) -> None:
         ("polynomial stiffness", np.any(model.jnt_stiffnesspoly)),
         ("spring yield", np.any(model.jnt_springyield)), ("gravity compensation", np.any(model.body_gravcomp)),
         ("fluid forces (density or viscosity)", model.opt.density or model.opt.viscosity),
+        ("flexes", model.nflex), ("engine plugins", model.nplugin),
+        ("actuation disabled", model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION),
     ]
     found = [name for name, value in present if value]
     require(not found, f"the model has {', '.join(found)}, which a planar arm's analytic model does not include")
@@ -395,7 +397,7 @@ def _sampling_box(model: mujoco.MjModel) -> np.ndarray:
 
 
 def _ctrl_bound(model: mujoco.MjModel) -> float:
-    """A symmetric ``ctrl`` bound that neither ``ctrlrange`` nor ``forcerange`` clips (50 where neither limits)."""
+    """A symmetric ``ctrl`` bound that no ``ctrlrange``, ``forcerange`` or ``actuatorfrcrange`` clips (else 50)."""
     bound = 50.0
     for k in range(model.nu):
         if model.actuator_ctrllimited[k]:
@@ -403,6 +405,11 @@ def _ctrl_bound(model: mujoco.MjModel) -> float:
         if model.actuator_forcelimited[k]:
             low, high = model.actuator_forcerange[k]
             bound = min(bound, -low / abs(model.actuator_gainprm[k, 0]), high / abs(model.actuator_gainprm[k, 0]))
+        joint = model.actuator_trnid[k, 0]
+        if model.jnt_actfrclimited[joint]:  # the joint's actuatorfrcrange clips the gear times the force
+            low, high = model.jnt_actfrcrange[joint] / abs(model.actuator_gear[k, 0] * model.actuator_gainprm[k, 0])
+            bound = min(bound, -low, high)
     if bound <= 0:
-        raise ModelStructureError("an actuator's ctrlrange or forcerange does not contain 0")
+        raise ModelStructureError("an actuator's ctrlrange, forcerange or its joint's actuatorfrcrange does not "
+                                  "contain 0")
     return float(bound)
