@@ -321,9 +321,7 @@ def test_the_model_based_vsc_steers_the_reacher_in_mujoco(reacher):
 
 @pytest.fixture(scope="module")
 def reacher_scenario(tmp_path_factory):
-    """A VSC scenario on the reacher file, its plant registered under the reacher's model name meanwhile."""
-    from fuzzy_sm.registry import PLANTS
-
+    """A VSC scenario on Gymnasium's reacher file: its plant is the family's, found by structure."""
     model_file = _package_file("gymnasium", "envs", "mujoco", "assets", "reacher.xml")
     scenario = tmp_path_factory.mktemp("reacher") / "reacher.yaml"
     scenario.write_text(f"""name: reacher_vsc
@@ -337,9 +335,7 @@ disturbances:
   - {{type: input_load, name: extra, input: {{tau2: "0.1"}}}}
 simulation: {{duration: 1.5, timestep: 0.01, integrator: RK4}}
 """)
-    PLANTS.register("reacher", type("Reacher", (PlanarArm,), {"model_name": "reacher"}))
-    yield scenario
-    PLANTS.unregister("reacher")
+    return scenario
 
 
 def test_a_scenario_on_the_reacher_runs_through_the_engine(reacher, reacher_scenario):
@@ -347,6 +343,7 @@ def test_a_scenario_on_the_reacher_runs_through_the_engine(reacher, reacher_scen
     from fuzzy_sm.api import simulate
 
     run = simulate(reacher_scenario)
+    assert type(run.setup.plant) is PlanarArm
     assert run.status == "ok" and run.qpos.shape[-1] == 4
     np.testing.assert_array_equal(run.qpos[:, 2:], np.broadcast_to(reacher[0].qpos0[2:], (len(run.t), 2)))
     assert np.all(np.abs(run.x[-1, :2] - [0.5, -0.8]) < 0.02)
@@ -378,3 +375,15 @@ def test_a_batch_member_gets_the_bits_it_gets_alone(random_arms):
         np.testing.assert_array_equal(merged.bias_force(qpos, qvel)[i], alone.bias_force(qpos[i], qvel[i]))
         np.testing.assert_array_equal(merged.joint_passive_force(qpos, qvel)[i],
                                       alone.joint_passive_force(qpos[i], qvel[i]))
+
+
+def test_validate_checks_the_reacher_and_refuses_the_acrobot_in_one_line(capsys):
+    from fuzzy_sm.cli import main  # in this process: the command's code, without a second interpreter's start
+
+    reacher = _package_file("gymnasium", "envs", "mujoco", "assets", "reacher.xml")
+    assert main(["validate", str(reacher), "--samples", "200"]) == 0
+    out = capsys.readouterr().out
+    assert "PlanarArm" in out and "FAIL" not in out and "planar arm: shoulder 'joint0' -> elbow 'joint1'" in out
+    assert main(["validate", str(_package_file("dm_control", "suite", "acrobot.xml"))]) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1 and "planar_arm: found 1 actuator(s)" in err

@@ -36,6 +36,7 @@ import mujoco
 import numpy as np
 
 from ..._arrays import stack_last, unstack
+from ...registry import register_family
 from ..base import ModelStructureError, Parameter, Plant, require
 
 _HINGE, _SLIDE = int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)
@@ -413,3 +414,6 @@ def _ctrl_bound(model: mujoco.MjModel) -> float:
         raise ModelStructureError("an actuator's ctrlrange, forcerange or its joint's actuatorfrcrange does not "
                                   "contain 0")
     return float(bound)
+
+
+register_family("planar_arm", identify_planar_arm, label="planar serial arm with two hinges (docs/models/planar_arm.md)")
