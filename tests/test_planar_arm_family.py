@@ -230,10 +230,24 @@ def test_bundled_arm_family_equals_the_two_link_arm(bundled):
     np.testing.assert_array_equal(family.observe(qpos, qvel), arm.observe(qpos, qvel))
     for a, b in zip(family.joint_state(x), arm.joint_state(x), strict=True):
         np.testing.assert_array_equal(a, b)
-    # the Lagrangian without paper 002's friction (a property of that file's <custom> data, not of the family)
-    rhs = arm.actuator_force(u) - arm.bias_force(qpos, qvel)
-    frictionless = np.linalg.solve(arm.mass_matrix(qpos), rhs[..., None])[..., 0]
-    np.testing.assert_allclose(family.qacc(qpos, qvel, u), frictionless, **close)
+    # paper 002's friction, declared in the file's <custom> data, is the family's passive force too
+    np.testing.assert_array_equal(family.passive_force(qpos, qvel), arm.passive_force(qpos, qvel))
+    np.testing.assert_allclose(family.qacc(qpos, qvel, u), arm.qacc(qpos, qvel, u), **close)
+    np.testing.assert_allclose(family.state_derivative(x, u), arm.state_derivative(x, u), **close)
+
+
+def test_an_edit_the_arms_own_plant_refuses_is_a_family_member_with_its_friction(root):
+    from fuzzy_sm.plants import analytic_plant
+
+    xml = (root / "models" / "two_link_arm.xml").read_text().replace('damping="0" armature="0"',
+                                                                      'damping="0.5" armature="0.1"')
+    model = mujoco.MjModel.from_xml_string(xml)
+    with pytest.raises(ModelStructureError, match="damping must be 0"):
+        TwoLinkArm.from_model(model)
+    plant = analytic_plant(model)
+    assert type(plant) is PlanarArm and "friction data: viscous [5.0, 3.0], coulomb [1.8, 1.2]" in plant.describe()
+    assert plant.passive_force(np.array([0.3, 0.2]), np.array([1.0, -1.0])) is not None
+    _assert_exact(model, plant, samples=200)
 
 
 # --- what the family refuses ------------------------------------------------------------------------

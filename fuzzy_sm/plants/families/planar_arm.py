@@ -26,106 +26,25 @@ The plant's vectors are MuJoCo's (``nq``, ``nv`` wide, as every plant's), so
 ``qpos0`` at rest, and the mass matrix and forces carry the passengers' constant
 block (§4 of the page), which is what lets ``mj_fullM`` and ``qfrc_bias`` be checked
 whole. ``joint_space_model`` gives the arm's own ``(M, bias)``.
+
+A file that declares the friction of docs/models/two_link_arm.md §2 (5) in
+``<custom><numeric name="viscous_friction"/"coulomb_friction">`` gets it as the
+plant's ``passive_force``, as the bundled arm's own plant does. The structure checks
+are in :mod:`.planar_arm_tree`.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from ..._arrays import stack_last, unstack
 from ...registry import register_family
-from ..base import ModelStructureError, Parameter, Plant, require
+from ..base import Parameter, Plant, require
+from .planar_arm_tree import (ArmStructure, arm_structure, ctrl_bound, joint_name, motor_gains,
+                              require_modelled_physics, sampling_box, structure_words, subtree)
 
-_HINGE, _SLIDE = int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)
 _PARALLEL = 1e-9  # |n1 x n2| of unit axes: MuJoCo's own rounding of a rotated axis is ~1e-16
-
-
-@dataclass(frozen=True)
-class ArmStructure:
-    """What :func:`arm_structure` found: joint and body ids of the compiled model."""
-
-    hinges: tuple[int, int]  # shoulder, elbow (joint ids)
-    links: tuple[tuple[int, ...], tuple[int, ...]]  # bodies moving rigidly with each hinge
-    passengers: tuple[int, ...]  # slide joints of the other kinematic trees
-
-
-def _name(model, kind, index: int) -> str:
-    return mujoco.mj_id2name(model, kind, index) or f"#{index}"
-
-
-def _joint(model, joint: int) -> str:
-    return repr(_name(model, mujoco.mjtObj.mjOBJ_JOINT, joint))
-
-
-def _above(model, ancestor: int, body: int) -> bool:
-    """Whether ``ancestor`` is ``body`` or one of its ancestors."""
-    while body != ancestor and body != 0:
-        body = model.body_parentid[body]
-    return body == ancestor
-
-
-def _subtree(model, root: int) -> tuple[int, ...]:
-    return tuple(b for b in range(model.nbody) if _above(model, root, b))
-
-
-def arm_structure(model: mujoco.MjModel) -> ArmStructure:
-    """The arm's hinges, links and passengers, or :class:`ModelStructureError` saying what was found."""
-    types, bodies = model.jnt_type, model.jnt_bodyid
-    for j in range(model.njnt):
-        kind = mujoco.mjtJoint(types[j]).name[6:].lower()  # mjJNT_BALL -> ball
-        require(types[j] in (_HINGE, _SLIDE), f"joint {_joint(model, j)} is a {kind} joint; "
-                "a planar arm has two hinges (and other chains of slides only)")
-    hinges = [j for j in range(model.njnt) if types[j] == _HINGE]
-    found = ", ".join(_joint(model, j) for j in hinges) or "none"
-    require(len(hinges) == 2, f"found {len(hinges)} hinge joint(s) ({found}); a planar arm needs exactly two")
-    shoulder, elbow = hinges if _above(model, bodies[hinges[0]], bodies[hinges[1]]) else hinges[::-1]
-    require(bodies[shoulder] != bodies[elbow] and _above(model, bodies[shoulder], bodies[elbow]),
-            f"hinges {_joint(model, shoulder)} and {_joint(model, elbow)} are not in series "
-            "(a planar arm's elbow hinge sits on a body below the shoulder's)")
-    tree = model.body_rootid
-    in_arm = [j for j in range(model.njnt) if tree[bodies[j]] == tree[bodies[shoulder]] and j not in hinges]
-    require(not in_arm, f"the arm's chain also has slide joint {_joint(model, in_arm[0]) if in_arm else ''} "
-            "(a cart?); a planar arm's chain holds its two hinges only")
-    link2 = _subtree(model, bodies[elbow])
-    link1 = tuple(b for b in _subtree(model, bodies[shoulder]) if b not in link2)
-    passengers = tuple(j for j in range(model.njnt) if tree[bodies[j]] != tree[bodies[shoulder]])
-    return ArmStructure((shoulder, elbow), (link1, link2), passengers)
-
-
-def _require_modelled_physics(model: mujoco.MjModel) -> None:
-    """Refuse the MJCF effects the analytic model does not have (joint limits are physics, allowed)."""
-    present = [
-        ("equality constraints", model.neq), ("tendons", model.ntendon),
-        ("joint frictionloss", np.any(model.dof_frictionloss)),
-        ("polynomial damping", np.any(model.dof_dampingpoly)),
-        ("polynomial stiffness", np.any(model.jnt_stiffnesspoly)),
-        ("spring yield", np.any(model.jnt_springyield)), ("gravity compensation", np.any(model.body_gravcomp)),
-        ("fluid forces (density or viscosity)", model.opt.density or model.opt.viscosity),
-        ("flexes", model.nflex), ("engine plugins", model.nplugin),
-        ("actuation disabled", model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION),
-    ]
-    found = [name for name, value in present if value]
-    require(not found, f"the model has {', '.join(found)}, which a planar arm's analytic model does not include")
-
-
-def _motor_gains(model: mujoco.MjModel, hinges: tuple[int, int]) -> np.ndarray:
-    """Generalized force per unit ``ctrl`` of the two motors (``gear * gain``), shoulder's first."""
-    names = [_joint(model, j) for j in hinges]
-    require(model.nu == 2, f"found {model.nu} actuator(s) for hinges {' and '.join(names)}; a planar arm needs "
-            "one motor on each hinge (an under-actuated arm such as the acrobot is not this family)")
-    targets = [int(model.actuator_trnid[k, 0]) for k in range(2)]
-    require(all(model.actuator_trntype[k] == mujoco.mjtTrn.mjTRN_JOINT for k in range(2)) and targets == list(hinges),
-            f"actuators drive {targets} (joint ids); a planar arm needs a motor on {names[0]} then on {names[1]}")
-    motor = all(model.actuator_dyntype[k] == mujoco.mjtDyn.mjDYN_NONE
-                and model.actuator_gaintype[k] == mujoco.mjtGain.mjGAIN_FIXED
-                and model.actuator_biastype[k] == mujoco.mjtBias.mjBIAS_NONE for k in range(2))
-    require(motor and not (np.any(model.actuator_damping) or np.any(model.actuator_armature)
-                           or np.any(model.actuator_delay)),
-            "the actuators must be plain <motor>s (no dynamics, bias, damping, armature or delay)")
-    return model.actuator_gear[:, 0] * model.actuator_gainprm[:, 0]
 
 
 def _link(model, data, bodies, axis):
@@ -158,6 +77,16 @@ def _in_plane(vector, normal) -> float:
     return float(np.linalg.norm(vector - (vector @ normal) * normal))
 
 
+def _custom_numbers(model: mujoco.MjModel, name: str) -> np.ndarray:
+    """A ``<custom><numeric name=...>`` of two numbers, zeros where the file has none."""
+    index = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, name)
+    if index < 0:
+        return np.zeros(2)
+    start, size = model.numeric_adr[index], model.numeric_size[index]
+    require(size == 2, f"<numeric name={name!r}> has {size} numbers; the arm's friction needs one per joint")
+    return model.numeric_data[start : start + size].copy()
+
+
 def _cross(a, b) -> float:
     return float(a[0] * b[1] - a[1] * b[0])
 
@@ -165,7 +94,7 @@ def _cross(a, b) -> float:
 def _passenger_block(model, data, joints, gravity):
     """Constant mass matrix and gravity force of slide-only passengers (``(p, p)``, ``(p,)``)."""
     axes = data.xaxis[list(joints)]
-    below = [set(_subtree(model, model.jnt_bodyid[j])) for j in joints]
+    below = [set(subtree(model, model.jnt_bodyid[j])) for j in joints]
     mass = np.diag(model.dof_armature[model.jnt_dofadr[list(joints)]]).astype(float)
     bias = np.zeros(len(joints))
     for i, below_i in enumerate(below):
@@ -179,7 +108,7 @@ def _arm_constants(model, data, arm: ArmStructure, gravity) -> dict[str, float]:
     """The constants of docs/models/planar_arm.md §3 from the reference configuration held in ``data``."""
     (j1, j2), axis = arm.hinges, data.xaxis[arm.hinges[0]].copy()
     require(np.linalg.norm(np.cross(axis, data.xaxis[j2])) <= _PARALLEL,
-            f"hinges {_joint(model, j1)} and {_joint(model, j2)} have axes {np.round(axis, 6).tolist()} and "
+            f"hinges {joint_name(model, j1)} and {joint_name(model, j2)} have axes {np.round(axis, 6).tolist()} and "
             f"{np.round(data.xaxis[j2], 6).tolist()}; a planar arm needs parallel hinge axes")
     (m1, c1, i1), (m2, c2, i2) = (_link(model, data, bodies, axis) for bodies in arm.links)
     p1, p2 = data.xanchor[j1], data.xanchor[j2]
@@ -196,16 +125,6 @@ def _arm_constants(model, data, arm: ArmStructure, gravity) -> dict[str, float]:
                 armature1=float(model.dof_armature[dofs[0]]), armature2=float(model.dof_armature[dofs[1]]),
                 gravity_cos1=_cross(first1, g), gravity_sin1=float(first1 @ g),
                 gravity_cos2=_cross(first2, g), gravity_sin2=float(first2 @ g))
-
-
-def _structure_words(model, arm: ArmStructure) -> str:
-    """``shoulder 'a' -> elbow 'b'; link 1 = ..., ...``: names only (equal across a sweep's runs)."""
-    def bodies(link):
-        return " + ".join(_name(model, mujoco.mjtObj.mjOBJ_BODY, b) for b in link)
-
-    passengers = ", ".join(_joint(model, j) for j in arm.passengers) or "none"
-    return (f"shoulder {_joint(model, arm.hinges[0])} -> elbow {_joint(model, arm.hinges[1])}; "
-            f"link 1 = {bodies(arm.links[0])}, link 2 = {bodies(arm.links[1])}; passenger joints: {passengers}")
 
 
 def identify_planar_arm(model: mujoco.MjModel) -> "PlanarArm":
@@ -261,8 +180,8 @@ class PlanarArm(Plant):
     @classmethod
     def from_model(cls, model: mujoco.MjModel) -> "PlanarArm":
         arm = arm_structure(model)
-        _require_modelled_physics(model)
-        gear = _motor_gains(model, arm.hinges)
+        require_modelled_physics(model)
+        gear = motor_gains(model, arm.hinges)
         data = mujoco.MjData(model)
         data.qpos[:] = model.qpos0
         mujoco.mj_kinematics(model, data)  # the reference configuration: the model's geometry, nothing simulated
@@ -279,7 +198,8 @@ class PlanarArm(Plant):
             arm_dofs=model.jnt_dofadr[list(arm.hinges)].astype(np.int64),
             passenger_dofs=model.jnt_dofadr[list(arm.passengers)].astype(np.int64),
             passenger_mass=passenger_mass, passenger_bias=passenger_bias,
-            qpos_box=_sampling_box(model), ctrl_bound=_ctrl_bound(model), structure=_structure_words(model, arm),
+            viscous=_custom_numbers(model, "viscous_friction"), coulomb=_custom_numbers(model, "coulomb_friction"),
+            qpos_box=sampling_box(model), ctrl_bound=ctrl_bound(model), structure=structure_words(model, arm),
             masses=np.array([model.body_mass[list(link)].sum() for link in arm.links]),
             in_plane_gravity=_in_plane(gravity, data.xaxis[arm.hinges[0]]))
 
@@ -288,6 +208,8 @@ class PlanarArm(Plant):
         numbers = (f"link masses {np.round(self.masses, 6).tolist()} kg, armature [{self.armature1:g}, "
                    f"{self.armature2:g}], damping {self.damping[self.arm_dofs].tolist()}, gear {self.gear.tolist()}, "
                    f"gravity in the plane {self.in_plane_gravity:.4g} m/s^2")
+        if np.any(self.viscous) or np.any(self.coulomb):
+            numbers += f", friction data: viscous {self.viscous.tolist()}, coulomb {self.coulomb.tolist()}"
         return f"planar arm: {self.structure}; {numbers}"
 
     # --- state --------------------------------------------------------------------
@@ -357,6 +279,23 @@ class PlanarArm(Plant):
         """MuJoCo's ``qfrc_passive``: ``-k (q - q_spring) - b q'`` on every dof, ``(..., nv)``."""
         return -(self.stiffness * (np.asarray(qpos) - self.spring)) - self.damping * np.asarray(qvel)
 
+    def friction_force(self, qpos, qvel):
+        """``F_d(q) q' + F_s(q')`` from the file's friction data: docs/models/planar_arm.md §3 (5)."""
+        (q1, q2), (v1, v2) = self._arm_part(qpos), self._arm_part(qvel)
+        kv, kc = self.viscous, self.coulomb  # (2,), or (batch, 2) in a sweep
+        return stack_last(kv[..., 0] * np.cos(q1) * v1 + kc[..., 0] * np.sign(v1),
+                          kv[..., 1] * np.cos(q2) * v2 + kc[..., 1] * np.sign(v2))
+
+    def passive_force(self, qpos, qvel):
+        """Minus :meth:`friction_force` where the file declares it (docs/models/planar_arm.md §3), else None.
+
+        MJCF cannot express that friction: the closed loop applies it through ``qfrc_applied``.
+        """
+        if not (np.any(self.viscous) or np.any(self.coulomb)):
+            return None
+        friction = -self.friction_force(qpos, qvel)
+        return friction if self.passenger_dofs.size == 0 else self._widen(friction, 0.0, np.shape(qvel))
+
     def actuator_force(self, u):
         force = self.gear * np.asarray(u, dtype=float)
         return force if self.passenger_dofs.size == 0 else self._widen(force, 0.0, force.shape[:-1] + self.qpos0.shape)
@@ -373,6 +312,9 @@ class PlanarArm(Plant):
 
     def qacc(self, qpos, qvel, u, tau=None):
         rhs = self.actuator_force(u) - self.bias_force(qpos, qvel) + self.joint_passive_force(qpos, qvel)
+        friction = self.passive_force(qpos, qvel)
+        if friction is not None:
+            rhs = rhs + friction
         if tau is not None:
             rhs = rhs + tau
         return np.linalg.solve(self.mass_matrix(qpos), rhs[..., None])[..., 0]
@@ -383,37 +325,5 @@ class PlanarArm(Plant):
                 "ctrl": float(np.min(self.ctrl_bound)), "disturbance": 20.0}
 
 
-def _sampling_box(model: mujoco.MjModel) -> np.ndarray:
-    """``(nq, 2)`` ranges of the cross-check's positions: inside joint limits (a limit's force is not modelled)."""
-    box = np.stack([model.qpos0 - np.pi, model.qpos0 + np.pi], axis=-1)
-    for j in range(model.njnt):
-        address = model.jnt_qposadr[j]
-        if model.jnt_type[j] == _SLIDE:
-            box[address] = model.qpos0[address] - 1.0, model.qpos0[address] + 1.0
-        if model.jnt_limited[j]:
-            low, high = model.jnt_range[j]
-            inset = 0.02 * (high - low) + model.jnt_margin[j]
-            box[address] = low + inset, high - inset
-    return box
-
-
-def _ctrl_bound(model: mujoco.MjModel) -> float:
-    """A symmetric ``ctrl`` bound that no ``ctrlrange``, ``forcerange`` or ``actuatorfrcrange`` clips (else 50)."""
-    bound = 50.0
-    for k in range(model.nu):
-        if model.actuator_ctrllimited[k]:
-            bound = min(bound, -model.actuator_ctrlrange[k, 0], model.actuator_ctrlrange[k, 1])
-        if model.actuator_forcelimited[k]:
-            low, high = model.actuator_forcerange[k]
-            bound = min(bound, -low / abs(model.actuator_gainprm[k, 0]), high / abs(model.actuator_gainprm[k, 0]))
-        joint = model.actuator_trnid[k, 0]
-        if model.jnt_actfrclimited[joint]:  # the joint's actuatorfrcrange clips the gear times the force
-            low, high = model.jnt_actfrcrange[joint] / abs(model.actuator_gear[k, 0] * model.actuator_gainprm[k, 0])
-            bound = min(bound, -low, high)
-    if bound <= 0:
-        raise ModelStructureError("an actuator's ctrlrange, forcerange or its joint's actuatorfrcrange does not "
-                                  "contain 0")
-    return float(bound)
-
-
-register_family("planar_arm", identify_planar_arm, label="planar serial arm with two hinges (docs/models/planar_arm.md)")
+register_family("planar_arm", identify_planar_arm,
+                label="planar serial arm with two hinges (docs/models/planar_arm.md)")
