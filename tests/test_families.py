@@ -126,7 +126,8 @@ def test_the_family_equals_mujoco_on_every_model_it_accepts(foreign, name):
 def test_what_the_awkward_chain_carries_reaches_the_equations(foreign):
     plant = CartPendulum.from_model(foreign["awkward three-link chain"])
     assert np.all(plant.damping[:3]) and np.all(plant.armature[[0, 1, 3]]) and list(plant.stiffness) == [2, 0, 0.5, 0]
-    assert list(plant.signs) == [1, -1, -1]  # against the first hinge's axis and plant.gear == pytest.approx(7.5)
+    assert list(plant.signs) == [1, -1, -1]  # against the first hinge's axis
+    assert plant.actuator_gear == pytest.approx([7.5])  # gear 3 x gain 2.5: ctrl = u / 7.5
     assert plant.masses[0] > 0.2  # the welded box is part of link 1
     assert abs(plant.upright[2]) > 2  # link 3 points down at qpos0 (turned by 3 rad)
 
@@ -226,7 +227,7 @@ def pole_tip_and_paper_acceleration(model, plant, x, u):
     """Where the pole's centre of mass is, and MuJoCo's paper accelerations, for paper state x."""
     data = mujoco.MjData(model)
     data.qpos[:], data.qvel[:] = plant.joint_state(x)
-    data.ctrl[:] = u / plant.gear  # the same force on the cart
+    data.ctrl[:] = u / plant.actuator_gear  # the same force on the cart
     mujoco.mj_forward(model, data)
     paper_rates = plant.observe(data.qpos, data.qacc)  # the rates' slots hold the accelerations
     return data.xipos[2].copy(), paper_rates[1::2]
@@ -334,7 +335,7 @@ def test_the_upright_found_is_an_equilibrium_of_the_pendulum(foreign, name):
     hold = -f[-1] / b[-1]
     np.testing.assert_allclose(f + b * hold, 0.0, rtol=0, atol=1e-12)
     total_mass = plant.cart_mass + plant.masses.sum()  # the force holds the whole chain against gravity's pull
-    assert hold * plant.gear == pytest.approx(-total_mass * plant.gravity_vector[0], rel=1e-9, abs=1e-15)
+    assert hold == pytest.approx(-total_mass * plant.gravity_vector[0], rel=1e-9, abs=1e-15)
     x = np.zeros(plant.n_states)
     x[0] = 0.1  # leaning: the first link falls further the way it leans
     assert plant.control_affine(x)[0][0] > 0
@@ -362,7 +363,7 @@ def test_two_links_mean_the_same_pose_whatever_the_second_hinge_says():
         for model, plant in zip(models, plants):
             data = mujoco.MjData(model)
             data.qpos[:], data.qvel[:] = plant.joint_state(x)
-            data.ctrl[:] = force / plant.gear
+            data.ctrl[:] = force / plant.actuator_gear
             mujoco.mj_forward(model, data)
             accelerations = plant.observe(data.qpos, data.qacc)  # the rates' slots hold the accelerations
             seen.append((data.xipos[2:4].copy(), accelerations[1::2]))

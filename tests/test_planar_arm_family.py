@@ -57,7 +57,7 @@ def _assert_exact(model, plant, samples=400, seed=0):
 def test_reacher_is_accepted_with_its_parameters_read_from_the_model(reacher):
     model, plant = reacher
     assert isinstance(plant, PlanarArm)
-    np.testing.assert_array_equal(plant.gear, [200.0, 200.0])
+    np.testing.assert_array_equal(plant.actuator_gear, [200.0, 200.0])
     assert plant.armature1 == plant.armature2 == 1.0
     np.testing.assert_array_equal(plant.damping[plant.arm_dofs], [1.0, 1.0])
     # the arm turns about +z and gravity is -z: none of it acts in the plane of motion
@@ -89,7 +89,7 @@ def test_reacher_observe_picks_the_arm_and_joint_state_parks_the_target(reacher)
     # state_derivative goes through MuJoCo-wide vectors and back: the arm's own model
     mass, bias = plant.joint_space_model(x[0])
     u = np.array([0.2, -0.4])
-    expected = np.linalg.solve(mass, plant.gear * u - bias - plant.damping[:2] * x[0, 2:])
+    expected = np.linalg.solve(mass, u - bias - plant.damping[:2] * x[0, 2:])
     np.testing.assert_allclose(plant.state_derivative(x[0], u), np.r_[x[0, 2:], expected], rtol=1e-13, atol=0)
 
 
@@ -192,7 +192,8 @@ def test_the_cross_check_samples_inside_every_actuator_limit():
     xml = xml.replace('<motor joint="j2"/>', '<motor joint="j2" ctrlrange="-0.5 2"/>')
     model = mujoco.MjModel.from_xml_string(xml)
     plant = identify_planar_arm(model)
-    assert plant.validation_ranges["ctrl"] == pytest.approx(0.3)  # actuatorfrcrange 0.6 / gear 2 (ctrlrange: 0.5)
+    # torques u: the elbow's ctrlrange 0.5 x gear 1 (the shoulder's actuatorfrcrange allows 0.6 N m)
+    assert plant.validation_ranges["ctrl"] == pytest.approx(0.5)
     _assert_exact(model, plant, samples=100)
 
 
@@ -319,7 +320,8 @@ def test_every_arm_controller_computes_the_arms_two_torques_on_the_reacher(reach
 
 
 def test_the_model_based_vsc_steers_the_reacher_in_mujoco(reacher):
-    """The VSC takes the arm's own (M, bias) (``joint_space_model``) and divides by the gear."""
+    """The VSC takes the arm's own (M, bias) (``joint_space_model``); its torques reach ctrl as the engine
+    writes them, ``u / gear``."""
     model, plant = reacher
     data = mujoco.MjData(model)
     controller = VSC(plant, model.opt.timestep, 10, 0.2, 30, 20, 35)
@@ -327,7 +329,7 @@ def test_the_model_based_vsc_steers_the_reacher_in_mujoco(reacher):
     goal = ReferenceSample(np.array([0.5, -0.8]), np.zeros(2), np.zeros(2))
     for step in range(300):
         u = controller.compute(step * model.opt.timestep, plant.observe(data.qpos, data.qvel), goal)
-        data.ctrl[:] = u
+        data.ctrl[:] = u / plant.actuator_gear
         mujoco.mj_step(model, data)
     assert np.all(np.abs(data.qpos[:2] - goal.value) < 0.02)
     np.testing.assert_array_equal(data.qpos[2:], model.qpos0[2:])  # the target never moved

@@ -1,7 +1,7 @@
 """The model's actuators as MuJoCo realises them: gear, and the clamps of ``ctrlrange`` and ``forcerange``.
 
 A controller's ``u`` is a generalized force (N on a slide, N m on a hinge). The closed
-loop writes ``ctrl = u / gear`` (docs/engine.md), and MuJoCo then applies, for a
+loop writes ``ctrl = u / (gear * gain)`` (docs/engine.md; a ``<motor>``'s gain is 1), and MuJoCo then applies, for a
 ``<motor>`` on a joint (``mj_fwdActuation``):
 
 1. ``ctrl`` clamped to ``ctrlrange`` when the actuator is ``ctrllimited`` (unless the
@@ -49,7 +49,7 @@ class Actuator:
     def stages(self, u: np.ndarray) -> tuple[np.ndarray, ...]:
         """``(ctrl, clamped ctrl, force, clamped force, generalized force, clamped generalized force)`` of ``u``
         ``(...,)``, each ``(...,)``: the steps of the module docstring, in MuJoCo's order."""
-        ctrl = np.asarray(u, dtype=float) / self.gear
+        ctrl = np.asarray(u, dtype=float) / (self.gear * self.gain)  # gain 1 (a <motor>): u / gear, bit for bit
         held = np.clip(ctrl, *self.ctrl_range)
         force = self.gain * held
         limited = np.clip(force, *self.force_range)

@@ -92,7 +92,8 @@ class CartPendulum(Plant):
         self.armature = model.dof_armature.copy()
         self.damping, self.stiffness = tree.passive_coefficients(model)
         self.spring_reference = model.qpos_spring.copy()
-        self.gear = float(model.actuator_gear[0, 0] * model.actuator_gainprm[0, 0])
+        #: ``u`` is the force on the cart [N]; the loop writes ``ctrl = u / (gear * gain)`` (docs/engine.md).
+        self.actuator_gear = (float(model.actuator_gear[0, 0] * model.actuator_gainprm[0, 0]),)
         #: Link k's rotation from qpos0 at which the links from k on stand upright ``(n,)``.
         self.upright = upright_angles(self.masses, self.com_offsets, self.hinge_offsets, self.gravity_vector)
         #: +1 or -1: paper angle = convention * (phi - upright) (docs/models/families.md §5).
@@ -118,7 +119,7 @@ class CartPendulum(Plant):
         #: The bundled plant whose paper state this one exposes (controllers written for it accept this plant).
         self.paper_state = {1: "cartpole", 2: "double_pendulum_cart"}.get(n)
         self.input_names = ("u",)
-        self.input_descriptions = (f"actuator command (force on the cart = {self.gear:g} u [N])",)
+        self.input_descriptions = ("force on the cart [N] (ctrl = u / gear)",)
 
     def describe(self) -> str:
         """One line: the structure found and the convention applied (for ``fuzzy-sm validate``)."""
@@ -218,7 +219,7 @@ class CartPendulum(Plant):
 
     def actuator_force(self, u):
         u = np.asarray(u, dtype=float)[..., 0]
-        return np.concatenate((self.gear * u[..., None], np.zeros(u.shape + (self.n,))), axis=-1)
+        return np.concatenate((u[..., None], np.zeros(u.shape + (self.n,))), axis=-1)
 
     # --- the SIMO form the controllers use ----------------------------------
     def control_affine(self, x):
@@ -306,8 +307,8 @@ def _plane(model: mujoco.MjModel, data: mujoco.MjData, joints: list[int]) -> tre
 
 
 def _validation_ranges(model: mujoco.MjModel) -> dict:
-    """Samples of ``fuzzy-sm validate``: inside the joint limits (no limit force), ctrl inside ctrlrange
-    and forcerange (no clamping), where the analytic model is MuJoCo exactly."""
+    """Samples of ``fuzzy-sm validate``: inside the joint limits (no limit force), the force ``u`` (ctrl = u /
+    gear) inside ctrlrange and forcerange (no clamping), where the analytic model is MuJoCo exactly."""
     qpos = []
     for joint in range(model.njnt):
         centre = model.qpos0[model.jnt_qposadr[joint]]
@@ -319,12 +320,12 @@ def _validation_ranges(model: mujoco.MjModel) -> dict:
             low, high = max(low, lo + inset), min(high, hi - inset)
         qpos.append((float(low), float(high)))
     gear = abs(model.actuator_gear[0, 0] * model.actuator_gainprm[0, 0])
-    ctrl = 50.0 / gear
+    force = 50.0
     if model.actuator_ctrllimited[0]:
-        ctrl = min(ctrl, float(np.abs(model.actuator_ctrlrange[0]).min()))
+        force = min(force, float(np.abs(model.actuator_ctrlrange[0]).min()) * gear)
     if model.actuator_forcelimited[0]:
-        ctrl = min(ctrl, float(np.abs(model.actuator_forcerange[0]).min()) / gear)
-    return {"qpos": qpos, "qvel": 5.0, "ctrl": ctrl, "disturbance": 20.0}
+        force = min(force, float(np.abs(model.actuator_forcerange[0]).min()) * abs(model.actuator_gear[0, 0]))
+    return {"qpos": qpos, "qvel": 5.0, "ctrl": force, "disturbance": 20.0}
 
 
 def _rotate(c, s, vectors):

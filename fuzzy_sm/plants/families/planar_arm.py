@@ -162,8 +162,7 @@ class PlanarArm(Plant):
     output_rates = ("x1_dot", "x2_dot")
     reference_names = ("r1", "r2")
     input_names = ("tau1", "tau2")
-    input_descriptions = ("shoulder motor command: ctrl, giving gear x ctrl [N m]",
-                          "elbow motor command: ctrl, giving gear x ctrl [N m]")
+    input_descriptions = ("shoulder torque [N m] (ctrl = u / gear)", "elbow torque [N m] (ctrl = u / gear)")
     disturbance_names = ("d1", "d2")
     parameters = {
         "link1_mass": Parameter("mass of the body carrying the shoulder hinge [kg]", *_body_mass(0)),
@@ -191,7 +190,7 @@ class PlanarArm(Plant):
         spring = 0.0 if disabled & mujoco.mjtDisableBit.mjDSBL_SPRING else 1.0
         passenger_mass, passenger_bias = _passenger_block(model, data, arm.passengers, gravity)
         return cls(
-            **_arm_constants(model, data, arm, gravity), gear=gear.copy(),
+            **_arm_constants(model, data, arm, gravity), _actuator_gear=gear.copy(),
             ref=model.qpos0[model.jnt_qposadr[list(arm.hinges)]].copy(),
             damping=damper * model.dof_damping, stiffness=spring * model.jnt_stiffness[model.dof_jntid],
             spring=model.qpos_spring.copy(), qpos0=model.qpos0.copy(),
@@ -206,7 +205,7 @@ class PlanarArm(Plant):
     def describe(self) -> str:
         """One line: what :func:`arm_structure` found and the numbers read (for ``fuzzy-sm validate``)."""
         numbers = (f"link masses {np.round(self.masses, 6).tolist()} kg, armature [{self.armature1:g}, "
-                   f"{self.armature2:g}], damping {self.damping[self.arm_dofs].tolist()}, gear {self.gear.tolist()}, "
+                   f"{self.armature2:g}], damping {self.damping[self.arm_dofs].tolist()}, gear {self.actuator_gear.tolist()}, "
                    f"gravity in the plane {self.in_plane_gravity:.4g} m/s^2")
         if np.any(self.viscous) or np.any(self.coulomb):
             numbers += f", friction data: viscous {self.viscous.tolist()}, coulomb {self.coulomb.tolist()}"
@@ -297,7 +296,7 @@ class PlanarArm(Plant):
         return friction if self.passenger_dofs.size == 0 else self._widen(friction, 0.0, np.shape(qvel))
 
     def actuator_force(self, u):
-        force = self.gear * np.asarray(u, dtype=float)
+        force = np.asarray(u, dtype=float)  # u is the joint torques: the loop writes ctrl = u / gear
         return force if self.passenger_dofs.size == 0 else self._widen(force, 0.0, force.shape[:-1] + self.qpos0.shape)
 
     def disturbance_to_qacc(self, d):
@@ -322,7 +321,8 @@ class PlanarArm(Plant):
     @property
     def validation_ranges(self):
         return {"qpos": [tuple(row) for row in np.asarray(self.qpos_box)], "qvel": 10.0,
-                "ctrl": float(np.min(self.ctrl_bound)), "disturbance": 20.0}
+                # the torques u = gear x ctrl that no motor's clamp touches (the cross-check writes ctrl = u / gear)
+                "ctrl": float(np.min(self.ctrl_bound * np.abs(self.actuator_gear))), "disturbance": 20.0}
 
 
 register_family("planar_arm", identify_planar_arm,

@@ -127,21 +127,22 @@ def sampling_box(model: mujoco.MjModel) -> np.ndarray:
     return box
 
 
-def ctrl_bound(model: mujoco.MjModel) -> float:
-    """A symmetric ``ctrl`` bound that no ``ctrlrange``, ``forcerange`` or ``actuatorfrcrange`` clips (else 50)."""
-    bound = 50.0
+def ctrl_bound(model: mujoco.MjModel) -> np.ndarray:
+    """Each motor's symmetric ``ctrl`` bound that no ``ctrlrange``, ``forcerange`` or ``actuatorfrcrange``
+    clips (else 50), ``(nu,)``."""
+    bounds = np.full(model.nu, 50.0)
     for k in range(model.nu):
         if model.actuator_ctrllimited[k]:
-            bound = min(bound, -model.actuator_ctrlrange[k, 0], model.actuator_ctrlrange[k, 1])
+            bounds[k] = min(bounds[k], -model.actuator_ctrlrange[k, 0], model.actuator_ctrlrange[k, 1])
         if model.actuator_forcelimited[k]:
             low, high = model.actuator_forcerange[k]
-            bound = min(bound, -low / abs(model.actuator_gainprm[k, 0]), high / abs(model.actuator_gainprm[k, 0]))
+            bounds[k] = min(bounds[k], -low / abs(model.actuator_gainprm[k, 0]), high / abs(model.actuator_gainprm[k, 0]))
         joint = model.actuator_trnid[k, 0]
         if model.jnt_actfrclimited[joint]:  # the joint's actuatorfrcrange clips the gear times the force
             low, high = model.jnt_actfrcrange[joint] / abs(model.actuator_gear[k, 0] * model.actuator_gainprm[k, 0])
-            bound = min(bound, -low, high)
-    if bound <= 0:
+            bounds[k] = min(bounds[k], -low, high)
+    if np.any(bounds <= 0):
         raise ModelStructureError("an actuator's ctrlrange, forcerange or its joint's actuatorfrcrange does not "
                                   "contain 0")
-    return float(bound)
+    return bounds
 
