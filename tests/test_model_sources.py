@@ -135,3 +135,27 @@ def test_the_run_records_where_its_model_came_from(tmp_path):
     runner.write_outputs(setup, setup.loop.run(), out, video=False)
     for name in ("metrics.json", "run.json"):
         assert json.loads((out / name).read_text())["model"] == origin.as_dict()
+
+
+STANDARD = [("dm_control", "cartpole"), ("gymnasium", "inverted_pendulum"),
+            ("gymnasium", "inverted_double_pendulum"), ("gymnasium", "reacher")]
+
+
+@pytest.mark.parametrize("package, name", STANDARD)
+def test_validate_takes_a_standard_model_by_package_name_and_by_path(package, name, capsys):
+    """``fuzzy-sm validate PACKAGE:NAME`` reads the installed file; its path gives the same family plant."""
+    from fuzzy_sm.cli import main
+
+    path = sources.package_model(package, name).path
+    for reference in (f"{package}:{name}", str(path)):
+        assert main(["validate", reference, "--samples", "40"]) == 0, reference
+        shown = capsys.readouterr().out
+        assert path.name in shown and "FAIL" not in shown
+
+
+def test_validate_refuses_dm_controls_acrobot_in_one_line(capsys):
+    from fuzzy_sm.cli import main
+
+    assert main(["validate", "dm_control:acrobot"]) == 2
+    line, = capsys.readouterr().err.strip().splitlines()
+    assert line.startswith("dm_control:acrobot: structure: ") and "no slide joint" in line

@@ -95,7 +95,8 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.set_defaults(handler=command_sweep)
 
     validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")
-    validate.add_argument("model", help="bundled model name (e.g. cartpole) or MJCF path")
+    validate.add_argument("model", help="bundled model name (e.g. cartpole), MJCF path, or a package's model "
+                          "as PACKAGE:NAME (dm_control:cartpole, gymnasium:reacher)")
     validate.add_argument("--samples", type=int, default=2000, help="random states (default 2000)")
     validate.add_argument("--seed", type=int, default=0)
     validate.set_defaults(handler=command_validate)

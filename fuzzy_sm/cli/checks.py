@@ -10,6 +10,15 @@ from ..errors import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_OK
 from .common import _console
 
 
+def model_reference(text: str):
+    """A command line's model: ``PACKAGE:NAME`` (a package of :data:`~fuzzy_sm.plants.sources.PACKAGES`)
+    is the scenario form ``{PACKAGE: NAME}`` (docs/scenarios.md); anything else a bundled name or a path."""
+    from ..plants.sources import PACKAGES
+
+    package, colon, name = text.partition(":")
+    return {package: name} if colon and package in PACKAGES and name else text
+
+
 def command_validate(args) -> int:
     import mujoco
     from rich.table import Table
@@ -18,7 +27,7 @@ def command_validate(args) -> int:
     from ..plants.validation import cross_check
 
     try:
-        model, plant, path = load(args.model)
+        model, plant, path = load(model_reference(args.model))
     except ModelNotFoundError as err:
         print(f"{args.model}: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
