@@ -12,6 +12,9 @@ BUNDLED = sorted(SCENARIOS.glob("*.yaml"))
 # run their reference first): slow; everything else runs in the default suite.
 HEAVY = {"cartpole_afhtsmc.yaml", "cartpole_afhsmc.yaml", "continuum_vsc.yaml", "continuum_fbsa_vsc.yaml",
          "continuum_vsc_noiseless.yaml", "continuum_fbsa_vsc_noiseless.yaml"}
+# The published controllers on dm_control's and Gymnasium's models (std_*.yaml, docs/standard_models.md)
+# run on the Python path of the engine (no compiled kernels for family plants): 10-50 s each, slow.
+HEAVY |= {p.name for p in SCENARIOS.glob("std_*.yaml")}
 
 
 def test_every_bundled_scenario_pins_its_results():
