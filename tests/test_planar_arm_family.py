@@ -271,7 +271,7 @@ def test_cart_models_are_refused_with_what_was_found():
     assert "slide joint 'slider'" in _refusal(dip)
 
 
-ARM = """<mujoco><worldbody>
+ARM = """<mujoco><default><geom contype="0"/></default><worldbody>
   <body name="a"><joint name="j1" axis="{a1}"/><geom size=".1" {g1}/>
     <body name="b" pos="1 0 0"><joint name="j2" axis="{a2}"/><geom size=".1"/></body></body>{extra}
 </worldbody><actuator><motor joint="j1"/><motor joint="{m2}"/></actuator>{more}</mujoco>"""
@@ -285,6 +285,7 @@ ARM = """<mujoco><worldbody>
     (dict(more='<equality><joint joint1="j1" joint2="j2"/></equality>'), "equality constraints"),
     (dict(g1='fluidshape="ellipsoid"', more='<option density="1.2"/>'), "fluid forces"),
     (dict(more='<option><flag actuation="disable"/></option>'), "actuation disabled"),
+    (dict(g1='contype="1"'), "can collide"),
 ])
 def test_structures_outside_the_family_are_refused(change, reason):
     fields = dict(a1="0 0 1", a2="0 0 1", g1="", m2="j2", extra="", more="") | change

@@ -13,6 +13,7 @@ import mujoco
 import numpy as np
 
 from ..base import ModelStructureError, require
+from .chain import colliding_pair
 
 _HINGE, _SLIDE = int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)
 
@@ -84,6 +85,11 @@ def require_modelled_physics(model: mujoco.MjModel) -> None:
     ]
     found = [name for name, value in present if value]
     require(not found, f"the model has {', '.join(found)}, which a planar arm's analytic model does not include")
+    pair = colliding_pair(model)  # the same test as the cart family's (docs/models/families.md)
+    if pair is not None:
+        raise ModelStructureError(f"geoms {pair[0]!r} and {pair[1]!r} can collide; a planar arm's analytic "
+                                  "model has no contacts (<flag contact=\"disable\"/>, or contype/conaffinity "
+                                  "that never match)")
 
 
 def motor_gains(model: mujoco.MjModel, hinges: tuple[int, int]) -> np.ndarray:
