@@ -166,9 +166,10 @@ def computed_torque_pd(joint_state, mass_matrix, bias_force):
     ``mass_matrix`` and ``bias_force``."""
 
     @njit
-    def step(t, x, r, r_dot, r_ddot, u, signals, outputs, rates, kp, kd, gear, qpos, qvel, mass, bias,
+    def step(t, x, r, r_dot, r_ddot, u, signals, outputs, rates, kp, kd, qpos, qvel, mass, bias,
              acceleration, joint_state_args, mass_args, bias_args):
-        """``tau = M(q) (r_ddot - K_d e_dot - K_p e) + bias(q, q')``, divided by the gear; ``signals = e``."""
+        """``u = tau = M(q) (r_ddot - K_d e_dot - K_p e) + bias(q, q')`` (a generalized force: the loop
+        divides by the actuators' gear); ``signals = e``."""
         n = outputs.shape[0]
         joint_state(x, qpos, qvel, *joint_state_args)
         mass_matrix(qpos, mass, *mass_args)
@@ -181,7 +182,7 @@ def computed_torque_pd(joint_state, mass_matrix, bias_force):
             total = mass[i, 0] * acceleration[0]  # the order of fuzzy_sm._arrays.matvec
             for j in range(1, n):
                 total += mass[i, j] * acceleration[j]
-            u[i] = (total + bias[i]) / gear[i]
+            u[i] = total + bias[i]
 
     return step
 
@@ -192,14 +193,10 @@ def computed_torque_pd_part(controller) -> CompiledPart | None:
     parts = [plant_part(plant, m) for m in ("joint_state", "mass_matrix", "bias_force")]
     if any(p is None for p in parts):
         return None
-    gear = np.asarray(getattr(plant, "gear", 1.0), dtype=float)
-    if gear.ndim > 1:  # a merged sweep plant: each run's own plant gives its gear
-        return None
     qpos, qvel = (np.zeros(np.shape(a)) for a in plant.joint_state(np.zeros(plant.n_states)))
     constants = (controller._outputs.astype(np.int64), controller._rates.astype(np.int64),
                  np.ascontiguousarray(np.broadcast_to(controller.kp, (n,)), dtype=float),
-                 np.ascontiguousarray(np.broadcast_to(controller.kd, (n,)), dtype=float),
-                 np.ascontiguousarray(np.broadcast_to(gear, (n,))))
+                 np.ascontiguousarray(np.broadcast_to(controller.kd, (n,)), dtype=float))
     scratch = (qpos, qvel, np.zeros((len(qvel), len(qvel))), np.zeros(len(qvel)), np.zeros(n))
     return CompiledPart(computed_torque_pd(*(p.function for p in parts)),
                         (*constants, *scratch, *(p.args for p in parts)))

@@ -229,7 +229,7 @@ class CartPole(Plant):
         return part(kernels.bias_force, scalars(self.pole_mass * self.half_length, self.gravity))
 
     def compiled_actuator_force(self):
-        return part(kernels.actuator_force, scalars(self.gear))
+        return part(kernels.actuator_force)
 
     def compiled_disturbance_to_qacc(self):
         return part(kernels.disturbance_to_qacc)
@@ -237,7 +237,7 @@ class CartPole(Plant):
     def compiled_control_affine(self):
         """``control_affine(x (4,), f (2,) OUT, b (2,) OUT, *args)``: :meth:`control_affine` compiled."""
         return part(kernels.control_affine, scalars(self.total_mass, self.pole_mass, self.half_length,
-                                                    self.gravity, self.hinge_inertia, self.gear))
+                                                    self.gravity, self.hinge_inertia))
 
 
 register_plant(CartPole)  # the analytic model of MJCF files of its model_name (fuzzy_sm.registry)

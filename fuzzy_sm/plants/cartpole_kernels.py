@@ -45,9 +45,9 @@ def bias_force(qpos, qvel, bias, pole_moment, gravity):
 
 
 @njit
-def actuator_force(u, tau, gear):
-    """The slider force ``gear u`` into ``tau`` (``(2,)``)."""
-    tau[0] = gear * u[0]
+def actuator_force(u, tau):
+    """The slider force ``u`` into ``tau`` (``(2,)``): ``u`` is the force, the loop writes ``ctrl = u / gear``."""
+    tau[0] = u[0]
     tau[1] = 0.0
 
 
@@ -58,7 +58,7 @@ def disturbance_to_qacc(d, qacc):
 
 
 @njit
-def control_affine(x, f, b, total_mass, pole_mass, half_length, gravity, hinge_inertia, gear):
+def control_affine(x, f, b, total_mass, pole_mass, half_length, gravity, hinge_inertia):
     """``(f, b)`` of paper 001 eq. (62) into ``f, b`` (``(2,)``, pole then cart), as ``CartPole.control_affine``."""
     angle, rate = x[0], x[1]
     s, c = math.sin(angle), math.cos(angle)
@@ -67,5 +67,5 @@ def control_affine(x, f, b, total_mass, pole_mass, half_length, gravity, hinge_i
     det = mt * jh - (mp * l * c) ** 2
     f[0] = (mt * mp * g * l * s - (mp * l) ** 2 * s * c * rate2) / det
     f[1] = (-jh * mp * l * s * rate2 + mp**2 * l**2 * g * s * c) / det
-    b[0] = gear * mp * l * c / det
-    b[1] = gear * jh / det
+    b[0] = mp * l * c / det
+    b[1] = jh / det

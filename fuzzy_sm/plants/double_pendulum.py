@@ -225,7 +225,7 @@ class DoublePendulumCart(Plant):
         return part(kernels.bias_force, scalars(self.m1, self.m2, self.l1, self.l2, self.gravity))
 
     def compiled_actuator_force(self):
-        return part(kernels.actuator_force, scalars(self.gear))
+        return part(kernels.actuator_force)
 
     def compiled_disturbance_to_qacc(self):
         return part(kernels.disturbance_to_qacc)
@@ -233,7 +233,7 @@ class DoublePendulumCart(Plant):
     def compiled_control_affine(self):
         """``control_affine(x (6,), f (3,) OUT, b (3,) OUT, *args)``: :meth:`control_affine` compiled."""
         return part(kernels.control_affine, scalars(self.cart_mass, self.m1, self.m2, self.l1, self.l2,
-                                                    self.gravity, self.gear))
+                                                    self.gravity))
 
 
 register_plant(DoublePendulumCart)  # the analytic model of MJCF files of its model_name (fuzzy_sm.registry)

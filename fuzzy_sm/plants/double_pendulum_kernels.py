@@ -74,9 +74,9 @@ def bias_force(qpos, qvel, bias, m1, m2, l1, l2, gravity):
 
 
 @njit
-def actuator_force(u, tau, gear):
-    """The cart force ``gear u`` into ``tau`` (``(3,)``)."""
-    tau[0], tau[1], tau[2] = gear * u[0], 0.0, 0.0
+def actuator_force(u, tau):
+    """The cart force ``u`` into ``tau`` (``(3,)``): ``u`` is the force, the loop writes ``ctrl = u / gear``."""
+    tau[0], tau[1], tau[2] = u[0], 0.0, 0.0
 
 
 @njit
@@ -86,7 +86,7 @@ def disturbance_to_qacc(d, qacc):
 
 
 @njit
-def control_affine(x, f, b, cart_mass, m1, m2, l1, l2, gravity, gear):
+def control_affine(x, f, b, cart_mass, m1, m2, l1, l2, gravity):
     """``(f, b)`` of paper 003 eq. (13) into ``f, b`` (``(3,)``), as ``DoublePendulumCart.control_affine``."""
     x1, x2, x3, x4 = x[0], x[1], x[2], x[3]
     mc, g = cart_mass, gravity
@@ -108,4 +108,4 @@ def control_affine(x, f, b, cart_mass, m1, m2, l1, l2, gravity, gear):
     b2 = -A12 * s21 / (l2 * m1)
     f[2] = A11 * s1 / mc
     b3 = 1 / mc + A12 * s1 / mc
-    b[0], b[1], b[2] = gear * b1, gear * b2, gear * b3
+    b[0], b[1], b[2] = b1, b2, b3

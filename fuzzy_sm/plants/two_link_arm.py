@@ -237,7 +237,7 @@ class TwoLinkArm(Plant):
         return part(kernels.passive, friction)
 
     def compiled_actuator_force(self):
-        return part(kernels.actuator_force, None if self.gear.ndim != 1 else scalars(*self.gear))
+        return part(kernels.actuator_force)
 
     def compiled_disturbance_to_qacc(self):
         return part(kernels.disturbance_to_qacc)

@@ -73,9 +73,9 @@ def passive(qpos, qvel, qfrc, viscous1, viscous2, coulomb1, coulomb2):
 
 
 @njit
-def actuator_force(u, tau, gear1, gear2):
-    """The joint torques ``gear u`` into ``tau`` (``(2,)``)."""
-    tau[0], tau[1] = gear1 * u[0], gear2 * u[1]
+def actuator_force(u, tau):
+    """The joint torques ``u`` into ``tau`` (``(2,)``): ``u`` is the torque, the loop writes ``ctrl = u / gear``."""
+    tau[0], tau[1] = u[0], u[1]
 
 
 @njit
