@@ -11,7 +11,9 @@ same batch-first code that serves a single run, in the one engine of
 parameters, pushes at a point or in a body frame and configuration-dependent
 wrench maps batch too (per-simulation model fields, per-simulation kinematics).
 
-What does not batch raises :class:`NotBatchable` (and the sweep runs those
+Runs that have compiled forms do not need ``mujoco.batch``: :func:`run_batch` runs them
+on threads, each on its own ``MjData`` through the compiled loop (:func:`run_threaded`).
+For the others, what does not batch raises :class:`NotBatchable` (and the sweep runs those
 simulations one by one): runs of different durations, time steps or model
 structures, different limits, references or varied parameters, and anything whose
 merged numbers are not numbers (see docs/engine.md).
@@ -187,9 +189,12 @@ def compiled_batch_reason(loops: Sequence) -> str | None:
     """Why ``loops`` do not run compiled on threads (None: they do), judged on the first
     (the runs of a sweep's chunk share their structure; one that has no compiled form
     would still run correctly, on the Python path, in its thread)."""
-    engine = loops[0].engine
-    engine.reset()
-    return compiled_form(engine)[1]
+    loops[0].engine.reset()
+    reason = compiled_form(loops[0].engine)[1]
+    if reason is not None:  # every run restarted alike, so that their objects stack (the batch resets them again)
+        for loop in loops[1:]:
+            loop.engine.reset()
+    return reason
 
 
 def run_threaded(loops: Sequence, nthread: int = 0, progress: Callable[[float], None] | None = None
