@@ -14,6 +14,14 @@ from fuzzy_sm.scenario import LoadedScenario, Scenario, build
 pytestmark = pytest.mark.skipif(not compiled.available(), reason=str(compiled.UNAVAILABLE))
 
 
+@pytest.fixture(autouse=True)
+def compile_short_runs(monkeypatch):
+    """These short runs take the compiled path even where its loop is not compiled yet."""
+    from fuzzy_sm.engine import compiled as engine_compiled
+
+    monkeypatch.setattr(engine_compiled, "COMPILE_MIN_STEPS", 0)
+
+
 def loaded(name, duration, **changes):
     raw = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
     raw["simulation"]["duration"] = duration
@@ -23,7 +31,7 @@ def loaded(name, duration, **changes):
 
 
 def python_path(monkeypatch):
-    monkeypatch.setattr(core, "compiled_form", lambda engine: (None, "the test asks for the Python path"))
+    monkeypatch.setattr(core, "compiled_form", lambda engine, min_steps=None: (None, "the test asks for the Python path"))
 
 
 def run_both(scenario, monkeypatch):
@@ -116,3 +124,19 @@ def test_why_a_run_is_not_compiled_is_said_in_one_line(monkeypatch):
     loop.controller.compiled_step = lambda: None  # an ablation's controller without a compiled law
     loop.run()
     assert loop.engine.compiled_reason == "the LQR has no compiled form (compiled_step)"
+
+
+def test_a_short_run_compiles_no_loop_it_does_not_have(monkeypatch):
+    from fuzzy_sm.engine import compiled as engine_compiled
+
+    monkeypatch.setattr(engine_compiled, "COMPILE_MIN_STEPS", 10**9)
+    loop = build(loaded("cartpole_lqr", 0.01)).loop
+    with monkeypatch.context() as patch:
+        patch.setattr(engine_compiled.CompiledRun, "ready", lambda self: False)
+        loop.run()
+    assert loop.engine.compiled_reason.startswith("a short run (10 physics steps) whose loop is not compiled yet")
+    loop.engine.compile_min_steps = 0  # compiled once (or loaded) ...
+    loop.run()
+    loop.engine.compile_min_steps = None
+    loop.run()  # ... then every short run of that structure takes it
+    assert loop.engine.compiled_reason is None

@@ -39,6 +39,7 @@ from ..log import RunResult
 from ..sim.expressions import Expression
 from ..sim.signals import ExpressionSignal, Signal
 from .backends import BatchBackend, varied_fields
+from . import compiled as compiled_loop
 from .compiled import compiled_form
 from .core import Engine
 from .recording import MetricsRecorder
@@ -190,7 +191,8 @@ def compiled_batch_reason(loops: Sequence) -> str | None:
     (the runs of a sweep's chunk share their structure; one that has no compiled form
     would still run correctly, on the Python path, in its thread)."""
     loops[0].engine.reset()
-    reason = compiled_form(loops[0].engine)[1]
+    # A loop is worth compiling for the batch's physics steps together.
+    reason = compiled_form(loops[0].engine, compiled_loop.COMPILE_MIN_STEPS // len(loops))[1]
     if reason is not None:  # every run restarted alike, so that their objects stack (the batch resets them again)
         for loop in loops[1:]:
             loop.engine.reset()
@@ -210,6 +212,7 @@ def run_threaded(loops: Sequence, nthread: int = 0, progress: Callable[[float], 
 
     def run_one(loop) -> RunResult:
         said = texts[threading.get_ident()] = []
+        loop.engine.compile_min_steps = 0  # the batch decided: its runs share one loop
         recorder = MetricsRecorder(1, loop.n_control, loop.plant, loop.controller)
         (result,) = loop.engine.run(recorder, keep_interrupted=False, said=said, cancelled=cancelled)
         return result

@@ -69,6 +69,8 @@ class Engine:
         self.external = not disturbances.empty or bool(self.schedules) or self.passive or self.wrenched
         #: Why the last run took the Python path, in one line (None: it ran compiled, :mod:`.compiled`).
         self.compiled_reason: str | None = None
+        #: The fewest physics steps for which a run compiles its loop (None: the default of :mod:`.compiled`).
+        self.compile_min_steps: int | None = None
 
     def reset(self) -> None:
         """Every simulation at its initial state, every signal and controller restarted."""
@@ -96,7 +98,7 @@ class Engine:
         batch's threads share one), and ``cancelled`` stops a compiled run between chunks.
         """
         self.reset()
-        run, self.compiled_reason = compiled_form(self)
+        run, self.compiled_reason = compiled_form(self, self.compile_min_steps)
         out = Outcomes(self.backend)
         own_handler = said is None
         if own_handler:  # MuJoCo's warnings, here instead of the terminal and a MUJOCO_LOG.TXT
