@@ -277,15 +277,17 @@ def test_no_hierarchical_smc_step_for_the_adaptive_fuzzy_subclasses(monkeypatch)
 @pytest.mark.parametrize("name, duration", [("arm_vsc_noiseless", 0.1), ("continuum_fbsa_vsc_noiseless", 0.2),
                                             ("dip_smc", 0.5), ("dip_tet2fnn", 0.5)])
 def test_a_compiled_run_with_these_steps_is_the_python_path_bit_for_bit(name, duration, monkeypatch):
+    from fuzzy_sm.engine import compiled as engine_compiled
     from fuzzy_sm.engine import core
 
+    monkeypatch.setattr(engine_compiled, "COMPILE_MIN_STEPS", 0)  # a short run takes the compiled path anyway
     data = yaml.safe_load((SCENARIOS / f"{name}.yaml").read_text())
     data["simulation"]["duration"] = duration
     scenario = load_scenario_data(data, SCENARIOS / f"{name}.yaml")
     fast = build(scenario).loop
     compiled_run = fast.run()
     assert fast.engine.compiled_reason is None
-    monkeypatch.setattr(core, "compiled_form", lambda engine: (None, "the test asks for the Python path"))
+    monkeypatch.setattr(core, "compiled_form", lambda engine, min_steps=None: (None, "the test asks for Python"))
     python_run = build(scenario).loop.run()
     assert compiled_run.status == python_run.status
     np.testing.assert_array_equal(compiled_run.log.columns()[1], python_run.log.columns()[1])
