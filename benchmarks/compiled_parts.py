@@ -88,7 +88,7 @@ def _drive(step, calls, x, r, r_dot, r_ddot, u, signals, args):
         step(0.001 * k, x, r, r_dot, r_ddot, u, signals, *args)
 
 
-def step_costs(controller, calls: int, offer=lambda c: c) -> tuple[float, float]:
+def step_costs(controller, calls: int) -> tuple[float, float]:
     """Microseconds per call of ``compute`` (from Python) and of the compiled step (from compiled code)."""
     plant = controller.plant
     x = np.random.default_rng(0).normal(0.0, 0.05, plant.n_states)  # near the origin, where the runs end
@@ -100,7 +100,7 @@ def step_costs(controller, calls: int, offer=lambda c: c) -> tuple[float, float]
     python = copy.deepcopy(controller)
     with np.errstate(all="ignore"):
         compute = min(timeit.repeat(lambda: python.compute(0.0, x, reference), number=200, repeat=5)) / 200
-        part = offer(controller).compiled_step()
+        part = controller.compiled_step()
         u, signals = np.zeros(plant.n_inputs), np.zeros(len(controller.signal_names))
         _drive(part.function, 1, x, r, r_dot, r_ddot, u, signals, part.args)  # compile or load from the cache
         compiled = min(timeit.repeat(lambda: _drive(part.function, calls, x, r, r_dot, r_ddot, u, signals, part.args),
@@ -119,13 +119,12 @@ def main() -> None:
     print(f"\n{'scenario':<30} {'controller':<26} {'worst rel.':>10} {'bits':>5} {'compute us':>10} "
           f"{'compiled us':>11}")
     environment = _Environment()
-    for name, changes, _ in [*checks.STEPS, ("cartpole_hsmc", {}, False)]:
+    for name, changes, _ in checks.STEPS:
         controller = checks.controller_of(name, environment, **changes)
-        wrap = checks._WithHSMCStep if name == "cartpole_hsmc" else (lambda c: c)  # its step is not wired yet
         label = controller.Config.model_fields["type"].annotation.__args__[0] + "".join(
             f" {k}={v}" for k, v in changes.items())
-        worst, same = checks.run_side_by_side(wrap(controller), copy.deepcopy(controller), args.steps)
-        compute, compiled = step_costs(checks.controller_of(name, environment, **changes), args.calls, wrap)
+        worst, same = checks.run_side_by_side(controller, copy.deepcopy(controller), args.steps)
+        compute, compiled = step_costs(checks.controller_of(name, environment, **changes), args.calls)
         print(f"{name:<30} {label:<26} {worst:>10.1e} {'yes' if same else 'no':>5} {compute:>10.1f} {compiled:>11.2f}")
 
 

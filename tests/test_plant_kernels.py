@@ -218,6 +218,7 @@ STEPS = [
     ("dip_paper_dsmc", {}, False),
     ("dip_tet2fnn", {}, True),
     ("dip_compensator_only", {}, True),
+    ("cartpole_hsmc", {}, False),
 ]
 
 
@@ -244,27 +245,12 @@ def test_no_compiled_step_on_the_numpy_backend_or_for_an_overridden_hook(monkeyp
         assert controller.compiled_step() is None, name
 
 
-class _WithHSMCStep:
-    """The model-based hierarchical SMC, offering the step of ``simo_steps.hierarchical_smc_part``."""
-
-    def __init__(self, controller):
-        self.controller = controller
-
-    def __getattr__(self, name):
-        return getattr(self.controller, name)
-
-    def compiled_step(self):
-        from fuzzy_sm.control.simo_steps import hierarchical_smc_part
-
-        return hierarchical_smc_part(self.controller)
-
-
 @pytest.mark.parametrize("changes", [{}, {"surface": {"kind": "terminal"}, "reaching_gain": 2.0},
                                      {"d_min": 0.0, "a1": 1.1}])
 def test_the_model_based_hierarchical_step_equals_compute(changes, monkeypatch):
     controller = controller_of("cartpole_hsmc", monkeypatch, **changes)
     reference = copy.deepcopy(controller)
-    worst, _ = run_side_by_side(_WithHSMCStep(controller), reference, 200)
+    worst, _ = run_side_by_side(controller, reference, 200)
     assert worst <= TOLERANCE
 
 
