@@ -137,13 +137,18 @@ class Run:
         return dict(fps=fps or cfg.fps, width=width or cfg.width, height=height or cfg.height,
                     camera=self.setup.camera)
 
-    def video(self, fps: int | None = None, width: int | None = None, height: int | None = None) -> np.ndarray:
+    def video(self, fps: int | None = None, width: int | None = None, height: int | None = None,
+              workers: int | None = None) -> np.ndarray:
         """The run rendered offscreen, for ``mediapy.show_video(frames, fps=...)``.
 
         Parameters
         ----------
         fps, width, height : int, optional
             Default: the scenario's ``outputs.video``.
+        workers : int, optional
+            Processes drawing the frames (default ``FUZZY_SM_VIDEO_WORKERS``, else
+            ``min(2, CPUs)``; 1 draws them here); the frames are the same
+            (docs/performance.md, "Video").
 
         Returns
         -------
@@ -154,18 +159,22 @@ class Run:
         ------
         fuzzy_sm.errors.VideoError
             No OpenGL backend renders here (``fuzzy-sm doctor`` says which would).
+        fuzzy_sm.errors.InputError
+            ``workers`` (or ``FUZZY_SM_VIDEO_WORKERS``) is not a whole number >= 1.
         """
         from .render import render_frames_anywhere
 
         options = self._video_options(fps, width, height)
         if not len(self):
             return np.zeros((0, options["height"], options["width"], 3), dtype=np.uint8)
-        frames, _ = render_frames_anywhere(self.setup.model, self.t, self.qpos, **options)
+        frames, _ = render_frames_anywhere(self.setup.model, self.t, self.qpos, workers=workers, **options)
         return frames
 
     def save_video(self, path: str | Path, fps: int | None = None, width: int | None = None,
-                   height: int | None = None) -> Path:
+                   height: int | None = None, workers: int | None = None) -> Path:
         """Write the video as an MP4 at ``path`` (written under a temporary name, then renamed).
+
+        ``fps``, ``width``, ``height`` and ``workers`` as in :meth:`video`.
 
         Returns
         -------
@@ -175,6 +184,8 @@ class Run:
         ------
         fuzzy_sm.errors.VideoError
             No OpenGL backend renders here, or no ffmpeg encodes.
+        fuzzy_sm.errors.InputError
+            ``workers`` (or ``FUZZY_SM_VIDEO_WORKERS``) is not a whole number >= 1.
         fuzzy_sm.errors.MachineError
             ``path`` cannot be written.
         """
@@ -182,7 +193,7 @@ class Run:
 
         path = Path(path)
         with atomic_path(path) as temporary:
-            render_video_anywhere(self.setup.model, self.t, self.qpos, temporary,
+            render_video_anywhere(self.setup.model, self.t, self.qpos, temporary, workers=workers,
                                   **self._video_options(fps, width, height))
         return path
 

@@ -225,6 +225,10 @@ def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = Tr
     others and raises :class:`~fuzzy_sm.errors.Interrupted`.
     """
     setup = build(loaded)
+    if video and loaded.config.outputs.video.enabled:
+        from .render import video_workers
+
+        video_workers()  # a bad FUZZY_SM_VIDEO_WORKERS fails before the simulation, not after it
     out_dir = start_folder(setup, out_dir, force)
     log_folder = out_dir / LOG_FOLDER
     try:

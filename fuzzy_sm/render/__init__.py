@@ -36,9 +36,10 @@ from .frames import NoContext, RunFrames, TiledFrames, frame_indices
 FALLBACK_BACKEND = "osmesa"
 #: The environment variable that sets how many processes render a video (:func:`video_workers`).
 WORKERS_VARIABLE = "FUZZY_SM_VIDEO_WORKERS"
-#: Shorter videos are drawn in this process unless a number of workers is asked for: starting two
-#: workers costs about as much as drawing this many 640x360 frames (benchmarks/video_cost.py).
-PARALLEL_FROM_FRAMES = 60
+#: Smaller videos (frames x height x width) are drawn in this process unless a number of workers is asked
+#: for: starting the workers (an interpreter, MuJoCo and an OpenGL context each, about 0.5 s of CPU) costs
+#: about what they save on 2 s of a 640x360 video at 30 fps (benchmarks/video_cost.py).
+PARALLEL_FROM_PIXELS = 60 * 640 * 360
 #: Set once no backend could render in this process: every later video fails at once with it.
 _no_renderer: NoRendererError | None = None
 
@@ -84,11 +85,11 @@ def _cpu_count() -> int:
 def _draw(source, sink, workers: int | None) -> int:
     """Hand every frame of ``source`` to ``sink(k, frame)`` in order, drawn here or by worker processes.
 
-    A video shorter than :data:`PARALLEL_FROM_FRAMES` is drawn here unless ``workers``
+    A video smaller than :data:`PARALLEL_FROM_PIXELS` is drawn here unless ``workers``
     is given: starting a worker costs more than it saves. Returns the number of frames.
     """
     count = video_workers(workers)
-    if count > 1 and (workers is not None or len(source) >= PARALLEL_FROM_FRAMES):
+    if count > 1 and (workers is not None or len(source) * np.prod(source.shape[:2]) >= PARALLEL_FROM_PIXELS):
         try:
             return parallel.stream(source, count, sink)
         except parallel.WorkerError as err:
@@ -111,16 +112,24 @@ def _encode(source, path: Path, fps: int, workers: int | None) -> int:
     """:func:`_draw` into an MP4 at ``path``; ffmpeg starts with the first frame (nothing is written before)."""
     mediapy = _mediapy()
     height, width, _ = source.shape
-    with contextlib.ExitStack() as stack:
-        writer = None
+    writer = None
 
-        def add(k: int, frame: np.ndarray) -> None:
-            nonlocal writer
-            if writer is None:
-                writer = stack.enter_context(mediapy.VideoWriter(str(path), shape=(height, width), fps=fps))
-            writer.add_image(frame)
+    def add(k: int, frame: np.ndarray) -> None:
+        nonlocal writer
+        if writer is None:
+            writer = mediapy.VideoWriter(str(path), shape=(height, width), fps=fps).__enter__()
+        writer.add_image(frame)
 
-        return _draw(source, add, workers)
+    try:
+        count = _draw(source, add, workers)
+    except BaseException:
+        if writer is not None:  # the reason is this exception, not what ffmpeg says of a cut-off stream
+            with contextlib.suppress(Exception):
+                writer.__exit__(None, None, None)
+        raise
+    if writer is not None:
+        writer.__exit__(None, None, None)
+    return count
 
 
 def render_video(model: mujoco.MjModel, t: np.ndarray, qpos: np.ndarray, path: Path, *, fps: int,
@@ -153,6 +162,8 @@ def render_video_anywhere(model, t, qpos, path, *, fps, width, height, camera,
 
     Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.VideoError` when neither renders.
     """
+    video_workers(workers)  # a bad setting is the user's to fix, not a reason to try another backend
+
     def here():
         return render_video(model, t, qpos, path, fps=fps, width=width, height=height, camera=camera,
                             workers=workers)
@@ -170,6 +181,8 @@ def render_frames_anywhere(model, t, qpos, *, fps, width, height, camera,
 
     Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.VideoError` when neither renders.
     """
+    video_workers(workers)  # a bad setting is the user's to fix, not a reason to try another backend
+
     def here():
         return render_frames(model, t, qpos, fps=fps, width=width, height=height, camera=camera, workers=workers)
 
@@ -277,6 +290,8 @@ def render_tiled_anywhere(tiles: list[dict], path: Path, *, fps: int = 30,
     Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.NoRendererError` when no
     backend renders, :class:`~fuzzy_sm.errors.VideoError` for any other failure.
     """
+    video_workers(workers)  # a bad setting is the user's to fix, not a reason to try another backend
+
     def job(folder: Path) -> list[str]:
         tiles_file = folder / "tiles.pkl"
         with open(tiles_file, "wb") as stream:  # MjModel pickles; the arrays as plain arrays

@@ -84,7 +84,8 @@ def stream(source, workers: int, sink: Callable[[int, np.ndarray], None]) -> int
             view = memoryview(frame).cast("B")
             for k in range(n_frames):
                 index = k % workers
-                _read_frame(processes[index], view, lambda: _failure(index, processes[index], logs[index]))
+                _read_frame(processes[index], view, lambda stalled: _failure(index, processes[index], logs[index],
+                                                                             stalled))
                 sink(k, frame)
             for index, process in enumerate(processes):
                 if process.wait(timeout=STALL_SECONDS) != 0:
@@ -101,30 +102,33 @@ def stream(source, workers: int, sink: Callable[[int, np.ndarray], None]) -> int
 
 
 def _widen_pipe(fd: int, size: int) -> None:
-    """Let the pipe hold a whole frame where Linux allows it (its default is 64 KiB)."""
+    """Let the pipe hold a whole frame where Linux allows it (its default is 64 KiB; never made smaller)."""
     try:
         limit = int(Path("/proc/sys/fs/pipe-max-size").read_text())
-        fcntl.fcntl(fd, fcntl.F_SETPIPE_SZ, min(size, limit))
+        if size > fcntl.fcntl(fd, fcntl.F_GETPIPE_SZ):
+            fcntl.fcntl(fd, fcntl.F_SETPIPE_SZ, min(size, limit))
     except (OSError, ValueError, AttributeError):  # not Linux, or not allowed: the default pipe works too
         pass
 
 
-def _read_frame(process: subprocess.Popen, view: memoryview, failure: Callable[[], WorkerError]) -> None:
-    """Fill ``view`` from ``process``'s stdout; ``failure()`` is raised if it ends or stalls first."""
+def _read_frame(process: subprocess.Popen, view: memoryview, failure: Callable[[bool], WorkerError]) -> None:
+    """Fill ``view`` from ``process``'s stdout; ``failure(stalled)`` is raised if it ends or stalls first."""
     got, stdout = 0, process.stdout
     while got < len(view):
         ready, _, _ = select.select([stdout], [], [], STALL_SECONDS)
         if not ready:
             process.kill()
-            raise failure()
+            raise failure(True)
         count = stdout.readinto(view[got:])
         if not count:
-            raise failure()
+            raise failure(False)
         got += count
 
 
-def _failure(index: int, process: subprocess.Popen, log) -> WorkerError:
+def _failure(index: int, process: subprocess.Popen, log, stalled: bool = False) -> WorkerError:
     """The one-line error of worker ``index``: its last line on stderr, or how it ended."""
+    if stalled:
+        return WorkerError(f"video worker {index + 1} failed: no frame in {STALL_SECONDS:g} s")
     try:
         status = process.wait(timeout=10)
     except subprocess.TimeoutExpired:

@@ -1,0 +1,265 @@
+"""What a video costs: a bare render against our frame, where the rest goes, and a 30 s video's wall time.
+
+    python benchmarks/video_cost.py [--frames 300] [--workers 2] [--repeat 2] [--overlap]
+
+The log is the bundled ``cartpole_hfsmc`` run (30 s, simulated here once), its video
+as the scenario has it (640x360 at 30 fps, camera ``side``, EGL through Mesa unless
+``MUJOCO_GL`` says otherwise). Printed, each with its goal beside it (docs/performance.md,
+"Video"):
+
+1. a bare ``mujoco.Renderer.render()`` of the model at the video's size (the scene
+   updated once, rendered ``--frames`` times), per frame;
+2. the serial path's frame, stage by stage: set ``qpos`` + ``mj_forward``, scene update,
+   render (GL draw + read pixels), the label overlay of a tiled video, handing the frame to
+   ffmpeg, and ffmpeg's own CPU time (the encoding) per frame;
+3. the whole 30 s video (``render_video``) drawn here (``workers=1``, the path before
+   worker processes) and by ``--workers`` processes: wall time, CPU time of this process
+   and of its children, per-frame cost against the bare render, peak memory for a
+   10 s and a 30 s video (flat in length is the goal), and whether both MP4s hold the
+   same bytes;
+4. with ``--overlap``: a run's simulation followed by its video, against the video
+   drawn while the next simulation runs (what ``compare`` could gain by overlapping).
+
+Wall times on a shared machine vary with its load; the CPU times beside them do not
+much. Each wall figure is the best of ``--repeat``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+import fuzzy_sm  # sets MUJOCO_GL before mujoco is imported
+from fuzzy_sm import render
+from fuzzy_sm.render.frames import RunFrames, Text
+
+import mujoco  # noqa: E402  (after fuzzy_sm: MUJOCO_GL)
+
+SCENARIO = "cartpole_hfsmc"
+GOAL_FRAME_RATIO, GOAL_WALL_RATIO = 1.1, 0.5
+
+
+def cpu_seconds(who: int) -> float:
+    usage = resource.getrusage(who)
+    return usage.ru_utime + usage.ru_stime
+
+
+def the_run():
+    """The bundled run's setup and log (30 s at 1 kHz)."""
+    scenario = fuzzy_sm.load(SCENARIO)
+    run = fuzzy_sm.simulate(scenario)
+    video = scenario.config.outputs.video
+    return run, dict(fps=video.fps, width=video.width, height=video.height, camera=run.setup.camera)
+
+
+def bare_render(model, options: dict, frames: int) -> float:
+    """Seconds per ``Renderer.render()`` of one scene, nothing else."""
+    height, width = options["height"], options["width"]
+    renderer = render.frames.make_renderer(model, height, width)
+    try:
+        data = mujoco.MjData(model)
+        mujoco.mj_forward(model, data)
+        renderer.update_scene(data, camera=options["camera"] if options["camera"] is not None else -1)
+        renderer.render()
+        start = time.perf_counter()
+        for _ in range(frames):
+            renderer.render()
+        return (time.perf_counter() - start) / frames
+    finally:
+        renderer.close()
+
+
+def stages(run, options: dict, frames: int) -> dict[str, float]:
+    """Seconds per frame of each stage of the serial path, over the first ``frames`` frames."""
+    import mediapy
+
+    source = RunFrames.of_log(run.setup.model, run.t, run.qpos, fps=options["fps"], width=options["width"],
+                              height=options["height"], camera=options["camera"]).open()
+    frames = min(frames, len(source))
+    text, label = Text(), SCENARIO
+    spent = dict.fromkeys(["qpos + mj_forward", "scene update", "render (draw + read pixels)",
+                           "overlay (a tiled video's label)", "hand to ffmpeg (pipe write)"], 0.0)
+    names = list(spent)
+    out = np.empty(source.shape, dtype=np.uint8)
+    camera = options["camera"] if options["camera"] is not None else -1
+    children = cpu_seconds(resource.RUSAGE_CHILDREN)
+    with tempfile.TemporaryDirectory() as folder:
+        with mediapy.VideoWriter(str(Path(folder) / "v.mp4"), shape=out.shape[:2], fps=options["fps"]) as writer:
+            for k in range(frames):
+                marks = [time.perf_counter()]
+                source.data.qpos[:] = source.qpos[k]
+                mujoco.mj_forward(source.model, source.data)
+                marks.append(time.perf_counter())
+                source.renderer.update_scene(source.data, camera=camera)
+                marks.append(time.perf_counter())
+                source.renderer.render(out=out)
+                marks.append(time.perf_counter())
+                overlaid = out.copy()
+                text.draw(overlaid, label, 4, 4)
+                marks.append(time.perf_counter())
+                writer.add_image(out)
+                marks.append(time.perf_counter())
+                for name, a, b in zip(names, marks, marks[1:], strict=False):
+                    spent[name] += b - a
+    source.close()
+    spent = {name: value / frames for name, value in spent.items()}
+    spent["ffmpeg encoding (its CPU time)"] = (cpu_seconds(resource.RUSAGE_CHILDREN) - children) / frames
+    return spent
+
+
+def tree_rss_mb(root: int) -> float:
+    """Resident memory of ``root`` and every process below it, in MB (Linux ``/proc``)."""
+    parents, rss = {}, {}
+    page = os.sysconf("SC_PAGE_SIZE")
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:  # ended meanwhile
+                continue
+            parents[int(entry)], rss[int(entry)] = int(fields[1]), int(fields[21]) * page
+    below = {root}
+    changed = True
+    while changed:
+        changed = False
+        for pid, parent in parents.items():
+            if parent in below and pid not in below:
+                below.add(pid)
+                changed = True
+    total = sum(rss.get(pid, 0) for pid in below)
+    return total / 1e6
+
+
+def one_video(folder: str, duration: float, workers: int, options: dict, path: str) -> dict:
+    """In a fresh process: ``render_video`` of the first ``duration`` s; wall, CPU and peak memory of the tree."""
+    model = mujoco.MjModel.from_binary_path(str(Path(folder) / "model.mjb"))
+    with np.load(Path(folder) / "log.npz") as data:
+        t, qpos = data["t"], data["qpos"]
+    keep = t <= duration + 1e-9
+    peak, stop = [tree_rss_mb(os.getpid())], threading.Event()
+
+    def sample():
+        while not stop.wait(0.05):
+            peak.append(tree_rss_mb(os.getpid()))
+
+    sampler = threading.Thread(target=sample, daemon=True)
+    sampler.start()
+    start, cpu = time.perf_counter(), time.process_time()
+    n = render.render_video(model, t[keep], qpos[keep], Path(path), workers=workers, **options)
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
+    stop.set()
+    sampler.join()
+    return dict(frames=n, wall=wall, cpu_self=cpu, cpu_children=cpu_seconds(resource.RUSAGE_CHILDREN),
+                rss_start_mb=peak[0], rss_peak_mb=max(peak))
+
+
+def whole_video(run, options: dict, duration: float, workers: int, folder: Path) -> dict:
+    """:func:`one_video` in a child process (a fresh interpreter, as a CLI run is); and the MP4's digest."""
+    import json
+
+    path = folder / f"video_{duration:g}s_{workers}.mp4"
+    if not (folder / "log.npz").exists():
+        np.savez(folder / "log.npz", t=run.t, qpos=run.qpos)
+        mujoco.mj_saveModel(run.setup.model, str(folder / "model.mjb"), None)
+    job = json.dumps([str(folder), duration, workers, options, str(path)])
+    done = subprocess.run([sys.executable, __file__, "--one", job], capture_output=True, text=True)
+    if done.returncode != 0:
+        sys.exit(f"render_video (workers={workers}) failed: {done.stderr.strip()}")
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    result["md5"] = hashlib.md5(path.read_bytes()).hexdigest()
+    return result
+
+
+def best(results: list[dict]) -> dict:
+    return min(results, key=lambda r: r["wall"])
+
+
+def overlap(options: dict, workers: int) -> tuple[float, float, float, float]:
+    """``(simulation, video, one after the other, video while the next simulation runs)`` in seconds."""
+    scenario = fuzzy_sm.load(SCENARIO)
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        first = fuzzy_sm.simulate(scenario)
+        simulated = time.perf_counter() - start
+        start = time.perf_counter()
+        first.save_video(Path(folder) / "a.mp4")
+        rendered = time.perf_counter() - start
+        start = time.perf_counter()
+        thread = threading.Thread(target=first.save_video, args=(Path(folder) / "b.mp4",))
+        thread.start()
+        fuzzy_sm.simulate(scenario)
+        thread.join()
+        together = time.perf_counter() - start
+    return simulated, rendered, simulated + rendered, together
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--frames", type=int, default=300, help="frames timed for the bare render and the stages")
+    parser.add_argument("--workers", type=int, default=2, help="processes of the parallel video")
+    parser.add_argument("--repeat", type=int, default=2, help="times each whole video is made (best wall kept)")
+    parser.add_argument("--overlap", action="store_true", help="also time a video drawn during a simulation")
+    parser.add_argument("--one", help=argparse.SUPPRESS)  # a child: one video, its figures as JSON
+    args = parser.parse_args(argv)
+    if args.one:
+        import json
+
+        print(json.dumps(one_video(*json.loads(args.one))))
+        return 0
+    print(f"MUJOCO_GL={os.environ.get('MUJOCO_GL')}, {render.video_workers()} workers by default, "
+          f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
+    run, options = the_run()
+    model = run.setup.model
+    print(f"{SCENARIO}: {len(run.t)} samples, video {options['width']}x{options['height']} at {options['fps']} fps")
+
+    bare = bare_render(model, options, args.frames)
+    print(f"\n1. bare Renderer.render(): {1e3 * bare:.2f} ms per frame")
+    print("\n2. the serial path, per frame:")
+    spent = stages(run, options, args.frames)
+    for name, value in spent.items():
+        print(f"   {name:36s} {1e3 * value:7.3f} ms")
+    serial_frame = sum(v for k, v in spent.items() if not k.startswith(("overlay", "ffmpeg")))
+    print(f"   {'a frame (wall, without the overlay)':36s} {1e3 * serial_frame:7.3f} ms  "
+          f"= {serial_frame / bare:.2f}x the bare render")
+
+    print(f"\n3. the whole video (render_video), best of {args.repeat}:")
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        table = {}
+        for duration in (10.0, 30.0):
+            for workers in (1, args.workers):
+                table[duration, workers] = best([whole_video(run, options, duration, workers, folder)
+                                                 for _ in range(args.repeat if duration == 30.0 else 1)])
+    for (duration, workers), r in table.items():
+        print(f"   {duration:4g} s, workers={workers}: {r['frames']} frames in {r['wall']:6.2f} s "
+              f"({1e3 * r['wall'] / r['frames']:.2f} ms per frame = {r['wall'] / r['frames'] / bare:.2f}x the bare "
+              f"render); CPU here {r['cpu_self']:.1f} s, children {r['cpu_children']:.1f} s; memory of the process "
+              f"tree {r['rss_start_mb']:.0f} MB at start, {r['rss_peak_mb']:.0f} MB at most")
+    serial, parallel = table[30.0, 1], table[30.0, args.workers]
+    frame_ratio = parallel["wall"] / parallel["frames"] / bare
+    print(f"\n   per-frame cost / bare render: {frame_ratio:.2f}x (goal <= {GOAL_FRAME_RATIO}x)")
+    print(f"   30 s video, {args.workers} workers / serial: {parallel['wall']:.2f} s / {serial['wall']:.2f} s = "
+          f"{parallel['wall'] / serial['wall']:.2f} (goal <= {GOAL_WALL_RATIO})")
+    print(f"   same bytes as the serial path: {parallel['md5'] == serial['md5']}")
+    growth = [table[30.0, w]["rss_peak_mb"] - table[10.0, w]["rss_peak_mb"] for w in (1, args.workers)]
+    print(f"   peak memory, 30 s video minus 10 s video: {growth[0]:+.0f} MB serial, {growth[1]:+.0f} MB parallel "
+          "(goal: flat)")
+    if args.overlap:
+        simulated, rendered, sequence, together = overlap(options, args.workers)
+        print(f"\n4. simulation {simulated:.2f} s, video {rendered:.2f} s: one after the other {sequence:.2f} s, "
+              f"the video during the next simulation {together:.2f} s ({together / sequence:.2f})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
