@@ -108,8 +108,9 @@ def test_a_worker_killed_midway_is_named_and_ctrl_c_ends_every_worker(cartpole, 
             os.kill(worker_pids()[1], signal.SIGKILL)
 
     monkeypatch.setattr(mediapy.VideoWriter, "add_image", kill_a_worker)
-    with pytest.raises(VideoError, match=r"^video worker 2 failed: killed by signal 9$"):  # 100 frames: more than
-        render.render_video(model, t, qpos, tmp_path / "killed.mp4", fps=50, camera="side", workers=2, **SIZE)  # pipes hold
+    with pytest.raises(VideoError, match=r"^video worker 2 failed: killed by signal 9$"):
+        # 100 frames: more than the pipes hold, so the worker is still drawing when it is killed
+        render.render_video(model, t, qpos, tmp_path / "killed.mp4", fps=50, camera="side", workers=2, **SIZE)
 
     def interrupt(self, image):
         raise KeyboardInterrupt
@@ -132,3 +133,51 @@ def test_the_number_of_workers_is_a_setting(monkeypatch):
             render.video_workers()
     with pytest.raises(InputError, match="^workers: expected"):
         render.video_workers(0)
+
+
+def workers_in_session(session: int) -> list[int]:
+    """Render workers still alive in a process session (Linux ``/proc``)."""
+    found = []
+    for entry in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            stat = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
+            command = Path(f"/proc/{entry}/cmdline").read_bytes()
+        except OSError:
+            continue
+        if int(stat[3]) == session and stat[0] != "Z" and b"fuzzy_sm_render_worker" in command:
+            found.append(int(entry))
+    return found
+
+
+@pytest.mark.slow  # a 20 s run and part of its video
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="reads /proc")
+def test_ctrl_c_while_workers_draw_the_video_exits_130_with_no_video_and_no_worker_left(tmp_path):
+    import subprocess
+    import sys
+    import time
+
+    import yaml
+    from conftest import ROOT, SCENARIOS
+
+    from fuzzy_sm.files import PARTIAL_PREFIX
+
+    data = yaml.safe_load((SCENARIOS / "cartpole_lqr.yaml").read_text())
+    data["simulation"]["duration"] = 20.0  # 601 frames at 640x360: drawn by two workers
+    data.pop("expect", None)
+    scenario, out = tmp_path / "lqr.yaml", tmp_path / "out"
+    scenario.write_text(yaml.safe_dump(data, sort_keys=False))
+    process = subprocess.Popen([sys.executable, "-m", "fuzzy_sm", "run", str(scenario), "--out", str(out)],
+                               cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    deadline = time.monotonic() + 240
+    while not (out / f"{PARTIAL_PREFIX}video.mp4").exists():  # the first frames have reached ffmpeg
+        assert process.poll() is None and time.monotonic() < deadline, process.communicate()
+        time.sleep(0.05)
+    assert len(workers_in_session(process.pid)) == 2
+    os.killpg(process.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    _, stderr = process.communicate(timeout=60)
+    lines = [line for line in stderr.splitlines() if line.strip()]
+    assert process.returncode == 130 and len(lines) == 1 and "interrupted while writing the outputs" in lines[0], stderr
+    assert not (out / "video.mp4").exists() and not (out / "run.json").exists()
+    assert not [p for p in out.iterdir() if p.name.startswith(PARTIAL_PREFIX)]
+    assert workers_in_session(process.pid) == []

@@ -31,7 +31,8 @@ from .._gl import chosen_by_user
 from ..errors import InputError, NoRendererError, VideoError
 from . import parallel
 from .frames import NO_CONTEXT_STATUS as _NO_RENDERER_STATUS
-from .frames import NoContext, RunFrames, TiledFrames, frame_indices
+from .frames import NoContext, RunFrames, TiledFrames
+from .frames import frame_indices as frame_indices  # where it was before the frames had their module
 
 FALLBACK_BACKEND = "osmesa"
 #: The environment variable that sets how many processes render a video (:func:`video_workers`).
@@ -89,7 +90,8 @@ def _draw(source, sink, workers: int | None) -> int:
     is given: starting a worker costs more than it saves. Returns the number of frames.
     """
     count = video_workers(workers)
-    if count > 1 and (workers is not None or len(source) * np.prod(source.shape[:2]) >= PARALLEL_FROM_PIXELS):
+    large = len(source) * source.shape[0] * source.shape[1] >= PARALLEL_FROM_PIXELS
+    if count > 1 and os.name == "posix" and (workers is not None or large):
         try:
             return parallel.stream(source, count, sink)
         except parallel.WorkerError as err:

@@ -8,14 +8,14 @@ them round-robin into one buffer and hands each to ``sink`` (the ffmpeg writer, 
 array). A pipe holds about one frame, so each worker is at most one or two frames
 ahead: memory does not grow with the video's length.
 
-A worker that fails ends the video with one line naming it and its reason; a worker
+POSIX only (the pipes are waited on with ``select``); elsewhere a video is drawn in
+its caller's process. A worker that fails ends the video with one line naming it and its reason; a worker
 that stays silent for :data:`STALL_SECONDS` is ended too. Ctrl-C (or any error) in the
 parent kills every worker before the exception goes on.
 """
 
 from __future__ import annotations
 
-import fcntl
 import os
 import pickle
 import select
@@ -104,10 +104,12 @@ def stream(source, workers: int, sink: Callable[[int, np.ndarray], None]) -> int
 def _widen_pipe(fd: int, size: int) -> None:
     """Let the pipe hold a whole frame where Linux allows it (its default is 64 KiB; never made smaller)."""
     try:
+        import fcntl
+
         limit = int(Path("/proc/sys/fs/pipe-max-size").read_text())
         if size > fcntl.fcntl(fd, fcntl.F_GETPIPE_SZ):
             fcntl.fcntl(fd, fcntl.F_SETPIPE_SZ, min(size, limit))
-    except (OSError, ValueError, AttributeError):  # not Linux, or not allowed: the default pipe works too
+    except (ImportError, OSError, ValueError, AttributeError):  # not Linux, or not allowed: the default pipe works too
         pass
 
 
