@@ -8,15 +8,17 @@ as the scenario has it (640x360 at 30 fps, camera ``side``, EGL through Mesa unl
 "Video"):
 
 1. a bare ``mujoco.Renderer.render()`` of the model at the video's size (the scene
-   updated once, rendered ``--frames`` times), per frame;
+   updated once, rendered ``--frames`` times), per frame, and its CPU time without
+   multisampling and without the skybox (where Mesa's time goes; both change the picture);
 2. the serial path's frame, stage by stage: set ``qpos`` + ``mj_forward``, scene update,
    render (GL draw + read pixels), the label overlay of a tiled video, handing the frame to
    ffmpeg, and ffmpeg's own CPU time (the encoding) per frame;
-3. the whole 30 s video (``render_video``) drawn here (``workers=1``, the path before
-   worker processes) and by ``--workers`` processes: wall time, CPU time of this process
-   and of its children, per-frame cost against the bare render, peak memory for a
-   10 s and a 30 s video (flat in length is the goal), and whether both MP4s hold the
-   same bytes;
+3. the whole 30 s video (``render_video``, in a fresh process as a CLI run makes it)
+   drawn here (``workers=1``, the path before worker processes) and by ``--workers``
+   processes: wall time, CPU time of that process and of its children (workers and
+   ffmpeg), per-frame cost against the bare render, and whether both MP4s hold the same
+   bytes; then, in separate runs (sampling memory costs CPU), the peak memory of the
+   process tree for a 10 s and a 30 s video (flat in length is the goal);
 4. with ``--overlap``: a run's simulation followed by its video, against the video
    drawn while the next simulation runs (what ``compare`` could gain by overlapping).
 
@@ -62,21 +64,38 @@ def the_run():
     return run, dict(fps=video.fps, width=video.width, height=video.height, camera=run.setup.camera)
 
 
-def bare_render(model, options: dict, frames: int) -> float:
-    """Seconds per ``Renderer.render()`` of one scene, nothing else."""
+def bare_render(model, options: dict, frames: int, samples: int | None = None,
+                skybox: bool = True) -> tuple[float, float]:
+    """Wall and CPU seconds (every thread: Mesa draws on several) per ``Renderer.render()`` of one scene.
+
+    ``samples`` (multisampling, ``visual.quality.offsamples``) and ``skybox`` change the
+    picture: they show where Mesa's time goes, not a video we make.
+    """
     height, width = options["height"], options["width"]
+    if samples is not None:
+        model = _copy(model)
+        model.vis.quality.offsamples = samples
     renderer = render.frames.make_renderer(model, height, width)
     try:
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
         renderer.update_scene(data, camera=options["camera"] if options["camera"] is not None else -1)
+        renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SKYBOX] = skybox
         renderer.render()
-        start = time.perf_counter()
+        start, cpu = time.perf_counter(), time.process_time()
         for _ in range(frames):
             renderer.render()
-        return (time.perf_counter() - start) / frames
+        return (time.perf_counter() - start) / frames, (time.process_time() - cpu) / frames
     finally:
         renderer.close()
+
+
+def _copy(model) -> mujoco.MjModel:
+    """A copy of ``model`` to change (through a temporary ``.mjb``)."""
+    with tempfile.TemporaryDirectory() as folder:
+        path = str(Path(folder) / "model.mjb")
+        mujoco.mj_saveModel(model, path, None)
+        return mujoco.MjModel.from_binary_path(path)
 
 
 def stages(run, options: dict, frames: int) -> dict[str, float]:
@@ -117,53 +136,60 @@ def stages(run, options: dict, frames: int) -> dict[str, float]:
     return spent
 
 
-def tree_rss_mb(root: int) -> float:
-    """Resident memory of ``root`` and every process below it, in MB (Linux ``/proc``)."""
-    parents, rss = {}, {}
-    page = os.sysconf("SC_PAGE_SIZE")
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                fields = Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()
-            except OSError:  # ended meanwhile
-                continue
-            parents[int(entry)], rss[int(entry)] = int(fields[1]), int(fields[21]) * page
-    below = {root}
-    changed = True
+def tree_memory_mb(root: int) -> float:
+    """Proportional set size (shared pages split between their users: Mesa's and MuJoCo's libraries are
+    mapped by every worker) of ``root`` and every process below it, in MB (Linux ``/proc``)."""
+    parents = {}
+    for entry in filter(str.isdigit, os.listdir("/proc")):
+        try:
+            parents[int(entry)] = int(Path(f"/proc/{entry}/stat").read_text().rsplit(")", 1)[1].split()[1])
+        except OSError:  # ended meanwhile
+            continue
+    below, changed = {root}, True
     while changed:
         changed = False
         for pid, parent in parents.items():
             if parent in below and pid not in below:
                 below.add(pid)
                 changed = True
-    total = sum(rss.get(pid, 0) for pid in below)
+    total = 0
+    for pid in below:
+        try:
+            for line in Path(f"/proc/{pid}/smaps_rollup").read_text().splitlines():
+                if line.startswith("Pss:"):
+                    total += int(line.split()[1]) * 1024
+        except OSError:
+            continue
     return total / 1e6
 
 
-def one_video(folder: str, duration: float, workers: int, options: dict, path: str) -> dict:
-    """In a fresh process: ``render_video`` of the first ``duration`` s; wall, CPU and peak memory of the tree."""
+def one_video(folder: str, duration: float, workers: int, options: dict, path: str, memory: bool) -> dict:
+    """In a fresh process: ``render_video`` of the first ``duration`` s; wall and CPU time, or (``memory``)
+    the peak memory of the process tree, sampled every 0.2 s (the sampling costs CPU: not timed then)."""
     model = mujoco.MjModel.from_binary_path(str(Path(folder) / "model.mjb"))
     with np.load(Path(folder) / "log.npz") as data:
         t, qpos = data["t"], data["qpos"]
     keep = t <= duration + 1e-9
-    peak, stop = [tree_rss_mb(os.getpid())], threading.Event()
+    peak, stop = [tree_memory_mb(os.getpid())], threading.Event()
 
     def sample():
-        while not stop.wait(0.05):
-            peak.append(tree_rss_mb(os.getpid()))
+        while not stop.wait(0.2):
+            peak.append(tree_memory_mb(os.getpid()))
 
     sampler = threading.Thread(target=sample, daemon=True)
-    sampler.start()
+    if memory:
+        sampler.start()
     start, cpu = time.perf_counter(), time.process_time()
     n = render.render_video(model, t[keep], qpos[keep], Path(path), workers=workers, **options)
     wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     stop.set()
-    sampler.join()
+    if memory:
+        sampler.join()
     return dict(frames=n, wall=wall, cpu_self=cpu, cpu_children=cpu_seconds(resource.RUSAGE_CHILDREN),
-                rss_start_mb=peak[0], rss_peak_mb=max(peak))
+                memory_start_mb=peak[0], memory_peak_mb=max(peak))
 
 
-def whole_video(run, options: dict, duration: float, workers: int, folder: Path) -> dict:
+def whole_video(run, options: dict, duration: float, workers: int, folder: Path, memory: bool = False) -> dict:
     """:func:`one_video` in a child process (a fresh interpreter, as a CLI run is); and the MP4's digest."""
     import json
 
@@ -171,7 +197,7 @@ def whole_video(run, options: dict, duration: float, workers: int, folder: Path)
     if not (folder / "log.npz").exists():
         np.savez(folder / "log.npz", t=run.t, qpos=run.qpos)
         mujoco.mj_saveModel(run.setup.model, str(folder / "model.mjb"), None)
-    job = json.dumps([str(folder), duration, workers, options, str(path)])
+    job = json.dumps([str(folder), duration, workers, options, str(path), memory])
     done = subprocess.run([sys.executable, __file__, "--one", job], capture_output=True, text=True)
     if done.returncode != 0:
         sys.exit(f"render_video (workers={workers}) failed: {done.stderr.strip()}")
@@ -222,8 +248,13 @@ def main(argv=None) -> int:
     model = run.setup.model
     print(f"{SCENARIO}: {len(run.t)} samples, video {options['width']}x{options['height']} at {options['fps']} fps")
 
-    bare = bare_render(model, options, args.frames)
-    print(f"\n1. bare Renderer.render(): {1e3 * bare:.2f} ms per frame")
+    bare, bare_cpu = bare_render(model, options, args.frames)
+    print(f"\n1. bare Renderer.render(): {1e3 * bare:.2f} ms per frame ({1e3 * bare_cpu:.2f} ms of CPU)")
+    samples = model.vis.quality.offsamples
+    for label, changes in ((f"without multisampling (offsamples {samples} -> 0)", dict(samples=0)),
+                           ("without the skybox", dict(skybox=False))):
+        cpu = bare_render(model, options, args.frames, **changes)[1]
+        print(f"   {label}: {1e3 * cpu:.2f} ms of CPU ({cpu / bare_cpu:.2f}; changes the picture, not done)")
     print("\n2. the serial path, per frame:")
     spent = stages(run, options, args.frames)
     for name, value in spent.items():
@@ -232,26 +263,28 @@ def main(argv=None) -> int:
     print(f"   {'a frame (wall, without the overlay)':36s} {1e3 * serial_frame:7.3f} ms  "
           f"= {serial_frame / bare:.2f}x the bare render")
 
-    print(f"\n3. the whole video (render_video), best of {args.repeat}:")
+    print(f"\n3. the whole 30 s video (render_video), best of {args.repeat}:")
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        table = {}
-        for duration in (10.0, 30.0):
-            for workers in (1, args.workers):
-                table[duration, workers] = best([whole_video(run, options, duration, workers, folder)
-                                                 for _ in range(args.repeat if duration == 30.0 else 1)])
-    for (duration, workers), r in table.items():
-        print(f"   {duration:4g} s, workers={workers}: {r['frames']} frames in {r['wall']:6.2f} s "
+        table = {workers: best([whole_video(run, options, 30.0, workers, folder) for _ in range(args.repeat)])
+                 for workers in (1, args.workers)}
+        memory = {(duration, workers): whole_video(run, options, duration, workers, folder, memory=True)
+                  for duration in (10.0, 30.0) for workers in (1, args.workers)}
+    for workers, r in table.items():
+        print(f"   workers={workers}: {r['frames']} frames in {r['wall']:6.2f} s "
               f"({1e3 * r['wall'] / r['frames']:.2f} ms per frame = {r['wall'] / r['frames'] / bare:.2f}x the bare "
-              f"render); CPU here {r['cpu_self']:.1f} s, children {r['cpu_children']:.1f} s; memory of the process "
-              f"tree {r['rss_start_mb']:.0f} MB at start, {r['rss_peak_mb']:.0f} MB at most")
-    serial, parallel = table[30.0, 1], table[30.0, args.workers]
+              f"render); CPU here {r['cpu_self']:.1f} s (Mesa's threads included), children {r['cpu_children']:.1f} s"
+              f" ({1e3 * (r['cpu_self'] + r['cpu_children']) / r['frames']:.1f} ms per frame in all)")
+    for (duration, workers), r in memory.items():
+        print(f"   memory (PSS) of the process tree, {duration:g} s video, workers={workers}: "
+              f"{r['memory_start_mb']:.0f} MB at start, {r['memory_peak_mb']:.0f} MB at most")
+    serial, parallel = table[1], table[args.workers]
     frame_ratio = parallel["wall"] / parallel["frames"] / bare
     print(f"\n   per-frame cost / bare render: {frame_ratio:.2f}x (goal <= {GOAL_FRAME_RATIO}x)")
     print(f"   30 s video, {args.workers} workers / serial: {parallel['wall']:.2f} s / {serial['wall']:.2f} s = "
           f"{parallel['wall'] / serial['wall']:.2f} (goal <= {GOAL_WALL_RATIO})")
     print(f"   same bytes as the serial path: {parallel['md5'] == serial['md5']}")
-    growth = [table[30.0, w]["rss_peak_mb"] - table[10.0, w]["rss_peak_mb"] for w in (1, args.workers)]
+    growth = [memory[30.0, w]["memory_peak_mb"] - memory[10.0, w]["memory_peak_mb"] for w in (1, args.workers)]
     print(f"   peak memory, 30 s video minus 10 s video: {growth[0]:+.0f} MB serial, {growth[1]:+.0f} MB parallel "
           "(goal: flat)")
     if args.overlap:
