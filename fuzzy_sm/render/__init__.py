@@ -38,8 +38,8 @@ FALLBACK_BACKEND = "osmesa"
 #: The environment variable that sets how many processes render a video (:func:`video_workers`).
 WORKERS_VARIABLE = "FUZZY_SM_VIDEO_WORKERS"
 #: Smaller videos (frames x height x width) are drawn in this process unless a number of workers is asked
-#: for: starting the workers (an interpreter, MuJoCo and an OpenGL context each, about 0.5 s of CPU) costs
-#: about what they save on 2 s of a 640x360 video at 30 fps (benchmarks/video_cost.py).
+#: for: starting the workers (an interpreter, MuJoCo and an OpenGL context each) costs more than they
+#: save on fewer than 2 s of a 640x360 video at 30 fps (docs/performance.md, "Video").
 PARALLEL_FROM_PIXELS = 60 * 640 * 360
 #: Set once no backend could render in this process: every later video fails at once with it.
 _no_renderer: NoRendererError | None = None
