@@ -179,7 +179,8 @@ def test_a_push_at_a_point_in_the_body_frame_batches_bit_for_bit():
     assert not np.array_equal(batched[0].log.x, batched[1].log.x)
 
 
-def test_unbatchable_chunks_run_one_by_one():
+def test_unbatchable_chunks_run_one_by_one(monkeypatch):
+    monkeypatch.setenv("FUZZY_SM_BACKEND", "numpy")  # on the Python path (compiled runs run on threads, unbatched)
     text = (SCENARIOS / "cartpole_lqr.yaml").read_text().replace("duration: 30", "duration: 0.05")
     rows = execute_chunk(text, str(SCENARIOS / "cartpole_lqr.yaml"),
                          [(0, 1, {}), (1, 2, {"simulation.control_period": 0.002})])
