@@ -53,3 +53,19 @@ def test_the_tables_are_what_the_runs_give():
     lines = make.table()
     for path in make.TARGETS:
         assert make.table_in(path) == lines, path.name
+
+
+def test_lqr_linearises_a_family_plant():
+    """The LQR of std_gym_inverted_double_pendulum_lqr.yaml takes A, B from the family plant's own
+    linearisation, and its gain makes that linearisation stable (B in N: u is the cart's force)."""
+    from fuzzy_sm.control import LQR
+    from fuzzy_sm.plants import load
+    from fuzzy_sm.plants.families.cart_pendulum import CartPendulum
+    from fuzzy_sm.plants.sources import package_model
+
+    _, plant, _ = load(str(package_model("gymnasium", "inverted_double_pendulum").path))
+    assert isinstance(plant, CartPendulum) and plant.n == 2 and list(plant.actuator_gear) == [500.0]
+    controller = LQR(plant, 1e-3, [1000, 1, 1000, 1, 0.01, 0.01], 0.01)
+    f, b = plant.control_affine(np.zeros(6))
+    np.testing.assert_allclose(controller.B[1::2, 0], b, rtol=1e-6)  # the input column is b of x'' = f + b u
+    assert np.all(np.linalg.eigvals(controller.A - controller.B @ controller.K).real < 0)
