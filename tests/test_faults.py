@@ -188,10 +188,12 @@ def test_ctrl_c_during_a_run_keeps_the_partial_run_and_exits_130(tmp_path):
                                cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                start_new_session=True, env=dict(os.environ, PYTHONPATH=str(ROOT)))
     deadline = time.monotonic() + 60
-    while not (out / f"{PARTIAL_PREFIX}log").exists():  # the simulation has started
+    times = out / f"{PARTIAL_PREFIX}log" / "t.f64"
+    # The run has recorded its first block of rows: the log's folder appears before the loop is
+    # loaded or compiled, which takes seconds on a cold cache.
+    while not (times.exists() and times.stat().st_size > 0):
         assert process.poll() is None and time.monotonic() < deadline, process.communicate()
         time.sleep(0.05)
-    time.sleep(0.5)
     os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C does
     _, stderr = process.communicate(timeout=60)
     lines = [line for line in stderr.splitlines() if line.strip()]

@@ -286,7 +286,8 @@ ARM = """<mujoco><default><geom contype="0"/></default><worldbody>
     (dict(more='<equality><joint joint1="j1" joint2="j2"/></equality>'), "equality constraints"),
     (dict(g1='fluidshape="ellipsoid"', more='<option density="1.2"/>'), "fluid forces"),
     (dict(more='<option><flag actuation="disable"/></option>'), "actuation disabled"),
-    (dict(g1='contype="1"'), "can collide"),
+    # a geom of the arm against one of the world (a link and its parent body are filtered by MuJoCo)
+    (dict(g1='contype="1"', extra='<geom size=".1" pos="0 3 0"/>'), "can collide"),
 ])
 def test_structures_outside_the_family_are_refused(change, reason):
     fields = dict(a1="0 0 1", a2="0 0 1", g1="", m2="j2", extra="", more="") | change

@@ -39,7 +39,6 @@ from ..log import RunResult
 from ..sim.expressions import Expression
 from ..sim.signals import ExpressionSignal, Signal
 from .backends import BatchBackend, varied_fields
-from . import compiled as compiled_loop
 from .compiled import compiled_form
 from .core import Engine
 from .recording import MetricsRecorder
@@ -191,8 +190,8 @@ def compiled_batch_reason(loops: Sequence) -> str | None:
     (the runs of a sweep's chunk share their structure; one that has no compiled form
     would still run correctly, on the Python path, in its thread)."""
     loops[0].engine.reset()
-    # A loop is worth compiling for the batch's physics steps together.
-    reason = compiled_form(loops[0].engine, compiled_loop.COMPILE_MIN_STEPS // len(loops))[1]
+    # The same rule as for the run alone (its own steps), so that a member takes the path it takes alone.
+    reason = compiled_form(loops[0].engine)[1]
     if reason is not None:  # every run restarted alike, so that their objects stack (the batch resets them again)
         for loop in loops[1:]:
             loop.engine.reset()

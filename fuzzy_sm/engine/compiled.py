@@ -33,9 +33,12 @@ DONE, LIMIT, NONFINITE, UNSTABLE = 0, 1, 2, 3
 #: About how many chunks a run is cut into (progress and Ctrl-C are handled between chunks), and the
 #: fewest periods of a chunk (a call into the loop costs tens of microseconds: spread over 1000 periods).
 CHUNKS, MIN_CHUNK = 100, 1000
-#: The fewest physics steps for which a run compiles a loop it finds neither in memory nor in
-#: the disk cache: compiling one costs seconds (docs/performance.md), a short run's Python path less.
-COMPILE_MIN_STEPS = 20_000
+#: The fewest physics steps of a run that takes the compiled path. Compiling a loop costs seconds the
+#: first time on a machine (docs/performance.md), more than a short run's Python path; the rule looks at
+#: the run alone — not at what is cached, nor at the batch it is in — so that the same scenario always
+#: takes the same path and gets the same bits, alone or as a batch member. Every bundled scenario has
+#: 10 000 physics steps or more.
+COMPILE_MIN_STEPS = 10_000
 
 
 @njit
@@ -159,30 +162,6 @@ class CompiledRun:
         self.part_args = tuple(tuple(parts[name].args) if parts[name] is not None else ()
                                for name in ("observe", "control", "reference", "disturb", "passive", "input_wrenches"))
 
-    def ready(self) -> bool:
-        """Whether the loop's specialisation for this run is compiled already, in memory or in the disk cache."""
-        import numba
-
-        t, x, r, u, d, s, q = (np.zeros(1), np.zeros((1, self.x.size)), np.zeros((1, self.r.size)),
-                               np.zeros((1, self.u.size)), self.unkept[4], np.zeros((1, self.signals.size)),
-                               self.unkept[6])  # the recorders' buffers are C-contiguous rows like these
-        arguments = (0, 0, self.times, *self.physics, self.x, self.x_step, self.r, self.r_dot, self.r_ddot, self.u,
-                     self.signals, self.values, t, x, r, u, d, s, np.zeros(0, dtype=np.int64), q, 0, *self.part_args)
-        types = tuple(numba.typeof(a) for a in arguments)
-        if types in self.loop.overloads:
-            return True
-        cache = getattr(self.loop, "_cache", None)
-        try:
-            loaded = cache.load_overload(types, self.loop.targetctx) if cache is not None else None
-        except Exception:  # noqa: BLE001 -- an unreadable cache entry: it would be compiled
-            return False
-        if loaded is None:
-            return False
-        # Installed as numba's own dispatch does after a cache hit, so that the run does not load it again.
-        self.loop.targetctx.insert_user_function(loaded.entry_point, loaded.fndesc, [loaded.library])
-        self.loop.add_overload(loaded)
-        return True
-
     def chunk(self, k0: int, k1: int, buffers: tuple, signal_columns: np.ndarray, row0: int) -> tuple[int, int, int]:
         """Run periods ``k0 .. k1 - 1`` into the recorder's ``buffers`` (t, x, r, u, d, s, q) from ``row0``;
         ``None`` for a group it does not keep."""
@@ -195,8 +174,8 @@ class CompiledRun:
 def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | None, str | None]:
     """The run's compiled loop, or ``(None, why not)`` in one line; call after ``engine.reset()``.
 
-    A loop that would have to be compiled is taken only for ``min_steps`` physics steps or more
-    (default :data:`COMPILE_MIN_STEPS`; a batch decides for all its runs together).
+    The compiled path is taken only for runs of ``min_steps`` physics steps or more (default
+    :data:`COMPILE_MIN_STEPS`), whatever is already compiled.
     """
     if compiled.UNAVAILABLE:
         return None, compiled.UNAVAILABLE
@@ -224,13 +203,12 @@ def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | N
         if needed and parts[name] is None:  # the owner's own words where it has them
             return None, getattr(owner, "compiled_reason", None) or (
                 f"the {type(owner).__name__} has no compiled form ({method})")
-    run = CompiledRun(engine, parts)
     steps = engine.n_control * engine.substeps
     threshold = COMPILE_MIN_STEPS if min_steps is None else min_steps
-    if steps < threshold and not run.ready():
-        return None, (f"a short run ({steps} physics steps) whose loop is not compiled yet: compiling it would "
-                      f"cost more than it saves (from {threshold} steps on it is compiled)")
-    return run, None
+    if steps < threshold:
+        return None, (f"a short run ({steps} physics steps): compiling its loop would cost more than it saves "
+                      f"(runs of {threshold} steps or more are compiled)")
+    return CompiledRun(engine, parts), None
 
 
 def run_periods(run: CompiledRun, recorder, out, said: list[str], progress, cancelled=None) -> None:
