@@ -16,7 +16,7 @@ pytestmark = pytest.mark.skipif(not compiled.available(), reason=str(compiled.UN
 
 @pytest.fixture(autouse=True)
 def compile_short_runs(monkeypatch):
-    """These short runs take the compiled path even where its loop is not compiled yet."""
+    """These short runs take the compiled path (a run takes it from ``COMPILE_MIN_STEPS`` steps on)."""
     from fuzzy_sm.engine import compiled as engine_compiled
 
     monkeypatch.setattr(engine_compiled, "COMPILE_MIN_STEPS", 0)
@@ -126,17 +126,15 @@ def test_why_a_run_is_not_compiled_is_said_in_one_line(monkeypatch):
     assert loop.engine.compiled_reason == "the LQR has no compiled form (compiled_step)"
 
 
-def test_a_short_run_compiles_no_loop_it_does_not_have(monkeypatch):
+def test_a_short_run_takes_the_python_path_even_when_its_loop_is_compiled(monkeypatch):
+    """The path is the run's own (its steps), never the cache's: the same scenario gets the same bits everywhere."""
     from fuzzy_sm.engine import compiled as engine_compiled
 
-    monkeypatch.setattr(engine_compiled, "COMPILE_MIN_STEPS", 10**9)
+    monkeypatch.setattr(engine_compiled, "COMPILE_MIN_STEPS", 10_000)  # the default, which the fixture lowers
     loop = build(loaded("cartpole_lqr", 0.01)).loop
-    with monkeypatch.context() as patch:
-        patch.setattr(engine_compiled.CompiledRun, "ready", lambda self: False)
-        loop.run()
-    assert loop.engine.compiled_reason.startswith("a short run (10 physics steps) whose loop is not compiled yet")
-    loop.engine.compile_min_steps = 0  # compiled once (or loaded) ...
-    loop.run()
-    loop.engine.compile_min_steps = None
-    loop.run()  # ... then every short run of that structure takes it
+    loop.engine.compile_min_steps = 0
+    loop.run()  # its loop compiled (or loaded) ...
     assert loop.engine.compiled_reason is None
+    loop.engine.compile_min_steps = None
+    loop.run()  # ... and still a 10-step run is a short run
+    assert loop.engine.compiled_reason.startswith("a short run (10 physics steps)")

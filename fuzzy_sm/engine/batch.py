@@ -211,7 +211,6 @@ def run_threaded(loops: Sequence, nthread: int = 0, progress: Callable[[float], 
 
     def run_one(loop) -> RunResult:
         said = texts[threading.get_ident()] = []
-        loop.engine.compile_min_steps = 0  # the batch decided: its runs share one loop
         recorder = MetricsRecorder(1, loop.n_control, loop.plant, loop.controller)
         (result,) = loop.engine.run(recorder, keep_interrupted=False, said=said, cancelled=cancelled)
         return result
