@@ -11,6 +11,22 @@ os.environ["FUZZY_SM_QUIET"] = "1"
 
 import pytest  # noqa: E402
 
+
+def pytest_configure(config):
+    """The default suite checks its runs on the Python path of the engine, the slow suite on the compiled one.
+
+    Compiling a loop costs seconds the first time on a machine, and each test worker would compile every
+    structure its runs meet: the default suite raises the threshold of the compiled path instead, and the
+    compiled path has its own tests there (tests/test_compiled_loop.py, tests/test_plant_kernels.py, which
+    lower it). The slow suite (``-m slow``) keeps the threshold users get, so every bundled scenario's
+    ``expect:`` block holds on the compiled path too. Child processes (the CLI tests) inherit it.
+    """
+    if (config.getoption("markexpr", "") or "").replace(" ", "") == "notslow":
+        os.environ["FUZZY_SM_COMPILE_MIN_STEPS"] = str(10**12)
+        from fuzzy_sm.engine import compiled
+
+        compiled.COMPILE_MIN_STEPS = 10**12
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 

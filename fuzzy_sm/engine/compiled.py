@@ -37,8 +37,9 @@ CHUNKS, MIN_CHUNK = 100, 1000
 #: first time on a machine (docs/performance.md), more than a short run's Python path; the rule looks at
 #: the run alone — not at what is cached, nor at the batch it is in — so that the same scenario always
 #: takes the same path and gets the same bits, alone or as a batch member. Every bundled scenario has
-#: 10 000 physics steps or more.
-COMPILE_MIN_STEPS = 10_000
+#: 10 000 physics steps or more. ``FUZZY_SM_COMPILE_MIN_STEPS`` sets it (the default test suite raises
+#: it: its runs are checked on the Python path, the compiled path by its own tests and the slow suite).
+COMPILE_MIN_STEPS = int(os.environ.get("FUZZY_SM_COMPILE_MIN_STEPS", "10000"))
 
 
 @njit
