@@ -97,6 +97,7 @@ def test_reference_numbers_of_the_bundled_run(bundled_run):
     assert np.abs(tr["x3"][t >= 20]).max() <= 1.6e-4
 
 
+@pytest.mark.slow  # 8 s: a 30 s video decoded (the bundled run above checks the video is written)
 def test_video_has_duration_times_fps_frames_showing_cart_and_pole(bundled_run):
     import imageio_ffmpeg
     import mediapy

@@ -37,7 +37,8 @@ def state_of(path, folder) -> str:
     return "unfinished" if stamp is None or stamp.get("status") == "interrupted" else "LOOKS FINISHED"
 
 
-@pytest.mark.parametrize("jobs", [1, pytest.param(2, marks=pytest.mark.slow)])  # two workers: slow suite
+@pytest.mark.slow  # 9-10 s each: a subprocess interrupted and resumed (the engine's own Ctrl-C tests stay)
+@pytest.mark.parametrize("jobs", [1, 2])
 def test_ctrl_c_keeps_the_finished_runs_and_the_same_command_reuses_them(tmp_path, jobs):
     # a short run that finishes first, then two long ones that Ctrl-C stops
     paths = [scenario(tmp_path, "cartpole_lqr", 0.5, "short"), scenario(tmp_path, "cartpole_hsmc", 12.0, "long_a"),

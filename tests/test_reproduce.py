@@ -26,6 +26,7 @@ def assert_same_report(fresh: str, committed: str):
     np.testing.assert_allclose(fresh_numbers, committed_numbers, rtol=1e-6, atol=1e-12)
 
 
+@pytest.mark.slow  # 9 s: a whole report regenerated
 def test_a_regenerated_report_equals_the_committed_one(tmp_path, root):
     papers = bundled_papers(SCENARIOS)
     report = run_paper("001", papers["001"], tmp_path / "runs", fresh=True)

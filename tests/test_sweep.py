@@ -276,6 +276,7 @@ def test_cli_sweep_bad_input_is_one_line(tmp_path):
         assert len(done.stderr.strip().splitlines()) == 1 and expected in done.stderr, done.stderr
 
 
+@pytest.mark.slow  # 12 s: a killed sweep subprocess, resumed
 def test_a_killed_sweep_resumes_and_runs_every_run_exactly_once(tmp_path):
     path = short_sweep(tmp_path, duration=2.0)
     out = tmp_path / "out"

@@ -58,7 +58,8 @@ def test_runs_that_go_unstable_print_nothing_of_mujoco_and_leave_nothing_in_the_
     assert rows[2]["message"].startswith("MuJoCo became unstable at t = 0.0060 s: Nan, Inf or huge value in QACC")
 
 
-@pytest.mark.parametrize("jobs", [1, pytest.param(2, marks=pytest.mark.slow)])  # two workers: slow suite
+@pytest.mark.slow  # 9-10 s each: a subprocess interrupted and resumed (the engine's own Ctrl-C tests stay)
+@pytest.mark.parametrize("jobs", [1, 2])
 def test_ctrl_c_keeps_the_finished_chunks_and_the_same_command_finishes_the_sweep(tmp_path, jobs):
     scenario, out = cartpole(tmp_path, 3.0), tmp_path / "out"  # chunks long enough to interrupt on a busy machine
     command = sweep_command(scenario, out, "--runs", "12", "--vary", "plant.pole_mass=uniform(0.03,0.2)",
