@@ -53,7 +53,7 @@ def bundled_controllers() -> list[Path]:
         if path.stem in SKIPPED:
             continue
         raw = yaml.safe_load(path.read_text())
-        chosen.setdefault((raw["plant"]["model"], raw["controller"]["type"]), path)
+        chosen.setdefault((str(raw["plant"]["model"]), raw["controller"]["type"]), path)
     return list(chosen.values())
 
 
@@ -82,6 +82,9 @@ def measure(setup, repeats: int) -> tuple[float, float, int]:
     The first run is not timed: it loads (or compiles) the compiled loop.
     """
     loop, model = setup.loop, setup.model
+    # The path the whole scenario takes: a cut run is shorter than the compiled path's threshold
+    # (fuzzy_sm.engine.compiled.COMPILE_MIN_STEPS), the scenario itself is not.
+    loop.engine.compile_min_steps = 0
     closed, bare = [], []
     loop.run()
     for _ in range(repeats):
