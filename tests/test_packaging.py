@@ -56,6 +56,7 @@ def test_the_wheel_carries_every_module_and_every_bundled_file(built):
     assert not carried - expected, f"the wheel carries more than the package and its data: {sorted(carried - expected)}"
 
 
+@pytest.mark.slow  # 8 s; .ci/wheel runs a bundled name from another folder too
 def test_a_bundled_name_runs_from_any_folder_with_the_numbers_of_the_checkout(built, tmp_path):
     # the printed paper-001 scenario diverges at 0.745 s: a real run, and a short one
     done = installed(built, "run", "cartpole_hfsmc_printed", "--no-video", "--out", "wheel_run", cwd=tmp_path)

@@ -54,6 +54,7 @@ def test_a_piped_run_reports_progress_on_stderr_and_quiet_silences_it(tmp_path):
     assert "cartpole_lqr: ok" in silent.stdout
 
 
+@pytest.mark.slow  # 7 s: a whole comparison in a subprocess (the piped run test stays)
 def test_a_piped_comparison_reports_runs_done_and_quiet_silences_it(tmp_path):
     paths = [lqr(tmp_path, 6.0, "a"), lqr(tmp_path, 6.0, "b")]
     done = piped(tmp_path, "compare", *paths, "--out", tmp_path / "out", "--no-video")

@@ -90,6 +90,7 @@ def short(tmp_path, name, **changes):
     return path
 
 
+@pytest.mark.slow  # 5 s: two comparisons
 def test_compare_reuses_finished_runs_and_reruns_changed_ones(tmp_path):
     first = [short(tmp_path, "cartpole_hfsmc"), short(tmp_path, "cartpole_lqr")]
     events = []

@@ -317,6 +317,7 @@ def test_a_failing_worker_loses_nothing_the_others_finished(tmp_path, monkeypatc
     assert {0, 1} <= done and not done & {2, 3}
 
 
+@pytest.mark.slow  # 7 s: two sweeps in subprocesses
 def test_a_changed_definition_does_not_resume_silently(tmp_path):
     path = short_sweep(tmp_path, duration=0.2)
     out = tmp_path / "out"

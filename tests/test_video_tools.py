@@ -61,6 +61,7 @@ def test_a_run_without_opengl_writes_everything_but_the_video_and_says_so_once(t
     assert_everything_but_the_video(tmp_path / "a")
 
 
+@pytest.mark.slow  # 6 s: a whole comparison in a subprocess (the single run without OpenGL stays)
 def test_a_comparison_without_opengl_says_so_once_for_all_its_videos(tmp_path, no_gl):
     # Without OSMesa here, the default backend: EGL fails, the OSMesa fallback is tried (in a child) and fails too.
     fallback = ctypes.util.find_library("OSMesa") is None
