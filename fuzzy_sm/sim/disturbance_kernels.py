@@ -245,10 +245,7 @@ class _Generator:
             line(f"{tau}[i] = _d.row_dot({matrix}[i], {delta}, {nv})", 3)
         column = self._emit_channels(s.torques, tau, s.n_channels, "active")
         if s.loads:
-            load, force = self._work(self.plant.n_inputs), self._work(nv)
-            line(f"{load}[:] = 0.0")
-            line("loaded = False")
-            self._emit_channels(s.loads, load, column, "loaded")
+            load, force = self._emit_loads(column), self._work(nv)
             actuator, actuator_args = self._kernel("actuator_force")
             line("if loaded:")
             line(f"{actuator}({load}, {force}, {', '.join(actuator_args)})", 2)
@@ -260,13 +257,18 @@ class _Generator:
         line(f"for row in range({s.model.nbody * 6}):", 2)
         line(f"xfrc[row // 6, row % 6] += _d.row_dot({wrench_map}[row], {tau}, {nv})", 3)
 
+    def _emit_loads(self, column: int) -> str:
+        """The input loads of the step into a work array (logged from ``column``), ``loaded`` if any is
+        active, as :meth:`DisturbanceSet._loads`; the array's name."""
+        load = self._work(self.plant.n_inputs)
+        self.source.line(f"{load}[:] = 0.0")
+        self.source.line("loaded = False")
+        self._emit_channels(self.set.loads, load, column, "loaded")
+        return load
+
     def _emit_wrenched_loads(self) -> None:
         s, line = self.set, self.source.line
-        column = len(s.log_names) - len(s.wrenches) - sum(len(d.channels) for d in s.loads)
-        load = self._work(self.plant.n_inputs)
-        line(f"{load}[:] = 0.0")
-        line("loaded = False")
-        self._emit_channels(s.loads, load, column, "loaded")
+        load = self._emit_loads(len(s.log_names) - len(s.wrenches) - sum(len(d.channels) for d in s.loads))
         wrenches, wrench_args = self._kernel("input_wrenches")
         line("if loaded:")
         line(f"{wrenches}(qpos, {load}, xfrc, {', '.join(wrench_args)})", 2)
