@@ -39,3 +39,29 @@ def matvec(matrix, vector) -> np.ndarray:
     different BLAS paths for a batch and for a single vector).
     """
     return (np.asarray(matrix) * np.asarray(vector)[..., None, :]).sum(axis=-1)
+
+
+def solve_by_elimination(matrix, columns) -> np.ndarray:
+    """``matrix^-1 columns`` by Gaussian elimination without pivoting, ``(..., m, m) x (..., m, k) -> (..., m, k)``.
+
+    For the symmetric positive definite mass matrices of the plants (no pivot is
+    needed). Every operation is elementwise, in a fixed order that a compiled kernel
+    repeats exactly (``fuzzy_sm/plants/families/cart_pendulum_kernels.py``), so that the
+    compiled and the Python path give the same bits, and a simulation in a batch the
+    bits it gets alone (LAPACK's ``solve`` promises neither).
+    """
+    A = np.array(matrix, dtype=float)
+    B = np.array(np.broadcast_to(columns, A.shape[:-2] + np.shape(columns)[-2:]), dtype=float)
+    m = A.shape[-1]
+    for k in range(m - 1):
+        for i in range(k + 1, m):
+            factor = A[..., i, k] / A[..., k, k]
+            A[..., i, k + 1:] = A[..., i, k + 1:] - factor[..., None] * A[..., k, k + 1:]
+            B[..., i, :] = B[..., i, :] - factor[..., None] * B[..., k, :]
+    X = np.empty_like(B)
+    for i in range(m - 1, -1, -1):  # back-substitution, the known unknowns subtracted in ascending order
+        total = B[..., i, :]
+        for j in range(i + 1, m):
+            total = total - A[..., i, j, None] * X[..., j, :]
+        X[..., i, :] = total / A[..., i, i, None]
+    return X

@@ -109,28 +109,44 @@ def model_based_part(controller, law: str, head: tuple, tail: tuple, state: tupl
 
 
 @njit
-def _no_model(qpos, qvel, out):
-    """Stands in for the plant's bias kernel where SMC's ``f_hat`` needs no model."""
+def _no_model(*args):
+    """Stands in for the plant's model kernels a step does not call (its call is never reached)."""
+
+
+def nominal_model(plant, parts: tuple[str, ...]) -> tuple[bool, list[CompiledPart | None]]:
+    """``(joint_space, parts)``: the plant's own ``joint_space_model`` where it has one (as ``compute`` takes it:
+    a MuJoCo-wide plant may hold joints that are not its own, docs/models/planar_arm.md §4), else ``parts``.
+
+    The parts not used are :func:`_no_model` stand-ins; a missing compiled term is ``None``.
+    """
+    stand_in = CompiledPart(_no_model, ())
+    if getattr(plant, "joint_space_model", None) is not None:
+        return True, [plant_part(plant, "joint_space_model")] + [stand_in] * len(parts)
+    return False, [stand_in] + [plant_part(plant, method) for method in parts]
 
 
 @functools.cache
-def arm_smc(joint_state, bias_force):
+def arm_smc(joint_space, joint_space_model, joint_state, bias_force):
     """The step of paper 002's classical SMC (:class:`~.arm_smc.ArmSMC`) over a plant's compiled
-    ``joint_state(x, qpos, qvel, *args)`` and ``bias_force(qpos, qvel, out, *args)``."""
+    ``joint_space_model(x, M, h, *args)`` (``joint_space``), or ``joint_state(x, qpos, qvel, *args)`` and
+    ``bias_force(qpos, qvel, out, *args)``."""
 
     @njit
     def step(t, x, r, r_dot, r_ddot, u, signals, outputs, rates, c1, c2, phi, mass_estimate, K, dt, f_hat_code,
-             integral, qpos, qvel, f_hat, joint_state_args, bias_args):
+             integral, qpos, qvel, mass, f_hat, model_args, joint_state_args, bias_args):
         """``tau = f_hat + M_hat (r_ddot - c1 e_dot - c2 e) - K sat(s/Phi)``; ``integral`` advances in place."""
         n = outputs.shape[0]
-        joint_state(x, qpos, qvel, *joint_state_args)
-        if f_hat_code == 0:  # printed: 0.5 x' + [2, 1]
-            f_hat[0], f_hat[1] = 0.5 * qvel[0] + 2.0, 0.5 * qvel[1] + 1.0
+        if f_hat_code == 0:  # printed: 0.5 x' + [2, 1], the joint rates read from x as compute reads them
+            f_hat[0], f_hat[1] = 0.5 * x[rates[0]] + 2.0, 0.5 * x[rates[1]] + 1.0
         elif f_hat_code == 1:
             for i in range(n):
-                f_hat[i] = 0.0 * qvel[i]
+                f_hat[i] = 0.0 * x[rates[i]]
         else:
-            bias_force(qpos, qvel, f_hat, *bias_args)
+            if joint_space:
+                joint_space_model(x, mass, f_hat, *model_args)
+            else:
+                joint_state(x, qpos, qvel, *joint_state_args)
+                bias_force(qpos, qvel, f_hat, *bias_args)
             if f_hat_code == 3:
                 for i in range(n):
                     f_hat[i] = 0.5 * f_hat[i]
@@ -148,32 +164,37 @@ def arm_smc(joint_state, bias_force):
 def arm_smc_part(controller) -> CompiledPart | None:
     """The :class:`CompiledPart` of an :class:`~.arm_smc.ArmSMC` after ``reset(())``, or ``None``."""
     plant, n, code = controller.plant, controller.n, F_HAT_CODES[controller.f_hat_kind]
-    joint_state = plant_part(plant, "joint_state")
-    bias = plant_part(plant, "bias_force") if code >= 2 else CompiledPart(_no_model, ())
-    if joint_state is None or bias is None or (code == 0 and n != 2):  # the printed f_hat has two entries
+    joint_space, parts = nominal_model(plant, ("joint_state", "bias_force"))
+    if code < 2:  # the printed and the zero f_hat read x alone
+        joint_space, parts = False, [CompiledPart(_no_model, ())] * 3
+    if any(p is None for p in parts) or (code == 0 and n != 2):  # the printed f_hat has two entries
         return None
     qpos, qvel = (np.zeros(np.shape(a)) for a in plant.joint_state(np.zeros(plant.n_states)))
     constants = (controller._outputs.astype(np.int64), controller._rates.astype(np.int64),
                  *(np.ascontiguousarray(a, dtype=float) for a in (controller.c1, controller.c2, controller.phi)),
                  controller.mass_estimate, np.ascontiguousarray(controller.K, dtype=float), controller.dt, code)
-    return CompiledPart(arm_smc(joint_state.function, bias.function),
-                        (*constants, controller.integral, qpos, qvel, np.zeros(n), joint_state.args, bias.args))
+    return CompiledPart(arm_smc(joint_space, *(p.function for p in parts)),
+                        (*constants, controller.integral, qpos, qvel, np.zeros((n, n)), np.zeros(n),
+                         *(p.args for p in parts)))
 
 
 @functools.cache
-def computed_torque_pd(joint_state, mass_matrix, bias_force):
-    """The step of :class:`~.linear.ComputedTorquePD` over a plant's compiled ``joint_state``,
-    ``mass_matrix`` and ``bias_force``."""
+def computed_torque_pd(joint_space, joint_space_model, joint_state, mass_matrix, bias_force):
+    """The step of :class:`~.linear.ComputedTorquePD` over a plant's compiled ``joint_space_model``
+    (``joint_space``), or its ``joint_state``, ``mass_matrix`` and ``bias_force``."""
 
     @njit
     def step(t, x, r, r_dot, r_ddot, u, signals, outputs, rates, kp, kd, qpos, qvel, mass, bias,
-             acceleration, joint_state_args, mass_args, bias_args):
+             acceleration, model_args, joint_state_args, mass_args, bias_args):
         """``u = tau = M(q) (r_ddot - K_d e_dot - K_p e) + bias(q, q')`` (a generalized force: the loop
         divides by the actuators' gear); ``signals = e``."""
         n = outputs.shape[0]
-        joint_state(x, qpos, qvel, *joint_state_args)
-        mass_matrix(qpos, mass, *mass_args)
-        bias_force(qpos, qvel, bias, *bias_args)
+        if joint_space:
+            joint_space_model(x, mass, bias, *model_args)
+        else:
+            joint_state(x, qpos, qvel, *joint_state_args)
+            mass_matrix(qpos, mass, *mass_args)
+            bias_force(qpos, qvel, bias, *bias_args)
         for i in range(n):
             e = x[outputs[i]] - r[i]
             acceleration[i] = r_ddot[i] - kd[i] * (x[rates[i]] - r_dot[i]) - kp[i] * e
@@ -190,13 +211,14 @@ def computed_torque_pd(joint_state, mass_matrix, bias_force):
 def computed_torque_pd_part(controller) -> CompiledPart | None:
     """The :class:`CompiledPart` of a :class:`~.linear.ComputedTorquePD`, or ``None``."""
     plant, n = controller.plant, len(controller._outputs)
-    parts = [plant_part(plant, m) for m in ("joint_state", "mass_matrix", "bias_force")]
+    joint_space, parts = nominal_model(plant, ("joint_state", "mass_matrix", "bias_force"))
     if any(p is None for p in parts):
         return None
     qpos, qvel = (np.zeros(np.shape(a)) for a in plant.joint_state(np.zeros(plant.n_states)))
     constants = (controller._outputs.astype(np.int64), controller._rates.astype(np.int64),
                  np.ascontiguousarray(np.broadcast_to(controller.kp, (n,)), dtype=float),
                  np.ascontiguousarray(np.broadcast_to(controller.kd, (n,)), dtype=float))
-    scratch = (qpos, qvel, np.zeros((len(qvel), len(qvel))), np.zeros(len(qvel)), np.zeros(n))
-    return CompiledPart(computed_torque_pd(*(p.function for p in parts)),
+    width = n if joint_space else len(qvel)  # the arm's own model, or MuJoCo-wide terms
+    scratch = (qpos, qvel, np.zeros((width, width)), np.zeros(width), np.zeros(n))
+    return CompiledPart(computed_torque_pd(joint_space, *(p.function for p in parts)),
                         (*constants, *scratch, *(p.args for p in parts)))

@@ -38,7 +38,8 @@ import numpy as np
 
 from .. import compiled as mujoco_c
 from ..fuzzy.kernels import njit
-from ..plants.kernel_parts import CompiledPart, compiled_available
+# row_dot: the generated kernels call it as _d.row_dot
+from ..plants.kernel_parts import MAX_ROW, CompiledPart, compiled_available, row_dot  # noqa: F401
 from .expression_kernels import IMPORTS, state_names_map
 from .generated import KernelSource
 
@@ -90,36 +91,6 @@ def mujoco_kinematics(model_ptr, data_ptr):
     """``mj_kinematics`` then ``mj_comPos``: the bodies' frames and centres of mass at the current ``qpos``."""
     mj_kinematics(model_ptr, data_ptr)
     mj_comPos(model_ptr, data_ptr)
-
-
-#: Longest row :func:`row_dot` sums in numpy's order (numpy's pairwise block; beyond it numpy splits the row).
-MAX_ROW = 128
-
-
-@njit
-def row_dot(row, vector, n):
-    """``sum(row[:n] * vector[:n])`` in numpy's order (``matvec`` of one row; ``n <= MAX_ROW``).
-
-    numpy sums fewer than 8 terms one after another from 0.0, and up to 128 in 8
-    interleaved partial sums added as a tree, then the remainder.
-    """
-    if n < 8:
-        total = 0.0
-        for j in range(n):
-            total += row[j] * vector[j]
-        return total
-    r0, r1, r2, r3 = row[0] * vector[0], row[1] * vector[1], row[2] * vector[2], row[3] * vector[3]
-    r4, r5, r6, r7 = row[4] * vector[4], row[5] * vector[5], row[6] * vector[6], row[7] * vector[7]
-    end = n - n % 8
-    for i in range(8, end, 8):
-        r0, r1, r2, r3 = r0 + row[i] * vector[i], r1 + row[i + 1] * vector[i + 1], \
-            r2 + row[i + 2] * vector[i + 2], r3 + row[i + 3] * vector[i + 3]
-        r4, r5, r6, r7 = r4 + row[i + 4] * vector[i + 4], r5 + row[i + 5] * vector[i + 5], \
-            r6 + row[i + 6] * vector[i + 6], r7 + row[i + 7] * vector[i + 7]
-    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    for i in range(end, n):
-        total += row[i] * vector[i]
-    return total
 
 
 class _Unsupported(Exception):

@@ -28,9 +28,11 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from ..._arrays import matvec, stack_last
+from ..._arrays import matvec, solve_by_elimination, stack_last
 from ...registry import register_family
 from ..base import ModelStructureError, Parameter, Plant
+from ..kernel_parts import part
+from . import cart_pendulum_kernels as kernels
 from . import chain as tree
 from .equilibrium import lean_sign, upright_angles
 
@@ -225,12 +227,13 @@ class CartPendulum(Plant):
     def control_affine(self, x):
         """``(f, b)``, each ``(..., n+1)`` ordered (link 1, ..., link n, cart): ``x_{2i}' = f_i + b_i u``.
 
-        Solved from the Lagrangian (joint damping and springs included), mapped to the paper's coordinates.
+        Solved from the Lagrangian (joint damping and springs included), mapped to the paper's coordinates; the
+        solve is an elimination whose bits the compiled kernel repeats (:func:`~fuzzy_sm._arrays.solve_by_elimination`).
         """
         qpos, qvel = self.joint_state(x)
         free = self.joint_passive_force(qpos, qvel) - self.bias_force(qpos, qvel)
         inputs = np.broadcast_to(self.actuator_force(np.ones(1)), free.shape)
-        solved = np.linalg.solve(self.mass_matrix(qpos), np.stack((free, inputs), axis=-1))
+        solved = solve_by_elimination(self.mass_matrix(qpos), np.stack((free, inputs), axis=-1))
         P = self._paper_from_joints
         return matvec(P, solved[..., 0]), matvec(P, solved[..., 1])
 
@@ -243,6 +246,32 @@ class CartPendulum(Plant):
         # d_i adds to the i-th paper acceleration (links' absolute angles, then the cart). Products by matvec
     # here and above: a simulation of a batch gets the bits it gets alone.
         return matvec(self._joints_from_paper, np.asarray(d, dtype=float))
+
+    # --- compiled forms (.cart_pendulum_kernels, docs/compiled_kernels.md "Plant kernels") ----------
+    def _part(self, kernel: str):
+        return part(getattr(kernels, kernel), kernels.arguments(self, kernel))
+
+    def compiled_observe(self):
+        return self._part("observe")
+
+    def compiled_joint_state(self):
+        return self._part("joint_state")
+
+    def compiled_mass_matrix(self):
+        return self._part("mass_matrix")
+
+    def compiled_bias_force(self):
+        return self._part("bias_force")
+
+    def compiled_actuator_force(self):
+        return self._part("actuator_force")
+
+    def compiled_disturbance_to_qacc(self):
+        return self._part("disturbance_to_qacc")
+
+    def compiled_control_affine(self):
+        """``control_affine(x, f (n+1,) OUT, b (n+1,) OUT, *args)``: the model of the SIMO controllers."""
+        return self._part("control_affine")
 
 
 def identify_cart_pendulum(model: mujoco.MjModel) -> CartPendulum:

@@ -41,6 +41,8 @@ import numpy as np
 from ..._arrays import stack_last, unstack
 from ...registry import register_family
 from ..base import Parameter, Plant, require
+from ..kernel_parts import part
+from . import planar_arm_kernels as kernels
 from .planar_arm_tree import (ArmStructure, arm_structure, ctrl_bound, joint_name, motor_gains,
                               require_modelled_physics, sampling_box, structure_words, subtree)
 
@@ -317,6 +319,38 @@ class PlanarArm(Plant):
         if tau is not None:
             rhs = rhs + tau
         return np.linalg.solve(self.mass_matrix(qpos), rhs[..., None])[..., 0]
+
+    # --- compiled forms (.planar_arm_kernels, docs/compiled_kernels.md "Plant kernels") ----------
+    def _part(self, kernel: str):
+        return part(getattr(kernels, kernel), kernels.arguments(self, kernel))
+
+    def compiled_observe(self):
+        return self._part("observe")
+
+    def compiled_joint_state(self):
+        return self._part("joint_state")
+
+    def compiled_mass_matrix(self):
+        return self._part("mass_matrix")
+
+    def compiled_bias_force(self):
+        return self._part("bias_force")
+
+    def compiled_joint_space_model(self):
+        """``model(x (4,), M (2, 2) OUT, h (2,) OUT, *args)``: the arm's own ``M(q)`` and ``C q' + G``."""
+        return self._part("joint_space_model")
+
+    def compiled_passive(self):
+        """The file's friction (None where it declares none, as :meth:`passive_force`)."""
+        if not (np.any(self.viscous) or np.any(self.coulomb)):
+            return None
+        return self._part("passive")
+
+    def compiled_actuator_force(self):
+        return self._part("actuator_force")
+
+    def compiled_disturbance_to_qacc(self):
+        return self._part("disturbance_to_qacc")
 
     @property
     def validation_ranges(self):
