@@ -12,8 +12,8 @@ BUNDLED = sorted(SCENARIOS.glob("*.yaml"))
 # run their reference first): slow; everything else runs in the default suite.
 HEAVY = {"cartpole_afhtsmc.yaml", "cartpole_afhsmc.yaml", "continuum_vsc.yaml", "continuum_fbsa_vsc.yaml",
          "continuum_vsc_noiseless.yaml", "continuum_fbsa_vsc_noiseless.yaml"}
-# The published controllers on dm_control's and Gymnasium's models (std_*.yaml, docs/standard_models.md)
-# run on the Python path of the engine (no compiled kernels for family plants): 10-50 s each, slow.
+# The published controllers on dm_control's and Gymnasium's models (std_*.yaml, docs/standard_models.md):
+# compiled in the slow suite, 3-30 s each on the Python path the default suite takes: slow.
 HEAVY |= {p.name for p in SCENARIOS.glob("std_*.yaml")}
 
 
