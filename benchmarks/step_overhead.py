@@ -113,7 +113,7 @@ def compiled_breakdown(setup, calls: int = 2000) -> None:
 
     loop, model = setup.loop, setup.model
     loop.reset()
-    run, why = compiled_form(loop.engine)
+    run, why = compiled_form(loop.engine, 0)  # the path the whole scenario takes (measure() sets it too)
     if run is None:
         return
     data = loop.data
