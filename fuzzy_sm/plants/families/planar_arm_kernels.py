@@ -9,9 +9,9 @@ from numpy's by an ulp.
 
 Vectors in MuJoCo's coordinates are ``nq = nv`` wide: the arm's two dofs at ``arm_dofs``,
 the passengers' (slide joints of other trees, the reacher's target) at ``passenger_dofs``
-with their constant mass block and gravity force (§4). Shapes: ``qpos, qvel`` ``(nv,)``,
-``x`` ``(4,)`` (``q1, q2, q1', q2'``), ``u``, ``d`` ``(2,)``, ``M`` ``(nv, nv)``; the arm's own
-model of :func:`joint_space_model` ``(2, 2)`` and ``(2,)``.
+with their constant mass block and gravity force (docs/models/planar_arm.md §4). Shapes:
+``qpos, qvel`` ``(nv,)``, ``x`` ``(4,)`` (``q1, q2, q1', q2'``), ``u``, ``d`` ``(2,)``, ``M``
+``(nv, nv)``; the arm's own model of :func:`joint_space_model` ``(2, 2)`` and ``(2,)``.
 """
 
 from __future__ import annotations
