@@ -124,7 +124,10 @@ def compiled_breakdown(setup, calls: int = 2000) -> None:
         "input_wrenches": (data.qpos, run.u, data.xfrc_applied),
         "control": (0.0, x, *r, run.u, run.signals),
         "reference": (0, 0.5, *r),
-        "disturb": (0, 0.0, x, data.qpos, data.qvel, data.xfrc_applied, run.values, model._address, data._address),
+        "disturb": (0, 0.0, x, data.qpos, data.qvel, data.xfrc_applied, run.d_values, model._address,
+                    data._address),
+        # the parameter schedule writes the model's masses: the run below resets them
+        "schedule": (0, 0.0, x, run.p_values, run.report),
     }
     steps = [("mj_step (compiled call)", compiled.mj_step, (model._address, data._address), ())]
     steps += [(name, part.function, leading[name], tuple(part.args)) for name, part in run.parts.items() if part]

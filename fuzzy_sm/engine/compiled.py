@@ -28,8 +28,9 @@ from .. import compiled
 from ..fuzzy.kernels import njit
 
 #: How a chunk of periods ended: it ran every period, a state left its limits, the control
-#: became non-finite, MuJoCo warned (the period's column is then the warning's kind).
-DONE, LIMIT, NONFINITE, UNSTABLE = 0, 1, 2, 3
+#: became non-finite, MuJoCo warned (the period's column is then the warning's kind), a varied
+#: parameter left its domain (the column is the variation's index).
+DONE, LIMIT, NONFINITE, UNSTABLE, INVALID = 0, 1, 2, 3, 4
 #: About how many chunks a run is cut into (progress and Ctrl-C are handled between chunks), and the
 #: fewest periods of a chunk (a call into the loop costs tens of microseconds: spread over 1000 periods).
 CHUNKS, MIN_CHUNK = 100, 1000
@@ -49,19 +50,27 @@ def no_disturbances(step, t, x, qpos, qvel, xfrc, values, model_ptr, data_ptr):
 
 
 @njit
+def no_schedule(step, t, x, current, report):
+    """No parameter schedule: every step's parameters are taken (its call is never reached)."""
+    return -1
+
+
+@njit
 def _nothing(*args):
     """Stands for a part a run does not have (its call is never reached)."""
 
 
 @functools.lru_cache(maxsize=None)
 def make_loop(observe, control, reference, disturb, passive, input_wrenches, limited: bool, external: bool,
-              wrenched: bool, geared: bool):
+              wrenched: bool, geared: bool, schedule=None):
     """The compiled loop over the parts' functions (one specialisation per combination, cached).
 
     The flags are the run's structure: limits to check, anything acting per physics step
-    (``external``: passive forces, disturbances, input wrenches), inputs held as body
-    wrenches, an actuator gear other than 1 (``ctrl = u / gear``).
+    (``external``: a parameter schedule, passive forces, disturbances, input wrenches), inputs
+    held as body wrenches, an actuator gear other than 1 (``ctrl = u / gear``).
     """
+    scheduled = schedule is not None
+    schedule = schedule or no_schedule
     passive_on = passive is not None
     passive = passive or _nothing
     input_wrenches = input_wrenches or _nothing
@@ -69,10 +78,14 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
 
     @njit
     def loop(k0, k1, times, substeps, dt, model_ptr, data_ptr, qpos, qvel, ctrl, xfrc, qfrc, warnings,
-             limit_index, lows, highs, gear, x, x_step, r, r_dot, r_ddot, u, signals, values,
-             log_t, log_x, log_r, log_u, log_d, log_s, signal_columns, log_q, row0,
-             observe_args, control_args, reference_args, disturb_args, passive_args, wrench_args):
-        """Periods ``k0 .. k1 - 1``, logged from buffer row ``row0``; returns ``(code, period, column)``."""
+             limit_index, lows, highs, gear, x, x_step, r, r_dot, r_ddot, u, signals, values, d_values,
+             p_values, report, log_t, log_x, log_r, log_u, log_d, log_s, signal_columns, log_q, row0,
+             observe_args, control_args, reference_args, disturb_args, passive_args, wrench_args, schedule_args):
+        """Periods ``k0 .. k1 - 1``, logged from buffer row ``row0``; returns ``(code, period, column)``.
+
+        ``values`` is the logged row of the disturbances (``d_values``, its first part) and the
+        parameters (``p_values``, the rest); a parameter leaving its domain puts the physics step
+        of the period in ``report[1]`` (its value is in ``report[0]``)."""
         for k in range(k0, k1):
             t = times[k]
             observe(qpos, qvel, x, *observe_args)
@@ -103,9 +116,14 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
                     if j > 0:
                         observe(qpos, qvel, x_step, *observe_args)
                         state = x_step
+                    if scheduled:  # first: the parameters of the step act on everything after them
+                        bad = schedule(k * substeps + j, t + j * dt, state, p_values, report, *schedule_args)
+                        if bad >= 0:
+                            report[1] = j
+                            return INVALID, k, bad
                     if passive_on:
                         passive(qpos, qvel, qfrc, *passive_args)
-                    disturb(k * substeps + j, t + j * dt, state, qpos, qvel, xfrc, values, model_ptr, data_ptr,
+                    disturb(k * substeps + j, t + j * dt, state, qpos, qvel, xfrc, d_values, model_ptr, data_ptr,
                             *disturb_args)
                     if wrenched:  # after the disturbances, which overwrite xfrc_applied
                         input_wrenches(qpos, u, xfrc, *wrench_args)
@@ -147,29 +165,42 @@ class CompiledRun:
         function = {name: (part.function if part is not None else None) for name, part in parts.items()}
         self.loop = make_loop(function["observe"], function["control"], function["reference"],
                               function["disturb"] or no_disturbances, function["passive"],
-                              function["input_wrenches"], bool(engine.limits), external, engine.wrenched, geared)
+                              function["input_wrenches"], bool(engine.limits), external, engine.wrenched, geared,
+                              function["schedule"])
         self.times = _period_times(engine.n_control, engine.control_period)
         n_states, n_r = plant.n_states, len(plant.reference_names)
         self.x, self.x_step = np.zeros(n_states), np.zeros(n_states)
         self.r, self.r_dot, self.r_ddot = np.zeros(n_r), np.zeros(n_r), np.zeros(n_r)
         self.u = np.zeros(plant.n_inputs)
         self.signals = np.zeros(len(engine.controller.signal_names))
-        self.values = np.zeros(len(engine.disturbances.log_names))
+        n_d = len(engine.disturbances.log_names)
+        schedule = engine.schedules[0] if engine.schedules else None
+        self.values = np.zeros(n_d + (len(schedule.log_names) if schedule else 0))
+        self.d_values, self.p_values = self.values[:n_d], self.values[n_d:]
+        if schedule:  # the parameters the run starts from (engine.reset wrote them)
+            self.p_values[:] = schedule.values
+        self.report = np.zeros(2)
         # Where the rows of the groups a recorder does not keep go (a one-row buffer is not kept).
         self.unkept = {4: self.values[None, :], 6: np.zeros((1, backend.qpos.shape[-1]))}
         self.physics = (engine.substeps, engine.timestep, engine.backend.model._address, data._address,
                         backend.qpos, backend.qvel, backend.ctrl, backend.xfrc, backend.qfrc, data.warning.number,
                         engine._limit_index.astype(np.int64), engine._lows, engine._highs, gear)
         self.part_args = tuple(tuple(parts[name].args) if parts[name] is not None else ()
-                               for name in ("observe", "control", "reference", "disturb", "passive", "input_wrenches"))
+                               for name in ("observe", "control", "reference", "disturb", "passive", "input_wrenches",
+                                            "schedule"))
 
     def chunk(self, k0: int, k1: int, buffers: tuple, signal_columns: np.ndarray, row0: int) -> tuple[int, int, int]:
         """Run periods ``k0 .. k1 - 1`` into the recorder's ``buffers`` (t, x, r, u, d, s, q) from ``row0``;
         ``None`` for a group it does not keep."""
         t, x, r, u, d, s, q = (self.unkept[i] if b is None else b for i, b in enumerate(buffers))
         return self.loop(k0, k1, self.times, *self.physics, self.x, self.x_step, self.r, self.r_dot, self.r_ddot,
-                         self.u, self.signals, self.values, t, x, r, u, d, s, signal_columns, q, row0,
-                         *self.part_args)
+                         self.u, self.signals, self.values, self.d_values, self.p_values, self.report,
+                         t, x, r, u, d, s, signal_columns, q, row0, *self.part_args)
+
+    def finish(self) -> None:
+        """The schedule, if any, takes the parameters the compiled run left (the plant re-reads them)."""
+        if self.engine.schedules:
+            self.engine.schedules[0].finish(self.p_values)
 
 
 def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | None, str | None]:
@@ -184,8 +215,6 @@ def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | N
         return None, "FUZZY_SM_BACKEND=numpy selects the Python path"
     if engine.backend.shape != ():
         return None, "the run is on a mujoco.batch backend"
-    if engine.schedules:
-        return None, "a parameter schedule changes the model during the run"
     plant, controller, disturbances = engine.plant, engine.controller, engine.disturbances
     for owner, method in ((controller, "compute"), (plant, "observe"), (plant, "passive_force"),
                           (plant, "input_wrenches"), (disturbances, "apply"), (engine.reference, "__call__")):
@@ -198,17 +227,24 @@ def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | N
               ("reference", engine.reference, "compiled", (), True),
               ("disturb", disturbances, "compiled", (plant, engine.n_control * engine.substeps),
                engine.external and not disturbances.empty))
+    steps = engine.n_control * engine.substeps
+    schedule = engine.schedules[0] if engine.schedules else None
+    if schedule is not None:
+        wanted += (("schedule", schedule, "compiled", (steps,), True),)
     parts = {}
     for name, owner, method, args, needed in wanted:
         parts[name] = _offer(owner, method, *args) if needed else None
         if needed and parts[name] is None:  # the owner's own words where it has them
             return None, getattr(owner, "compiled_reason", None) or (
                 f"the {type(owner).__name__} has no compiled form ({method})")
-    steps = engine.n_control * engine.substeps
+    parts.setdefault("schedule", None)
     threshold = COMPILE_MIN_STEPS if min_steps is None else min_steps
     if steps < threshold:
         return None, (f"a short run ({steps} physics steps): compiling its loop would cost more than it saves "
                       f"(runs of {threshold} steps or more are compiled)")
+    reason = _reads_varied_parameters(engine, parts, schedule, steps) if schedule is not None else None
+    if reason is not None:
+        return None, reason
     return CompiledRun(engine, parts), None
 
 
@@ -218,6 +254,15 @@ def run_periods(run: CompiledRun, recorder, out, said: list[str], progress, canc
     ``cancelled`` (a :class:`threading.Event`) ends the run between chunks as Ctrl-C would
     (a batch's worker threads do not receive Ctrl-C themselves).
     """
+    try:
+        _chunks(run, recorder, out, said, progress, cancelled)
+    finally:
+        run.finish()
+    run.engine.controller.signals = run.signals.copy()  # the latest signals, as the Python path leaves them
+
+
+def _chunks(run: CompiledRun, recorder, out, said: list[str], progress, cancelled) -> None:
+    """The chunks of :func:`run_periods`, until the last period or the first stop."""
     engine = run.engine
     n = engine.n_control
     per_chunk = max(MIN_CHUNK, math.ceil(n / CHUNKS))
@@ -234,7 +279,12 @@ def run_periods(run: CompiledRun, recorder, out, said: list[str], progress, canc
             continue
         out.t = t = float(run.times[stop])
         out.complete = stop + 1 if code == UNSTABLE else stop
-        if code == LIMIT:
+        if code == INVALID:  # the period's row is whole once its first physics step was taken
+            step = int(run.report[1])
+            out.complete = stop + 1 if step > 0 else stop
+            message = engine.schedules[0].domain_message(column, float(run.report[0]), t + step * engine.timestep)
+            out.stop_one(0, "invalid", t, out.complete, message)
+        elif code == LIMIT:
             engine._left_limits(out, _column_mask(column, len(engine.limits)),
                                 run.x[engine._limit_index][None, :], t, stop)
         elif code == NONFINITE:
@@ -242,7 +292,47 @@ def run_periods(run: CompiledRun, recorder, out, said: list[str], progress, canc
         else:
             engine._unstable(out, np.ones(1, dtype=bool), said[seen:], t + engine.control_period, stop + 1)
         break
-    engine.controller.signals = run.signals.copy()  # the latest signals, as the Python path leaves them
+
+
+def _reads_varied_parameters(engine, parts: dict, schedule, steps: int) -> str | None:
+    """Why the run's compiled parts cannot follow its schedule (None: none of them reads a varied parameter).
+
+    The plant's compiled parts carry its parameters as constants; a part whose constants
+    change when the varied parameters change (the friction a schedule varies, the masses
+    an acceleration disturbance's ``M(q)`` reads) would keep the values of the run's start,
+    where the Python path's plant re-reads the model. The controller holds its own
+    nominal plant and is not concerned.
+    """
+    probe = schedule.perturbed_plant()
+    if probe is None:
+        return "the parameter schedule is not compiled: the plant cannot be rebuilt from a varied model"
+    offers = {"observe": lambda: probe.compiled_observe(), "passive": lambda: probe.compiled_passive(),
+              "input_wrenches": lambda: probe.compiled_input_wrenches()}
+    disturbances = engine.disturbances
+    if parts["disturb"] is not None:
+        offers["disturb"] = lambda: disturbances.compiled(probe, steps)
+    for name, offer in offers.items():
+        if parts[name] is None:
+            continue
+        other = offer()
+        if other is None or not _same_args(parts[name].args, other.args):
+            disturbances.compiled_reason = None
+            return (f"the parameter schedule is not compiled: the {'disturbances' if name == 'disturb' else name} "
+                    f"read the parameters it varies ({', '.join(schedule.log_names)})")
+    return None
+
+
+def _same_args(first: tuple, second: tuple) -> bool:
+    """Whether two compiled parts' arguments are the same numbers (arrays compared element by element)."""
+    if len(first) != len(second):
+        return False
+    for a, b in zip(first, second):
+        if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+            if not (np.shape(a) == np.shape(b) and np.array_equal(a, b)):
+                return False
+        elif a != b:
+            return False
+    return True
 
 
 def _column_mask(column: int, n: int) -> np.ndarray:
@@ -252,4 +342,5 @@ def _column_mask(column: int, n: int) -> np.ndarray:
     return mask
 
 
-__all__ = ["CHUNKS", "COMPILE_MIN_STEPS", "MIN_CHUNK", "CompiledRun", "compiled_form", "make_loop", "no_disturbances", "run_periods"]
+__all__ = ["CHUNKS", "COMPILE_MIN_STEPS", "INVALID", "MIN_CHUNK", "CompiledRun", "compiled_form", "make_loop",
+           "no_disturbances", "no_schedule", "run_periods"]

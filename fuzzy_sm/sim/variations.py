@@ -7,11 +7,16 @@ into the compiled ``MjModel`` (MuJoCo rebuilds the composite inertia from
 ``body_mass`` on every step) and has the analytic plant re-read its parameters,
 so that the analytic model keeps following MuJoCo. Controllers hold their own
 copy of the plant built before the run: they see the nominal parameters only.
+
+:meth:`ParameterSchedule.compiled` is the same for one simulation as a generated numba
+kernel (:mod:`.variation_kernels`), which the compiled closed loop calls at every
+physics step (docs/engine.md, "The compiled path").
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
+import copy
 from dataclasses import dataclass
 
 import mujoco
@@ -44,6 +49,8 @@ class ParameterSchedule:
         self.values = np.array(self.initial, dtype=float)
         self.changed = False
         self._environment: dict = {}
+        #: Why :meth:`compiled` gave no compiled form (one line), ``None`` when it gave one.
+        self.compiled_reason: str | None = None
 
     def __bool__(self) -> bool:
         return bool(self.variations)
@@ -68,7 +75,7 @@ class ParameterSchedule:
             value = float(variation.signal.value(step, t, env))
             if value != self.values[i]:
                 if spec.positive and not value > 0:
-                    raise DomainError(f"{variation.name} became {value} at t = {t:.4f} s; it must stay positive")
+                    raise DomainError(self.domain_message(i, value, t))
                 spec.set(self.model, value)
                 self.values[i] = value
                 changed = True
@@ -76,3 +83,37 @@ class ParameterSchedule:
             self.plant.refresh(self.model)
         self.changed = changed
         return self.values
+
+    def domain_message(self, index: int, value: float, t: float) -> str:
+        """What a run that drove variation ``index`` to ``value`` at ``t`` (outside its domain) is told."""
+        return f"{self.variations[index].name} became {value} at t = {t:.4f} s; it must stay positive"
+
+    def compiled(self, steps: int):
+        """The compiled form of :meth:`apply` for one simulation over a run of ``steps`` physics steps
+        (a ``CompiledPart``, :mod:`.variation_kernels`), or ``None``: :attr:`compiled_reason` says why."""
+        from .variation_kernels import compile_schedule
+
+        try:
+            part = compile_schedule(self, steps)
+        except ValueError as why:
+            self.compiled_reason = f"the parameter schedule is not compiled: {why}"
+            return None
+        self.compiled_reason = None
+        return part
+
+    def perturbed_plant(self) -> Plant | None:
+        """The plant of a copy of the model whose varied parameters all differ from their current values
+        (``None`` where the plant cannot be built from it): what a compiled part that reads them changes with."""
+        probe = copy.deepcopy(self.model)
+        for spec in self.specs:
+            spec.set(probe, spec.get(self.model) * 1.5 + 0.25)
+        try:
+            return type(self.plant).from_model(probe)
+        except ValueError:
+            return None
+
+    def finish(self, values: np.ndarray) -> None:
+        """After a compiled run: the values it left (``(n_p,)``), and the plant re-read from the model it wrote."""
+        if not np.array_equal(values, self.values):
+            self.values[:] = values
+            self.plant.refresh(self.model)

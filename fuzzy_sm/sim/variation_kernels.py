@@ -1,0 +1,156 @@
+"""The compiled form of a :class:`~fuzzy_sm.sim.variations.ParameterSchedule`: one numba function per structure.
+
+:func:`compile_schedule` writes, for one simulation, the numba twin of
+``ParameterSchedule.apply`` (docs/engine.md, "The compiled path") with the signature
+the compiled closed loop calls once per physics step::
+
+    schedule(step, t, x (n_states,), current (n_p,) INOUT, report (2,) OUT, *args) -> int
+
+In the order of the scenario's variations, each parameter's signal is evaluated at
+``(step, t, x)``; a value different from ``current[i]`` (the value last written) is
+checked against the parameter's domain, written into the model's fields exactly as
+the parameter's ``set`` writes them, and kept in ``current[i]``. The first value that
+leaves its domain is put in ``report[0]`` and its variation's index returned (the
+variations before it in that step are written, as ``apply`` leaves them); ``-1`` when
+every value was taken.
+
+How a parameter's ``set`` writes the model is found by probing it (:func:`write_plan`):
+the elements of the model's arrays it changes, each written as ``scale * value`` for a
+constant ``scale`` (``body_mass[i] = m``; half a link's length into a geom's size;
+``-g`` into ``opt.gravity[2]``). The plan is checked to give the model ``set`` gives,
+bit for bit, for several values; a setter that writes anything else (a scalar option,
+a value computed otherwise) has no compiled form. The kernel writes through views of
+the ``MjModel``'s own arrays, so MuJoCo's next step reads the new values, as it does on
+the Python path.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+from ..plants.kernel_parts import CompiledPart, compiled_available
+from .expression_kernels import IMPORTS, state_names_map
+from .generated import KernelSource
+
+FIXED = ("step", "t", "x", "current", "report")
+#: Values a parameter's ``set`` is probed with (checked bit for bit), relative to its value in the model.
+PROBES = (1.5, 0.37, 2.75)
+
+
+class Write(NamedTuple):
+    """One element a parameter's ``set`` writes: ``field.flat[index] = scale * value``."""
+
+    field: str  # an MjModel array, or ``opt.<name>`` for an array of its options
+    index: int
+    scale: float
+
+
+def model_arrays(model: mujoco.MjModel) -> dict[str, np.ndarray]:
+    """The model's float arrays by name (``opt.gravity`` for the options'), views of its own memory."""
+    arrays = {}
+    for name in dir(model):
+        if name.startswith("_") or name == "opt":
+            continue
+        value = getattr(model, name, None)
+        if isinstance(value, np.ndarray) and value.dtype == np.float64:
+            arrays[name] = value
+    for name in dir(model.opt):
+        value = getattr(model.opt, name, None)
+        if not name.startswith("_") and isinstance(value, np.ndarray) and value.dtype == np.float64:
+            arrays[f"opt.{name}"] = value
+    return arrays
+
+
+def _snapshot(model: mujoco.MjModel) -> dict[str, bytes]:
+    """Every array and scalar option of ``model`` as bytes (what a comparison of two models reads)."""
+    state = {name: getattr(model, name).tobytes() for name in dir(model)
+             if not name.startswith("_") and isinstance(getattr(model, name, None), np.ndarray)}
+    for name in dir(model.opt):
+        value = getattr(model.opt, name, None)
+        if not name.startswith("_") and isinstance(value, (np.ndarray, float, int)):
+            state[f"opt.{name}"] = np.asarray(value).tobytes()
+    return state
+
+
+def write_plan(model: mujoco.MjModel, parameter) -> tuple[Write, ...] | None:
+    """How ``parameter.set`` writes ``model``: the elements it changes and their scales, or ``None``
+    when its writes are not of that form (checked bit for bit against ``set`` for several values)."""
+    base = parameter.get(model)
+    values = [base * factor + 0.25 for factor in PROBES]
+    before = model_arrays(model)
+    probe = copy.deepcopy(model)
+    parameter.set(probe, values[0])
+    plan = []
+    for name, after in model_arrays(probe).items():
+        for index in np.flatnonzero(after.reshape(-1) != before[name].reshape(-1)):
+            plan.append(Write(name, int(index), float(after.reshape(-1)[index] / values[0])))
+    for value in values:
+        expected, written = copy.deepcopy(model), copy.deepcopy(model)
+        parameter.set(expected, value)
+        apply_plan(written, plan, value)
+        if _snapshot(expected) != _snapshot(written):
+            return None
+    return tuple(plan)
+
+
+def apply_plan(model: mujoco.MjModel, plan, value: float) -> None:
+    """Write ``value`` into ``model`` as the plan says (the plan's numpy form, which the checks use)."""
+    arrays = model_arrays(model)
+    for write in plan:
+        arrays[write.field].reshape(-1)[write.index] = value if write.scale == 1.0 else write.scale * value
+
+
+class _Unsupported(Exception):
+    """Why a schedule has no compiled form (its message is the reason shown)."""
+
+
+def compile_schedule(schedule, steps: int) -> CompiledPart:
+    """The compiled ``schedule`` of ``schedule`` over a run of ``steps`` physics steps (which tabulates
+    its random signals). Raises :class:`ValueError` with the reason when it has no compiled form."""
+    if not compiled_available():
+        raise ValueError("compiled kernels are off (numba missing or FUZZY_SM_BACKEND=numpy)")
+    source = KernelSource("schedule", FIXED, IMPORTS + "import fuzzy_sm.sim.disturbance_kernels as _d\n")
+    names = state_names_map(schedule.plant.state_names)
+    first = source.argument(0, "first")  # every physics step evaluates the signals, from step 0 on
+    arrays = model_arrays(schedule.model)
+    fields: dict[str, str] = {}
+    for i, (spec, variation) in enumerate(zip(schedule.specs, schedule.variations, strict=True)):
+        plan = write_plan(schedule.model, spec)
+        if plan is None:
+            raise ValueError(f"{variation.name}'s setter writes the model otherwise than as scaled copies "
+                             "of its value")
+        code = variation.signal.compiled_code(source, names, first, (0, steps))
+        if code is None:
+            raise ValueError(f"{variation.name}'s signal {type(variation.signal).__name__} has no compiled form")
+        source.line(f"value = {code}")
+        source.line(f"if value != current[{i}]:")
+        if spec.positive:
+            source.line("if not value > 0.0:", 2)
+            source.line("report[0] = value", 3)
+            source.line(f"return {i}", 3)
+        for write in plan:
+            if write.field not in fields:
+                fields[write.field] = source.argument(_flat_view(arrays[write.field], write.field), "field")
+            index = source.argument(write.index, "index")
+            if write.scale == 1.0:
+                source.line(f"{fields[write.field]}[{index}] = value", 2)
+            else:
+                source.line(f"{fields[write.field]}[{index}] = {source.argument(write.scale, 'scale')} * value", 2)
+        source.line(f"current[{i}] = value", 2)
+    source.line("return -1")
+    return CompiledPart(source.function(), tuple(source.args))
+
+
+def _flat_view(array: np.ndarray, name: str) -> np.ndarray:
+    """``array`` as a flat view of the model's own memory (a copy would leave the model unchanged)."""
+    flat = array.reshape(-1)
+    if not np.shares_memory(flat, array):  # pragma: no cover - MjModel arrays are C-contiguous
+        raise ValueError(f"the model's {name} is not contiguous")
+    return flat
+
+
+__all__ = ["FIXED", "PROBES", "Write", "apply_plan", "compile_schedule", "model_arrays", "write_plan"]
