@@ -2,6 +2,7 @@
 
     python benchmarks/step_overhead.py [SCENARIO] [--seconds S] [--repeats N]
     python benchmarks/step_overhead.py --all [--seconds S] [--repeats N]
+    python benchmarks/step_overhead.py --all --only arm_afsmc arm_smc arm_pd   (those rows only)
 
 Both loops run in this one process, alternating, on the same compiled model
 (same time step and integrator); the figure to read is the *ratio* of the
@@ -171,6 +172,8 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=None,
                         help="simulated seconds per run (default: the scenario's own; 1 with --all)")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--only", nargs="+", metavar="NAME", default=None,
+                        help="with --all: the rows of these bundled scenarios only (a busy machine)")
     args = parser.parse_args()
     print(f"machine      {platform.machine()}, {platform.processor() or platform.platform()}, "
           f"python {platform.python_version()}, mujoco {mujoco.__version__}, numpy {np.__version__}")
@@ -179,7 +182,8 @@ def main() -> None:
         print(f"runs         {seconds:g} s of each scenario, {args.repeats} runs of each loop, alternating")
         print(f"{'scenario':<20} {'controller':<18} {'mj_step us':>10} {'closed us':>10} {'ratio':>8}  goal"
               f"           path")
-        for path in bundled_controllers():
+        paths = bundled_controllers() if args.only is None else [SCENARIOS / f"{name}.yaml" for name in args.only]
+        for path in paths:
             setup = build(load_short(path, seconds))
             closed, bare, _ = measure(setup, args.repeats)
             ratio = closed / bare

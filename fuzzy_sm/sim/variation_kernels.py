@@ -27,6 +27,7 @@ the Python path.
 from __future__ import annotations
 
 import copy
+import functools
 from typing import NamedTuple
 
 import mujoco
@@ -49,36 +50,65 @@ class Write(NamedTuple):
     scale: float
 
 
+@functools.lru_cache(maxsize=None)
+def _array_names(model_type: type, option_type: type) -> tuple[tuple[str, ...], tuple[str, ...], tuple[str, ...]]:
+    """The names of ``MjModel``'s array attributes, of its options' arrays and of its options' numbers
+    (the same for every model: looked up once)."""
+    probe = mujoco.MjModel.from_xml_string("<mujoco/>")
+    arrays = tuple(n for n in dir(probe) if not n.startswith("_") and isinstance(getattr(probe, n, None), np.ndarray))
+    options = [(n, getattr(probe.opt, n, None)) for n in dir(probe.opt) if not n.startswith("_")]
+    return (arrays, tuple(n for n, v in options if isinstance(v, np.ndarray)),
+            tuple(n for n, v in options if isinstance(v, (float, int)) and not isinstance(v, bool)))
+
+
+def _names(model: mujoco.MjModel):
+    return _array_names(type(model), type(model.opt))
+
+
 def model_arrays(model: mujoco.MjModel) -> dict[str, np.ndarray]:
     """The model's float arrays by name (``opt.gravity`` for the options'), views of its own memory."""
-    arrays = {}
-    for name in dir(model):
-        if name.startswith("_") or name == "opt":
-            continue
-        value = getattr(model, name, None)
-        if isinstance(value, np.ndarray) and value.dtype == np.float64:
-            arrays[name] = value
-    for name in dir(model.opt):
-        value = getattr(model.opt, name, None)
-        if not name.startswith("_") and isinstance(value, np.ndarray) and value.dtype == np.float64:
-            arrays[f"opt.{name}"] = value
-    return arrays
+    arrays, option_arrays, _ = _names(model)
+    found = {name: getattr(model, name) for name in arrays}
+    found.update({f"opt.{name}": getattr(model.opt, name) for name in option_arrays})
+    return {name: value for name, value in found.items() if value.dtype == np.float64}
 
 
 def _snapshot(model: mujoco.MjModel) -> dict[str, bytes]:
-    """Every array and scalar option of ``model`` as bytes (what a comparison of two models reads)."""
-    state = {name: getattr(model, name).tobytes() for name in dir(model)
-             if not name.startswith("_") and isinstance(getattr(model, name, None), np.ndarray)}
-    for name in dir(model.opt):
-        value = getattr(model.opt, name, None)
-        if not name.startswith("_") and isinstance(value, (np.ndarray, float, int)):
-            state[f"opt.{name}"] = np.asarray(value).tobytes()
+    """Every array and numeric option of ``model`` as bytes (what a comparison of two models reads)."""
+    arrays, option_arrays, option_numbers = _names(model)
+    state = {name: getattr(model, name).tobytes() for name in arrays}
+    state.update({f"opt.{name}": getattr(model.opt, name).tobytes() for name in option_arrays})
+    state.update({f"opt.{name}": np.asarray(getattr(model.opt, name)).tobytes() for name in option_numbers})
     return state
+
+
+#: Plans found, by parameter and model structure (a sweep's runs share them).
+_PLANS: dict = {}
+
+
+def _structure(model: mujoco.MjModel) -> tuple:
+    """What the elements a setter writes depend on: the model's names and sizes (not its values)."""
+    return (bytes(model.names), tuple(getattr(model, n) for n in dir(model)
+                                      if n.startswith("n") and isinstance(getattr(model, n, None), int)))
 
 
 def write_plan(model: mujoco.MjModel, parameter) -> tuple[Write, ...] | None:
     """How ``parameter.set`` writes ``model``: the elements it changes and their scales, or ``None``
-    when its writes are not of that form (checked bit for bit against ``set`` for several values)."""
+    when its writes are not of that form.
+
+    ``set`` is called on a copy of the model with several values; after each, the copy must
+    equal the model with only the plan's elements written, bit for bit (every array and
+    numeric option compared). A setter finds what it writes by the model's names (a body's
+    id, a numeric's address), so the plan is kept for models of the same names and sizes.
+    """
+    key = (parameter, _structure(model))
+    if key not in _PLANS:
+        _PLANS[key] = _probe(model, parameter)
+    return _PLANS[key]
+
+
+def _probe(model: mujoco.MjModel, parameter) -> tuple[Write, ...] | None:
+    """:func:`write_plan`, found by calling the setter on a copy of ``model``."""
     base = parameter.get(model)
     values = [base * factor + 0.25 for factor in PROBES]
     before = model_arrays(model)
@@ -86,19 +116,26 @@ def write_plan(model: mujoco.MjModel, parameter) -> tuple[Write, ...] | None:
     parameter.set(probe, values[0])
     plan = []
     for name, after in model_arrays(probe).items():
-        for index in np.flatnonzero(after.reshape(-1) != before[name].reshape(-1)):
-            plan.append(Write(name, int(index), float(after.reshape(-1)[index] / values[0])))
+        flat, old = after.reshape(-1), before[name].reshape(-1)
+        for index in np.flatnonzero(flat != old):
+            plan.append(Write(name, int(index), float(flat[index] / values[0])))
+    original = _snapshot(model)
     for value in values:
-        expected, written = copy.deepcopy(model), copy.deepcopy(model)
-        parameter.set(expected, value)
-        apply_plan(written, plan, value)
-        if _snapshot(expected) != _snapshot(written):
+        parameter.set(probe, value)
+        expected = dict(original)
+        for name in {write.field for write in plan}:
+            field = before[name].copy().reshape(-1)
+            for write in plan:
+                if write.field == name:
+                    field[write.index] = value if write.scale == 1.0 else write.scale * value
+            expected[name] = field.tobytes()
+        if _snapshot(probe) != expected:
             return None
     return tuple(plan)
 
 
 def apply_plan(model: mujoco.MjModel, plan, value: float) -> None:
-    """Write ``value`` into ``model`` as the plan says (the plan's numpy form, which the checks use)."""
+    """Write ``value`` into ``model`` as the plan says (the plan's numpy form)."""
     arrays = model_arrays(model)
     for write in plan:
         arrays[write.field].reshape(-1)[write.index] = value if write.scale == 1.0 else write.scale * value
