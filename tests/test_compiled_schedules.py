@@ -126,7 +126,7 @@ def test_a_setter_that_is_not_a_scaled_copy_has_no_plan():
 
 @pytest.mark.parametrize("changes, reason", [
     ({"variations": [{"parameter": "viscous_friction1", "value": "5 + t"}]},
-     "the passive read the parameters it varies (viscous_friction1)"),
+     "the passive forces read the parameters it varies (viscous_friction1)"),
     ({"disturbances": [{"type": "acceleration", "d": {"d1": "0.1*sin(t)"}}]},
      "the disturbances read the parameters it varies (link1_mass, link2_mass)"),
 ])

@@ -2,12 +2,12 @@
 
 When every part of a run offers a compiled form (:class:`~fuzzy_sm.compiled.CompiledPart`:
 the plant's state map and, where it has them, passive forces and input wrenches; the
-controller's law; the reference; the disturbances), the engine runs the control periods
-of :mod:`fuzzy_sm.engine.core` here instead of in Python: observe, limits, reference,
-control law, the non-finite check, ``ctrl``, the log's row, then for every physics step
-the passive forces, disturbances and input wrenches and MuJoCo's ``mj_step`` (its C
-function, :mod:`fuzzy_sm.compiled`), and MuJoCo's warning counters at the end of the
-period. The steps, their order and their arithmetic are the Python path's, so a run
+controller's law; the reference; the disturbances; the parameter schedule), the engine
+runs the control periods of :mod:`fuzzy_sm.engine.core` here instead of in Python:
+observe, limits, reference, control law, the non-finite check, ``ctrl``, the log's row,
+then for every physics step the parameter schedule (written into the model), the passive
+forces, disturbances and input wrenches and MuJoCo's ``mj_step`` (its C function,
+:mod:`fuzzy_sm.compiled`), and MuJoCo's warning counters at the end of the period. The steps, their order and their arithmetic are the Python path's, so a run
 gives the same numbers on both paths (docs/engine.md, "The compiled path").
 
 Python runs the loop in chunks of periods (:func:`run_periods`): between chunks it
@@ -294,6 +294,10 @@ def _chunks(run: CompiledRun, recorder, out, said: list[str], progress, cancelle
         break
 
 
+_PART_NAMES = {"observe": "state map", "passive": "passive forces", "input_wrenches": "input wrenches",
+               "disturb": "disturbances"}
+
+
 def _reads_varied_parameters(engine, parts: dict, schedule, steps: int) -> str | None:
     """Why the run's compiled parts cannot follow its schedule (None: none of them reads a varied parameter).
 
@@ -317,8 +321,8 @@ def _reads_varied_parameters(engine, parts: dict, schedule, steps: int) -> str |
         other = offer()
         if other is None or not _same_args(parts[name].args, other.args):
             disturbances.compiled_reason = None
-            return (f"the parameter schedule is not compiled: the {'disturbances' if name == 'disturb' else name} "
-                    f"read the parameters it varies ({', '.join(schedule.log_names)})")
+            return (f"the parameter schedule is not compiled: the {_PART_NAMES[name]} read the parameters "
+                    f"it varies ({', '.join(schedule.log_names)})")
     return None
 
 
