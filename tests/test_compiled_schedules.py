@@ -124,16 +124,26 @@ def test_a_setter_that_is_not_a_scaled_copy_has_no_plan():
     assert write_plan(model, squared) is None and write_plan(model, timestep) is None
 
 
-@pytest.mark.parametrize("changes, reason", [
-    ({"variations": [{"parameter": "viscous_friction1", "value": "5 + t"}]},
-     "the passive forces read the parameters it varies (viscous_friction1)"),
-    ({"disturbances": [{"type": "acceleration", "d": {"d1": "0.1*sin(t)"}}]},
-     "the disturbances read the parameters it varies (link1_mass, link2_mass)"),
-])
-def test_parts_that_read_a_varied_parameter_keep_the_run_on_the_python_path(changes, reason):
-    loop = build(loaded("arm_pd", 0.01, **changes)).loop
+@pytest.mark.parametrize("changes", [
+    {"variations": [{"parameter": "viscous_friction1", "value": "5 + 40*t"}]},  # the friction kernel's constant
+    {"disturbances": [{"type": "acceleration", "d": {"d1": "0.5*x1 - 2*t", "d2": "x1_dot"}}]},  # M(q) of the masses
+], ids=["varied friction", "masses under an acceleration disturbance"])
+def test_plant_parts_follow_the_parameters_they_read(changes, monkeypatch):
+    """A part whose constants are varied parameters reads them at every call, as the Python path's plant
+    re-reads the model: the runs are the same bit for bit (with the constants of the run's start they are not)."""
+    first, fast, second, slow = run_both(loaded("arm_pd", 0.05, **changes), monkeypatch)
+    assert first.status == "ok" and len(first.log.t) == 500
+    assert_same_run(first, second)
+    assert_same_ends(fast, slow)
+
+
+def test_a_part_whose_constant_is_computed_from_a_varied_parameter_keeps_the_python_path():
+    """The cart-pole's ``M(q)`` takes the total mass, m_c + m_p: not a varied value as it is."""
+    loop = build(loaded("cartpole_lqr", 0.01, variations=[{"parameter": "cart_mass", "value": "1 + t"}],
+                        disturbances=[{"type": "acceleration", "d": {"d1": "0.1*x1"}}])).loop
     loop.run()
-    assert loop.engine.compiled_reason == f"the parameter schedule is not compiled: {reason}"
+    assert loop.engine.compiled_reason == ("the parameter schedule is not compiled: the disturbances read the "
+                                           "parameters it varies (cart_mass): a constant computed from them")
 
 
 def test_threaded_batch_members_with_schedules_are_their_runs_alone_bit_for_bit():

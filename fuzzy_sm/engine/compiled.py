@@ -155,7 +155,7 @@ def _offer(owner, method: str, *args):
 class CompiledRun:
     """A run's compiled loop and everything it is called with, made by :func:`compiled_form`."""
 
-    def __init__(self, engine, parts: dict):
+    def __init__(self, engine, parts: dict, values: np.ndarray):
         backend, plant, data = engine.backend, engine.plant, engine.backend.data
         self.engine, self.parts = engine, parts
         gear = getattr(plant, "actuator_gear", None)
@@ -175,7 +175,7 @@ class CompiledRun:
         self.signals = np.zeros(len(engine.controller.signal_names))
         n_d = len(engine.disturbances.log_names)
         schedule = engine.schedules[0] if engine.schedules else None
-        self.values = np.zeros(n_d + (len(schedule.log_names) if schedule else 0))
+        self.values = values  # the disturbances' logged values, then the parameters' (which parts may read)
         self.d_values, self.p_values = self.values[:n_d], self.values[n_d:]
         if schedule:  # the parameters the run starts from (engine.reset wrote them)
             self.p_values[:] = schedule.values
@@ -242,10 +242,12 @@ def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | N
     if steps < threshold:
         return None, (f"a short run ({steps} physics steps): compiling its loop would cost more than it saves "
                       f"(runs of {threshold} steps or more are compiled)")
-    reason = _reads_varied_parameters(engine, parts, schedule, steps) if schedule is not None else None
-    if reason is not None:
-        return None, reason
-    return CompiledRun(engine, parts), None
+    values = np.zeros(len(disturbances.log_names) + (len(schedule.log_names) if schedule else 0))
+    if schedule is not None:
+        reason = _follow_parameters(engine, parts, schedule, steps, values[len(disturbances.log_names):])
+        if reason is not None:
+            return None, reason
+    return CompiledRun(engine, parts, values), None
 
 
 def run_periods(run: CompiledRun, recorder, out, said: list[str], progress, cancelled=None) -> None:
@@ -296,18 +298,26 @@ def _chunks(run: CompiledRun, recorder, out, said: list[str], progress, cancelle
 
 _PART_NAMES = {"observe": "state map", "passive": "passive forces", "input_wrenches": "input wrenches",
                "disturb": "disturbances"}
+#: The leading arguments the loop calls each plant part with (docs/engine.md, "The compiled path").
+_FIXED = {"observe": ("qpos", "qvel", "x"), "passive": ("qpos", "qvel", "qfrc"),
+          "input_wrenches": ("qpos", "u", "xfrc"),
+          "disturb": ("step", "t", "x", "qpos", "qvel", "xfrc", "values", "model_ptr", "data_ptr")}
 
 
-def _reads_varied_parameters(engine, parts: dict, schedule, steps: int) -> str | None:
-    """Why the run's compiled parts cannot follow its schedule (None: none of them reads a varied parameter).
+def _follow_parameters(engine, parts: dict, schedule, steps: int, current: np.ndarray) -> str | None:
+    """Make the run's plant parts follow its schedule (``parts`` updated); why they cannot, or None.
 
-    The plant's compiled parts carry its parameters as constants; a part whose constants
-    change when the varied parameters change (the friction a schedule varies, the masses
-    an acceleration disturbance's ``M(q)`` reads) would keep the values of the run's start,
-    where the Python path's plant re-reads the model. The controller holds its own
+    The plant's compiled parts carry its parameters as constants. Each is built again from a
+    plant of a model whose varied parameters differ (the friction a schedule varies, the masses
+    an acceleration disturbance's ``M(q)`` reads): a part whose constants are the varied values
+    themselves reads them from ``current``, the schedule's values (``(n_p,)``), at every call
+    (:func:`~fuzzy_sm.sim.variation_kernels.live_part`), as the Python path's plant re-reads
+    the model; other dependences keep the run on the Python path. The controller holds its own
     nominal plant and is not concerned.
     """
-    probe = schedule.perturbed_plant()
+    from ..sim.variation_kernels import live_part
+
+    probe, perturbed = schedule.perturbed_plant()
     if probe is None:
         return "the parameter schedule is not compiled: the plant cannot be rebuilt from a varied model"
     offers = {"observe": lambda: probe.compiled_observe(), "passive": lambda: probe.compiled_passive(),
@@ -319,24 +329,14 @@ def _reads_varied_parameters(engine, parts: dict, schedule, steps: int) -> str |
         if parts[name] is None:
             continue
         other = offer()
-        if other is None or not _same_args(parts[name].args, other.args):
-            disturbances.compiled_reason = None
+        followed = "it is not offered for the varied model" if other is None else live_part(
+            parts[name], other, _FIXED[name], schedule.values, perturbed, current)
+        disturbances.compiled_reason = None
+        if isinstance(followed, str):
             return (f"the parameter schedule is not compiled: the {_PART_NAMES[name]} read the parameters "
-                    f"it varies ({', '.join(schedule.log_names)})")
+                    f"it varies ({', '.join(schedule.log_names)}): {followed}")
+        parts[name] = followed
     return None
-
-
-def _same_args(first: tuple, second: tuple) -> bool:
-    """Whether two compiled parts' arguments are the same numbers (arrays compared element by element)."""
-    if len(first) != len(second):
-        return False
-    for a, b in zip(first, second):
-        if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
-            if not (np.shape(a) == np.shape(b) and np.array_equal(a, b)):
-                return False
-        elif a != b:
-            return False
-    return True
 
 
 def _column_mask(column: int, n: int) -> np.ndarray:

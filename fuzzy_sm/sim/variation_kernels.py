@@ -182,6 +182,43 @@ def compile_schedule(schedule, steps: int) -> CompiledPart:
     return CompiledPart(source.function(), tuple(source.args))
 
 
+def live_part(part: CompiledPart, varied: CompiledPart, fixed: tuple[str, ...], start: np.ndarray,
+              perturbed: np.ndarray, current: np.ndarray) -> CompiledPart | str:
+    """``part`` reading the varied parameters from ``current`` (``(n_p,)``) at every call, or why it cannot.
+
+    ``part`` is a plant part built with the parameters at ``start`` (``(n_p,)``), ``varied`` the same
+    part built from a model with the parameters at ``perturbed``. An argument that differs between
+    the two must be one parameter's value in both (a mass the plant reads as it is, ``m1 =
+    body_mass[1]``); the returned part is a kernel that passes ``current[i]`` in its place and
+    the other arguments as they are, so that the part follows the schedule as the Python
+    path's plant does when it re-reads the model. Anything else (a constant computed from
+    a parameter, an array that changes) is refused, in one line.
+    """
+    if len(part.args) != len(varied.args):
+        return "its arguments change in number"
+    bound = {}
+    for position, (a, b) in enumerate(zip(part.args, varied.args, strict=True)):
+        if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+            if np.shape(a) != np.shape(b) or not np.array_equal(a, b):
+                return "an array of its constants changes with them"
+        elif a != b:
+            matches = [i for i in range(start.shape[0]) if a == start[i] and b == perturbed[i]]
+            if len(matches) != 1:
+                return "a constant computed from them"
+            bound[position] = matches[0]
+    if not bound:
+        return part
+    source = KernelSource("live", fixed)
+    callee = source.use(part.function)
+    if callee is None:
+        return "its kernel is not a top-level function"
+    live = source.argument(current, "current")
+    names = [f"{live}[{bound[i]}]" if i in bound else source.argument(value, "a")
+             for i, value in enumerate(part.args)]
+    source.line(f"return {callee}({', '.join(fixed + tuple(names))})")
+    return CompiledPart(source.function(), tuple(source.args))
+
+
 def _flat_view(array: np.ndarray, name: str) -> np.ndarray:
     """``array`` as a flat view of the model's own memory (a copy would leave the model unchanged)."""
     flat = array.reshape(-1)
@@ -190,4 +227,5 @@ def _flat_view(array: np.ndarray, name: str) -> np.ndarray:
     return flat
 
 
-__all__ = ["FIXED", "PROBES", "Write", "apply_plan", "compile_schedule", "model_arrays", "write_plan"]
+__all__ = ["FIXED", "PROBES", "Write", "apply_plan", "compile_schedule", "live_part", "model_arrays",
+           "write_plan"]

@@ -101,16 +101,19 @@ class ParameterSchedule:
         self.compiled_reason = None
         return part
 
-    def perturbed_plant(self) -> Plant | None:
-        """The plant of a copy of the model whose varied parameters all differ from their current values
-        (``None`` where the plant cannot be built from it): what a compiled part that reads them changes with."""
+    def perturbed_plant(self) -> tuple[Plant | None, np.ndarray]:
+        """The plant of a copy of the model whose varied parameters all differ from their current values, each
+        by another factor, and those values, ``(n_p,)`` (the plant is ``None`` where it cannot be built from
+        that copy): what a compiled part that reads the parameters changes with."""
         probe = copy.deepcopy(self.model)
-        for spec in self.specs:
-            spec.set(probe, spec.get(self.model) * 1.5 + 0.25)
+        values = np.array([spec.get(self.model) * (1.5 + 0.25 * i) + 0.25 * (i + 1)
+                           for i, spec in enumerate(self.specs)])
+        for spec, value in zip(self.specs, values, strict=True):
+            spec.set(probe, float(value))
         try:
-            return type(self.plant).from_model(probe)
+            return type(self.plant).from_model(probe), values
         except ValueError:
-            return None
+            return None, values
 
     def finish(self, values: np.ndarray) -> None:
         """After a compiled run: the values it left (``(n_p,)``), and the plant re-read from the model it wrote."""
