@@ -7,8 +7,9 @@ runs the control periods of :mod:`fuzzy_sm.engine.core` here instead of in Pytho
 observe, limits, reference, control law, the non-finite check, ``ctrl``, the log's row,
 then for every physics step the parameter schedule (written into the model), the passive
 forces, disturbances and input wrenches and MuJoCo's ``mj_step`` (its C function,
-:mod:`fuzzy_sm.compiled`), and MuJoCo's warning counters at the end of the period. The steps, their order and their arithmetic are the Python path's, so a run
-gives the same numbers on both paths (docs/engine.md, "The compiled path").
+:mod:`fuzzy_sm.compiled`), and MuJoCo's warning counters at the end of the period. The
+steps, their order and their arithmetic are the Python path's, so a run gives the same
+numbers on both paths (docs/engine.md, "The compiled path").
 
 Python runs the loop in chunks of periods (:func:`run_periods`): between chunks it
 reports progress, honours Ctrl-C and hands the recorder its rows; a stop ends a chunk
