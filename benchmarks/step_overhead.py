@@ -2,6 +2,7 @@
 
     python benchmarks/step_overhead.py [SCENARIO] [--seconds S] [--repeats N]
     python benchmarks/step_overhead.py --all [--seconds S] [--repeats N]
+    python benchmarks/step_overhead.py --all --only arm_afsmc arm_smc arm_pd   (those rows only)
 
 Both loops run in this one process, alternating, on the same compiled model
 (same time step and integrator); the figure to read is the *ratio* of the
@@ -124,7 +125,10 @@ def compiled_breakdown(setup, calls: int = 2000) -> None:
         "input_wrenches": (data.qpos, run.u, data.xfrc_applied),
         "control": (0.0, x, *r, run.u, run.signals),
         "reference": (0, 0.5, *r),
-        "disturb": (0, 0.0, x, data.qpos, data.qvel, data.xfrc_applied, run.values, model._address, data._address),
+        "disturb": (0, 0.0, x, data.qpos, data.qvel, data.xfrc_applied, run.d_values, model._address,
+                    data._address),
+        # the parameter schedule writes the model's masses: the run below resets them
+        "schedule": (0, 0.0, x, run.p_values, run.report),
     }
     steps = [("mj_step (compiled call)", compiled.mj_step, (model._address, data._address), ())]
     steps += [(name, part.function, leading[name], tuple(part.args)) for name, part in run.parts.items() if part]
@@ -168,6 +172,8 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=None,
                         help="simulated seconds per run (default: the scenario's own; 1 with --all)")
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--only", nargs="+", metavar="NAME", default=None,
+                        help="with --all: the rows of these bundled scenarios only (a busy machine)")
     args = parser.parse_args()
     print(f"machine      {platform.machine()}, {platform.processor() or platform.platform()}, "
           f"python {platform.python_version()}, mujoco {mujoco.__version__}, numpy {np.__version__}")
@@ -176,7 +182,8 @@ def main() -> None:
         print(f"runs         {seconds:g} s of each scenario, {args.repeats} runs of each loop, alternating")
         print(f"{'scenario':<20} {'controller':<18} {'mj_step us':>10} {'closed us':>10} {'ratio':>8}  goal"
               f"           path")
-        for path in bundled_controllers():
+        paths = bundled_controllers() if args.only is None else [SCENARIOS / f"{name}.yaml" for name in args.only]
+        for path in paths:
             setup = build(load_short(path, seconds))
             closed, bare, _ = measure(setup, args.repeats)
             ratio = closed / bare
