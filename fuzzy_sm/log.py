@@ -1,6 +1,6 @@
 """The log of a run: signals recorded at the control rate, in memory or streamed to disk.
 
-A log is seven arrays of ``n`` rows, one row per control instant (``n`` is the
+A log is eight arrays of ``n`` rows, one row per control instant (``n`` is the
 number of samples recorded):
 
 ========================  ===============  =========================================
@@ -13,6 +13,8 @@ group                     shape            columns
 ``disturbance``           ``(n, n_d)``     disturbance and parameter signals, ``disturbance_names``
 ``signals``               ``(n, n_s)``     the controller's own signals, ``signal_names``
 ``qpos``                  ``(n, nq)``      MuJoCo's joint positions (for the video)
+``x_seen``                ``(n, n_x)``     the state the controller saw (docs/bench.md); width 0
+                                           without a ``sensors:`` section, ``<state>_seen`` by name
 ========================  ===============  =========================================
 
 Two classes hold one, with the same reading interface (``len``, ``log[name]`` for
@@ -45,7 +47,9 @@ from pathlib import Path
 import numpy as np
 
 #: The row groups of a log, in the order of ``log.npz`` and of the recorder's files.
-GROUPS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos")
+GROUPS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos", "x_seen")
+#: The suffix of a seen state's column name (``log["x1_seen"]``).
+SEEN = "_seen"
 NAME_FIELDS = ("state_names", "reference_names", "input_names", "disturbance_names", "signal_names")
 #: Rows read or written at once when a log is streamed (8192 rows of 100 columns: 6.5 MB).
 BLOCK_ROWS = 8192
@@ -62,12 +66,19 @@ class LogLayout:
     disturbance_names: tuple[str, ...]
     signal_names: tuple[str, ...]
     nq: int
+    #: Whether the log holds the state the controller saw (``x_seen``, as wide as ``x``; else width 0).
+    seen: bool = False
 
     def widths(self) -> dict[str, int]:
         """Columns per group; ``t`` is one."""
         return {"t": 1, "x": len(self.state_names), "reference": len(self.reference_names),
                 "u": len(self.input_names), "disturbance": len(self.disturbance_names),
-                "signals": len(self.signal_names), "qpos": self.nq}
+                "signals": len(self.signal_names), "qpos": self.nq,
+                "x_seen": len(self.state_names) if self.seen else 0}
+
+    def seen_names(self) -> tuple[str, ...]:
+        """Names of the ``x_seen`` columns: ``x1_seen``, ... (none without sensors)."""
+        return tuple(name + SEEN for name in self.state_names) if self.seen else ()
 
     def row_bytes(self) -> int:
         return 8 * sum(self.widths().values())
@@ -75,7 +86,7 @@ class LogLayout:
     def trajectory_names(self) -> list[str]:
         """Columns of ``trajectory.csv``: t, x1..xn, u, the references, disturbances, signals."""
         return ["t", *self.state_names, *self.input_names, *self.reference_names,
-                *self.disturbance_names, *self.signal_names]
+                *self.disturbance_names, *self.signal_names, *self.seen_names()]
 
     def locate(self, name: str) -> tuple[str, int]:
         """``(group, column)`` of a named signal; raises ``KeyError``."""
@@ -83,7 +94,7 @@ class LogLayout:
             return "t", 0
         for group, names in (("x", self.state_names), ("u", self.input_names),
                              ("reference", self.reference_names), ("disturbance", self.disturbance_names),
-                             ("signals", self.signal_names)):
+                             ("signals", self.signal_names), ("x_seen", self.seen_names())):
             if name in names:
                 return group, names.index(name)
         raise KeyError(name)
@@ -92,7 +103,7 @@ class LogLayout:
         return {field: getattr(self, field) for field in NAME_FIELDS}
 
 
-_TRAJECTORY_GROUPS = ("t", "x", "u", "reference", "disturbance", "signals")
+_TRAJECTORY_GROUPS = ("t", "x", "u", "reference", "disturbance", "signals", "x_seen")
 
 
 class _Reading:
@@ -176,14 +187,21 @@ class Log(_Reading):
     input_names: tuple[str, ...]
     disturbance_names: tuple[str, ...]
     signal_names: tuple[str, ...]
+    #: ``(n, n_x)`` or ``(n, 0)``: given last and by name (``None``: width 0, a log without sensors).
+    x_seen: np.ndarray | None = None
 
     _ARRAYS = GROUPS
     _NAMES = NAME_FIELDS
 
+    def __post_init__(self):
+        if self.x_seen is None:
+            self.x_seen = np.zeros((len(self.t), 0))
+
     @property
     def layout(self) -> LogLayout:
         return LogLayout(self.state_names, self.reference_names, self.input_names, self.disturbance_names,
-                         self.signal_names, self.qpos.shape[1] if self.qpos.ndim == 2 else 0)
+                         self.signal_names, self.qpos.shape[1] if self.qpos.ndim == 2 else 0,
+                         seen=self.x_seen.ndim == 2 and self.x_seen.shape[1] > 0)
 
     def __len__(self) -> int:
         return len(self.t)
@@ -203,11 +221,11 @@ class Log(_Reading):
     @classmethod
     def load(cls, path) -> "Log":
         """A whole ``log.npz`` in memory (see :meth:`LogFile.open` to stream a long one)."""
-        with np.load(path) as data:
-            return cls(**{k: data[k] for k in GROUPS}, **{k: tuple(str(v) for v in data[k]) for k in NAME_FIELDS})
+        with np.load(path) as data:  # a log written before x_seen existed has none
+            return cls(**{k: data[k] for k in GROUPS if k in data}, **{k: tuple(str(v) for v in data[k]) for k in NAME_FIELDS})
 
     def truncated(self, n: int) -> "Log":
-        return Log(*(getattr(self, k)[:n] for k in GROUPS), *(getattr(self, k) for k in NAME_FIELDS))
+        return Log(**{k: getattr(self, k)[:n] for k in GROUPS}, **{k: getattr(self, k) for k in NAME_FIELDS})
 
 
 class LogFile(_Reading):
@@ -234,7 +252,11 @@ class LogFile(_Reading):
                     names[name_field] = tuple(str(v) for v in np.lib.format.read_array(member))
             with archive.open("qpos.npy") as member:
                 shape = _read_header(member)[0]
-        layout = LogLayout(**names, nq=shape[1])
+            seen = False
+            if "x_seen.npy" in archive.namelist():  # a log written before x_seen existed has none
+                with archive.open("x_seen.npy") as member:
+                    seen = _read_header(member)[0][1] > 0
+        layout = LogLayout(**names, nq=shape[1], seen=seen)
         return cls(layout, shape[0], npz=Path(path))
 
     def __len__(self) -> int:
@@ -257,6 +279,10 @@ class LogFile(_Reading):
     def _blocks(self, group: str, rows: int) -> Iterator[np.ndarray]:
         width = self._widths[group]
         if self._n == 0:
+            return
+        if width == 0 and group != "t":  # x_seen of a run without sensors (perhaps absent from an older file)
+            for start in range(0, self._n, rows):
+                yield np.zeros((min(rows, self._n - start), 0))
             return
         with self._open(group) as stream:
             for start in range(0, self._n, rows):
@@ -286,7 +312,7 @@ class LogFile(_Reading):
                 pass
 
     def to_memory(self) -> Log:
-        return Log(self.t, *(getattr(self, g) for g in GROUPS[1:]), *self.layout.names_of().values())
+        return Log(t=self.t, **{g: getattr(self, g) for g in GROUPS[1:]}, **self.layout.names_of())
 
 
 class _Closing:

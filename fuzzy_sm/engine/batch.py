@@ -37,6 +37,7 @@ from pydantic import BaseModel
 
 from ..log import RunResult
 from ..sim.expressions import Expression
+from ..sim.sensors import Sensors
 from ..sim.signals import ExpressionSignal, Signal
 from .backends import BatchBackend, varied_fields
 from .compiled import compiled_form
@@ -165,11 +166,25 @@ def batch_engine(loops: Sequence, nthread: int = 0) -> Engine:
                for t in probes):
             raise NotBatchable("the references differ between runs")
     disturbances = stack([lp.disturbances for lp in loops], "disturbances")
+    sensors = _stacked_sensors(loops)
     disturbances.plant = plant  # one merged plant, which the parameter schedules keep current
     varied = varied_fields(first.model, first.schedule.specs) if first.schedule else ()
     backend = BatchBackend([lp.model for lp in loops], nthread=nthread, varied=varied)
     return Engine(loops, backend, plant, controller, first.reference, disturbances,
-                  np.stack([lp.initial_state for lp in loops]))
+                  np.stack([lp.initial_state for lp in loops]), sensors)
+
+
+def _stacked_sensors(loops: Sequence):
+    """The runs' sensors as one (each run keeps its own random numbers), or None; raises :class:`NotBatchable`."""
+    present = [lp.sensors is not None for lp in loops]
+    if not any(present):
+        return None
+    if not all(present):
+        raise NotBatchable("some runs have sensors and others not")
+    try:
+        return Sensors.stacked([lp.sensors for lp in loops])
+    except ValueError as err:
+        raise NotBatchable(str(err)) from None
 
 
 def run_batch(loops: Sequence, nthread: int = 0, progress: Callable[[float], None] | None = None) -> list[RunResult]:

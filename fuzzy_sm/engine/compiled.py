@@ -186,6 +186,8 @@ def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | N
         return None, "the run is on a mujoco.batch backend"
     if engine.schedules:
         return None, "a parameter schedule changes the model during the run"
+    if engine.sensors is not None:
+        return None, "sensors: the compiled loop does not measure yet"
     plant, controller, disturbances = engine.plant, engine.controller, engine.disturbances
     for owner, method in ((controller, "compute"), (plant, "observe"), (plant, "passive_force"),
                           (plant, "input_wrenches"), (disturbances, "apply"), (engine.reference, "__call__")):

@@ -51,11 +51,13 @@ class Engine:
     """
 
     def __init__(self, loops: Sequence, backend, plant, controller, reference, disturbances,
-                 initial_state: np.ndarray):
+                 initial_state: np.ndarray, sensors=None):
         first = loops[0]
         self.loops, self.backend = list(loops), backend
         self.plant, self.controller, self.reference, self.disturbances = plant, controller, reference, disturbances
         self.initial_state = initial_state
+        #: What the controller sees (:class:`~fuzzy_sm.sim.sensors.Sensors`); None: the true state.
+        self.sensors = sensors
         self.n_control, self.substeps = first.n_control, first.substeps
         self.timestep, self.control_period = first.timestep, first.control_period
         self.limits = first.limits
@@ -88,6 +90,9 @@ class Engine:
         qpos, qvel = self.plant.joint_state(self.initial_state)
         backend.reset(qpos, qvel)
         self.controller.reset(backend.shape)
+        self._held = np.zeros(backend.shape + (self.plant.n_inputs,))  # u before the first (late) sample
+        if self.sensors is not None:
+            self.sensors.reset(backend.shape)
 
     def run(self, recorder, progress: Callable[[float], None] | None = None,
             keep_interrupted: bool = True, said: list[str] | None = None, cancelled=None) -> list[RunResult]:
@@ -151,9 +156,13 @@ class Engine:
         step, warned, isfinite = backend.step, backend.warned, math.isfinite
         report_every = max(1, n // 100)
         seen = 0
+        sensors = self.sensors
         for k in range(n):
             t = round(k * tc, 12)  # k T without the float noise of the product
             out.t = t
+            late = 0 if sensors is None else sensors.sampling_step()  # jitter: the previous u holds till then
+            if late and not self._held_steps(k, late, t, out):
+                return
             x = observe(qpos, qvel)
             if limited:
                 value = x[..., self._limit_index]
@@ -161,7 +170,8 @@ class Engine:
                 if broken.any() and self._left_limits(out, broken.reshape(nsim, -1), value.reshape(nsim, -1), t, k):
                     return
             r = reference(t)
-            u = compute(t, x, r)
+            x_seen = x if sensors is None else sensors.measure(qpos, qvel, observe)  # the limits judge the true x
+            u = compute(t, x_seen, r)
             if not isfinite(u.sum()) and out.stop(  # a finite sum: every element is finite
                     ~np.isfinite(u).all(axis=-1).reshape(nsim), "diverged", t, k,
                     lambda i: self.nonfinite_message(t)):
@@ -171,12 +181,14 @@ class Engine:
             else:
                 ctrl[...] = u / self._gear
             recorder.record(t, x, r.value, u, controller.signals, qpos)
+            if sensors is not None:
+                recorder.record_seen(x_seen)
             if not external:
                 out.complete = k + 1  # a sample counts once its row is whole
-            for j in range(sub):
+            for j in range(late, sub):
                 if external:
-                    values = self._external(k * sub + j, t + j * dt, x if j == 0 else observe(qpos, qvel), out)
-                    if j == 0:
+                    values = self._external(k * sub + j, t + j * dt, x if j == late else observe(qpos, qvel), out)
+                    if j == late:
                         recorder.record_disturbance(values)
                         out.complete = k + 1
                     if not out.running:
@@ -187,6 +199,18 @@ class Engine:
             seen = len(said)
             if progress is not None and k % report_every == 0:
                 progress(k / n)
+
+    def _held_steps(self, k: int, late: int, t: float, out: "Outcomes") -> bool:
+        """The physics steps of period ``k`` before its late sampling instant (sampling jitter,
+        docs/bench.md "Timing"), under the previous period's control; whether the run goes on."""
+        sub, dt, backend = self.substeps, self.timestep, self.backend
+        for j in range(late):
+            if self.external:
+                self._external(k * sub + j, t + j * dt, self.plant.observe(backend.qpos, backend.qvel), out)
+                if not out.running:
+                    return False
+            backend.step()
+        return True
 
     @staticmethod
     def nonfinite_message(t: float) -> str:

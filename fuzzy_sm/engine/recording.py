@@ -3,7 +3,8 @@
 Two recorders take the same calls from :class:`~fuzzy_sm.engine.core.Engine`:
 :meth:`record` (t, x, the reference, u, the controller's signals, qpos) and then
 :meth:`record_disturbance` (the disturbance and parameter signals of the period's first
-physics step), :meth:`finish` with the rows each simulation keeps, or :meth:`discard`.
+physics step), with sensors :meth:`record_seen` (the state the controller saw, docs/bench.md),
+:meth:`finish` with the rows each simulation keeps, or :meth:`discard`.
 
 * :class:`FullRecorder`, a single run's whole log, in memory or streamed to disk by
   a :class:`~fuzzy_sm.log.LogRecorder` (memory flat in the duration);
@@ -28,6 +29,7 @@ class FullRecorder:
         self.rows = rows = LogRecorder(layout, folder)
         self._t, self._x, self._r, self._u = rows.t, rows.x, rows.reference, rows.u
         self._d, self._s, self._q = rows.disturbance, rows.signals, rows.qpos
+        self._seen = rows.x_seen
         self._row = 0
         self._columns = np.arange(self._s.shape[1], dtype=np.int64)
 
@@ -42,6 +44,13 @@ class FullRecorder:
 
     def record_disturbance(self, values) -> None:
         self._d[self._row] = values
+
+    def record_seen(self, seen) -> None:
+        self._seen[self._row] = seen
+
+    def seen_rows(self) -> np.ndarray | None:
+        """The ``x_seen`` buffer a compiled loop writes from the first row of :meth:`reserve`."""
+        return self._seen
 
     def reserve(self, m: int) -> tuple[int, int, tuple, np.ndarray]:
         """Buffers for up to ``m`` rows a compiled loop writes at once (:mod:`.compiled`).
@@ -82,6 +91,13 @@ class MetricsRecorder:
 
     def record_disturbance(self, values) -> None:
         """Not kept: no metric reads the disturbances."""
+
+    def record_seen(self, seen) -> None:
+        """Not kept: no metric reads what the controller saw."""
+
+    def seen_rows(self) -> None:
+        """Not kept (:meth:`record_seen`)."""
+        return None
 
     def reserve(self, m: int) -> tuple[int, int, tuple, np.ndarray]:
         """Buffers for the next ``m`` rows of a batch of one run compiled (:meth:`FullRecorder.reserve`);

@@ -31,6 +31,7 @@ from .errors import ScenarioError
 from .loading import LoadedScenario, _validation_error
 from .noise_levels import measure_levels, rms_references
 from .schema import LimitConfig, SimulationConfig
+from .sensors import build_sensors
 
 
 @dataclass
@@ -78,11 +79,14 @@ def build(loaded: LoadedScenario, levels: Mapping[str, float] | None = None) -> 
     disturbance_set = _disturbances(cfg, context)
     schedule = _variations(cfg, context, plant_cls)
     limits = _limits(cfg, plant, fail)
+    sensors = build_sensors(cfg.sensors, model, control_period, cfg.seed, fail)
+    if sensors is not None and (sensors.noise.any() or sensors.velocity_noise.any() or sensors.jitter_steps):
+        context.random.append("sensors")
     bands, camera = _outputs(cfg, plant, model, fail)
 
     sim = cfg.simulation
     loop = ClosedLoop(model, plant, controller, reference, disturbance_set, np.array(cfg.initial_state),
-                      sim.duration, control_period, limits, schedule)
+                      sim.duration, control_period, limits, schedule, sensors)
     if not math.isclose(loop.n_control * loop.control_period, sim.duration, rel_tol=1e-9):
         fail("simulation.duration", f"expected a whole number of control periods ({loop.control_period} s)")
     _claims(cfg, plant, fail)

@@ -7,13 +7,14 @@ import re
 from typing import Annotated, Any, ClassVar, Literal, Union
 
 from pydantic import (BeforeValidator, Field, TypeAdapter, ValidationError, create_model, field_serializer,
-                      field_validator, model_validator)
+                      field_validator, model_serializer, model_validator)
 
 from ..control import CONTROLLERS
 from ..registry import DISTURBANCES, REFERENCES, SIGNALS
 from ..schema import FuzzySet, NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig, _number
 from . import disturbances as _disturbances, references as _references  # noqa: F401 -- they register the built-in kinds
 from .errors import _shown
+from .sensors import SensorsConfig
 from .signals import SignalConfig, signal_type, with_signals
 
 #: Default ceilings of ``simulation.max_steps`` and ``simulation.max_substeps``.
@@ -279,6 +280,20 @@ class ScenarioFields(Strict):
     expect: list[ExpectConfig] = Field(default_factory=list)
     #: A robustness sweep of this scenario (`fuzzy-sm sweep`).
     sweep: SweepConfig | None = None
+    #: What the controller sees (docs/bench.md): measurement noise, quantisation, delay, jitter.
+    sensors: SensorsConfig | None = None
+
+    #: Sections left out of the dump when absent, so that a scenario without them dumps (and
+    #: fingerprints its sweeps) as it did before they existed.
+    _OMITTED_WHEN_ABSENT: ClassVar[tuple[str, ...]] = ("sensors",)
+
+    @model_serializer(mode="wrap")
+    def _without_absent_sections(self, handler):
+        data = handler(self)
+        for key in self._OMITTED_WHEN_ABSENT:
+            if isinstance(data, dict) and data.get(key, ...) is None:
+                del data[key]
+        return data
 
     @field_validator("name")
     @classmethod
