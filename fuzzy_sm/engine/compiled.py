@@ -26,6 +26,7 @@ import numpy as np
 
 from .. import compiled
 from ..fuzzy.kernels import njit
+from ..sim.sensors import measure_positions, see
 
 #: How a chunk of periods ended: it ran every period, a state left its limits, the control
 #: became non-finite, MuJoCo warned (the period's column is then the warning's kind).
@@ -55,26 +56,48 @@ def _nothing(*args):
 
 @functools.lru_cache(maxsize=None)
 def make_loop(observe, control, reference, disturb, passive, input_wrenches, limited: bool, external: bool,
-              wrenched: bool, geared: bool):
+              wrenched: bool, geared: bool, sensed: bool = False, jittered: bool = False):
     """The compiled loop over the parts' functions (one specialisation per combination, cached).
 
     The flags are the run's structure: limits to check, anything acting per physics step
     (``external``: passive forces, disturbances, input wrenches), inputs held as body
-    wrenches, an actuator gear other than 1 (``ctrl = u / gear``).
+    wrenches, an actuator gear other than 1 (``ctrl = u / gear``), sensors between the
+    state and the controller (``sensed``, the compiled part ``measure``: docs/bench.md)
+    and a late sampling instant (``jittered``). Without sensors the loop is the one it
+    was before they existed: its sensor arguments are placeholders, never read.
     """
     passive_on = passive is not None
     passive = passive or _nothing
     input_wrenches = input_wrenches or _nothing
+    measure = measure_positions if sensed else _nothing
+    delay_line = see if sensed else _nothing
     mj_step = compiled.mj_step
 
     @njit
     def loop(k0, k1, times, substeps, dt, model_ptr, data_ptr, qpos, qvel, ctrl, xfrc, qfrc, warnings,
              limit_index, lows, highs, gear, x, x_step, r, r_dot, r_ddot, u, signals, values,
              log_t, log_x, log_r, log_u, log_d, log_s, signal_columns, log_q, row0,
-             observe_args, control_args, reference_args, disturb_args, passive_args, wrench_args):
-        """Periods ``k0 .. k1 - 1``, logged from buffer row ``row0``; returns ``(code, period, column)``."""
+             observe_args, control_args, reference_args, disturb_args, passive_args, wrench_args,
+             z_q, z_v, lateness, q_m, v_m, x_m, x_seen, log_seen, sensor_args):
+        """Periods ``k0 .. k1 - 1``, logged from buffer row ``row0``; returns ``(code, period, column)``.
+
+        With sensors, ``z_q, z_v, lateness`` are the chunk's draws (:meth:`~fuzzy_sm.sim.sensors.Sensors.tables`).
+        """
         for k in range(k0, k1):
             t = times[k]
+            late = 0
+            if jittered:  # the physics steps before the late sampling instant, under the previous control
+                late = lateness[k - k0]
+                for j in range(late):
+                    if external:
+                        observe(qpos, qvel, x_step, *observe_args)
+                        if passive_on:
+                            passive(qpos, qvel, qfrc, *passive_args)
+                        disturb(k * substeps + j, t + j * dt, x_step, qpos, qvel, xfrc, values, model_ptr, data_ptr,
+                                *disturb_args)
+                        if wrenched:
+                            input_wrenches(qpos, u, xfrc, *wrench_args)
+                    mj_step(model_ptr, data_ptr)
             observe(qpos, qvel, x, *observe_args)
             if limited:
                 for c in range(limit_index.shape[0]):  # the first limit in the scenario's order names the stop
@@ -82,7 +105,13 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
                     if not (value >= lows[c] and value <= highs[c]):
                         return LIMIT, k, c
             reference(k, t, r, r_dot, r_ddot, *reference_args)
-            control(t, x, r, r_dot, r_ddot, u, signals, *control_args)
+            if sensed:  # the controller computes from what it sees; the limits judged the true x
+                measure(k, qpos, qvel, z_q[k - k0], z_v[k - k0], q_m, v_m, *sensor_args)
+                observe(q_m, v_m, x_m, *observe_args)
+                delay_line(k, x_m, x_seen, sensor_args[-1])
+                control(t, x_seen, r, r_dot, r_ddot, u, signals, *control_args)
+            else:
+                control(t, x, r, r_dot, r_ddot, u, signals, *control_args)
             for i in range(u.shape[0]):
                 if not math.isfinite(u[i]):
                     return NONFINITE, k, i
@@ -97,10 +126,12 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
             for j in range(signal_columns.shape[0]):
                 log_s[row, j] = signals[signal_columns[j]]
             log_q[min(row, log_q.shape[0] - 1)] = qpos  # a one-row buffer: not kept
-            for j in range(substeps):
+            if sensed:
+                log_seen[min(row, log_seen.shape[0] - 1)] = x_seen
+            for j in range(late, substeps):
                 if external:
                     state = x
-                    if j > 0:
+                    if j > late:
                         observe(qpos, qvel, x_step, *observe_args)
                         state = x_step
                     if passive_on:
@@ -109,7 +140,7 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
                             *disturb_args)
                     if wrenched:  # after the disturbances, which overwrite xfrc_applied
                         input_wrenches(qpos, u, xfrc, *wrench_args)
-                    if j == 0:
+                    if j == late:
                         log_d[min(row, log_d.shape[0] - 1)] = values
                 mj_step(model_ptr, data_ptr)
             for w in range(warnings.shape[0]):
@@ -145,9 +176,12 @@ class CompiledRun:
         geared = bool(np.any(gear != 1.0))
         external = engine.external
         function = {name: (part.function if part is not None else None) for name, part in parts.items()}
+        sensors = self.sensors = engine.sensors
+        jittered = sensors is not None and sensors.jitter_steps > 0
         self.loop = make_loop(function["observe"], function["control"], function["reference"],
                               function["disturb"] or no_disturbances, function["passive"],
-                              function["input_wrenches"], bool(engine.limits), external, engine.wrenched, geared)
+                              function["input_wrenches"], bool(engine.limits), external, engine.wrenched, geared,
+                              sensors is not None, jittered)
         self.times = _period_times(engine.n_control, engine.control_period)
         n_states, n_r = plant.n_states, len(plant.reference_names)
         self.x, self.x_step = np.zeros(n_states), np.zeros(n_states)
@@ -162,14 +196,24 @@ class CompiledRun:
                         engine._limit_index.astype(np.int64), engine._lows, engine._highs, gear)
         self.part_args = tuple(tuple(parts[name].args) if parts[name] is not None else ()
                                for name in ("observe", "control", "reference", "disturb", "passive", "input_wrenches"))
+        nq, nv = backend.qpos.shape[-1], backend.qvel.shape[-1]
+        self.nq, self.nv = nq, nv
+        # The measurement's buffers and persistent state (placeholders without sensors).
+        self.q_m, self.v_m, self.x_m, self.x_seen = np.zeros(nq), np.zeros(nv), np.zeros(n_states), np.zeros(n_states)
+        self.sensor_args = sensors.compiled_state(nq, n_states) if sensors is not None else (np.zeros((1, n_states)),)
+        self.no_draws = (np.zeros((1, nq)), np.zeros((1, nv)), np.zeros(1, dtype=np.int64))
+        self.unseen = np.zeros((1, n_states))
 
-    def chunk(self, k0: int, k1: int, buffers: tuple, signal_columns: np.ndarray, row0: int) -> tuple[int, int, int]:
-        """Run periods ``k0 .. k1 - 1`` into the recorder's ``buffers`` (t, x, r, u, d, s, q) from ``row0``;
-        ``None`` for a group it does not keep."""
+    def chunk(self, k0: int, k1: int, buffers: tuple, signal_columns: np.ndarray, row0: int,
+              seen: np.ndarray | None = None) -> tuple[int, int, int]:
+        """Run periods ``k0 .. k1 - 1`` into the recorder's ``buffers`` (t, x, r, u, d, s, q) and ``seen``
+        (x_seen) from ``row0``; ``None`` for a group it does not keep."""
         t, x, r, u, d, s, q = (self.unkept[i] if b is None else b for i, b in enumerate(buffers))
+        draws = self.no_draws if self.sensors is None else self.sensors.tables(k1 - k0, self.nq, self.nv)
         return self.loop(k0, k1, self.times, *self.physics, self.x, self.x_step, self.r, self.r_dot, self.r_ddot,
                          self.u, self.signals, self.values, t, x, r, u, d, s, signal_columns, q, row0,
-                         *self.part_args)
+                         *self.part_args, *draws, self.q_m, self.v_m, self.x_m, self.x_seen,
+                         self.unseen if seen is None else seen, self.sensor_args)
 
 
 def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | None, str | None]:
@@ -186,8 +230,6 @@ def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | N
         return None, "the run is on a mujoco.batch backend"
     if engine.schedules:
         return None, "a parameter schedule changes the model during the run"
-    if engine.sensors is not None:
-        return None, "sensors: the compiled loop does not measure yet"
     plant, controller, disturbances = engine.plant, engine.controller, engine.disturbances
     for owner, method in ((controller, "compute"), (plant, "observe"), (plant, "passive_force"),
                           (plant, "input_wrenches"), (disturbances, "apply"), (engine.reference, "__call__")):
@@ -228,7 +270,7 @@ def run_periods(run: CompiledRun, recorder, out, said: list[str], progress, canc
         if cancelled is not None and cancelled.is_set():
             raise KeyboardInterrupt
         row0, count, buffers, columns = recorder.reserve(min(per_chunk, n - k))
-        code, stop, column = run.chunk(k, k + count, buffers, columns, row0)
+        code, stop, column = run.chunk(k, k + count, buffers, columns, row0, recorder.seen_rows())
         if code == DONE:
             out.t, out.complete, k = float(run.times[stop - 1]), stop, stop
             if progress is not None:
