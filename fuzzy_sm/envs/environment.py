@@ -55,13 +55,17 @@ def load(scenario: api.ScenarioLike, seed: int | None = None) -> ScenarioEnviron
     Raises
     ------
     fuzzy_sm.scenario.ScenarioError
-        A scenario that cannot be built, or whose initial state is already outside
-        its ``limits`` (a run of it would stop before its first control period).
+        A scenario that cannot be built, whose initial state is already outside
+        its ``limits`` (a run of it would stop before its first control period), or
+        with a ``sensors:`` section (an environment observes the true state).
     """
     loaded = api.load(scenario).loaded
     if seed is not None:
         loaded = load_scenario_text(loaded.text, loaded.path, seed=seed)
     setup = build(loaded)
+    if setup.loop.sensors is not None:  # the agent observes the true state: the section would be silently lost
+        raise ScenarioError(loaded.path, "sensors", "an environment observes the true state; a scenario with a "
+                            "sensors: section runs with fuzzy-sm run or fuzzy_sm.simulate (docs/bench.md)")
     for index, name, low, high, _ in setup.loop.limits:
         value = setup.loop.initial_state[index]
         if not low <= value <= high:
