@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 import yaml
-from conftest import SCENARIOS, cli
+from conftest import SCENARIOS
 
 import fuzzy_sm
 from fuzzy_sm import compiled
@@ -154,13 +154,16 @@ def test_a_wrong_section_is_one_line_naming_the_field(section, field, words):
     assert f"{field}:" in message and words in message and "\n" not in message, message
 
 
-def test_the_command_line_refuses_a_wrong_section_with_exit_2(tmp_path):
+def test_the_command_line_refuses_a_wrong_section_with_exit_2(tmp_path, capsys):
+    from fuzzy_sm.cli import main
+
     raw = yaml.safe_load((SCENARIOS / "cartpole_hfsmc.yaml").read_text())
     raw["sensors"] = {"jitter": 0.5}
     (tmp_path / "bad.yaml").write_text(yaml.safe_dump(raw))
-    done = cli("run", tmp_path / "bad.yaml", "--out", tmp_path / "out")
-    assert done.returncode == 2 and "Traceback" not in done.stderr
-    assert "bad.yaml: sensors.jitter: expected less than the control period" in done.stderr
+    code = main(["run", str(tmp_path / "bad.yaml"), "--out", str(tmp_path / "out"), "--no-video"])
+    said = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert code == 2 and len(said) == 1, said
+    assert "bad.yaml: sensors.jitter: expected less than the control period (0.001 s), got 0.5" in said[0]
 
 
 def test_a_named_joint_overrides_all_field_by_field():
@@ -226,7 +229,8 @@ def test_jitter_is_seeded_reproducible_and_changes_the_trajectory():
 
 
 def test_the_log_keeps_x_seen_in_the_run_folder(tmp_path):
-    loaded_scenario = loaded(duration=0.2, sensors={"position": {"all": {"noise": 0.01}}})
+    loaded_scenario = loaded(duration=0.2, sensors={"position": {"all": {"noise": 0.01}}},
+                             outputs={"video": {"enabled": False}, "plot": False, "csv": {"rate": "full"}})
     scenario = fuzzy_sm.Scenario(loaded_scenario)
     run = fuzzy_sm.simulate(scenario)
     run.save(tmp_path / "out")
@@ -322,3 +326,20 @@ def test_an_environment_refuses_a_scenario_with_sensors():
     scenario = fuzzy_sm.load("cartpole_hfsmc").replace({"sensors.delay": 1, "simulation.duration": 0.1})
     with pytest.raises(ScenarioError, match="sensors: an environment observes the true state"):
         envs.load(scenario)
+
+
+@needs_compiler
+def test_compiled_batch_members_on_threads_are_their_runs_alone(monkeypatch):
+    from fuzzy_sm.engine import compiled as engine_compiled
+    from fuzzy_sm.engine.batch import compiled_batch_reason
+
+    monkeypatch.setattr(engine_compiled, "COMPILE_MIN_STEPS", 0)
+    scenarios = [loaded(duration=0.5, control_period=0.005, seed=i, sensors={
+        "position": {"all": {"noise": 0.001 * i}}, "velocity": {"source": "difference"}, "jitter": 0.004})
+        for i in range(3)]
+    loops = [build(s).loop for s in scenarios]
+    assert compiled_batch_reason(loops) is None  # jittered runs batch on threads, each its own MjData
+    for scenario, member in zip(scenarios, run_batch(loops), strict=True):
+        alone = build(scenario).loop.run()
+        assert member.status == alone.status == "ok"
+        assert same_log(member.log, alone.log, ("t", "x", "u", "reference"))
