@@ -17,6 +17,10 @@ group                     shape            columns
                                            without a ``sensors:`` section, ``<state>_seen`` by name
 ========================  ===============  =========================================
 
+A group of width 0 among :data:`OPTIONAL_GROUPS` is not written to ``log.npz`` (a run
+without a ``sensors:`` section writes the file it wrote before the group existed), and a
+file without it reads as width 0.
+
 Two classes hold one, with the same reading interface (``len``, ``log[name]`` for
 one column, the group attributes, :meth:`iter_trajectory`, :meth:`save`):
 
@@ -48,6 +52,8 @@ import numpy as np
 
 #: The row groups of a log, in the order of ``log.npz`` and of the recorder's files.
 GROUPS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos", "x_seen")
+#: Groups a log may lack (a log written before they existed, or of width 0): they read as width 0.
+OPTIONAL_GROUPS = ("x_seen",)
 #: The suffix of a seen state's column name (``log["x1_seen"]``).
 SEEN = "_seen"
 NAME_FIELDS = ("state_names", "reference_names", "input_names", "disturbance_names", "signal_names")
@@ -160,6 +166,8 @@ class _Reading:
                              allowZip64=True) as archive:
             widths = self.layout.widths()
             for group in GROUPS:
+                if group in OPTIONAL_GROUPS and not widths[group]:
+                    continue
                 shape = (len(self),) if group == "t" else (len(self), widths[group])
                 with archive.open(f"{group}.npy", "w", force_zip64=True) as member:
                     np.lib.format.write_array_header_1_0(
@@ -280,7 +288,7 @@ class LogFile(_Reading):
         width = self._widths[group]
         if self._n == 0:
             return
-        if width == 0 and group != "t":  # x_seen of a run without sensors (perhaps absent from an older file)
+        if width == 0 and group in OPTIONAL_GROUPS:  # not in the file: nothing to read
             for start in range(0, self._n, rows):
                 yield np.zeros((min(rows, self._n - start), 0))
             return
@@ -359,7 +367,8 @@ class LogRecorder:
         self._files = None
         if folder is not None:
             folder.mkdir(parents=True, exist_ok=True)
-            self._files = {g: open(folder / f"{g}.f64", "wb") for g in GROUPS}
+            self._files = {g: open(folder / f"{g}.f64", "wb") for g in GROUPS
+                           if widths[g] or g not in OPTIONAL_GROUPS}
 
     def row(self) -> int:
         """The buffer row of the next sample (a full block is saved first)."""
@@ -448,4 +457,5 @@ class RunResult:
         return self.status == "ok"
 
 
-__all__ = ["BLOCK_ROWS", "GROUPS", "STATUSES", "Log", "LogFile", "LogLayout", "LogRecorder", "RunResult"]
+__all__ = ["BLOCK_ROWS", "GROUPS", "OPTIONAL_GROUPS", "STATUSES", "Log", "LogFile", "LogLayout", "LogRecorder",
+           "RunResult"]

@@ -343,3 +343,16 @@ def test_compiled_batch_members_on_threads_are_their_runs_alone(monkeypatch):
         alone = build(scenario).loop.run()
         assert member.status == alone.status == "ok"
         assert same_log(member.log, alone.log, ("t", "x", "u", "reference"))
+
+
+def test_without_sensors_log_npz_is_the_file_it_was(plain_run, tmp_path):
+    """x_seen of width 0 is not written: the same members, and a file without it reads back as width 0."""
+    import zipfile
+
+    plain_run.log.save(tmp_path / "log.npz")
+    with zipfile.ZipFile(tmp_path / "log.npz") as archive:
+        members = {name.removesuffix(".npy") for name in archive.namelist()}
+    assert "x_seen" not in members and {"t", "x", "reference", "u", "disturbance", "signals", "qpos"} <= members
+    for log in (Log.load(tmp_path / "log.npz"), LogFile.open(tmp_path / "log.npz")):
+        assert log.x_seen.shape == (1000, 0) and "x1_seen" not in log
+        assert np.array_equal(log.x, plain_run.log.x)
