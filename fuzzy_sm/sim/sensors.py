@@ -187,7 +187,8 @@ def measure_positions(k, q_true, v_true, z_q, z_v, q, v, bias, noise, step, quan
                       a, c, period, q_previous, v_previous, line):
     """The compiled :meth:`Sensors.measure` up to the state map: ``q, v`` (nq,) OUT from the true
     ``q_true, v_true`` and this period's draws ``z_q, z_v``; ``k`` is the period (0: the estimators
-    start at rest). The same operations, in the same order, as the numpy form."""
+    start at rest). The same operations, in the same order, as the numpy form. The trailing
+    arguments are :meth:`Sensors.compiled_state`'s, whose last, the delay ``line``, is :func:`see`'s."""
     n = q.shape[0]
     for i in range(n):
         q[i] = (q_true[i] + bias[i]) + noise[i] * z_q[i]
