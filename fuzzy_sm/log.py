@@ -1,6 +1,6 @@
 """The log of a run: signals recorded at the control rate, in memory or streamed to disk.
 
-A log is seven arrays of ``n`` rows, one row per control instant (``n`` is the
+A log is eight arrays of ``n`` rows, one row per control instant (``n`` is the
 number of samples recorded):
 
 ========================  ===============  =========================================
@@ -13,7 +13,13 @@ group                     shape            columns
 ``disturbance``           ``(n, n_d)``     disturbance and parameter signals, ``disturbance_names``
 ``signals``               ``(n, n_s)``     the controller's own signals, ``signal_names``
 ``qpos``                  ``(n, nq)``      MuJoCo's joint positions (for the video)
+``u_applied``             ``(n, n_u)``     the force applied, ``input_names`` (width 0 without ``actuators:``)
 ========================  ===============  =========================================
+
+``u`` is what the controller commanded; ``u_applied`` what the scenario's actuator and
+MuJoCo applied during the period's first physics step (docs/bench.md, "Actuators"). A
+group of width 0 is not written to ``log.npz`` (a run without an ``actuators:`` section
+writes the file it wrote before the group existed), and a file without it reads as width 0.
 
 Two classes hold one, with the same reading interface (``len``, ``log[name]`` for
 one column, the group attributes, :meth:`iter_trajectory`, :meth:`save`):
@@ -45,7 +51,9 @@ from pathlib import Path
 import numpy as np
 
 #: The row groups of a log, in the order of ``log.npz`` and of the recorder's files.
-GROUPS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos")
+GROUPS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos", "u_applied")
+#: Groups a log may lack (a log written before they existed, or of width 0): they read as width 0.
+OPTIONAL_GROUPS = ("u_applied",)
 NAME_FIELDS = ("state_names", "reference_names", "input_names", "disturbance_names", "signal_names")
 #: Rows read or written at once when a log is streamed (8192 rows of 100 columns: 6.5 MB).
 BLOCK_ROWS = 8192
@@ -62,20 +70,27 @@ class LogLayout:
     disturbance_names: tuple[str, ...]
     signal_names: tuple[str, ...]
     nq: int
+    #: Whether the log has the applied force (``u_applied``, one column per input).
+    applied: bool = False
 
     def widths(self) -> dict[str, int]:
         """Columns per group; ``t`` is one."""
         return {"t": 1, "x": len(self.state_names), "reference": len(self.reference_names),
                 "u": len(self.input_names), "disturbance": len(self.disturbance_names),
-                "signals": len(self.signal_names), "qpos": self.nq}
+                "signals": len(self.signal_names), "qpos": self.nq,
+                "u_applied": len(self.input_names) if self.applied else 0}
+
+    def applied_names(self) -> tuple[str, ...]:
+        """The columns of ``u_applied`` by name: ``<input>_applied`` (none without it)."""
+        return tuple(f"{name}_applied" for name in self.input_names) if self.applied else ()
 
     def row_bytes(self) -> int:
         return 8 * sum(self.widths().values())
 
     def trajectory_names(self) -> list[str]:
-        """Columns of ``trajectory.csv``: t, x1..xn, u, the references, disturbances, signals."""
+        """Columns of ``trajectory.csv``: t, x1..xn, u, the references, disturbances, signals, the applied force."""
         return ["t", *self.state_names, *self.input_names, *self.reference_names,
-                *self.disturbance_names, *self.signal_names]
+                *self.disturbance_names, *self.signal_names, *self.applied_names()]
 
     def locate(self, name: str) -> tuple[str, int]:
         """``(group, column)`` of a named signal; raises ``KeyError``."""
@@ -83,7 +98,7 @@ class LogLayout:
             return "t", 0
         for group, names in (("x", self.state_names), ("u", self.input_names),
                              ("reference", self.reference_names), ("disturbance", self.disturbance_names),
-                             ("signals", self.signal_names)):
+                             ("signals", self.signal_names), ("u_applied", self.applied_names())):
             if name in names:
                 return group, names.index(name)
         raise KeyError(name)
@@ -92,7 +107,7 @@ class LogLayout:
         return {field: getattr(self, field) for field in NAME_FIELDS}
 
 
-_TRAJECTORY_GROUPS = ("t", "x", "u", "reference", "disturbance", "signals")
+_TRAJECTORY_GROUPS = ("t", "x", "u", "reference", "disturbance", "signals", "u_applied")
 
 
 class _Reading:
@@ -149,6 +164,8 @@ class _Reading:
                              allowZip64=True) as archive:
             widths = self.layout.widths()
             for group in GROUPS:
+                if group in OPTIONAL_GROUPS and not widths[group]:
+                    continue
                 shape = (len(self),) if group == "t" else (len(self), widths[group])
                 with archive.open(f"{group}.npy", "w", force_zip64=True) as member:
                     np.lib.format.write_array_header_1_0(
@@ -176,14 +193,21 @@ class Log(_Reading):
     input_names: tuple[str, ...]
     disturbance_names: tuple[str, ...]
     signal_names: tuple[str, ...]
+    #: ``(n, n_u)`` with an ``actuators:`` section, else ``(n, 0)`` (the default).
+    u_applied: np.ndarray | None = None
 
     _ARRAYS = GROUPS
     _NAMES = NAME_FIELDS
 
+    def __post_init__(self):
+        if self.u_applied is None:
+            self.u_applied = np.zeros((len(self.t), 0))
+
     @property
     def layout(self) -> LogLayout:
         return LogLayout(self.state_names, self.reference_names, self.input_names, self.disturbance_names,
-                         self.signal_names, self.qpos.shape[1] if self.qpos.ndim == 2 else 0)
+                         self.signal_names, self.qpos.shape[1] if self.qpos.ndim == 2 else 0,
+                         applied=self.u_applied.shape[-1] > 0)
 
     def __len__(self) -> int:
         return len(self.t)
@@ -204,10 +228,11 @@ class Log(_Reading):
     def load(cls, path) -> "Log":
         """A whole ``log.npz`` in memory (see :meth:`LogFile.open` to stream a long one)."""
         with np.load(path) as data:
-            return cls(**{k: data[k] for k in GROUPS}, **{k: tuple(str(v) for v in data[k]) for k in NAME_FIELDS})
+            return cls(**{k: data[k] for k in GROUPS if k in data.files},
+                       **{k: tuple(str(v) for v in data[k]) for k in NAME_FIELDS})
 
     def truncated(self, n: int) -> "Log":
-        return Log(*(getattr(self, k)[:n] for k in GROUPS), *(getattr(self, k) for k in NAME_FIELDS))
+        return Log(**{k: getattr(self, k)[:n] for k in GROUPS}, **{k: getattr(self, k) for k in NAME_FIELDS})
 
 
 class LogFile(_Reading):
@@ -234,7 +259,11 @@ class LogFile(_Reading):
                     names[name_field] = tuple(str(v) for v in np.lib.format.read_array(member))
             with archive.open("qpos.npy") as member:
                 shape = _read_header(member)[0]
-        layout = LogLayout(**names, nq=shape[1])
+            applied = False
+            if "u_applied.npy" in archive.namelist():
+                with archive.open("u_applied.npy") as member:
+                    applied = _read_header(member)[0][1] > 0
+        layout = LogLayout(**names, nq=shape[1], applied=applied)
         return cls(layout, shape[0], npz=Path(path))
 
     def __len__(self) -> int:
@@ -257,6 +286,10 @@ class LogFile(_Reading):
     def _blocks(self, group: str, rows: int) -> Iterator[np.ndarray]:
         width = self._widths[group]
         if self._n == 0:
+            return
+        if width == 0 and group in OPTIONAL_GROUPS:  # not in the file: nothing to read
+            for start in range(0, self._n, rows):
+                yield np.zeros((min(rows, self._n - start), 0))
             return
         with self._open(group) as stream:
             for start in range(0, self._n, rows):
@@ -286,7 +319,7 @@ class LogFile(_Reading):
                 pass
 
     def to_memory(self) -> Log:
-        return Log(self.t, *(getattr(self, g) for g in GROUPS[1:]), *self.layout.names_of().values())
+        return Log(t=self.t, **{g: getattr(self, g) for g in GROUPS[1:]}, **self.layout.names_of())
 
 
 class _Closing:
@@ -333,7 +366,8 @@ class LogRecorder:
         self._files = None
         if folder is not None:
             folder.mkdir(parents=True, exist_ok=True)
-            self._files = {g: open(folder / f"{g}.f64", "wb") for g in GROUPS}
+            self._files = {g: open(folder / f"{g}.f64", "wb") for g in GROUPS
+                           if widths[g] or g not in OPTIONAL_GROUPS}
 
     def row(self) -> int:
         """The buffer row of the next sample (a full block is saved first)."""
@@ -422,4 +456,4 @@ class RunResult:
         return self.status == "ok"
 
 
-__all__ = ["BLOCK_ROWS", "GROUPS", "STATUSES", "Log", "LogFile", "LogLayout", "LogRecorder", "RunResult"]
+__all__ = ["BLOCK_ROWS", "GROUPS", "OPTIONAL_GROUPS", "STATUSES", "Log", "LogFile", "LogLayout", "LogRecorder", "RunResult"]

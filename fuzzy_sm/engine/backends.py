@@ -45,6 +45,7 @@ class SingleBackend:
         self.data = data = mujoco.MjData(model)
         self.qpos, self.qvel, self.ctrl = data.qpos, data.qvel, data.ctrl
         self.xfrc, self.qfrc = data.xfrc_applied, data.qfrc_applied
+        self.act = data.act  # the actuators' activations (a lag's state)
         self.kinematics = data  # the disturbances run mj_kinematics and mj_comPos on it
         self._warnings = data.warning.number
         # Called once per physics step: C functions bound here, not Python methods.
@@ -93,6 +94,7 @@ class BatchBackend:
                 rows[i] = _field(model, name)
         self.qpos, self.qvel, self.ctrl = batch.bind("qpos"), batch.bind("qvel"), batch.bind("ctrl")
         self.xfrc, self.qfrc = batch.bind("xfrc_applied"), batch.bind("qfrc_applied")
+        self.act = batch.bind("act")
         self._warnings = batch.warning[..., 1]
         self.kinematics = BatchKinematics(self)
         self.active: np.ndarray | None = None  # the simulations still running; None: all

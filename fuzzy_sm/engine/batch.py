@@ -148,10 +148,12 @@ def batch_engine(loops: Sequence, nthread: int = 0) -> Engine:
     first = loops[0]
     for loop in loops:
         same = (loop.n_control, loop.substeps, loop.timestep, loop.model.nq, loop.model.nv, loop.model.nu,
-                loop.model.nbody, int(loop.model.opt.integrator))
+                loop.model.na, loop.model.nbody, int(loop.model.opt.integrator))
         if same != (first.n_control, first.substeps, first.timestep, first.model.nq, first.model.nv,
-                    first.model.nu, first.model.nbody, int(first.model.opt.integrator)):
+                    first.model.nu, first.model.na, first.model.nbody, int(first.model.opt.integrator)):
             raise NotBatchable("the runs differ in duration, time step, integrator or model structure")
+        if (loop.actuation is None) != (first.actuation is None):
+            raise NotBatchable("some runs have an actuators: section and others not")
         if loop.limits != first.limits:
             raise NotBatchable("the runs' limits differ")
         if (loop.schedule.log_names if loop.schedule else ()) != (first.schedule.log_names if first.schedule else ()):
@@ -166,10 +168,11 @@ def batch_engine(loops: Sequence, nthread: int = 0) -> Engine:
             raise NotBatchable("the references differ between runs")
     disturbances = stack([lp.disturbances for lp in loops], "disturbances")
     disturbances.plant = plant  # one merged plant, which the parameter schedules keep current
+    actuation = stack([lp.actuation for lp in loops], "actuators") if first.actuation is not None else None
     varied = varied_fields(first.model, first.schedule.specs) if first.schedule else ()
     backend = BatchBackend([lp.model for lp in loops], nthread=nthread, varied=varied)
     return Engine(loops, backend, plant, controller, first.reference, disturbances,
-                  np.stack([lp.initial_state for lp in loops]))
+                  np.stack([lp.initial_state for lp in loops]), actuation)
 
 
 def run_batch(loops: Sequence, nthread: int = 0, progress: Callable[[float], None] | None = None) -> list[RunResult]:
@@ -181,7 +184,8 @@ def run_batch(loops: Sequence, nthread: int = 0, progress: Callable[[float], Non
     if loops and compiled_batch_reason(loops) is None:
         return run_threaded(loops, nthread, progress)
     engine = batch_engine(loops, nthread)
-    recorder = MetricsRecorder(engine.backend.nsim, engine.n_control, engine.plant, engine.controller)
+    recorder = MetricsRecorder(engine.backend.nsim, engine.n_control, engine.plant, engine.controller,
+                               engine.actuation is not None)
     return engine.run(recorder, progress, keep_interrupted=False)
 
 
@@ -211,7 +215,7 @@ def run_threaded(loops: Sequence, nthread: int = 0, progress: Callable[[float], 
 
     def run_one(loop) -> RunResult:
         said = texts[threading.get_ident()] = []
-        recorder = MetricsRecorder(1, loop.n_control, loop.plant, loop.controller)
+        recorder = MetricsRecorder(1, loop.n_control, loop.plant, loop.controller, loop.actuation is not None)
         (result,) = loop.engine.run(recorder, keep_interrupted=False, said=said, cancelled=cancelled)
         return result
 

@@ -55,23 +55,27 @@ def _nothing(*args):
 
 @functools.lru_cache(maxsize=None)
 def make_loop(observe, control, reference, disturb, passive, input_wrenches, limited: bool, external: bool,
-              wrenched: bool, geared: bool):
+              wrenched: bool, geared: bool, actuate=None):
     """The compiled loop over the parts' functions (one specialisation per combination, cached).
 
     The flags are the run's structure: limits to check, anything acting per physics step
     (``external``: passive forces, disturbances, input wrenches), inputs held as body
-    wrenches, an actuator gear other than 1 (``ctrl = u / gear``).
+    wrenches, an actuator gear other than 1 (``ctrl = u / gear``). ``actuate`` is the
+    scenario's actuator (:func:`fuzzy_sm.sim.actuation.actuate`; ``None``: none, and the loop
+    is the one without it): the command it applies replaces ``u`` from ``ctrl`` on.
     """
     passive_on = passive is not None
     passive = passive or _nothing
     input_wrenches = input_wrenches or _nothing
+    actuated = actuate is not None
+    actuate = actuate or _nothing
     mj_step = compiled.mj_step
 
     @njit
     def loop(k0, k1, times, substeps, dt, model_ptr, data_ptr, qpos, qvel, ctrl, xfrc, qfrc, warnings,
-             limit_index, lows, highs, gear, x, x_step, r, r_dot, r_ddot, u, signals, values,
-             log_t, log_x, log_r, log_u, log_d, log_s, signal_columns, log_q, row0,
-             observe_args, control_args, reference_args, disturb_args, passive_args, wrench_args):
+             limit_index, lows, highs, gear, act, x, x_step, r, r_dot, r_ddot, u, command, applied, signals, values,
+             log_t, log_x, log_r, log_u, log_d, log_s, signal_columns, log_q, log_a, row0,
+             observe_args, control_args, reference_args, disturb_args, passive_args, wrench_args, actuate_args):
         """Periods ``k0 .. k1 - 1``, logged from buffer row ``row0``; returns ``(code, period, column)``."""
         for k in range(k0, k1):
             t = times[k]
@@ -86,7 +90,9 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
             for i in range(u.shape[0]):
                 if not math.isfinite(u[i]):
                     return NONFINITE, k, i
-            if not wrenched:
+            if actuated:  # the command, ctrl = command / gear and the force applied (docs/bench.md)
+                actuate(u, command, ctrl, act, applied, gear, *actuate_args)
+            elif not wrenched:
                 for i in range(u.shape[0]):
                     ctrl[i] = u[i] / gear[i] if geared else u[i]
             row = row0 + k - k0
@@ -97,6 +103,8 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
             for j in range(signal_columns.shape[0]):
                 log_s[row, j] = signals[signal_columns[j]]
             log_q[min(row, log_q.shape[0] - 1)] = qpos  # a one-row buffer: not kept
+            if actuated:
+                log_a[row] = applied
             for j in range(substeps):
                 if external:
                     state = x
@@ -108,7 +116,7 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
                     disturb(k * substeps + j, t + j * dt, state, qpos, qvel, xfrc, values, model_ptr, data_ptr,
                             *disturb_args)
                     if wrenched:  # after the disturbances, which overwrite xfrc_applied
-                        input_wrenches(qpos, u, xfrc, *wrench_args)
+                        input_wrenches(qpos, command if actuated else u, xfrc, *wrench_args)
                     if j == 0:
                         log_d[min(row, log_d.shape[0] - 1)] = values
                 mj_step(model_ptr, data_ptr)
@@ -147,29 +155,33 @@ class CompiledRun:
         function = {name: (part.function if part is not None else None) for name, part in parts.items()}
         self.loop = make_loop(function["observe"], function["control"], function["reference"],
                               function["disturb"] or no_disturbances, function["passive"],
-                              function["input_wrenches"], bool(engine.limits), external, engine.wrenched, geared)
+                              function["input_wrenches"], bool(engine.limits), external, engine.wrenched, geared,
+                              function["actuate"])
         self.times = _period_times(engine.n_control, engine.control_period)
         n_states, n_r = plant.n_states, len(plant.reference_names)
         self.x, self.x_step = np.zeros(n_states), np.zeros(n_states)
         self.r, self.r_dot, self.r_ddot = np.zeros(n_r), np.zeros(n_r), np.zeros(n_r)
         self.u = np.zeros(plant.n_inputs)
+        self.command, self.applied = np.zeros(plant.n_inputs), np.zeros(plant.n_inputs)
         self.signals = np.zeros(len(engine.controller.signal_names))
         self.values = np.zeros(len(engine.disturbances.log_names))
         # Where the rows of the groups a recorder does not keep go (a one-row buffer is not kept).
-        self.unkept = {4: self.values[None, :], 6: np.zeros((1, backend.qpos.shape[-1]))}
+        self.unkept = {4: self.values[None, :], 6: np.zeros((1, backend.qpos.shape[-1])),
+                       7: np.zeros((1, plant.n_inputs))}
         self.physics = (engine.substeps, engine.timestep, engine.backend.model._address, data._address,
                         backend.qpos, backend.qvel, backend.ctrl, backend.xfrc, backend.qfrc, data.warning.number,
-                        engine._limit_index.astype(np.int64), engine._lows, engine._highs, gear)
+                        engine._limit_index.astype(np.int64), engine._lows, engine._highs, gear, backend.act)
         self.part_args = tuple(tuple(parts[name].args) if parts[name] is not None else ()
-                               for name in ("observe", "control", "reference", "disturb", "passive", "input_wrenches"))
+                               for name in ("observe", "control", "reference", "disturb", "passive", "input_wrenches",
+                                            "actuate"))
 
     def chunk(self, k0: int, k1: int, buffers: tuple, signal_columns: np.ndarray, row0: int) -> tuple[int, int, int]:
-        """Run periods ``k0 .. k1 - 1`` into the recorder's ``buffers`` (t, x, r, u, d, s, q) from ``row0``;
-        ``None`` for a group it does not keep."""
-        t, x, r, u, d, s, q = (self.unkept[i] if b is None else b for i, b in enumerate(buffers))
+        """Run periods ``k0 .. k1 - 1`` into the recorder's ``buffers`` (t, x, r, u, d, s, q, u_applied) from
+        ``row0``; ``None`` for a group it does not keep."""
+        t, x, r, u, d, s, q, a = (self.unkept[i] if b is None else b for i, b in enumerate(buffers))
         return self.loop(k0, k1, self.times, *self.physics, self.x, self.x_step, self.r, self.r_dot, self.r_ddot,
-                         self.u, self.signals, self.values, t, x, r, u, d, s, signal_columns, q, row0,
-                         *self.part_args)
+                         self.u, self.command, self.applied, self.signals, self.values, t, x, r, u, d, s,
+                         signal_columns, q, a, row0, *self.part_args)
 
 
 def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | None, str | None]:
@@ -197,7 +209,8 @@ def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | N
               ("control", controller, "compiled_step", (), True),
               ("reference", engine.reference, "compiled", (), True),
               ("disturb", disturbances, "compiled", (plant, engine.n_control * engine.substeps),
-               engine.external and not disturbances.empty))
+               engine.external and not disturbances.empty),
+              ("actuate", engine.actuation, "compiled", (), engine.actuation is not None))
     parts = {}
     for name, owner, method, args, needed in wanted:
         parts[name] = _offer(owner, method, *args) if needed else None

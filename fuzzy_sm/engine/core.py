@@ -5,8 +5,10 @@ Every control period (a whole number of physics steps), for every simulation sti
 1. the time ``t = k T`` and the paper's state ``x`` from ``qpos, qvel``;
 2. the state limits (leaving one ends the simulation as ``diverged``);
 3. the reference at t and the controller's ``u`` (it also advances its adaptive
-   parameters by one period); a non-finite ``u`` ends the simulation;
-4. ``u / gear`` into ``ctrl`` (``u`` is a generalized force; MuJoCo's motor applies ``gear * ctrl``,
+   parameters by one period); a non-finite ``u`` ends the simulation; the scenario's
+   actuator, where it has one, turns the commanded ``u`` into the command it applies
+   (:class:`~fuzzy_sm.sim.actuation.Actuation`: dead zone, saturation, rate limit);
+4. the command ``/ gear`` into ``ctrl`` (``u`` is a generalized force; MuJoCo's motor applies ``gear * ctrl``,
    clamped by ``ctrlrange`` and ``forcerange``), held for the period (zero-order hold), and the log's row (a
    plant whose inputs are body wrenches it computes, the continuum robot, holds ``u``
    itself: step 5 adds its wrenches);
@@ -51,7 +53,7 @@ class Engine:
     """
 
     def __init__(self, loops: Sequence, backend, plant, controller, reference, disturbances,
-                 initial_state: np.ndarray):
+                 initial_state: np.ndarray, actuation=None):
         first = loops[0]
         self.loops, self.backend = list(loops), backend
         self.plant, self.controller, self.reference, self.disturbances = plant, controller, reference, disturbances
@@ -70,6 +72,8 @@ class Engine:
         #: ``ctrl = u / gear``: the controller's u is a generalized force, the motor applies gear * ctrl
         #: (``u / 1.0`` is ``u`` bit for bit: the bundled models' gear is 1).
         self._gear = np.asarray(plant.actuator_gear, dtype=float)
+        #: The scenario's actuator between ``u`` and ``ctrl`` (None: ``ctrl = u / gear``, docs/bench.md).
+        self.actuation = actuation
         self.external = not disturbances.empty or bool(self.schedules) or self.passive or self.wrenched
         #: Why the last run took the Python path, in one line (None: it ran compiled, :mod:`.compiled`).
         self.compiled_reason: str | None = None
@@ -86,8 +90,10 @@ class Engine:
             self._follow_plants()
         self.disturbances.reset(backend.shape)
         qpos, qvel = self.plant.joint_state(self.initial_state)
-        backend.reset(qpos, qvel)
+        backend.reset(qpos, qvel)  # MuJoCo's activations (an actuator's lag) at zero
         self.controller.reset(backend.shape)
+        if self.actuation is not None:
+            self.actuation.reset(backend.shape)
 
     def run(self, recorder, progress: Callable[[float], None] | None = None,
             keep_interrupted: bool = True, said: list[str] | None = None, cancelled=None) -> list[RunResult]:
@@ -148,6 +154,7 @@ class Engine:
         qpos, qvel, ctrl = backend.qpos, backend.qvel, backend.ctrl
         observe, reference, compute = plant.observe, self.reference, controller.compute
         limited, external, nsim = bool(self.limits), self.external, backend.nsim
+        actuation = self.actuation
         step, warned, isfinite = backend.step, backend.warned, math.isfinite
         report_every = max(1, n // 100)
         seen = 0
@@ -166,11 +173,14 @@ class Engine:
                     ~np.isfinite(u).all(axis=-1).reshape(nsim), "diverged", t, k,
                     lambda i: self.nonfinite_message(t)):
                 return
+            command = u if actuation is None else actuation.apply(u)
             if self.wrenched:
-                self._held = u
+                self._held = command
             else:
-                ctrl[...] = u / self._gear
+                ctrl[...] = command / self._gear
             recorder.record(t, x, r.value, u, controller.signals, qpos)
+            if actuation is not None:
+                recorder.record_applied(actuation.applied(ctrl, backend.act, command))
             if not external:
                 out.complete = k + 1  # a sample counts once its row is whole
             for j in range(sub):

@@ -7,7 +7,7 @@ that turns non-finite or makes MuJoCo warn stops there, keeping every sample rec
 before it; so does a run whose parameter schedule leaves the model's domain
 (``invalid``) and one interrupted by Ctrl-C (``interrupted``). The log is taken at the
 control rate: t, x, the reference, u, the disturbance signals, the controller's
-internal signals, and qpos (for the video); it lives in memory or streams to disk
+internal signals, qpos (for the video) and, with an ``actuators:`` section, the force applied; it lives in memory or streams to disk
 (:mod:`fuzzy_sm.log`).
 """
 
@@ -23,6 +23,7 @@ import numpy as np
 from ..control import Controller
 from ..log import STATUSES, Log, LogFile, LogLayout, RunResult
 from ..plants import Plant
+from ..sim.actuation import Actuation
 from ..sim.disturbances import DisturbanceSet
 from ..sim.references import Reference
 from ..sim.variations import ParameterSchedule
@@ -48,6 +49,7 @@ class ClosedLoop:
         control_period: float,
         limits: list[tuple[int, str, float, float, str | None]] = (),
         schedule: ParameterSchedule | None = None,
+        actuation: Actuation | None = None,
     ):
         self.model, self.plant, self.controller = model, plant, controller
         self.reference, self.disturbances = reference, disturbances
@@ -62,13 +64,16 @@ class ClosedLoop:
         #: ``(state index, name, low, high, reason)``: leaving a bound ends the run as diverged.
         self.limits = tuple(limits)
         self.schedule = schedule if schedule else None
+        #: The scenario's actuator between the commanded u and MuJoCo (docs/bench.md, "Actuators").
+        self.actuation = actuation
         self.backend = SingleBackend(model)
         self.data = self.backend.data
         qpos, qvel = plant.joint_state(self.initial_state)
         self.passive = plant.passive_force(qpos, qvel) is not None
         #: Names of the logged disturbance and parameter signals.
         self.external_names = disturbances.log_names + (self.schedule.log_names if self.schedule else ())
-        self.engine = Engine([self], self.backend, plant, controller, reference, disturbances, self.initial_state)
+        self.engine = Engine([self], self.backend, plant, controller, reference, disturbances, self.initial_state,
+                             actuation)
 
     def reset(self) -> None:
         """The run's start: initial state, signals and controller restarted."""
@@ -78,7 +83,7 @@ class ClosedLoop:
         """The names of the log's columns (see :mod:`fuzzy_sm.log`)."""
         plant = self.plant
         return LogLayout(plant.state_names, plant.reference_names, plant.input_names, self.external_names,
-                         self.controller.signal_names, self.model.nq)
+                         self.controller.signal_names, self.model.nq, applied=self.actuation is not None)
 
     def run(self, progress: Callable[[float], None] | None = None, log_folder: Path | None = None) -> RunResult:
         """Run for the scenario's duration; ``progress(fraction)`` is called about 100 times.

@@ -8,8 +8,11 @@ physics step), :meth:`finish` with the rows each simulation keeps, or :meth:`dis
 * :class:`FullRecorder`, a single run's whole log, in memory or streamed to disk by
   a :class:`~fuzzy_sm.log.LogRecorder` (memory flat in the duration);
 * :class:`MetricsRecorder`, a batch's logs in preallocated ``(nsim, n, ...)`` blocks,
-  keeping what the metrics read: t, x, the reference, u and the controller's
+  keeping what the metrics read: t, x, the reference, u, the applied force and the controller's
   ``metric_signals`` (a sweep keeps metrics, not trajectories).
+
+With an ``actuators:`` section the engine also calls :meth:`record_applied` after :meth:`record`
+(``u_applied``, the force applied during the period's first physics step).
 """
 
 from __future__ import annotations
@@ -27,7 +30,7 @@ class FullRecorder:
     def __init__(self, layout: LogLayout, folder: Path | None = None):
         self.rows = rows = LogRecorder(layout, folder)
         self._t, self._x, self._r, self._u = rows.t, rows.x, rows.reference, rows.u
-        self._d, self._s, self._q = rows.disturbance, rows.signals, rows.qpos
+        self._d, self._s, self._q, self._a = rows.disturbance, rows.signals, rows.qpos, rows.u_applied
         self._row = 0
         self._columns = np.arange(self._s.shape[1], dtype=np.int64)
 
@@ -43,14 +46,18 @@ class FullRecorder:
     def record_disturbance(self, values) -> None:
         self._d[self._row] = values
 
+    def record_applied(self, values) -> None:
+        """The force applied during the row's period (``actuators:``, docs/bench.md)."""
+        self._a[self._row] = values
+
     def reserve(self, m: int) -> tuple[int, int, tuple, np.ndarray]:
         """Buffers for up to ``m`` rows a compiled loop writes at once (:mod:`.compiled`).
 
-        ``(first row, count, (t, x, r, u, d, s, q) buffers, signal columns kept)``.
+        ``(first row, count, (t, x, r, u, d, s, q, u_applied) buffers, signal columns kept)``.
         """
         row0, count = self.rows.rows(m)
         self._row = row0 + count - 1
-        return row0, count, (self._t, self._x, self._r, self._u, self._d, self._s, self._q), self._columns
+        return row0, count, (self._t, self._x, self._r, self._u, self._d, self._s, self._q, self._a), self._columns
 
     def finish(self, recorded: np.ndarray) -> list[Log | LogFile]:
         return [self.rows.finish(int(recorded[0]))]
@@ -62,12 +69,13 @@ class FullRecorder:
 class MetricsRecorder:
     """A batch's logs, ``(nsim, n_control, ...)`` arrays, with the columns the metrics read."""
 
-    def __init__(self, nsim: int, n: int, plant, controller):
+    def __init__(self, nsim: int, n: int, plant, controller, applied: bool = False):
         self.plant, self.controller = plant, controller
         self.keep = [controller.signal_names.index(s) for s in controller.metric_signals]
         self.t = np.zeros(n)
         self.x = np.zeros((nsim, n, plant.n_states))
         self.u = np.zeros((nsim, n, plant.n_inputs))
+        self.u_applied = np.zeros((nsim, n, plant.n_inputs if applied else 0))
         self.s = np.zeros((nsim, n, len(self.keep)))
         self.reference = np.zeros((n, len(plant.reference_names)))  # one reference for every simulation
         self._k = -1
@@ -83,6 +91,9 @@ class MetricsRecorder:
     def record_disturbance(self, values) -> None:
         """Not kept: no metric reads the disturbances."""
 
+    def record_applied(self, values) -> None:
+        self.u_applied[:, self._k] = values
+
     def reserve(self, m: int) -> tuple[int, int, tuple, np.ndarray]:
         """Buffers for the next ``m`` rows of a batch of one run compiled (:meth:`FullRecorder.reserve`);
         ``None`` for the groups not kept (the disturbances, qpos)."""
@@ -90,7 +101,8 @@ class MetricsRecorder:
             raise ValueError("a compiled loop records one simulation")
         row0 = self._k + 1
         self._k += m
-        return row0, m, (self.t, self.x[0], self.reference, self.u[0], None, self.s[0], None), self._columns
+        return row0, m, (self.t, self.x[0], self.reference, self.u[0], None, self.s[0], None,
+                         self.u_applied[0]), self._columns
 
     def finish(self, recorded: np.ndarray) -> list[Log]:
         plant = self.plant
@@ -99,7 +111,7 @@ class MetricsRecorder:
         for i, m in enumerate(int(m) for m in recorded):
             logs.append(Log(self.t[:m].copy(), self.x[i, :m], self.reference[:m], self.u[i, :m], np.zeros((m, 0)),
                             self.s[i, :m], np.zeros((m, 0)), plant.state_names, plant.reference_names,
-                            plant.input_names, (), names))
+                            plant.input_names, (), names, u_applied=self.u_applied[i, :m]))
         return logs
 
     def discard(self) -> None:

@@ -40,11 +40,23 @@ class Actuator:
     ctrl_range: tuple[float, float] = _UNLIMITED
     force_range: tuple[float, float] = _UNLIMITED
     joint_range: tuple[float, float] = _UNLIMITED
+    #: The scenario's own actuator before MuJoCo's (``actuators:``, docs/bench.md): a dead zone and a bound
+    #: in physical units, applied to the command in that order before ``ctrl = u / gear``.
+    dead_zone: float = 0.0
+    bound: tuple[float, float] = _UNLIMITED
 
     @property
     def limited(self) -> bool:
-        """Whether MuJoCo clamps anything of this actuator."""
-        return any(math.isfinite(v) for v in (*self.ctrl_range, *self.force_range, *self.joint_range))
+        """Whether the scenario's bound or MuJoCo clamps anything of this actuator."""
+        return any(math.isfinite(v) for v in (*self.bound, *self.ctrl_range, *self.force_range, *self.joint_range))
+
+    def shaped(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(dead-zoned u, bounded u)`` ``(...,)``: the scenario's dead zone, then its bound (docs/bench.md)."""
+        u = np.asarray(u, dtype=float)
+        d = self.dead_zone
+        if d:
+            u = np.where(u > d, u - d, np.where(u < -d, u + d, 0.0))
+        return u, np.minimum(np.maximum(u, self.bound[0]), self.bound[1])
 
     def stages(self, u: np.ndarray) -> tuple[np.ndarray, ...]:
         """``(ctrl, clamped ctrl, force, clamped force, generalized force, clamped generalized force)`` of ``u``
@@ -57,17 +69,20 @@ class Actuator:
         return ctrl, held, force, limited, generalized, np.clip(generalized, *self.joint_range)
 
     def applied(self, u: np.ndarray) -> np.ndarray:
-        """The generalized force MuJoCo applies for the command ``u`` ``(...,)``: ``qfrc_actuator`` of the joint."""
-        return self.stages(u)[-1]
+        """The generalized force MuJoCo applies for the command ``u`` ``(...,)``: ``qfrc_actuator`` of the joint
+        (after the scenario's dead zone and bound, where it has them)."""
+        return self.stages(self.shaped(u)[1])[-1]
 
     def saturated(self, u: np.ndarray) -> np.ndarray:
-        """Where any clamp of the chain changes its value, ``(...,)`` booleans."""
-        ctrl, held, force, limited, generalized, applied = self.stages(u)
-        return (held != ctrl) | (limited != force) | (applied != generalized)
+        """Where the scenario's bound or any clamp of MuJoCo's chain changes the command ``u``, ``(...,)`` booleans."""
+        shaped, bounded = self.shaped(u)
+        ctrl, held, force, limited, generalized, applied = self.stages(bounded)
+        return (bounded != shaped) | (held != ctrl) | (limited != force) | (applied != generalized)
 
     def ranges(self) -> dict:
-        """The finite ranges, as ``metrics.json`` records them."""
-        named = {"ctrlrange": self.ctrl_range, "forcerange": self.force_range, "actuatorfrcrange": self.joint_range}
+        """The finite ranges, as ``metrics.json`` records them (``bound``: the scenario's saturation)."""
+        named = {"bound": self.bound, "ctrlrange": self.ctrl_range, "forcerange": self.force_range,
+                 "actuatorfrcrange": self.joint_range}
         return {"gear": self.gear, **{key: list(value) for key, value in named.items() if value != _UNLIMITED}}
 
 
@@ -75,9 +90,16 @@ def _range(limited: bool, bounds) -> tuple[float, float]:
     return (float(bounds[0]), float(bounds[1])) if limited else _UNLIMITED
 
 
+#: The actuator dynamics :func:`actuators_of` accepts: none (a ``<motor>``), and the first-order filters a
+#: scenario's ``actuators.lag`` puts on the motors (docs/bench.md, "Actuators"), whose clamps are the same.
+_DYNAMICS = (int(mujoco.mjtDyn.mjDYN_NONE), int(mujoco.mjtDyn.mjDYN_FILTER), int(mujoco.mjtDyn.mjDYN_FILTEREXACT))
+
+
 def actuators_of(model: mujoco.MjModel) -> tuple[Actuator, ...] | None:
-    """Every actuator of ``model``, in ``ctrl`` order; ``None`` unless each is a fixed-gain, bias-free,
-    stateless actuator on a hinge or slide joint (a ``<motor>``), whose applied force :class:`Actuator` realises."""
+    """Every actuator of ``model``, in ``ctrl`` order; ``None`` unless each is a fixed-gain, bias-free
+    actuator on a hinge or slide joint (a ``<motor>``, or one lagged by a first-order filter, whose
+    clamps are the same but whose force follows the command: :meth:`Actuator.applied` is then the
+    force the held command tends to), whose applied force :class:`Actuator` realises."""
     clamp_ctrl = not model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CLAMPCTRL
     found = []
     for i in range(model.nu):
@@ -85,7 +107,7 @@ def actuators_of(model: mujoco.MjModel) -> tuple[Actuator, ...] | None:
         # int(): a numpy integer is not `in` a tuple of MuJoCo's enums (their __eq__ only runs one way)
         motor = (int(model.actuator_trntype[i]) == mujoco.mjtTrn.mjTRN_JOINT
                  and int(model.jnt_type[joint]) in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
-                 and int(model.actuator_dyntype[i]) == mujoco.mjtDyn.mjDYN_NONE
+                 and int(model.actuator_dyntype[i]) in _DYNAMICS
                  and int(model.actuator_gaintype[i]) == mujoco.mjtGain.mjGAIN_FIXED
                  and int(model.actuator_biastype[i]) == mujoco.mjtBias.mjBIAS_NONE)
         if not motor or list(model.actuator_trnid[:, 0]).count(joint) > 1:  # the joint clamp acts on a sum

@@ -1,5 +1,5 @@
 """Building a run from a validated scenario, one section at a time: the plant, the simulation, the
-controller, the reference, the disturbances, the variations, the limits and the outputs (raises
+controller, the actuators, the reference, the disturbances, the variations, the limits and the outputs (raises
 :class:`ScenarioError`). References, disturbances and signals are built by their registered kinds
 (:data:`~fuzzy_sm.registry.REFERENCES`, ``DISTURBANCES``, ``SIGNALS``), from a :class:`BuildContext`.
 """
@@ -26,6 +26,7 @@ from ..registry import DISTURBANCES, REFERENCES
 from ..sim.disturbances import AccelerationDisturbance, DisturbanceSet
 from ..sim.references import Constant, Reference
 from ..sim.variations import ParameterSchedule, ParameterVariation
+from .actuation import actuation as build_actuation, lag_model
 from .context import BuildContext
 from .errors import ScenarioError
 from .loading import LoadedScenario, _validation_error
@@ -71,6 +72,12 @@ def build(loaded: LoadedScenario, levels: Mapping[str, float] | None = None) -> 
     model_path, model, plant_cls, plant = _plant(cfg, file, fail)
     control_period = _simulation(cfg.simulation, model, fail)
     controller = _controller(cfg, file, model, plant_cls, control_period, fail)
+    # A lag recompiles the model with MuJoCo's filter dynamics (the plant and controller were read from the
+    # model without them: the analytic plant has no actuator state); everything after runs on it.
+    model = lag_model(cfg.actuators, model_path, model, plant, fail, lambda lagged: (
+        plant_registry.apply_parameters(lagged, plant_cls, cfg.plant.parameters),
+        _simulation(cfg.simulation, lagged, fail)))
+    actuation = build_actuation(cfg.actuators, model, plant, control_period, fail)
     if len(cfg.initial_state) != plant.n_states:
         fail("initial_state", f"expected {plant.n_states} values ({', '.join(plant.state_names)}), got {len(cfg.initial_state)}")
     context = BuildContext(file, model, plant, cfg.simulation.timestep, cfg.seed, levels)
@@ -82,7 +89,7 @@ def build(loaded: LoadedScenario, levels: Mapping[str, float] | None = None) -> 
 
     sim = cfg.simulation
     loop = ClosedLoop(model, plant, controller, reference, disturbance_set, np.array(cfg.initial_state),
-                      sim.duration, control_period, limits, schedule)
+                      sim.duration, control_period, limits, schedule, actuation)
     if not math.isclose(loop.n_control * loop.control_period, sim.duration, rel_tol=1e-9):
         fail("simulation.duration", f"expected a whole number of control periods ({loop.control_period} s)")
     _claims(cfg, plant, fail)

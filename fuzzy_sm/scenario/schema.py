@@ -13,6 +13,7 @@ from ..control import CONTROLLERS
 from ..registry import DISTURBANCES, REFERENCES, SIGNALS
 from ..schema import FuzzySet, NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig, _number
 from . import disturbances as _disturbances, references as _references  # noqa: F401 -- they register the built-in kinds
+from .actuation import ActuatorsConfig
 from .errors import _shown
 from .signals import SignalConfig, signal_type, with_signals
 
@@ -279,6 +280,8 @@ class ScenarioFields(Strict):
     expect: list[ExpectConfig] = Field(default_factory=list)
     #: A robustness sweep of this scenario (`fuzzy-sm sweep`).
     sweep: SweepConfig | None = None
+    #: What reaches the plant: saturation, rate limit, lag, dead zone (docs/bench.md, "Actuators").
+    actuators: ActuatorsConfig | None = None
 
     @field_validator("name")
     @classmethod
