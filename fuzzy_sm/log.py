@@ -456,4 +456,5 @@ class RunResult:
         return self.status == "ok"
 
 
-__all__ = ["BLOCK_ROWS", "GROUPS", "OPTIONAL_GROUPS", "STATUSES", "Log", "LogFile", "LogLayout", "LogRecorder", "RunResult"]
+__all__ = ["BLOCK_ROWS", "GROUPS", "OPTIONAL_GROUPS", "STATUSES", "Log", "LogFile", "LogLayout", "LogRecorder",
+           "RunResult"]

@@ -14,12 +14,16 @@ Per tracked output, with the tracking error ``e = x - r``:
   default): the residual error once transients are over.
 
 For the control ``u``: ``isv = int u^2 dt`` (integral of squared value, paper 002's
-Table 1), ``max_abs`` (the largest commanded ``|u|``), and ``chattering``, the total
-variation ``sum |du|`` per second of run. For an input whose actuator MuJoCo clamps
-(``ctrlrange``, ``forcerange``; docs/metrics.md §3.1): ``saturated_fraction``, the
-fraction of control periods whose command is clamped, and ``max_applied``, the largest
-``|force|`` MuJoCo applies, both computed from the logged ``u`` through the model's
-clamps (:class:`fuzzy_sm.plants.actuators.Actuator`); an input without limits has neither.
+Table 1), ``max_abs`` (the largest ``|u|``), ``chattering`` and its name on the bench,
+``total_variation_rate``, the total variation ``sum |du|`` per second of run, and
+``high_frequency_fraction``, the fraction of the spectral power of ``u`` (its mean
+removed) above ``metrics.chatter_frequency`` (docs/metrics.md §3). With an ``actuators:``
+section they read the applied force (the log's ``u_applied``), otherwise the commanded
+``u``. For an input whose actuator clamps (the scenario's ``actuators.saturation``, or
+MuJoCo's ``ctrlrange``, ``forcerange``; docs/metrics.md §3.1): ``saturated_fraction``,
+the fraction of control periods whose command is clamped, and ``max_applied``, the largest
+``|force|`` applied, both computed from the commanded ``u`` through the clamps
+(:class:`fuzzy_sm.plants.actuators.Actuator`); an input without limits has neither.
 
 Each metric is registered in :data:`fuzzy_sm.registry.METRICS` at the end of this
 module, with its labels; the metrics documents, ``compare``'s table, the command
@@ -95,6 +99,25 @@ def chattering(t, u) -> float:
     return variation / duration if duration > 0 else 0.0
 
 
+def high_frequency_fraction(t, u, frequency: float) -> float | None:
+    """The fraction of the spectral power of ``u`` ``(n,)`` (its mean removed) above ``frequency`` Hz.
+
+    ``|U_j|^2`` of the real FFT of the uniformly sampled ``u`` at ``f_j = j / (n dt)``: the power at
+    ``f_j > frequency`` over the power at every ``f_j > 0`` (docs/metrics.md §3). ``0`` for a constant
+    ``u``; ``None`` when ``frequency`` is at or above the Nyquist frequency (nothing above it is sampled)
+    or the log is shorter than two samples.
+    """
+    if len(u) < 2:
+        return None
+    dt = float(t[1] - t[0])
+    if not dt > 0 or frequency >= 0.5 / dt:
+        return None
+    power = np.abs(np.fft.rfft(np.asarray(u, dtype=float) - np.mean(u))) ** 2
+    f = np.fft.rfftfreq(len(u), dt)
+    total = float(power[1:].sum())
+    return float(power[f > frequency].sum()) / total if total > 0 else 0.0
+
+
 def late_max_abs(t, e, window: float) -> float | None:
     """``max |e|`` over the last ``window`` seconds of the log."""
     if len(t) == 0:
@@ -120,6 +143,10 @@ class MetricContext:
     band: float = 0.01
     late_window: float = 10.0
     actuator: object | None = None
+    #: ``metrics.chatter_frequency`` (Hz) of ``high_frequency_fraction``.
+    chatter_frequency: float = 20.0
+    #: The commanded ``u`` ``(n,)`` of the input, where the signal a metric reads is the applied force.
+    commanded: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -182,30 +209,34 @@ def output_metrics(t, e, band: float, late_window: float = 10.0) -> dict:
     return {name: metric.function(t, e, context) for name, metric in metrics_of("output")}
 
 
-def control_metrics(t, u, actuator=None) -> dict:
+def control_metrics(t, u, actuator=None, chatter_frequency: float = 20.0, commanded=None) -> dict:
     """Every registered control metric of one input ``u`` ``(n,)``; the ``limited`` ones only when
-    ``actuator`` (an :class:`~fuzzy_sm.plants.actuators.Actuator`) clamps."""
-    context = MetricContext(actuator=actuator)
+    ``actuator`` (an :class:`~fuzzy_sm.plants.actuators.Actuator`) clamps. ``commanded`` is the
+    commanded input where ``u`` is the applied force (``actuators:``; the saturation is the command's)."""
+    context = MetricContext(actuator=actuator, chatter_frequency=chatter_frequency, commanded=commanded)
     limited = actuator is not None and actuator.limited
     return {name: metric.function(t, u, context) for name, metric in metrics_of("control")
             if limited or not metric.limited}
 
 
 def compute(log: Log, output_names, reference_names, settling_band: dict[str, float], late_window: float = 10.0,
-            actuators=None) -> dict:
+            actuators=None, chatter_frequency: float = 20.0) -> dict:
     """``{"outputs": {name: {...}}, "control": {...}}`` for a log (see module docstring).
 
     With several inputs, ``control`` holds the totals (each metric combined over
     the inputs that have it as it says: ISV and chattering summed, the peak the
     largest) and one entry per input. ``actuators`` are the inputs' actuators in
-    order (:func:`fuzzy_sm.plants.actuators.actuators_of`), ``None`` when unknown.
+    order (:func:`fuzzy_sm.plants.actuators.actuators_of`), ``None`` when unknown. The control
+    metrics read the applied force where the log has it (``u_applied``), else the commanded ``u``.
     """
     t = log.t
     outputs = {}
     for output, ref in zip(output_names, reference_names):
         outputs[output] = output_metrics(t, log[output] - log[ref], settling_band[output], late_window)
     actuators = actuators if actuators is not None else [None] * len(log.input_names)
-    per_input = {name: control_metrics(t, log[name], actuator)
+    applied = log.layout.applied
+    per_input = {name: control_metrics(t, log[f"{name}_applied"] if applied else log[name], actuator,
+                                       chatter_frequency, log[name] if applied else None)
                  for name, actuator in zip(log.input_names, actuators, strict=True)}
     if len(per_input) == 1:
         control = next(iter(per_input.values()))
@@ -234,7 +265,12 @@ register_metric("max_abs", lambda t, u, c: max_abs(u), kind="control", label="ma
                 combine="max")
 register_metric("chattering", lambda t, u, c: chattering(t, u), kind="control", label="chattering",
                 row="chattering [per s]", rank=3, unit="per s")
-register_metric("saturated_fraction", lambda t, u, c: saturated_fraction(u, c.actuator), kind="control",
+register_metric("total_variation_rate", lambda t, u, c: chattering(t, u), kind="control",
+                label="total variation per second", unit="per s")
+register_metric("high_frequency_fraction", lambda t, u, c: high_frequency_fraction(t, u, c.chatter_frequency),
+                kind="control", label="power above the chatter frequency", combine="max")
+register_metric("saturated_fraction", lambda t, u, c: saturated_fraction(u if c.commanded is None else c.commanded,
+                                                                         c.actuator), kind="control",
                 label="in saturation", row="in saturation (fraction of periods)", rank=4, combine="max",
                 input_row="{input}: in saturation (fraction of periods)", limited=True)
 register_metric("max_applied", lambda t, u, c: max_applied(u, c.actuator), kind="control", label="max |applied|",

@@ -43,6 +43,7 @@ from .files import PARTIAL_PREFIX, atomic_path, free_bytes, remove, writable_fol
 from .log import LogFile, RunResult
 from .plants.actuators import actuators_of
 from .provenance import code_version, fingerprint, read_stamp
+from .sim.actuation import with_scenario_actuator
 from .scenario import LoadedScenario, Setup, build
 
 #: Every file a run writes, in the order it writes them.
@@ -83,7 +84,8 @@ def metrics_document(setup: Setup, result: RunResult) -> dict:
     actuators = input_actuators(setup)
     with np.errstate(all="ignore"):  # a diverging run's huge values give inf metrics, written as null
         computed = metrics_module.compute(result.log, plant.output_names, plant.reference_names,
-                                          setup.settling_band, options.late_window, actuators)
+                                          setup.settling_band, options.late_window, actuators,
+                                          options.chatter_frequency)
         if len(result.log):
             computed["controller"] = setup.controller.run_metrics(result.log, tuple(options.transition_bands),
                                                                   options.late_window)
@@ -109,7 +111,8 @@ def input_actuators(setup: Setup):
     ``None`` where the inputs are not the model's motors one for one (the continuum robot's wrenches)."""
     found = actuators_of(setup.model)
     wrenched = getattr(setup.plant, "inputs_as_wrenches", False)
-    return found if found is not None and len(found) == setup.plant.n_inputs and not wrenched else None
+    found = found if found is not None and len(found) == setup.plant.n_inputs and not wrenched else None
+    return with_scenario_actuator(found, setup.loop.actuation, setup.plant.input_names)
 
 
 def saturation_note(metrics: dict, input_names) -> str | None:

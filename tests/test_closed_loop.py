@@ -56,7 +56,8 @@ def test_metrics_document_has_the_promised_shape(bundled_run):
     assert set(metrics["outputs"]) == {"x1", "x3"}
     for output in metrics["outputs"].values():
         assert set(output) == {"iae", "itae", "ise", "rmse", "settling_time", "overshoot", "late_max_error"}
-    assert set(metrics["control"]) == {"isv", "max_abs", "chattering"}
+    assert set(metrics["control"]) == {"isv", "max_abs", "chattering", "total_variation_rate",
+                                       "high_frequency_fraction"}
     assert metrics["controller"]["transition_time"] == metrics["controller"]["transition_time_0.05"]
     assert metrics["controller"]["transition_time"] == pytest.approx(0.825, abs=1e-9)
     assert metrics["controller"]["guard_active_fraction"] == 0.0  # never acts in paper 001 (hierarchical_smc.md §7)

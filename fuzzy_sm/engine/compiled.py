@@ -199,8 +199,11 @@ def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | N
     if engine.schedules:
         return None, "a parameter schedule changes the model during the run"
     plant, controller, disturbances = engine.plant, engine.controller, engine.disturbances
-    for owner, method in ((controller, "compute"), (plant, "observe"), (plant, "passive_force"),
-                          (plant, "input_wrenches"), (disturbances, "apply"), (engine.reference, "__call__")):
+    replaceable = [(controller, "compute"), (plant, "observe"), (plant, "passive_force"), (plant, "input_wrenches"),
+                   (disturbances, "apply"), (engine.reference, "__call__")]
+    if engine.actuation is not None:
+        replaceable += [(engine.actuation, "apply"), (engine.actuation, "applied")]
+    for owner, method in replaceable:
         if method in vars(owner):  # replaced on the object (an ablation, a test): its compiled form would ignore it
             return None, f"the {type(owner).__name__}'s {method} is replaced on the object"
     wanted = (("observe", plant, "compiled_observe", (), True),

@@ -7,7 +7,8 @@ that turns non-finite or makes MuJoCo warn stops there, keeping every sample rec
 before it; so does a run whose parameter schedule leaves the model's domain
 (``invalid``) and one interrupted by Ctrl-C (``interrupted``). The log is taken at the
 control rate: t, x, the reference, u, the disturbance signals, the controller's
-internal signals, qpos (for the video) and, with an ``actuators:`` section, the force applied; it lives in memory or streams to disk
+internal signals, qpos (for the video) and, with an ``actuators:`` section, the force applied;
+it lives in memory or streams to disk
 (:mod:`fuzzy_sm.log`).
 """
 

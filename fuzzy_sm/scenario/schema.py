@@ -172,6 +172,10 @@ class MetricsConfig(Strict):
     transition_bands: Annotated[list[PositiveNumber], Field(min_length=1)] = [0.05, 0.01]
     #: Length of the final window of the "late" metrics (max |e|, max |S| over the last seconds).
     late_window: PositiveNumber = 10.0
+    #: Hz: ``control.high_frequency_fraction`` is the fraction of the control's spectral power above it
+    #: (docs/metrics.md §3): above the closed-loop bandwidth of every bundled system (a few Hz), below
+    #: the Nyquist frequency of a log at 100 Hz (the standard models' control period, 0.01 s).
+    chatter_frequency: PositiveNumber = 20.0
 
 
 class ClaimConfig(Strict):

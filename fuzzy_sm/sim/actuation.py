@@ -1,4 +1,6 @@
-"""What reaches the plant: the commanded ``u`` through the scenario's actuator, batch-first (docs/bench.md, "Actuators").
+"""What reaches the plant: the commanded ``u`` through the scenario's actuator, batch-first.
+
+docs/bench.md, "Actuators", states the laws and their order.
 
 Every control period, after the engine has checked that the controller's ``u`` is finite,
 :meth:`Actuation.apply` turns the commanded ``u`` ``shape + (n_u,)`` into the command held
@@ -27,6 +29,7 @@ the compiled loop gives the Python path's bits.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import mujoco
@@ -34,6 +37,7 @@ import numpy as np
 
 from ..compiled import CompiledPart
 from ..fuzzy.kernels import njit
+from ..plants.actuators import Actuator
 
 
 class Actuation:
@@ -45,8 +49,8 @@ class Actuation:
     not computed, so that its absence changes no bit); ``rated`` which inputs the rate limit
     holds. ``gear``, ``gain``, ``ctrl_low``/``ctrl_high``, ``force_low``/``force_high`` and
     ``act_index`` describe MuJoCo's actuators (:meth:`applied`); ``lagged`` which of them
-    carry MuJoCo's filter dynamics (``act[act_index]`` their activation), ``wrenched`` whether the plant applies its inputs
-    itself as body wrenches (no MuJoCo actuator: the command is what is applied).
+    carry MuJoCo's filter dynamics (``act[act_index]`` their activation), ``wrenched`` whether the
+    plant applies its inputs itself as body wrenches (no MuJoCo actuator: the command is what is applied).
     """
 
     def __init__(self, n_inputs: int, *, dead=None, low=None, high=None, rate=None, control_period: float = 1.0,
@@ -55,15 +59,17 @@ class Actuation:
         def per_input(values, default):
             return np.full(n_inputs, default) if values is None else np.asarray(values, dtype=float).copy()
 
-        self.use_dead, self.use_sat, self.use_rate = dead is not None, low is not None or high is not None, rate is not None
+        self.use_dead, self.use_sat = dead is not None, low is not None or high is not None
+        self.use_rate = rate is not None
         self.dead = per_input(dead, 0.0)
         self.low, self.high = per_input(low, -math.inf), per_input(high, math.inf)
         rate = per_input(rate, math.inf)
         self.rated = np.isfinite(rate)
         self.step = np.where(self.rated, rate * control_period, math.inf)
         self.gear, self.gain = per_input(gear, 1.0), per_input(gain, 1.0)
-        ctrl_range = np.full((n_inputs, 2), (-math.inf, math.inf)) if ctrl_range is None else np.asarray(ctrl_range, float)
-        force_range = np.full((n_inputs, 2), (-math.inf, math.inf)) if force_range is None else np.asarray(force_range, float)
+        unlimited = np.full((n_inputs, 2), (-math.inf, math.inf))
+        ctrl_range = unlimited if ctrl_range is None else np.asarray(ctrl_range, dtype=float)
+        force_range = unlimited if force_range is None else np.asarray(force_range, dtype=float)
         self.ctrl_low, self.ctrl_high = ctrl_range[:, 0].copy(), ctrl_range[:, 1].copy()
         self.force_low, self.force_high = force_range[:, 0].copy(), force_range[:, 1].copy()
         self.act_index = np.zeros(n_inputs, dtype=np.int64) if act_index is None else np.asarray(act_index, np.int64)
@@ -137,6 +143,18 @@ def actuate(u, command, ctrl, act, applied, divisor, use_dead, use_sat, use_rate
         applied[i] = gear[i] * min(max(gain[i] * c, force_low[i]), force_high[i])
 
 
+def with_scenario_actuator(found, actuation: Actuation | None, input_names) -> tuple | None:
+    """The inputs' :class:`~fuzzy_sm.plants.actuators.Actuator` s (``found``: MuJoCo's, ``None`` where the inputs
+    are not its motors) with the scenario's dead zone and bound, which the saturation metrics read
+    (docs/metrics.md §3.1); ``found`` itself where the scenario has neither."""
+    if actuation is None or not (actuation.use_sat or actuation.use_dead):
+        return found
+    base = found if found is not None else tuple(Actuator(name, 1.0, 1.0) for name in input_names)
+    return tuple(dataclasses.replace(a, dead_zone=float(actuation.dead[i]) if actuation.use_dead else 0.0,
+                                     bound=(float(actuation.low[i]), float(actuation.high[i])))
+                 for i, a in enumerate(base))
+
+
 def filter_dyntype(integrator: int) -> int:
     """The filter MuJoCo integrates a lag with: ``filterexact`` (the exact response to a held input) under the
     Euler-type integrators, ``filter`` under RK4 (whose stages mix ``filterexact``'s exact update with the
@@ -158,4 +176,4 @@ def lagged_model(spec: mujoco.MjSpec, time_constants, integrator: int) -> mujoco
     return spec.compile()
 
 
-__all__ = ["Actuation", "actuate", "filter_dyntype", "lagged_model"]
+__all__ = ["Actuation", "actuate", "filter_dyntype", "lagged_model", "with_scenario_actuator"]
