@@ -11,7 +11,7 @@ from conftest import SCENARIOS
 
 from fuzzy_sm import runner
 from fuzzy_sm.cli import main
-from fuzzy_sm.log import GROUPS, Log, LogFile, RunResult
+from fuzzy_sm.log import GROUPS, OPTIONAL_GROUPS, Log, LogFile, RunResult
 from fuzzy_sm.scenario import build, load_scenario
 from fuzzy_sm.scenario.schema import CsvConfig
 
@@ -71,6 +71,9 @@ def test_the_log_is_a_deflated_plain_npz_that_numpy_reads_back_bit_for_bit(folde
     ours = Log.load(path)
     with np.load(path) as plain:
         for group in GROUPS:
+            if group in OPTIONAL_GROUPS and group not in plain.files:  # width 0: not written
+                assert getattr(ours, group).shape == (len(ours), 0)
+                continue
             values = plain[group]
             assert values.dtype == np.float64 and values.tobytes() == getattr(ours, group).tobytes(), group
 

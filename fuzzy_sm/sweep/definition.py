@@ -212,11 +212,24 @@ def fingerprint(p: Plan) -> str:
     A scenario's comments, description, ``paper:`` and ``expect:`` blocks do not
     change a run, nor do the ceilings on its size (``simulation.max_steps``,
     ``max_substeps``: they decide only whether it may run), so editing them keeps a
-    published sweep current.
+    published sweep current. Keys added to the format later (:data:`LATER_KEYS`) count
+    only where a scenario sets them off their default, so a scenario without them keeps
+    the fingerprint it had before they existed.
     """
     digest = hashlib.sha256(p.config.model_dump_json(exclude={"chunk"}).encode())
-    unchanging = {"description": True, "paper": True, "expect": True,
-                  "simulation": {"max_steps": True, "max_substeps": True}}
     for loaded in p.scenarios:
+        unchanging = {"description": True, "paper": True, "expect": True,
+                      "simulation": {"max_steps": True, "max_substeps": True}}
+        for section, key in LATER_KEYS:
+            owner = getattr(loaded.config, section)
+            if key is None and owner is None:
+                unchanging[section] = True
+            elif key is not None and getattr(owner, key) == type(owner).model_fields[key].default:
+                unchanging.setdefault(section, {})[key] = True
         digest.update(loaded.config.model_dump_json(exclude=unchanging).encode())
     return digest.hexdigest()[:16]
+
+
+#: ``(section, key)`` of the scenario keys added after sweeps were first published (``key`` None: the whole
+#: section, off when absent): the ``actuators:`` section and ``metrics.chatter_frequency``.
+LATER_KEYS = (("actuators", None), ("metrics", "chatter_frequency"))
