@@ -111,7 +111,8 @@ def test_saturation_dead_zone_and_rate_limit_reach_mujoco_as_stated():
     np.testing.assert_array_equal(result.log.qpos, positions)  # and the run is that replay
 
 
-@pytest.mark.parametrize("integrator, tolerance", [("Euler", 1e-12), ("implicitfast", 1e-12), ("RK4", 1e-7)])
+@pytest.mark.parametrize("integrator, tolerance", [("Euler", 1e-12), ("implicit", 1e-12), ("implicitfast", 1e-12),
+                                                    ("RK4", 1e-7)])
 def test_the_lag_is_mujocos_first_order_filter_and_follows_the_exact_response(integrator, tolerance):
     tau, period = 0.02, 0.005  # five physics steps a period: the response within the period counts
     setup, result = run(loaded(actuators={"lag": tau}, control_period=period, integrator=integrator))
