@@ -253,3 +253,27 @@ def test_the_applied_force_round_trips_through_log_npz_and_an_old_log_still_read
 
     assert "u_applied.npy" not in zipfile.ZipFile(tmp_path / "plain.npz").namelist()
     assert Log.load(tmp_path / "plain.npz").u_applied.shape == (300, 0)
+
+
+def test_a_sweep_varies_a_knob_and_each_member_is_its_run_alone():
+    from fuzzy_sm import runner
+    from fuzzy_sm.scenario import load_scenario
+    from fuzzy_sm.sweep import Spec, SweepConfig, execute_chunk, plan, variant
+
+    base = load_scenario(SCENARIOS / "arm_vsc.yaml")
+    data = yaml.safe_load(base.text)
+    data["simulation"]["duration"] = 0.05
+    data["actuators"] = {"saturation": {"all": 60, "tau2": 30}, "lag": {"tau1": 0.005}}
+    text = yaml.safe_dump(data)
+    short = LoadedScenario(Scenario.model_validate(data), base.path, text)
+    config = SweepConfig(vary={"actuators.rate_limit": Spec(values=[500.0, 5000.0])})
+    the_plan = plan([short], config, "knob")
+    rows = execute_chunk(text, str(base.path), [(r[0], r[2], r[3]) for r in the_plan.rows])
+    assert {r["engine"] for r in rows} == {"batch"} and len(rows) == 2
+    for row, (_, _, seed, overrides) in zip(rows, the_plan.rows, strict=True):
+        alone = variant(yaml.safe_load(text), overrides, seed)
+        setup = build(LoadedScenario(Scenario.model_validate(alone), base.path, yaml.safe_dump(alone)))
+        document = runner.metrics_document(setup, setup.loop.run())
+        for metric in ("total_variation_rate", "high_frequency_fraction", "saturated_fraction", "max_abs"):
+            assert row[f"control.tau2.{metric}"] == document["control"]["tau2"][metric], metric  # the same bits
+    assert rows[0]["control.tau1.total_variation_rate"] != rows[1]["control.tau1.total_variation_rate"]
