@@ -260,7 +260,7 @@ def test_a_sweep_varies_a_knob_and_each_member_is_its_run_alone():
     from fuzzy_sm.scenario import load_scenario
     from fuzzy_sm.sweep import Spec, SweepConfig, execute_chunk, plan, variant
 
-    base = load_scenario(SCENARIOS / "arm_vsc.yaml")
+    base = load_scenario(SCENARIOS / "arm_vsc_noiseless.yaml")  # no rms_of: nothing to measure first
     data = yaml.safe_load(base.text)
     data["simulation"]["duration"] = 0.05
     data["actuators"] = {"saturation": {"all": 60, "tau2": 30}, "lag": {"tau1": 0.005}}
