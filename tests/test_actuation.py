@@ -277,3 +277,14 @@ def test_a_sweep_varies_a_knob_and_each_member_is_its_run_alone():
         for metric in ("total_variation_rate", "high_frequency_fraction", "saturated_fraction", "max_abs"):
             assert row[f"control.tau2.{metric}"] == document["control"]["tau2"][metric], metric  # the same bits
     assert rows[0]["control.tau1.total_variation_rate"] != rows[1]["control.tau1.total_variation_rate"]
+
+
+def test_an_environment_refuses_the_section_it_would_not_apply(tmp_path):
+    from fuzzy_sm import envs
+
+    raw = yaml.safe_load((SCENARIOS / "cartpole_lqr.yaml").read_text())
+    raw["actuators"] = {"rate_limit": 100}
+    path = tmp_path / "bench.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    with pytest.raises(ScenarioError, match="actuators: an environment's action is MuJoCo's ctrl itself"):
+        envs.load(str(path))

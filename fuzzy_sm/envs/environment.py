@@ -55,13 +55,18 @@ def load(scenario: api.ScenarioLike, seed: int | None = None) -> ScenarioEnviron
     Raises
     ------
     fuzzy_sm.scenario.ScenarioError
-        A scenario that cannot be built, or whose initial state is already outside
-        its ``limits`` (a run of it would stop before its first control period).
+        A scenario that cannot be built, whose initial state is already outside
+        its ``limits`` (a run of it would stop before its first control period), or
+        with an ``actuators:`` section (docs/bench.md), which acts on the engine's ``u``, not on an action.
     """
     loaded = api.load(scenario).loaded
     if seed is not None:
         loaded = load_scenario_text(loaded.text, loaded.path, seed=seed)
     setup = build(loaded)
+    if setup.loop.actuation is not None:  # an action is ctrl itself: the engine's actuator would not act on it
+        raise ScenarioError(loaded.path, "actuators", "an environment's action is MuJoCo's ctrl itself, so the "
+                            "scenario's actuator (dead zone, saturation, rate limit, the u_applied log) would not "
+                            "act on it; remove the actuators: section to make an environment of the scenario")
     for index, name, low, high, _ in setup.loop.limits:
         value = setup.loop.initial_state[index]
         if not low <= value <= high:
