@@ -241,11 +241,19 @@ def compute(log: Log, output_names, reference_names, settling_band: dict[str, fl
     if len(per_input) == 1:
         control = next(iter(per_input.values()))
     else:
-        combine = {"sum": sum, "max": max}
-        control = {name: combine[metric.combine](m[name] for m in per_input.values() if name in m)
+        control = {name: _combined(metric.combine, [m[name] for m in per_input.values() if name in m])
                    for name, metric in metrics_of("control") if any(name in m for m in per_input.values())}
         control.update(per_input)
     return {"outputs": outputs, "control": control}
+
+
+def _combined(how: str, values: list):
+    """The inputs' values of one control metric added up (``sum``) or the largest (``max``), over those that
+    exist (a metric may be ``None`` for one input); ``None`` when none does."""
+    present = [v for v in values if v is not None]
+    if not present:
+        return None
+    return sum(present) if how == "sum" else max(present)
 
 
 # The built-in metrics, in the order of metrics.json; `row`/`rank` give compare's table, `column` the CLI's.

@@ -288,3 +288,12 @@ def test_an_environment_refuses_the_section_it_would_not_apply(tmp_path):
     path.write_text(yaml.safe_dump(raw))
     with pytest.raises(ScenarioError, match="actuators: an environment's action is MuJoCo's ctrl itself"):
         envs.load(str(path))
+
+
+def test_a_metric_missing_for_every_input_combines_to_none():
+    t = np.zeros(1)  # one row: no spectrum
+    log = Log(t, np.zeros((1, 2)), np.zeros((1, 2)), np.ones((1, 2)), np.zeros((1, 0)), np.zeros((1, 0)),
+              np.zeros((1, 2)), ("x1", "x2"), ("r1", "r2"), ("tau1", "tau2"), (), ())
+    control = compute(log, ("x1", "x2"), ("r1", "r2"), {"x1": 0.01, "x2": 0.01})["control"]
+    assert control["high_frequency_fraction"] is None and control["tau1"]["high_frequency_fraction"] is None
+    assert control["max_abs"] == 1.0
