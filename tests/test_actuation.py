@@ -297,3 +297,15 @@ def test_a_metric_missing_for_every_input_combines_to_none():
     control = compute(log, ("x1", "x2"), ("r1", "r2"), {"x1": 0.01, "x2": 0.01})["control"]
     assert control["high_frequency_fraction"] is None and control["tau1"]["high_frequency_fraction"] is None
     assert control["max_abs"] == 1.0
+
+
+@pytest.mark.parametrize("name", ["dip_lqr", "arm_pd", "std_gym_inverted_double_pendulum_lqr", "std_gym_reacher_smc"])
+def test_every_kind_of_plant_takes_a_lag_and_reads_its_state_as_before(name):
+    """The analytic plant is read from the model without the lag; the lagged model adds only activations."""
+    plain, lagged = build(loaded(name, duration=0.05)), build(loaded(name, duration=0.05, actuators={"lag": 0.01}))
+    assert lagged.model.na == lagged.plant.n_inputs and plain.model.na == 0
+    assert (lagged.model.nq, lagged.model.nv) == (plain.model.nq, plain.model.nv)
+    result = lagged.loop.run()
+    assert result.status == "ok" and np.isfinite(result.log.u_applied).all()
+    assert result.log.u_applied[0].tolist() == [0.0] * lagged.plant.n_inputs  # at rest when the run starts
+    np.testing.assert_array_equal(result.log.x[0], plain.loop.run().log.x[0])  # the same state map
