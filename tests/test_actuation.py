@@ -309,3 +309,24 @@ def test_every_kind_of_plant_takes_a_lag_and_reads_its_state_as_before(name):
     assert result.status == "ok" and np.isfinite(result.log.u_applied).all()
     assert result.log.u_applied[0].tolist() == [0.0] * lagged.plant.n_inputs  # at rest when the run starts
     np.testing.assert_array_equal(result.log.x[0], plain.loop.run().log.x[0])  # the same state map
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not compiled.available(), reason=str(compiled.UNAVAILABLE))
+def test_the_continuum_robot_applies_the_command_itself_on_both_paths_with_the_same_bits(monkeypatch):
+    """Inputs as body wrenches: the command of the dead zone, saturation and rate limit is what is applied."""
+    from fuzzy_sm.engine import compiled as engine_compiled
+
+    monkeypatch.setattr(engine_compiled, "COMPILE_MIN_STEPS", 0)
+    scenario = loaded("continuum_vsc_noiseless", duration=0.2,
+                      actuators={"saturation": {"all": 5.0}, "rate_limit": 200, "dead_zone": 0.01})
+    fast = build(scenario).loop
+    first = fast.run()
+    assert fast.engine.compiled_reason is None
+    monkeypatch.setattr(core, "compiled_form", lambda engine, min_steps=None: (None, "Python"))
+    slow = build(scenario)
+    second = slow.loop.run()
+    for group in ("x", "u", "qpos", "u_applied"):
+        np.testing.assert_array_equal(getattr(first.log, group), getattr(second.log, group), err_msg=group)
+    np.testing.assert_array_equal(second.log.u_applied, commands(slow, second.log.u))
+    assert np.abs(second.log.u_applied).max() == 5.0 < np.abs(second.log.u).max()
