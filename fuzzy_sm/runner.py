@@ -102,6 +102,8 @@ def metrics_document(setup: Setup, result: RunResult) -> dict:
         # The limits MuJoCo clamps the inputs with, where it clamps any (docs/metrics.md §3.1).
         **({"actuators": {name: a.ranges() for name, a in zip(plant.input_names, actuators, strict=True)}}
            if actuators and any(a.limited for a in actuators) else {}),
+        # With an actuators: section the control metrics read the applied force (docs/bench.md).
+        **({"control_signal": "u_applied"} if result.log.layout.applied else {}),
         **computed,
     })
 
@@ -119,8 +121,10 @@ def saturation_note(metrics: dict, input_names) -> str | None:
     """One line for the run's summary when an input spent control periods in saturation, else ``None``."""
     control = metrics.get("control", {})
     inputs = {name: control[name] for name in input_names} if len(input_names) > 1 else {input_names[0]: control}
-    said = [f"{name} in {m['saturated_fraction']:.1%} of the periods (max commanded |u| {m['max_abs']:.4g}, "
-            f"applied {m['max_applied']:.4g})"
+    applied_only = metrics.get("control_signal") == "u_applied"  # max_abs is then the applied force's too
+    said = [f"{name} in {m['saturated_fraction']:.1%} of the periods (" + (
+            f"max applied |u| {m['max_applied']:.4g})" if applied_only else
+            f"max commanded |u| {m['max_abs']:.4g}, applied {m['max_applied']:.4g})")
             for name, m in inputs.items() if (m.get("saturated_fraction") or 0) > 0 and m.get("max_abs") is not None]
     return f"actuator saturation: {'; '.join(said)}" if said else None
 

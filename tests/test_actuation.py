@@ -330,3 +330,13 @@ def test_the_continuum_robot_applies_the_command_itself_on_both_paths_with_the_s
         np.testing.assert_array_equal(getattr(first.log, group), getattr(second.log, group), err_msg=group)
     np.testing.assert_array_equal(second.log.u_applied, commands(slow, second.log.u))
     assert np.abs(second.log.u_applied).max() == 5.0 < np.abs(second.log.u).max()
+
+
+def test_the_run_summary_says_the_metrics_read_the_applied_force():
+    from fuzzy_sm.runner import metrics_document, saturation_note
+
+    setup, result = run(loaded(actuators={"saturation": 40}))
+    document = metrics_document(setup, result)
+    assert document["control_signal"] == "u_applied" and document["actuators"]["u"]["bound"] == [-40.0, 40.0]
+    assert saturation_note(document, ("u",)).endswith("of the periods (max applied |u| 40)")
+    assert "control_signal" not in metrics_document(*run(loaded()))
