@@ -15,11 +15,14 @@ group                     shape            columns
 ``qpos``                  ``(n, nq)``      MuJoCo's joint positions (for the video)
 ``x_seen``                ``(n, n_x)``     the state the controller saw (docs/bench.md); width 0
                                            without a ``sensors:`` section, ``<state>_seen`` by name
+``u_applied``             ``(n, n_u)``     the force applied, ``input_names`` (width 0 without ``actuators:``)
 ========================  ===============  =========================================
 
-A group of width 0 among :data:`OPTIONAL_GROUPS` is not written to ``log.npz`` (a run
-without a ``sensors:`` section writes the file it wrote before the group existed), and a
-file without it reads as width 0.
+``u`` is what the controller commanded; ``u_applied`` what the scenario's actuator and
+MuJoCo applied during the period's first physics step (docs/bench.md, "Actuators"). A
+group of width 0 among :data:`OPTIONAL_GROUPS` is not written to ``log.npz`` (a run
+without a ``sensors:`` or ``actuators:`` section writes the file it wrote before the
+group existed), and a file without it reads as width 0.
 
 Two classes hold one, with the same reading interface (``len``, ``log[name]`` for
 one column, the group attributes, :meth:`iter_trajectory`, :meth:`save`):
@@ -51,9 +54,9 @@ from pathlib import Path
 import numpy as np
 
 #: The row groups of a log, in the order of ``log.npz`` and of the recorder's files.
-GROUPS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos", "x_seen")
+GROUPS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos", "x_seen", "u_applied")
 #: Groups a log may lack (a log written before they existed, or of width 0): they read as width 0.
-OPTIONAL_GROUPS = ("x_seen",)
+OPTIONAL_GROUPS = ("x_seen", "u_applied")
 #: The suffix of a seen state's column name (``log["x1_seen"]``).
 SEEN = "_seen"
 NAME_FIELDS = ("state_names", "reference_names", "input_names", "disturbance_names", "signal_names")
@@ -74,25 +77,32 @@ class LogLayout:
     nq: int
     #: Whether the log holds the state the controller saw (``x_seen``, as wide as ``x``; else width 0).
     seen: bool = False
+    #: Whether the log has the applied force (``u_applied``, one column per input).
+    applied: bool = False
 
     def widths(self) -> dict[str, int]:
         """Columns per group; ``t`` is one."""
         return {"t": 1, "x": len(self.state_names), "reference": len(self.reference_names),
                 "u": len(self.input_names), "disturbance": len(self.disturbance_names),
                 "signals": len(self.signal_names), "qpos": self.nq,
-                "x_seen": len(self.state_names) if self.seen else 0}
+                "x_seen": len(self.state_names) if self.seen else 0,
+                "u_applied": len(self.input_names) if self.applied else 0}
 
     def seen_names(self) -> tuple[str, ...]:
         """Names of the ``x_seen`` columns: ``x1_seen``, ... (none without sensors)."""
         return tuple(name + SEEN for name in self.state_names) if self.seen else ()
 
+    def applied_names(self) -> tuple[str, ...]:
+        """The columns of ``u_applied`` by name: ``<input>_applied`` (none without it)."""
+        return tuple(f"{name}_applied" for name in self.input_names) if self.applied else ()
+
     def row_bytes(self) -> int:
         return 8 * sum(self.widths().values())
 
     def trajectory_names(self) -> list[str]:
-        """Columns of ``trajectory.csv``: t, x1..xn, u, the references, disturbances, signals."""
+        """Columns of ``trajectory.csv``: t, x1..xn, u, the references, disturbances, signals, the applied force."""
         return ["t", *self.state_names, *self.input_names, *self.reference_names,
-                *self.disturbance_names, *self.signal_names, *self.seen_names()]
+                *self.disturbance_names, *self.signal_names, *self.seen_names(), *self.applied_names()]
 
     def locate(self, name: str) -> tuple[str, int]:
         """``(group, column)`` of a named signal; raises ``KeyError``."""
@@ -100,7 +110,8 @@ class LogLayout:
             return "t", 0
         for group, names in (("x", self.state_names), ("u", self.input_names),
                              ("reference", self.reference_names), ("disturbance", self.disturbance_names),
-                             ("signals", self.signal_names), ("x_seen", self.seen_names())):
+                             ("signals", self.signal_names), ("x_seen", self.seen_names()),
+                             ("u_applied", self.applied_names())):
             if name in names:
                 return group, names.index(name)
         raise KeyError(name)
@@ -109,7 +120,7 @@ class LogLayout:
         return {field: getattr(self, field) for field in NAME_FIELDS}
 
 
-_TRAJECTORY_GROUPS = ("t", "x", "u", "reference", "disturbance", "signals", "x_seen")
+_TRAJECTORY_GROUPS = ("t", "x", "u", "reference", "disturbance", "signals", "x_seen", "u_applied")
 
 
 class _Reading:
@@ -197,6 +208,8 @@ class Log(_Reading):
     signal_names: tuple[str, ...]
     #: ``(n, n_x)`` or ``(n, 0)``: given last and by name (``None``: width 0, a log without sensors).
     x_seen: np.ndarray | None = None
+    #: ``(n, n_u)`` with an ``actuators:`` section, else ``(n, 0)`` (the default).
+    u_applied: np.ndarray | None = None
 
     _ARRAYS = GROUPS
     _NAMES = NAME_FIELDS
@@ -204,12 +217,15 @@ class Log(_Reading):
     def __post_init__(self):
         if self.x_seen is None:
             self.x_seen = np.zeros((len(self.t), 0))
+        if self.u_applied is None:
+            self.u_applied = np.zeros((len(self.t), 0))
 
     @property
     def layout(self) -> LogLayout:
         return LogLayout(self.state_names, self.reference_names, self.input_names, self.disturbance_names,
                          self.signal_names, self.qpos.shape[1] if self.qpos.ndim == 2 else 0,
-                         seen=self.x_seen.ndim == 2 and self.x_seen.shape[1] > 0)
+                         seen=self.x_seen.ndim == 2 and self.x_seen.shape[1] > 0,
+                         applied=self.u_applied.shape[-1] > 0)
 
     def __len__(self) -> int:
         return len(self.t)
@@ -229,8 +245,9 @@ class Log(_Reading):
     @classmethod
     def load(cls, path) -> "Log":
         """A whole ``log.npz`` in memory (see :meth:`LogFile.open` to stream a long one)."""
-        with np.load(path) as data:  # a log written before x_seen existed has none
-            return cls(**{k: data[k] for k in GROUPS if k in data}, **{k: tuple(str(v) for v in data[k]) for k in NAME_FIELDS})
+        with np.load(path) as data:
+            return cls(**{k: data[k] for k in GROUPS if k in data.files},
+                       **{k: tuple(str(v) for v in data[k]) for k in NAME_FIELDS})
 
     def truncated(self, n: int) -> "Log":
         return Log(**{k: getattr(self, k)[:n] for k in GROUPS}, **{k: getattr(self, k) for k in NAME_FIELDS})
@@ -260,11 +277,14 @@ class LogFile(_Reading):
                     names[name_field] = tuple(str(v) for v in np.lib.format.read_array(member))
             with archive.open("qpos.npy") as member:
                 shape = _read_header(member)[0]
-            seen = False
+            seen = applied = False
             if "x_seen.npy" in archive.namelist():  # a log written before x_seen existed has none
                 with archive.open("x_seen.npy") as member:
                     seen = _read_header(member)[0][1] > 0
-        layout = LogLayout(**names, nq=shape[1], seen=seen)
+            if "u_applied.npy" in archive.namelist():
+                with archive.open("u_applied.npy") as member:
+                    applied = _read_header(member)[0][1] > 0
+        layout = LogLayout(**names, nq=shape[1], seen=seen, applied=applied)
         return cls(layout, shape[0], npz=Path(path))
 
     def __len__(self) -> int:

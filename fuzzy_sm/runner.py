@@ -43,6 +43,7 @@ from .files import PARTIAL_PREFIX, atomic_path, free_bytes, remove, writable_fol
 from .log import LogFile, RunResult
 from .plants.actuators import actuators_of
 from .provenance import code_version, fingerprint, read_stamp
+from .sim.actuation import with_scenario_actuator
 from .scenario import LoadedScenario, Setup, build
 
 #: Every file a run writes, in the order it writes them.
@@ -83,7 +84,8 @@ def metrics_document(setup: Setup, result: RunResult) -> dict:
     actuators = input_actuators(setup)
     with np.errstate(all="ignore"):  # a diverging run's huge values give inf metrics, written as null
         computed = metrics_module.compute(result.log, plant.output_names, plant.reference_names,
-                                          setup.settling_band, options.late_window, actuators)
+                                          setup.settling_band, options.late_window, actuators,
+                                          options.chatter_frequency)
         if len(result.log):
             computed["controller"] = setup.controller.run_metrics(result.log, tuple(options.transition_bands),
                                                                   options.late_window)
@@ -100,6 +102,8 @@ def metrics_document(setup: Setup, result: RunResult) -> dict:
         # The limits MuJoCo clamps the inputs with, where it clamps any (docs/metrics.md §3.1).
         **({"actuators": {name: a.ranges() for name, a in zip(plant.input_names, actuators, strict=True)}}
            if actuators and any(a.limited for a in actuators) else {}),
+        # With an actuators: section the control metrics read the applied force (docs/bench.md).
+        **({"control_signal": "u_applied"} if result.log.layout.applied else {}),
         **computed,
     })
 
@@ -109,15 +113,18 @@ def input_actuators(setup: Setup):
     ``None`` where the inputs are not the model's motors one for one (the continuum robot's wrenches)."""
     found = actuators_of(setup.model)
     wrenched = getattr(setup.plant, "inputs_as_wrenches", False)
-    return found if found is not None and len(found) == setup.plant.n_inputs and not wrenched else None
+    found = found if found is not None and len(found) == setup.plant.n_inputs and not wrenched else None
+    return with_scenario_actuator(found, setup.loop.actuation, setup.plant.input_names)
 
 
 def saturation_note(metrics: dict, input_names) -> str | None:
     """One line for the run's summary when an input spent control periods in saturation, else ``None``."""
     control = metrics.get("control", {})
     inputs = {name: control[name] for name in input_names} if len(input_names) > 1 else {input_names[0]: control}
-    said = [f"{name} in {m['saturated_fraction']:.1%} of the periods (max commanded |u| {m['max_abs']:.4g}, "
-            f"applied {m['max_applied']:.4g})"
+    applied_only = metrics.get("control_signal") == "u_applied"  # max_abs is then the applied force's too
+    said = [f"{name} in {m['saturated_fraction']:.1%} of the periods (" + (
+            f"max applied |u| {m['max_applied']:.4g})" if applied_only else
+            f"max commanded |u| {m['max_abs']:.4g}, applied {m['max_applied']:.4g})")
             for name, m in inputs.items() if (m.get("saturated_fraction") or 0) > 0 and m.get("max_abs") is not None]
     return f"actuator saturation: {'; '.join(said)}" if said else None
 

@@ -64,7 +64,8 @@ def _nothing(*args):
 
 @functools.lru_cache(maxsize=None)
 def make_loop(observe, control, reference, disturb, passive, input_wrenches, limited: bool, external: bool,
-              wrenched: bool, geared: bool, schedule=None, sensed: bool = False, jittered: bool = False):
+              wrenched: bool, geared: bool, schedule=None, sensed: bool = False, jittered: bool = False,
+              actuate=None):
     """The compiled loop over the parts' functions (one specialisation per combination, cached).
 
     The flags are the run's structure: limits to check, anything acting per physics step
@@ -72,7 +73,9 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
     held as body wrenches, an actuator gear other than 1 (``ctrl = u / gear``), sensors between the
     state and the controller (``sensed``, the compiled part ``measure``: docs/bench.md)
     and a late sampling instant (``jittered``). Without sensors the loop is the one it
-    was before they existed: its sensor arguments are placeholders, never read.
+    was before they existed: its sensor arguments are placeholders, never read. ``actuate`` is the
+    scenario's actuator (:func:`fuzzy_sm.sim.actuation.actuate`; ``None``: none, and the loop
+    is the one without it): the command it applies replaces ``u`` from ``ctrl`` on.
     """
     scheduled = schedule is not None
     schedule = schedule or no_schedule
@@ -81,14 +84,16 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
     input_wrenches = input_wrenches or _nothing
     measure = measure_positions if sensed else _nothing
     delay_line = see if sensed else _nothing
+    actuated = actuate is not None
+    actuate = actuate or _nothing
     mj_step = compiled.mj_step
 
     @njit
     def loop(k0, k1, times, substeps, dt, model_ptr, data_ptr, qpos, qvel, ctrl, xfrc, qfrc, warnings,
-             limit_index, lows, highs, gear, x, x_step, r, r_dot, r_ddot, u, signals, values, d_values,
-             p_values, report, log_t, log_x, log_r, log_u, log_d, log_s, signal_columns, log_q, row0,
-             observe_args, control_args, reference_args, disturb_args, passive_args, wrench_args, schedule_args,
-             z_q, z_v, lateness, q_m, v_m, x_m, x_seen, log_seen, sensor_args):
+             limit_index, lows, highs, gear, act, x, x_step, r, r_dot, r_ddot, u, command, applied, signals,
+             values, d_values, p_values, report, log_t, log_x, log_r, log_u, log_d, log_s, signal_columns, log_q,
+             log_a, row0, observe_args, control_args, reference_args, disturb_args, passive_args, wrench_args,
+             schedule_args, actuate_args, z_q, z_v, lateness, q_m, v_m, x_m, x_seen, log_seen, sensor_args):
         """Periods ``k0 .. k1 - 1``, logged from buffer row ``row0``; returns ``(code, period, column)``.
 
         ``values`` is the logged row of the disturbances (``d_values``, its first part) and the
@@ -116,7 +121,7 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
                         disturb(k * substeps + j, t + j * dt, x_step, qpos, qvel, xfrc, d_values, model_ptr, data_ptr,
                                 *disturb_args)
                         if wrenched:
-                            input_wrenches(qpos, u, xfrc, *wrench_args)
+                            input_wrenches(qpos, command if actuated else u, xfrc, *wrench_args)
                     mj_step(model_ptr, data_ptr)
             observe(qpos, qvel, x, *observe_args)
             if limited:
@@ -135,7 +140,9 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
             for i in range(u.shape[0]):
                 if not math.isfinite(u[i]):
                     return NONFINITE, k, i
-            if not wrenched:
+            if actuated:  # the command, ctrl = command / gear and the force applied (docs/bench.md)
+                actuate(u, command, ctrl, act, applied, gear, *actuate_args)
+            elif not wrenched:
                 for i in range(u.shape[0]):
                     ctrl[i] = u[i] / gear[i] if geared else u[i]
             row = row0 + k - k0
@@ -148,6 +155,8 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
             log_q[min(row, log_q.shape[0] - 1)] = qpos  # a one-row buffer: not kept
             if sensed:
                 log_seen[min(row, log_seen.shape[0] - 1)] = x_seen
+            if actuated:
+                log_a[row] = applied
             for j in range(late, substeps):
                 if external:
                     state = x
@@ -164,7 +173,7 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
                     disturb(k * substeps + j, t + j * dt, state, qpos, qvel, xfrc, d_values, model_ptr, data_ptr,
                             *disturb_args)
                     if wrenched:  # after the disturbances, which overwrite xfrc_applied
-                        input_wrenches(qpos, u, xfrc, *wrench_args)
+                        input_wrenches(qpos, command if actuated else u, xfrc, *wrench_args)
                     if j == late:
                         log_d[min(row, log_d.shape[0] - 1)] = values
                 mj_step(model_ptr, data_ptr)
@@ -206,12 +215,13 @@ class CompiledRun:
         self.loop = make_loop(function["observe"], function["control"], function["reference"],
                               function["disturb"] or no_disturbances, function["passive"],
                               function["input_wrenches"], bool(engine.limits), external, engine.wrenched, geared,
-                              function["schedule"], sensors is not None, jittered)
+                              function["schedule"], sensors is not None, jittered, function["actuate"])
         self.times = _period_times(engine.n_control, engine.control_period)
         n_states, n_r = plant.n_states, len(plant.reference_names)
         self.x, self.x_step = np.zeros(n_states), np.zeros(n_states)
         self.r, self.r_dot, self.r_ddot = np.zeros(n_r), np.zeros(n_r), np.zeros(n_r)
         self.u = np.zeros(plant.n_inputs)
+        self.command, self.applied = np.zeros(plant.n_inputs), np.zeros(plant.n_inputs)
         self.signals = np.zeros(len(engine.controller.signal_names))
         n_d = len(engine.disturbances.log_names)
         schedule = engine.schedules[0] if engine.schedules else None
@@ -221,13 +231,14 @@ class CompiledRun:
             self.p_values[:] = schedule.values
         self.report = np.zeros(3)  # a bad value, its physics step, the sampling step
         # Where the rows of the groups a recorder does not keep go (a one-row buffer is not kept).
-        self.unkept = {4: self.values[None, :], 6: np.zeros((1, backend.qpos.shape[-1]))}
+        self.unkept = {4: self.values[None, :], 6: np.zeros((1, backend.qpos.shape[-1])),
+                       7: np.zeros((1, plant.n_inputs))}
         self.physics = (engine.substeps, engine.timestep, engine.backend.model._address, data._address,
                         backend.qpos, backend.qvel, backend.ctrl, backend.xfrc, backend.qfrc, data.warning.number,
-                        engine._limit_index.astype(np.int64), engine._lows, engine._highs, gear)
+                        engine._limit_index.astype(np.int64), engine._lows, engine._highs, gear, backend.act)
         self.part_args = tuple(tuple(parts[name].args) if parts[name] is not None else ()
                                for name in ("observe", "control", "reference", "disturb", "passive", "input_wrenches",
-                                            "schedule"))
+                                            "schedule", "actuate"))
         nq, nv = backend.qpos.shape[-1], backend.qvel.shape[-1]
         self.nq, self.nv = nq, nv
         # The measurement's buffers and persistent state (placeholders without sensors).
@@ -238,13 +249,13 @@ class CompiledRun:
 
     def chunk(self, k0: int, k1: int, buffers: tuple, signal_columns: np.ndarray, row0: int,
               seen: np.ndarray | None = None) -> tuple[int, int, int]:
-        """Run periods ``k0 .. k1 - 1`` into the recorder's ``buffers`` (t, x, r, u, d, s, q) and ``seen``
-        (x_seen) from ``row0``; ``None`` for a group it does not keep."""
-        t, x, r, u, d, s, q = (self.unkept[i] if b is None else b for i, b in enumerate(buffers))
+        """Run periods ``k0 .. k1 - 1`` into the recorder's ``buffers`` (t, x, r, u, d, s, q, u_applied) and
+        ``seen`` (x_seen) from ``row0``; ``None`` for a group it does not keep."""
+        t, x, r, u, d, s, q, a = (self.unkept[i] if b is None else b for i, b in enumerate(buffers))
         draws = self.no_draws if self.sensors is None else self.sensors.tables(k1 - k0, self.nq, self.nv)
         return self.loop(k0, k1, self.times, *self.physics, self.x, self.x_step, self.r, self.r_dot, self.r_ddot,
-                         self.u, self.signals, self.values, self.d_values, self.p_values, self.report,
-                         t, x, r, u, d, s, signal_columns, q, row0,
+                         self.u, self.command, self.applied, self.signals, self.values, self.d_values,
+                         self.p_values, self.report, t, x, r, u, d, s, signal_columns, q, a, row0,
                          *self.part_args, *draws, self.q_m, self.v_m, self.x_m, self.x_seen,
                          self.unseen if seen is None else seen, self.sensor_args)
 
@@ -267,8 +278,11 @@ def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | N
     if engine.backend.shape != ():
         return None, "the run is on a mujoco.batch backend"
     plant, controller, disturbances = engine.plant, engine.controller, engine.disturbances
-    for owner, method in ((controller, "compute"), (plant, "observe"), (plant, "passive_force"),
-                          (plant, "input_wrenches"), (disturbances, "apply"), (engine.reference, "__call__")):
+    replaceable = [(controller, "compute"), (plant, "observe"), (plant, "passive_force"), (plant, "input_wrenches"),
+                   (disturbances, "apply"), (engine.reference, "__call__")]
+    if engine.actuation is not None:
+        replaceable += [(engine.actuation, "apply"), (engine.actuation, "applied")]
+    for owner, method in replaceable:
         if method in vars(owner):  # replaced on the object (an ablation, a test): its compiled form would ignore it
             return None, f"the {type(owner).__name__}'s {method} is replaced on the object"
     wanted = (("observe", plant, "compiled_observe", (), True),
@@ -277,7 +291,8 @@ def compiled_form(engine, min_steps: int | None = None) -> tuple[CompiledRun | N
               ("control", controller, "compiled_step", (), True),
               ("reference", engine.reference, "compiled", (), True),
               ("disturb", disturbances, "compiled", (plant, engine.n_control * engine.substeps),
-               engine.external and not disturbances.empty))
+               engine.external and not disturbances.empty),
+              ("actuate", engine.actuation, "compiled", (), engine.actuation is not None))
     steps = engine.n_control * engine.substeps
     schedule = engine.schedules[0] if engine.schedules else None
     if schedule is not None:

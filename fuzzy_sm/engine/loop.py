@@ -7,7 +7,8 @@ that turns non-finite or makes MuJoCo warn stops there, keeping every sample rec
 before it; so does a run whose parameter schedule leaves the model's domain
 (``invalid``) and one interrupted by Ctrl-C (``interrupted``). The log is taken at the
 control rate: t, x, the reference, u, the disturbance signals, the controller's
-internal signals, and qpos (for the video); it lives in memory or streams to disk
+internal signals, qpos (for the video) and, with an ``actuators:`` section, the force applied;
+it lives in memory or streams to disk
 (:mod:`fuzzy_sm.log`).
 """
 
@@ -23,6 +24,7 @@ import numpy as np
 from ..control import Controller
 from ..log import STATUSES, Log, LogFile, LogLayout, RunResult
 from ..plants import Plant
+from ..sim.actuation import Actuation
 from ..sim.disturbances import DisturbanceSet
 from ..sim.references import Reference
 from ..sim.sensors import Sensors
@@ -50,6 +52,7 @@ class ClosedLoop:
         limits: list[tuple[int, str, float, float, str | None]] = (),
         schedule: ParameterSchedule | None = None,
         sensors: Sensors | None = None,
+        actuation: Actuation | None = None,
     ):
         self.model, self.plant, self.controller = model, plant, controller
         self.reference, self.disturbances = reference, disturbances
@@ -66,6 +69,8 @@ class ClosedLoop:
         self.schedule = schedule if schedule else None
         #: What the controller sees (docs/bench.md); None: the true state.
         self.sensors = sensors
+        #: The scenario's actuator between the commanded u and MuJoCo (docs/bench.md, "Actuators").
+        self.actuation = actuation
         self.backend = SingleBackend(model)
         self.data = self.backend.data
         qpos, qvel = plant.joint_state(self.initial_state)
@@ -73,7 +78,7 @@ class ClosedLoop:
         #: Names of the logged disturbance and parameter signals.
         self.external_names = disturbances.log_names + (self.schedule.log_names if self.schedule else ())
         self.engine = Engine([self], self.backend, plant, controller, reference, disturbances, self.initial_state,
-                             sensors)
+                             sensors, actuation)
 
     def reset(self) -> None:
         """The run's start: initial state, signals and controller restarted."""
@@ -83,7 +88,8 @@ class ClosedLoop:
         """The names of the log's columns (see :mod:`fuzzy_sm.log`)."""
         plant = self.plant
         return LogLayout(plant.state_names, plant.reference_names, plant.input_names, self.external_names,
-                         self.controller.signal_names, self.model.nq, seen=self.sensors is not None)
+                         self.controller.signal_names, self.model.nq, seen=self.sensors is not None,
+                         applied=self.actuation is not None)
 
     def run(self, progress: Callable[[float], None] | None = None, log_folder: Path | None = None) -> RunResult:
         """Run for the scenario's duration; ``progress(fraction)`` is called about 100 times.

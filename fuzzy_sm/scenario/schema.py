@@ -13,6 +13,7 @@ from ..control import CONTROLLERS
 from ..registry import DISTURBANCES, REFERENCES, SIGNALS
 from ..schema import FuzzySet, NonNegativeNumber, Number, PositiveNumber, Strict, SweepConfig, _number
 from . import disturbances as _disturbances, references as _references  # noqa: F401 -- they register the built-in kinds
+from .actuation import ActuatorsConfig
 from .errors import _shown
 from .sensors import SensorsConfig
 from .signals import SignalConfig, signal_type, with_signals
@@ -172,6 +173,10 @@ class MetricsConfig(Strict):
     transition_bands: Annotated[list[PositiveNumber], Field(min_length=1)] = [0.05, 0.01]
     #: Length of the final window of the "late" metrics (max |e|, max |S| over the last seconds).
     late_window: PositiveNumber = 10.0
+    #: Hz: ``control.high_frequency_fraction`` is the fraction of the control's spectral power above it
+    #: (docs/metrics.md §3): above the closed-loop bandwidth of every bundled system (a few Hz), below
+    #: the Nyquist frequency of a log at 100 Hz (the standard models' control period, 0.01 s).
+    chatter_frequency: PositiveNumber = 20.0
 
 
 class ClaimConfig(Strict):
@@ -282,10 +287,12 @@ class ScenarioFields(Strict):
     sweep: SweepConfig | None = None
     #: What the controller sees (docs/bench.md): measurement noise, quantisation, delay, jitter.
     sensors: SensorsConfig | None = None
+    #: What reaches the plant: saturation, rate limit, lag, dead zone (docs/bench.md, "Actuators").
+    actuators: ActuatorsConfig | None = None
 
     #: Sections left out of the dump when absent, so that a scenario without them dumps (and
     #: fingerprints its sweeps) as it did before they existed.
-    _OMITTED_WHEN_ABSENT: ClassVar[tuple[str, ...]] = ("sensors",)
+    _OMITTED_WHEN_ABSENT: ClassVar[tuple[str, ...]] = ("sensors", "actuators")
 
     @model_serializer(mode="wrap")
     def _without_absent_sections(self, handler):
