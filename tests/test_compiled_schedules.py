@@ -184,3 +184,33 @@ def test_mujoco_reads_the_masses_the_kernel_wrote():
     mujoco.mj_fullM(loop.model, data, full)
     loop.plant.refresh(loop.model)
     np.testing.assert_allclose(full, loop.plant.mass_matrix(data.qpos), rtol=1e-12)
+
+
+# --- a schedule on a bench: sensors with a late sampling instant and an actuator -----------------------------
+
+BENCH = {"sensors": {"position": {"all": {"noise": 1.0e-4, "resolution": 1.0e-4}}, "velocity": {"source": "difference"},
+                     "delay": 1, "jitter": 3.0e-4, "seed": 5},
+         "actuators": {"saturation": 60, "rate_limit": 20000, "dead_zone": 0.05}}
+
+
+def test_a_schedule_with_sensors_jitter_and_an_actuator_is_the_python_path_bit_for_bit(monkeypatch):
+    """The parameters are also applied in the physics steps before a late sampling instant (on both paths)."""
+    scenario = loaded("arm_pd", 0.05, simulation={"control_period": 5.0e-4}, **BENCH)
+    first, fast, second, slow = run_both(scenario, monkeypatch)
+    assert first.status == "ok" and len(first.log.t) == 100
+    assert_same_run(first, second)
+    for group in ("x_seen", "u_applied"):
+        np.testing.assert_array_equal(getattr(first.log, group), getattr(second.log, group), err_msg=group)
+    assert not np.array_equal(first.log.x_seen, first.log.x)  # it saw the measured state, not the true one
+    assert_same_ends(fast, slow)
+
+
+def test_a_parameter_leaving_its_domain_under_jitter_stops_both_paths_alike(monkeypatch):
+    """A mass driven below zero at physics step 151 (the second step of period 30), where the sampling
+    instant is late: the same stop, rows and message on both paths."""
+    bench = {**BENCH, "sensors": {**BENCH["sensors"], "jitter": 4.5e-4}}
+    variations = [{"parameter": "link1_mass", "value": "3.01 - 200*t"}]
+    scenario = loaded("arm_pd", 0.05, simulation={"control_period": 5.0e-4}, variations=variations, **bench)
+    first, fast, second, slow = run_both(scenario, monkeypatch)
+    assert first.status == "invalid"
+    assert_same_run(first, second)
