@@ -17,8 +17,9 @@ prints, a fault of the machine :class:`~fuzzy_sm.errors.MachineError`.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -27,11 +28,12 @@ import yaml
 from . import bundled
 from . import compare as _comparing
 from . import sweep as _sweeping
+from . import tune as _tuning
 from .api_run import Run
 from .scenario import LoadedScenario, ScenarioError, build, load_scenario, load_scenario_data, load_scenario_text
 
-__all__ = ["Run", "Scenario", "SweepResult", "bundled_scenarios", "compare", "load", "scenarios_folder",
-           "simulate", "sweep"]
+__all__ = ["Run", "Scenario", "SweepResult", "TuneResult", "bundled_scenarios", "compare", "load", "scenarios_folder",
+           "simulate", "sweep", "tune"]
 
 
 def scenarios_folder() -> Path:
@@ -316,3 +318,103 @@ def sweep(scenarios: ScenarioLike | Sequence[ScenarioLike], vary: Mapping[str, s
     files = {"results": store.path, "summary": folder / "summary.md",
              "plot": _sweeping.plot(store, plan, chosen, folder / "sweep.png")}
     return SweepResult(store.rows, text, files)
+
+
+@dataclass
+class TuneResult:
+    """What :func:`tune` found.
+
+    Attributes
+    ----------
+    best : dict of str to float
+        The best trial's values, by key path (``{"controller.K1": 12.5, ...}``).
+    best_objective, untuned_objective : float
+        The objective of the best trial, and of the scenario as given, on the same tuning seeds.
+    scenario : fuzzy_sm.Scenario
+        The scenario with the best values, named ``<name>_tuned``, without ``expect:`` pins
+        (its ``path`` is the original's, so relative references still resolve).
+    folder : pathlib.Path or None
+        The tune's folder (``None`` when nothing was written).
+    evaluations : int
+        Trials evaluated (the budget); each is one run per tuning seed (one in all for a
+        deterministic scenario).
+    simulated_seconds : float
+        Seconds of simulated time of every trial's runs (the untuned evaluation aside).
+    space : fuzzy_sm.tune.TuningSpace
+        The space searched.
+    trials : list of fuzzy_sm.tune.Trial
+        Every trial: number, batch, values, objective, per-seed objectives.
+    summary : dict
+        The document of ``tune.json``.
+    files : dict of str to pathlib.Path
+        Each file written (``study``, ``trials``, ``best``, ``convergence``, ``slices``, ``summary``, ``tune``).
+    """
+
+    best: dict[str, float]
+    best_objective: float
+    untuned_objective: float
+    scenario: Scenario
+    folder: Path | None
+    evaluations: int
+    simulated_seconds: float
+    space: _tuning.TuningSpace
+    trials: list = field(repr=False)
+    summary: dict = field(repr=False)
+    files: dict[str, Path] = field(repr=False)
+
+
+def tune(scenario: ScenarioLike, space: _tuning.TuningSpace | str | Path, budget: int, *,
+         out: str | Path | None = None, seed: int = 0, jobs: int = 1, progress: bool = True, force: bool = False,
+         on_batch: Callable[[int, int, float], None] | None = None) -> TuneResult:
+    """Search the gains a tuning space names to minimise its objective, as ``fuzzy-sm tune``.
+
+    Parameters
+    ----------
+    scenario : Scenario, str or pathlib.Path
+        What :func:`load` takes.
+    space : fuzzy_sm.tune.TuningSpace, str or pathlib.Path
+        A bundled space's name (``scenarios/tuning/<name>.yaml``), a space file, or a loaded space.
+    budget : int
+        Trials (each is one run per tuning seed); every contender of a comparison gets the same.
+    out : str or pathlib.Path, optional
+        The tune's folder: ``study.db`` (the Optuna study), ``best.yaml``, ``trials.csv``,
+        ``convergence.png``, ``slices.png``, ``summary.md``, ``tune.json``. A folder holding
+        this tune's study continues it. Default: nothing written, the study in memory.
+    seed : int
+        The sampler's seed: the same seed gives the same trials and the same best gains.
+    jobs : int
+        Each batch's runs in this many processes.
+    progress : bool
+        A line on stderr after each batch (trials done, best objective).
+    force : bool
+        Discard a study of another tune (or this one's) in ``out`` and start again.
+    on_batch : callable, optional
+        ``on_batch(trials_done, budget, best_objective)`` after each batch.
+
+    Returns
+    -------
+    TuneResult
+
+    Raises
+    ------
+    fuzzy_sm.tune.TuneError
+        A bad space or budget, a field the scenario cannot take, a metric it does not
+        have, Optuna not installed, or ``out`` holding another tune.
+    fuzzy_sm.errors.MachineError
+        ``out`` cannot be written.
+    fuzzy_sm.errors.Interrupted
+        Ctrl-C: the finished batches are kept in ``out``'s study; the same call continues.
+    """
+    loaded = load(scenario).loaded
+
+    def report(done: int, total: int, best: float) -> None:
+        if progress:
+            print(f"tune {loaded.name}: {done}/{total} trials, best objective {best:.6g}", file=sys.stderr)
+        if on_batch:
+            on_batch(done, total, best)
+
+    outcome = _tuning.tune_scenario(loaded, space, budget, out=out, seed=seed, jobs=jobs, force=force,
+                                    on_batch=report)
+    return TuneResult(outcome.best, outcome.best_objective, outcome.untuned_objective, Scenario(outcome.loaded),
+                      outcome.folder, outcome.evaluations, outcome.simulated_seconds, outcome.space, outcome.trials,
+                      outcome.summary, outcome.files)
