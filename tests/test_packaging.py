@@ -46,7 +46,8 @@ def installed(built: Path, *args, cwd: Path) -> subprocess.CompletedProcess:
 
 def test_the_wheel_carries_every_module_and_every_bundled_file(built):
     expected = {p.relative_to(ROOT).as_posix() for p in (ROOT / "fuzzy_sm").rglob("*.py")} | {"fuzzy_sm/py.typed"}
-    for folder, pattern in (("models", "*.xml"), ("scenarios", "*.yaml"), ("sweeps", "*.yaml")):
+    for folder, pattern in (("models", "*.xml"), ("scenarios", "*.yaml"), ("scenarios/tuning", "*.yaml"),
+                            ("sweeps", "*.yaml")):
         expected |= {f"fuzzy_sm/bundled/{folder}/{p.name}" for p in (ROOT / folder).glob(pattern)}
     for results in (ROOT / "docs" / "sweeps").iterdir():
         expected |= {f"fuzzy_sm/bundled/docs/sweeps/{results.name}/{name}" for name in SWEEP_RESULTS}
@@ -86,6 +87,9 @@ for command in (["list", "scenarios"], ["list", "papers"], ["validate", "cartpol
 root = bundled.folder("sweeps").parent
 print("=" * 8, *_sweep_section(root / "sweeps/paper000_gamma_w.yaml", root / "docs/sweeps/paper000_gamma_w", root,
                                Path(".")))
+from fuzzy_sm.tune import load_space, space_names
+space = load_space("arm_vsc")
+print("=" * 8, space.path, space.scenario_path(), *space_names())
 """
 
 
@@ -93,13 +97,17 @@ def test_an_installed_package_finds_its_files_lists_validates_and_keeps_their_li
     done = subprocess.run([sys.executable, "-c", INSTALLED_SESSION], cwd=tmp_path, capture_output=True, text=True,
                           env=dict(os.environ, PYTHONPATH=str(built)), timeout=300)
     assert done.returncode == 0, done.stderr
-    found, scenarios, papers, validate, sweep = done.stdout.split("=" * 8)
+    found, scenarios, papers, validate, sweep, spaces = done.stdout.split("=" * 8)
     assert found.split() == [str(built / "fuzzy_sm" / "bundled" / "scenarios"), "None"]
     assert bundled.folder("scenarios") == ROOT / "scenarios" and bundled.source_checkout() == ROOT
     assert scenarios.startswith(" list scenarios 0 ") and all(f"'{n}'" in scenarios for n in bundled.names("scenarios"))
     assert papers.startswith(" list papers 0 ") and all(f"'00{i}'" in papers for i in range(5))
     assert validate.startswith(" validate cartpole --samples 50 0 ") and "FAIL" not in validate
     assert "of 19 design points" in sweep and "not run yet" not in sweep
+    wheel = built / "fuzzy_sm" / "bundled"  # fuzzy-sm tune --space NAME finds the wheel's spaces, and their scenarios
+    assert spaces.split()[:2] == [str(wheel / "scenarios" / "tuning" / "arm_vsc.yaml"),
+                                  str(wheel / "scenarios" / "arm_vsc.yaml")]
+    assert spaces.split()[2:] == [p.stem for p in sorted((ROOT / "scenarios" / "tuning").glob("*.yaml"))]
 
 
 @pytest.mark.slow  # plans 42 runs and redraws the sweep's plot (a few seconds)

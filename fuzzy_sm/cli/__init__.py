@@ -22,6 +22,7 @@ from .checks import _probe_backend, command_doctor, command_validate
 from .common import metrics_table
 from .listing import KINDS, command_list, version_text
 from .runs import command_compare, command_run
+from .tuning import command_tune
 
 
 class _ArgumentParser(argparse.ArgumentParser):
@@ -94,6 +95,18 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--fresh", action="store_true", help="discard the folder's earlier results")
     sweep.set_defaults(handler=command_sweep)
 
+    tune = with_progress("tune", help="search a scenario's gains within a tuning space's bounds (Optuna)")
+    tune.add_argument("scenario", help="scenario YAML file, or a bundled scenario's name")
+    tune.add_argument("--space", required=True, metavar="NAME|PATH",
+                      help="tuning space: a bundled space's name (scenarios/tuning/) or a YAML file")
+    tune.add_argument("--budget", type=int, required=True, metavar="N",
+                      help="trials to evaluate (each: one run per tuning seed)")
+    tune.add_argument("--seed", type=int, default=0, help="the sampler's seed (default 0): same seed, same gains")
+    tune.add_argument("--out", type=Path, default=None, help="tune folder (default: runs/<scenario>_tune_<space>/)")
+    tune.add_argument("--jobs", type=int, default=1, metavar="J", help="each batch's runs in J processes")
+    tune.add_argument("--force", action="store_true", help="discard the folder's study and start again")
+    tune.set_defaults(handler=command_tune)
+
     validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")
     validate.add_argument("model", help="bundled model name (e.g. cartpole), MJCF path, or a package's model "
                           "as PACKAGE:NAME (dm_control:cartpole, gymnasium:reacher)")
@@ -135,7 +148,7 @@ def main(argv: list[str] | None = None) -> int:
 
 
 __all__ = ["_probe_backend", "command_compare", "command_list", "command_doctor", "command_reproduce", "command_run", "command_sweep",
-           "command_validate", "main", "make_parser", "metrics_table"]
+           "command_tune", "command_validate", "main", "make_parser", "metrics_table"]
 
 
 if __name__ == "__main__":

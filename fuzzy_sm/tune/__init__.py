@@ -178,6 +178,7 @@ def _command(loaded, space: TuningSpace, budget: int, seed: int, out) -> str:
     return shlex.join(words) + ("" if as_filed else " (on the scenario as changed in Python, not as filed)")
 
 
-__all__ = ["Bound", "Evaluation", "Objective", "Outcome", "Trial", "TuneError", "TuningSpace", "aggregate", "best_of",
-           "default_folder", "draws_for", "evaluate", "evaluate_trials", "held_out_seeds", "load_space",
-           "run_objective", "space_names", "tune_scenario", "tuning_seeds"]
+__all__ = ["STUDY_FILE", "Bound", "Evaluation", "Objective", "Outcome", "Trial", "TuneError", "TuningSpace", "aggregate",
+           "best_of", "default_folder", "draws_for", "evaluate", "evaluate_trials", "fingerprint", "held_out_seeds",
+           "load_space", "open_study", "optuna_module", "run_objective", "space_names", "stored_trials",
+           "tune_scenario", "tuning_seeds"]

@@ -110,15 +110,17 @@ def evaluate_trials(loaded, space: TuningSpace, trials: Sequence[dict[str, float
     for t, values in enumerate(trials):
         for s, seed in enumerate(used):
             rows.append((t * len(used) + s, seed, {**draws_for(space, seed), **values}))
-    size = _chunk_size(loaded, None, len(rows), jobs)
+    # One chunk per process (a batch steps together), within the sweep's cap of 64 runs and 256 MB of logs.
+    size = min(_chunk_size(loaded, None, 10**9, 1), math.ceil(len(rows) / jobs))
     chunks = [rows[i : i + size] for i in range(0, len(rows), size)]
     results: dict[int, dict] = {}
     if jobs > 1 and len(chunks) > 1:
         from concurrent.futures import as_completed
 
         from ..sweep import worker_pool
+        from ..sweep.execution import _single_threaded
 
-        with (contextlib.nullcontext(pool) if pool is not None else worker_pool(jobs)) as workers:
+        with (contextlib.nullcontext(pool) if pool is not None else worker_pool(jobs, _single_threaded)) as workers:
             futures = [workers.submit(execute_chunk, loaded.text, str(loaded.path), chunk, 1) for chunk in chunks]
             for future in as_completed(futures):
                 done = future.result()
@@ -155,17 +157,18 @@ def check_space(loaded, space: TuningSpace) -> None:
     middle = {path: (math.sqrt(b.low * b.high) if b.logarithmic else 0.5 * (b.low + b.high))
               for path, b in space.parameters.items()}
     base = yaml.safe_load(loaded.text)
-    for path, value in {**draws_for(space, tuning_seeds(space)[0]), **middle}.items():
+    drawn = draws_for(space, tuning_seeds(space)[0])
+    for path, value in {**drawn, **middle}.items():
+        field = f"{'draws' if path in drawn else 'parameters'}.{path}"
         try:
             data = variant(base, {path: value}, loaded.config.seed)
             build(LoadedScenario(validate_scenario(data), loaded.path, yaml.safe_dump(data, sort_keys=False)))
         except SweepError as err:
-            raise TuneError(f"{where}: {path}: {err}") from None
-        except ValidationError as err:
-            raise TuneError(f"{where}: {path}: the scenario {loaded.name} cannot take it "
-                            f"({_validation_error(loaded.path, err)})") from None
-        except ScenarioError as err:
-            raise TuneError(f"{where}: {path}: the scenario {loaded.name} cannot take it ({err})") from None
+            raise TuneError(f"{where}: {field}: {err}") from None
+        except (ValidationError, ScenarioError) as err:
+            error = _validation_error(loaded.path, err) if isinstance(err, ValidationError) else err
+            reason = f"{error.field}: {error.message}" if error.field else error.message
+            raise TuneError(f"{where}: {field}: the scenario {loaded.name} cannot take it ({reason})") from None
 
 
 def check_metrics(rows_columns: set[str], space: TuningSpace) -> None:
