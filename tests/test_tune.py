@@ -205,12 +205,16 @@ def test_cma_es_without_its_package_says_how_to_install_it(monkeypatch, sluggish
 
 
 @pytest.mark.slow  # two CMA-ES tunes of 12 trials (about 20 s)
-def test_cma_es_improves_and_gives_the_same_trials_for_the_same_seed(sluggish, tmp_path):
+def test_cma_es_improves_and_resumes_to_the_trials_of_the_same_seed(sluggish, tmp_path):
+    """The CMA-ES state travels in the stored trials: a study stopped after 6 trials continues identically."""
     pytest.importorskip("cmaes")
     space = write(tmp_path / "cma.yaml", {**SPACE, "sampler": "cmaes"})
-    runs = [fuzzy_sm.tune(sluggish[0], space, 12, seed=1, progress=False) for _ in range(2)]
-    assert [t.values for t in runs[0].trials] == [t.values for t in runs[1].trials]
-    assert runs[0].best_objective < runs[0].untuned_objective
+    whole = fuzzy_sm.tune(sluggish[0], space, 12, seed=1, progress=False)
+    fuzzy_sm.tune(sluggish[0], space, 6, seed=1, out=tmp_path / "out", progress=False)
+    resumed = fuzzy_sm.tune(sluggish[0], space, 12, seed=1, out=tmp_path / "out", progress=False)
+    assert [t.values for t in whole.trials] == [t.values for t in resumed.trials]
+    assert len({tuple(t.values.values()) for t in whole.trials}) == 12
+    assert whole.best_objective < whole.untuned_objective
 
 
 @pytest.mark.slow  # a tune in a child process, killed (SIGKILL) and resumed: about 30 s
