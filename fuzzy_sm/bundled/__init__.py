@@ -1,7 +1,8 @@
 """Where the bundled models, scenarios and sweeps are, however the package is installed.
 
-The repository keeps them at its top: ``models/``, ``scenarios/``, ``sweeps/`` and
-the published results of the sweeps, ``docs/sweeps/``. A wheel carries the same
+The repository keeps them at its top: ``models/``, ``scenarios/`` (with the tuning
+spaces in ``scenarios/tuning/``), ``sweeps/`` and the published results of the
+sweeps, ``docs/sweeps/``. A wheel carries the same
 folders as ``fuzzy_sm/bundled/<folder>`` (``pyproject.toml`` maps each one,
 ``[tool.setuptools.package-dir]``), side by side as in the repository, so the
 relative references inside the files (``../sweeps/...`` in a scenario,

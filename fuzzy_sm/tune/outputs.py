@@ -113,6 +113,7 @@ def trials_csv(trials: list[Trial], space: TuningSpace, seeds: list[int], path: 
 def plots(trials: list[Trial], space: TuningSpace, untuned: float, out_dir: Path) -> dict[str, Path]:
     """``convergence.png`` (best objective against trials) and ``slices.png`` (objective against each value)."""
     import matplotlib
+    import matplotlib.ticker
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -144,6 +145,7 @@ def plots(trials: list[Trial], space: TuningSpace, untuned: float, out_dir: Path
         ax.scatter([best.values[path]], [best.objective], marker="*", s=120, color="r")
         if bound.logarithmic:
             ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())  # a short range labels its minor ticks
         if ok.size and ok.min() > 0:
             ax.set_yscale("log")
         ax.set_xlabel(path)
