@@ -1,9 +1,9 @@
 """fuzzy-sm tune: the space file, the objective, an improving search, same seed same trials, resume (docs/tuning.md).
 
-The searches run the cart-pole LQR baseline for 1.5 s with a deliberately heavy input
-weight (R = 1, a sluggish regulator): lowering R and raising the pole's weight is
-known to lower the IAE, so even a dozen trials must improve the objective. The
-scenario has nothing random in it, so every trial is one run.
+The searches run the cart-pole LQR baseline for 1 s with a deliberately heavy input
+weight (R = 1, a sluggish regulator): a lighter input weight is known to lower the
+IAE, so even eight trials must improve the objective. The scenario has nothing
+random in it, so every trial is one run.
 """
 
 import csv
@@ -30,7 +30,7 @@ SPACE = {
                             {"metric": "control.isv", "weight": 1.0e-4}], "failed": 1.0e6},
     "seeds": 1, "held_out_seeds": 1, "batch": 4,
 }
-BUDGET = 10  # batches of 4, 4 and 2
+BUDGET = 8  # two batches of 4
 
 
 def write(path, document) -> str:
@@ -41,7 +41,7 @@ def write(path, document) -> str:
 @pytest.fixture(scope="module")
 def sluggish(tmp_path_factory):
     folder = tmp_path_factory.mktemp("tune")
-    scenario = fuzzy_sm.load("cartpole_lqr").replace({"simulation.duration": 1.5, "controller.R": 1.0})
+    scenario = fuzzy_sm.load("cartpole_lqr").replace({"simulation.duration": 1.0, "controller.R": 1.0})
     (folder / "sluggish.yaml").write_text(scenario.text)
     return folder / "sluggish.yaml", write(folder / "space.yaml", SPACE)
 
@@ -62,7 +62,7 @@ def test_a_small_tune_improves_the_objective_and_writes_its_folder(tuned):
     assert tuned.evaluations == BUDGET and len(tuned.trials) == BUDGET
     assert tuned.best_objective < 0.8 * tuned.untuned_objective
     assert tuned.best["controller.R"] < 0.5  # the known direction: a lighter input weight regulates faster
-    assert tuned.simulated_seconds == pytest.approx(1.5 * BUDGET)  # deterministic: one 1.5 s run per trial
+    assert tuned.simulated_seconds == pytest.approx(1.0 * BUDGET)  # deterministic: one 1 s run per trial
     assert {p.name for p in tuned.folder.iterdir()} >= {"study.db", "best.yaml", "trials.csv", "convergence.png",
                                                          "slices.png", "summary.md", "tune.json"}
     rows = values(tuned.folder)
@@ -92,7 +92,7 @@ def test_an_interrupted_tune_continues_to_the_trials_of_an_uninterrupted_one(tun
             raise KeyboardInterrupt
 
     loaded = fuzzy_sm.load(scenario).loaded
-    with pytest.raises(Interrupted, match="4 of 10 trials are kept"):
+    with pytest.raises(Interrupted, match="4 of 8 trials are kept"):
         tuning.tune_scenario(loaded, space, BUDGET, out=tmp_path, seed=3, on_runs=interrupt_in_the_second_batch)
     resumed = fuzzy_sm.tune(scenario, space, BUDGET, out=tmp_path, seed=3, progress=False)
     assert values(tmp_path) == values(tuned.folder)
@@ -181,14 +181,37 @@ def test_a_field_the_scenario_cannot_take_is_refused_before_anything_runs(sluggi
         fuzzy_sm.tune(scenario, sluggish[1], 0, progress=False)
 
 
-def test_the_command_line_refuses_bad_input_in_one_line(sluggish, tmp_path):
+def test_the_command_line_refuses_bad_input_in_one_line(sluggish, tmp_path, capsys):
+    from fuzzy_sm.cli import main
+
     scenario, _ = sluggish
     metric = write(tmp_path / "metric.yaml", {**SPACE, "objective": {"terms": [{"metric": "outputs.x9.iae"}]}})
     for space, expected in (("arm_vcs", "arm_vcs: no bundled tuning space"),
                             (metric, f"{metric}: objective.terms[0].metric: no metric 'outputs.x9.iae'")):
-        done = cli("tune", scenario, "--space", space, "--budget", 2, "--out", tmp_path / "out", cwd=tmp_path)
-        assert done.returncode == 2, done.stderr
-        assert len(done.stderr.strip().splitlines()) == 1 and done.stderr.startswith(expected), done.stderr
+        code = main(["tune", str(scenario), "--space", space, "--budget", "2", "--out", str(tmp_path / "out"),
+                     "--quiet"])
+        error = capsys.readouterr().err
+        assert code == 2 and len(error.strip().splitlines()) == 1 and error.startswith(expected), error
+
+
+def test_parameter_draws_are_the_seeds_own_and_enter_every_run(sluggish):
+    """With draws, a deterministic scenario runs once per seed, each run the scenario with that seed's draw."""
+    scenario, _ = sluggish
+    space = tuning.TuningSpace.model_validate({**SPACE, "draws": {"plant.pole_mass": {"uniform": [0.05, 0.15]}}})
+    seeds = [11, 12]
+    draws = [tuning.draws_for(space, seed) for seed in seeds]
+    assert draws == [tuning.draws_for(space, seed) for seed in seeds] and draws[0] != draws[1]
+    base = fuzzy_sm.load(scenario)
+    alone = [tuning.run_objective({"status": run.status, **_flat(run.metrics)}, space)
+             for run in (fuzzy_sm.simulate(base.replace(d), seed=s) for d, s in zip(draws, seeds))]
+    assert tuning.evaluate(base, space, seeds) == sum(alone) / 2
+
+
+def _flat(document, prefix=""):
+    flat = {}
+    for key, value in document.items():
+        flat.update(_flat(value, f"{prefix}{key}.") if isinstance(value, dict) else {f"{prefix}{key}": value})
+    return flat
 
 
 def test_without_optuna_the_tune_says_how_to_install_it(monkeypatch, sluggish):

@@ -14,6 +14,7 @@ Each module imports only those named before it; this one ties them together.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shlex
 import time
@@ -112,17 +113,18 @@ def tune_scenario(scenario, space, budget: int, *, out: str | Path | None = None
         study = optuna.create_study(direction="minimize")
     started = time.perf_counter()
     try:
-        untuned = study.user_attrs.get("untuned")
-        if untuned is None:
-            result = evaluate_trials(loaded, space, [{}], seeds, jobs=jobs, stochastic=stochastic, on_runs=on_runs)[0]
-            columns = {k for r in result.rows for k in r}
-            if any(r.get("status") != "invalid" for r in result.rows):
-                check_metrics(columns, space)
-            untuned = {"objective": result.objective, "per_seed": result.per_seed, "statuses": result.statuses,
-                       "simulated_seconds": result.simulated_seconds}
-            study.set_user_attr("untuned", untuned)
-        trials = run_search(study, loaded, space, budget, seed, seeds, jobs=jobs, stochastic=stochastic,
-                            on_batch=on_batch, on_runs=on_runs)
+        with _pool(jobs) as pool:  # one set of processes for every batch
+            untuned = study.user_attrs.get("untuned")
+            if untuned is None:
+                result = evaluate_trials(loaded, space, [{}], seeds, jobs=jobs, pool=pool, stochastic=stochastic,
+                                         on_runs=on_runs)[0]
+                if any(r.get("status") != "invalid" for r in result.rows):
+                    check_metrics({k for r in result.rows for k in r}, space)
+                untuned = {"objective": result.objective, "per_seed": result.per_seed, "statuses": result.statuses,
+                           "simulated_seconds": result.simulated_seconds}
+                study.set_user_attr("untuned", untuned)
+            trials = run_search(study, loaded, space, budget, seed, seeds, jobs=jobs, pool=pool,
+                                stochastic=stochastic, on_batch=on_batch, on_runs=on_runs)
     except KeyboardInterrupt:
         kept = len(stored_trials(study))
         where = f"{folder / STUDY_FILE}" if folder else "the study in memory"
@@ -152,6 +154,16 @@ def tune_scenario(scenario, space, budget: int, *, out: str | Path | None = None
         files["study"] = folder / STUDY_FILE
     return Outcome(best.values, best.objective, untuned["objective"], tuned, folder, len(trials),
                    summary["budget"]["simulated_seconds"], space, trials, summary, files)
+
+
+def _pool(jobs: int):
+    """``jobs`` worker processes (the sweep's pool: Ctrl-C left to this process), or nothing for one job."""
+    if jobs <= 1:
+        return contextlib.nullcontext(None)
+    from ..sweep import worker_pool
+    from ..sweep.execution import _single_threaded
+
+    return worker_pool(jobs, _single_threaded)
 
 
 def default_folder(loaded, space: TuningSpace) -> Path:

@@ -131,7 +131,7 @@ def plots(trials: list[Trial], space: TuningSpace, untuned: float, out_dir: Path
         ax.set_yscale("log")
     ax.set(xlabel="evaluations (trials)", ylabel="objective", title=f"{space.name}: {space.sampler}")
     ax.legend(loc="upper right")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.13, top=0.92)  # fixed margins: tight_layout costs seconds
     with atomic_path(out_dir / "convergence.png") as temporary:
         fig.savefig(temporary, format="png", dpi=110)
     plt.close(fig)
@@ -150,7 +150,7 @@ def plots(trials: list[Trial], space: TuningSpace, untuned: float, out_dir: Path
             ax.set_yscale("log")
         ax.set_xlabel(path)
     axes[0][0].set_ylabel("objective (colour: trial)")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.9 / (3.2 * n), right=1 - 0.1 / (3.2 * n), bottom=0.17, top=0.95, wspace=0.12)
     with atomic_path(out_dir / "slices.png") as temporary:
         fig.savefig(temporary, format="png", dpi=110)
     plt.close(fig)

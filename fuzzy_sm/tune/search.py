@@ -155,9 +155,12 @@ def ask_batch(study, space: TuningSpace, seed: int, batch: int, count: int) -> t
 
 
 def run_search(study, loaded, space: TuningSpace, budget: int, seed: int, seeds: list[int], *, jobs: int = 1,
-               stochastic: bool, on_batch: Callable[[int, int, float], None] | None = None,
+               pool=None, stochastic: bool, on_batch: Callable[[int, int, float], None] | None = None,
                on_runs: Callable[[int], None] | None = None) -> list[Trial]:
-    """Run every batch the budget needs that the study lacks; the first ``budget`` stored trials."""
+    """Run every batch the budget needs that the study lacks; the first ``budget`` stored trials.
+
+    ``pool``: an open :func:`~fuzzy_sm.sweep.worker_pool` of ``jobs`` processes, kept over the batches.
+    """
     from ..sweep.store import _ctrl_c_deferred
 
     started = time.perf_counter()
@@ -172,7 +175,7 @@ def run_search(study, loaded, space: TuningSpace, budget: int, seed: int, seeds:
             if slot < count and trial.values != asked[slot].params:
                 raise TuneError(f"the study's batch {b} does not match what this tune draws; use --force")
         missing = [slot for slot in range(count) if slot not in have]
-        results = evaluate_trials(loaded, space, [asked[s].params for s in missing], seeds, jobs=jobs,
+        results = evaluate_trials(loaded, space, [asked[s].params for s in missing], seeds, jobs=jobs, pool=pool,
                                   stochastic=stochastic, on_runs=on_runs)
         with _ctrl_c_deferred():  # a batch is saved whole (a kill meanwhile leaves its first slots)
             for slot, result in zip(missing, results, strict=True):
