@@ -227,6 +227,12 @@ def test_cma_es_without_its_package_says_how_to_install_it(monkeypatch, sluggish
         fuzzy_sm.tune(sluggish[0], space, 2, progress=False)
 
 
+@pytest.mark.slow  # two worker processes start and run the batches (about 10 s)
+def test_batches_run_in_processes_give_the_same_trials(tuned, sluggish):
+    in_processes = fuzzy_sm.tune(sluggish[0], sluggish[1], BUDGET, seed=3, jobs=2, progress=False)
+    assert [(t.values, t.objective) for t in in_processes.trials] == [(t.values, t.objective) for t in tuned.trials]
+
+
 @pytest.mark.slow  # two CMA-ES tunes of 12 trials (about 20 s)
 def test_cma_es_improves_and_resumes_to_the_trials_of_the_same_seed(sluggish, tmp_path):
     """The CMA-ES state travels in the stored trials: a study stopped after 6 trials continues identically."""
