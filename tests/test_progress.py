@@ -74,7 +74,7 @@ def test_a_bad_progress_interval_is_one_line_of_bad_input(tmp_path):
                                                      "seconds, got 'soon'\n")
 
 
-@pytest.mark.parametrize("command", ["run", "compare", "reproduce", "sweep"])
+@pytest.mark.parametrize("command", ["run", "compare", "reproduce", "sweep", "tune"])
 def test_every_command_with_progress_takes_quiet_and_says_so(command):
     commands = next(a for a in make_parser()._actions if a.dest == "command")
     text = " ".join(commands.choices[command].format_help().split())
