@@ -131,8 +131,25 @@ def tune_scenario(scenario, space, budget: int, *, out: str | Path | None = None
         raise Interrupted(f"{where}: interrupted; {kept} of {budget} trials are kept"
                           + (" there; the same command continues" if folder else "")) from None
     best = best_of(trials)
-    base = __import__("yaml").safe_load(loaded.text)
-    summary = {
+    summary = _summary(loaded, space, trials, best, untuned, seed, seeds, study, started,
+                       command or _command(loaded, space, budget, seed, out))
+    from ..scenario import load_scenario_data
+
+    tuned = load_scenario_data(tuned_data(loaded, best.values), loaded.path)
+    files = write_all(loaded, space, trials, seeds, summary, folder) if folder is not None else {}
+    if folder is not None:
+        files["study"] = folder / STUDY_FILE
+    return Outcome(best.values, best.objective, untuned["objective"], tuned, folder, len(trials),
+                   summary["budget"]["simulated_seconds"], space, trials, summary, files)
+
+
+def _summary(loaded, space: TuningSpace, trials: list[Trial], best: Trial, untuned: dict, seed: int,
+             seeds: list[int], study, started: float, command: str) -> dict:
+    """The document of ``tune.json``: budget, best, untuned, seeds, objective, wall time, command."""
+    import yaml
+
+    base = yaml.safe_load(loaded.text)
+    return {
         "scenario": loaded.name, "scenario_path": _shown_path(loaded.path), "space": space.name,
         "space_path": _shown_path(space.path) if space.path else None, "sampler": space.sampler, "seed": seed,
         "batch": space.batch,
@@ -144,16 +161,8 @@ def tune_scenario(scenario, space, budget: int, *, out: str | Path | None = None
         "untuned": {**untuned, "values": {p: get_path(base, p) for p in space.parameters}},
         "wall_seconds": float(study.user_attrs.get("wall_seconds", time.perf_counter() - started)),
         "fingerprint": fingerprint(loaded, space, seed),
-        "command": command or _command(loaded, space, budget, seed, out),
+        "command": command,
     }
-    from ..scenario import load_scenario_data
-
-    tuned = load_scenario_data(tuned_data(loaded, best.values), loaded.path)
-    files = write_all(loaded, space, trials, seeds, summary, folder) if folder is not None else {}
-    if folder is not None:
-        files["study"] = folder / STUDY_FILE
-    return Outcome(best.values, best.objective, untuned["objective"], tuned, folder, len(trials),
-                   summary["budget"]["simulated_seconds"], space, trials, summary, files)
 
 
 def _pool(jobs: int):
