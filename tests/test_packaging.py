@@ -46,8 +46,10 @@ def installed(built: Path, *args, cwd: Path) -> subprocess.CompletedProcess:
 
 def test_the_wheel_carries_every_module_and_every_bundled_file(built):
     expected = {p.relative_to(ROOT).as_posix() for p in (ROOT / "fuzzy_sm").rglob("*.py")} | {"fuzzy_sm/py.typed"}
-    for folder, pattern in (("models", "*.xml"), ("scenarios", "*.yaml"), ("sweeps", "*.yaml")):
+    for folder, pattern in (("models", "*.xml"), ("scenarios", "*.yaml"), ("scenarios/ladders", "*.yaml"),
+                            ("sweeps", "*.yaml")):
         expected |= {f"fuzzy_sm/bundled/{folder}/{p.name}" for p in (ROOT / folder).glob(pattern)}
+    assert any(f.startswith("fuzzy_sm/bundled/scenarios/ladders/") for f in expected)
     for results in (ROOT / "docs" / "sweeps").iterdir():
         expected |= {f"fuzzy_sm/bundled/docs/sweeps/{results.name}/{name}" for name in SWEEP_RESULTS}
     carried = {p.relative_to(built).as_posix() for p in built.rglob("*") if p.is_file()}

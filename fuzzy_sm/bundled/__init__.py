@@ -26,7 +26,9 @@ from pathlib import Path
 from ..errors import InputError
 
 #: What a bundled name of each kind is the stem of.
-SUFFIXES = {"models": ".xml", "scenarios": ".yaml", "sweeps": ".yaml"}
+SUFFIXES = {"models": ".xml", "scenarios": ".yaml", "sweeps": ".yaml", "ladders": ".yaml"}
+#: The folder of a kind where it is not the kind's own name: the robustness ladders sit beside the scenarios.
+FOLDERS = {"ladders": "scenarios/ladders"}
 
 
 class NotBundled(InputError):
@@ -44,7 +46,7 @@ def source_checkout() -> Path | None:
 
 
 def folder(name: str) -> Path:
-    """The bundled folder ``name`` (``models``, ``scenarios``, ``sweeps`` or ``docs/sweeps``).
+    """The bundled folder ``name`` (``models``, ``scenarios``, ``scenarios/ladders``, ``sweeps`` or ``docs/sweeps``).
 
     The wheel's copy when there is one, else the source checkout's; when neither
     exists (a broken install) the place the wheel should have it, so that a
@@ -60,8 +62,8 @@ def folder(name: str) -> Path:
 
 
 def names(kind: str) -> list[str]:
-    """The bundled names of a kind (``models``, ``scenarios`` or ``sweeps``), sorted: the files' stems."""
-    return sorted(p.stem for p in folder(kind).glob(f"*{SUFFIXES[kind]}"))
+    """The bundled names of a kind (``models``, ``scenarios``, ``sweeps`` or ``ladders``), sorted: the files' stems."""
+    return sorted(p.stem for p in folder(FOLDERS.get(kind, kind)).glob(f"*{SUFFIXES[kind]}"))
 
 
 def is_bare_name(reference: str | os.PathLike) -> bool:
@@ -104,14 +106,14 @@ def resolve(reference: str | os.PathLike, kinds: tuple[str, ...] = ("scenarios",
     if not is_bare_name(reference) or _is_file(path):
         return path
     for kind in kinds:
-        candidate = folder(kind) / f"{path.name}{SUFFIXES[kind]}"
+        candidate = folder(FOLDERS.get(kind, kind)) / f"{path.name}{SUFFIXES[kind]}"
         if _is_file(candidate):
             return candidate
     text = os.fspath(reference)
     shown = text if text.isprintable() else repr(text)  # a newline or NUL stays visible: one line
     shown = shown if len(shown) <= 80 else f"{shown[:80]}... ({len(shown)} characters)"
     def listed(kind: str) -> str:
-        found = ", ".join(names(kind)) or f"none, {folder(kind)} is missing"
+        found = ", ".join(names(kind)) or f"none, {folder(FOLDERS.get(kind, kind))} is missing"
         return found if len(kinds) == 1 else f"{kind} {found}"
 
     wanted = " or ".join(kind[:-1] for kind in kinds)
@@ -119,4 +121,4 @@ def resolve(reference: str | os.PathLike, kinds: tuple[str, ...] = ("scenarios",
                             f"{'; '.join(listed(kind) for kind in kinds)} (or the path of a file)")
 
 
-__all__ = ["SUFFIXES", "NotBundled", "folder", "is_bare_name", "names", "resolve", "source_checkout"]
+__all__ = ["FOLDERS", "SUFFIXES", "NotBundled", "folder", "is_bare_name", "names", "resolve", "source_checkout"]

@@ -20,6 +20,8 @@ from ..errors import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, FuzzySmErro
 from .batches import command_reproduce, command_sweep
 from .checks import _probe_backend, command_doctor, command_validate
 from .common import metrics_table
+from .ladder import add_parser as _add_ladder_parser
+from .ladder import command_ladder
 from .listing import KINDS, command_list, version_text
 from .runs import command_compare, command_run
 
@@ -94,6 +96,8 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--fresh", action="store_true", help="discard the folder's earlier results")
     sweep.set_defaults(handler=command_sweep)
 
+    _add_ladder_parser(with_progress)
+
     validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")
     validate.add_argument("model", help="bundled model name (e.g. cartpole), MJCF path, or a package's model "
                           "as PACKAGE:NAME (dm_control:cartpole, gymnasium:reacher)")
@@ -134,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
-__all__ = ["_probe_backend", "command_compare", "command_list", "command_doctor", "command_reproduce", "command_run", "command_sweep",
+__all__ = ["_probe_backend", "command_compare", "command_ladder", "command_list", "command_doctor", "command_reproduce", "command_run", "command_sweep",
            "command_validate", "main", "make_parser", "metrics_table"]
 
 

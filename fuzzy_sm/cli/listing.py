@@ -9,7 +9,7 @@ from ..errors import EXIT_OK
 from .common import _console
 
 #: What ``fuzzy-sm list`` can list.
-KINDS = ("scenarios", "models", "controllers", "disturbances", "references", "signals", "metrics", "papers")
+KINDS = ("scenarios", "ladders", "models", "controllers", "disturbances", "references", "signals", "metrics", "papers")
 
 
 def version_text() -> str:
@@ -43,6 +43,10 @@ def rows(kind: str) -> list[tuple[str, str]]:
 
     if kind == "scenarios":
         return [(name, _first_line(load(name).config.description)) for name in bundled_scenarios()]
+    if kind == "ladders":
+        from ..ladder import bundled_ladders, load_ladder
+
+        return [(name, _first_line(load_ladder(name)[0].description)) for name in bundled_ladders()]
     if kind == "models":
         return [(name, _first_line(PLANTS[name].__doc__) if name in PLANTS else "") for name in plants.bundled_models()]
     if kind == "papers":
