@@ -10,12 +10,14 @@ video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``)
   :meth:`Scenario.replace`;
 * :func:`simulate` it in memory -> :class:`Run` (arrays, ``run["S"]``, ``metrics``,
   ``plot()``, ``video()``, ``save(folder)``);
-* :func:`compare` and :func:`sweep`, as ``fuzzy-sm compare`` and ``fuzzy-sm sweep``;
+* :func:`compare`, :func:`sweep` and :func:`ladder`, as ``fuzzy-sm compare``, ``fuzzy-sm sweep`` and
+  ``fuzzy-sm ladder``;
 * :func:`register_controller`, :func:`register_metric` and :func:`load_plugin` add
   your own (:mod:`fuzzy_sm.registry`, :mod:`fuzzy_sm.plugins`).
 
-``fuzzy_sm.compare`` and ``fuzzy_sm.sweep`` are also the modules of those commands;
-calling them calls :func:`fuzzy_sm.api.compare` and :func:`fuzzy_sm.api.sweep`.
+``fuzzy_sm.compare``, ``fuzzy_sm.sweep`` and ``fuzzy_sm.ladder`` are also the modules of those
+commands; calling them calls :func:`fuzzy_sm.api.compare`, :func:`fuzzy_sm.api.sweep` and
+:func:`fuzzy_sm.api.ladder`.
 """
 
 # MuJoCo reads MUJOCO_GL when it is first imported: choose before any module of ours imports it.
@@ -58,12 +60,13 @@ class _CallableModule(_types.ModuleType):
         return getattr(_api, self.__name__.rpartition(".")[2])(*args, **kwargs)
 
 
-for _name in ("compare", "sweep"):
+for _name in ("compare", "sweep", "ladder"):
     _import_module(f"{__name__}.{_name}").__class__ = _CallableModule
 compare = _import_module(f"{__name__}.compare")
 sweep = _import_module(f"{__name__}.sweep")
+ladder = _import_module(f"{__name__}.ladder")
 del _name
 
-__all__ = ["Run", "Scenario", "SweepResult", "__version__", "bundled_scenarios", "compare", "load", "load_plugin",
+__all__ = ["Run", "Scenario", "SweepResult", "__version__", "bundled_scenarios", "compare", "ladder", "load", "load_plugin",
            "register_controller", "register_disturbance", "register_metric", "register_plant", "register_reference",
            "register_signal", "scenarios_folder", "simulate", "sweep"]

@@ -26,11 +26,12 @@ import yaml
 
 from . import bundled
 from . import compare as _comparing
+from . import ladder as _laddering
 from . import sweep as _sweeping
 from .api_run import Run
 from .scenario import LoadedScenario, ScenarioError, build, load_scenario, load_scenario_data, load_scenario_text
 
-__all__ = ["Run", "Scenario", "SweepResult", "bundled_scenarios", "compare", "load", "scenarios_folder",
+__all__ = ["Run", "Scenario", "SweepResult", "bundled_scenarios", "compare", "ladder", "load", "scenarios_folder",
            "simulate", "sweep"]
 
 
@@ -239,6 +240,46 @@ def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *,
         raise ScenarioError(loaded[0].path, "name", "two scenarios share a name (their output folders would collide)")
     folder = Path(out) if out is not None else Path("runs") / ("compare_" + "_vs_".join(names))
     return _comparing.compare(loaded, folder, video=video, seeds=seeds, jobs=jobs, fresh=fresh, on_run=on_run)
+
+
+def ladder(scenarios: Sequence[ScenarioLike], ladder: str | Path | None = None, *, out: str | Path | None = None,
+           jobs: int = 1, fresh: bool = False) -> list[_laddering.LadderResult]:
+    """Run scenarios up a robustness ladder, as ``fuzzy-sm ladder SCENARIO...`` does (docs/ladder.md).
+
+    Parameters
+    ----------
+    scenarios : sequence of Scenario, str or pathlib.Path
+        The contenders (what :func:`load` takes), with different names.
+    ladder : str or pathlib.Path, optional
+        A bundled ladder's name (``cartpole``) or a ladder file; default: each scenario's
+        model's bundled ladder.
+    out : str or pathlib.Path, optional
+        The folder (default ``runs/ladder_<names>/``): ``ladder.json``, ``ladder.md``,
+        ``ladder.png``, and the runs in ``runs/``.
+    jobs : int
+        Independent runs in this many processes.
+    fresh : bool
+        Rerun runs whose folders are already up to date (they are reused otherwise).
+
+    Returns
+    -------
+    list of fuzzy_sm.ladder.LadderResult
+        One per ladder: ``outcomes[c][l]`` (status, metric of interest, broken, why)
+        and ``breaks_at(c)``, the first level where contender ``c`` breaks.
+
+    Raises
+    ------
+    fuzzy_sm.errors.InputError
+        A bad ladder, a level that makes a contender invalid, two scenarios with one name.
+    fuzzy_sm.errors.Interrupted
+        Ctrl-C; the finished runs are kept and reused by the same call.
+    """
+    loaded = [load(s).loaded for s in scenarios]
+    names = [s.name for s in loaded]
+    if len(set(names)) != len(names):
+        raise ScenarioError(loaded[0].path, "name", "two scenarios share a name (their run folders would collide)")
+    folder = Path(out) if out is not None else Path("runs") / ("ladder_" + "_".join(names))
+    return _laddering.run_scenarios(loaded, folder, ladder=ladder, jobs=jobs, fresh=fresh)[0]
 
 
 @dataclass

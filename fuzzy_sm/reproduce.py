@@ -343,6 +343,11 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
         lines += [f"On the {system}:", "", f"![comparison on the {system}]({report.paper_id}/comparison_{_slug(system)}.png)", ""]
     for sweep_file, results, repository in report.sweeps:
         lines += _sweep_section(sweep_file, results, repository, figures)
+    from .ladder.report import bench_section  # "Survives a bench": read from <id>/ladder.json, never rerun here
+
+    bench = bench_section(report.paper_id, docs_dir)
+    if bench is not None:
+        lines.append(bench)
     path = docs_dir / f"{report.paper_id}.md"
     path.write_text("\n".join(lines))
     summary = {"paper": report.paper_id, "title": report.title, "verdict": report.verdict, "detail": report.detail,

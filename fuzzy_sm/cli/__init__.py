@@ -76,6 +76,8 @@ def make_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--docs", type=Path, default=None,
                            help="where to write (default: docs/reproduction/ of a source checkout, else reproduction/)")
     reproduce.add_argument("--runs", type=Path, default=None, help="run folders (default: runs/reproduce/)")
+    reproduce.add_argument("--ladder", action="store_true",
+                           help="also run each paper's robustness ladder (reusing its runs) for the page's bench section")
     reproduce.add_argument("--scenarios", type=Path, default=None, help=argparse.SUPPRESS)
     reproduce.set_defaults(handler=command_reproduce)
 

@@ -59,6 +59,10 @@ def command_reproduce(args) -> int:
 
             report = run_paper(paper_id, papers[paper_id], args.runs or Path("runs") / "reproduce", jobs=args.jobs,
                                fresh=args.fresh, on_run=finished)
+        if args.ladder:  # the page's "Survives a bench" section: the ladder rerun where it is stale, else reused
+            from ..ladder import run_papers
+
+            run_papers([paper_id], docs, (args.runs or Path("runs")) / "ladder", jobs=args.jobs, fresh=args.fresh)
         written.append(write_report(report, docs))
         console.print(f"paper {paper_id}: [bold]{report.verdict}[/] ({report.detail})")
     written.append(write_summary(docs))

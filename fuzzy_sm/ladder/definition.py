@@ -2,7 +2,7 @@
 
 A ladder (``scenarios/ladders/<name>.yaml``, docs/ladder.md) is a sequence of
 realism levels for one system. Each level holds the ``sensors:`` and ``actuators:``
-sections (docs/bench.md) that replace a contender's own: a level without one runs
+sections of the scenario format that replace a contender's own: a level without one runs
 the contender without it, so the first level (``ideal``, no sections) is the
 scenario as published. ``breaks:`` says when a controller counts as broken on a
 level: a run whose status is not ``ok`` always is, and so is one whose metric is
