@@ -13,6 +13,8 @@ group                     shape            columns
 ``disturbance``           ``(n, n_d)``     disturbance and parameter signals, ``disturbance_names``
 ``signals``               ``(n, n_s)``     the controller's own signals, ``signal_names``
 ``qpos``                  ``(n, nq)``      MuJoCo's joint positions (for the video)
+``x_seen``                ``(n, n_x)``     the state the controller saw (docs/bench.md); width 0
+                                           without a ``sensors:`` section, ``<state>_seen`` by name
 ``u_applied``             ``(n, n_u)``     the force applied, ``input_names`` (width 0 without ``actuators:``)
 ========================  ===============  =========================================
 
@@ -51,9 +53,11 @@ from pathlib import Path
 import numpy as np
 
 #: The row groups of a log, in the order of ``log.npz`` and of the recorder's files.
-GROUPS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos", "u_applied")
+GROUPS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos", "x_seen", "u_applied")
 #: Groups a log may lack (a log written before they existed, or of width 0): they read as width 0.
 OPTIONAL_GROUPS = ("u_applied",)
+#: The suffix of a seen state's column name (``log["x1_seen"]``).
+SEEN = "_seen"
 NAME_FIELDS = ("state_names", "reference_names", "input_names", "disturbance_names", "signal_names")
 #: Rows read or written at once when a log is streamed (8192 rows of 100 columns: 6.5 MB).
 BLOCK_ROWS = 8192
@@ -70,6 +74,8 @@ class LogLayout:
     disturbance_names: tuple[str, ...]
     signal_names: tuple[str, ...]
     nq: int
+    #: Whether the log holds the state the controller saw (``x_seen``, as wide as ``x``; else width 0).
+    seen: bool = False
     #: Whether the log has the applied force (``u_applied``, one column per input).
     applied: bool = False
 
@@ -78,7 +84,12 @@ class LogLayout:
         return {"t": 1, "x": len(self.state_names), "reference": len(self.reference_names),
                 "u": len(self.input_names), "disturbance": len(self.disturbance_names),
                 "signals": len(self.signal_names), "qpos": self.nq,
+                "x_seen": len(self.state_names) if self.seen else 0,
                 "u_applied": len(self.input_names) if self.applied else 0}
+
+    def seen_names(self) -> tuple[str, ...]:
+        """Names of the ``x_seen`` columns: ``x1_seen``, ... (none without sensors)."""
+        return tuple(name + SEEN for name in self.state_names) if self.seen else ()
 
     def applied_names(self) -> tuple[str, ...]:
         """The columns of ``u_applied`` by name: ``<input>_applied`` (none without it)."""
@@ -90,7 +101,7 @@ class LogLayout:
     def trajectory_names(self) -> list[str]:
         """Columns of ``trajectory.csv``: t, x1..xn, u, the references, disturbances, signals, the applied force."""
         return ["t", *self.state_names, *self.input_names, *self.reference_names,
-                *self.disturbance_names, *self.signal_names, *self.applied_names()]
+                *self.disturbance_names, *self.signal_names, *self.seen_names(), *self.applied_names()]
 
     def locate(self, name: str) -> tuple[str, int]:
         """``(group, column)`` of a named signal; raises ``KeyError``."""
@@ -98,7 +109,8 @@ class LogLayout:
             return "t", 0
         for group, names in (("x", self.state_names), ("u", self.input_names),
                              ("reference", self.reference_names), ("disturbance", self.disturbance_names),
-                             ("signals", self.signal_names), ("u_applied", self.applied_names())):
+                             ("signals", self.signal_names), ("x_seen", self.seen_names()),
+                             ("u_applied", self.applied_names())):
             if name in names:
                 return group, names.index(name)
         raise KeyError(name)
@@ -107,7 +119,7 @@ class LogLayout:
         return {field: getattr(self, field) for field in NAME_FIELDS}
 
 
-_TRAJECTORY_GROUPS = ("t", "x", "u", "reference", "disturbance", "signals", "u_applied")
+_TRAJECTORY_GROUPS = ("t", "x", "u", "reference", "disturbance", "signals", "x_seen", "u_applied")
 
 
 class _Reading:
@@ -193,6 +205,8 @@ class Log(_Reading):
     input_names: tuple[str, ...]
     disturbance_names: tuple[str, ...]
     signal_names: tuple[str, ...]
+    #: ``(n, n_x)`` or ``(n, 0)``: given last and by name (``None``: width 0, a log without sensors).
+    x_seen: np.ndarray | None = None
     #: ``(n, n_u)`` with an ``actuators:`` section, else ``(n, 0)`` (the default).
     u_applied: np.ndarray | None = None
 
@@ -200,6 +214,8 @@ class Log(_Reading):
     _NAMES = NAME_FIELDS
 
     def __post_init__(self):
+        if self.x_seen is None:
+            self.x_seen = np.zeros((len(self.t), 0))
         if self.u_applied is None:
             self.u_applied = np.zeros((len(self.t), 0))
 
@@ -207,6 +223,7 @@ class Log(_Reading):
     def layout(self) -> LogLayout:
         return LogLayout(self.state_names, self.reference_names, self.input_names, self.disturbance_names,
                          self.signal_names, self.qpos.shape[1] if self.qpos.ndim == 2 else 0,
+                         seen=self.x_seen.ndim == 2 and self.x_seen.shape[1] > 0,
                          applied=self.u_applied.shape[-1] > 0)
 
     def __len__(self) -> int:
@@ -227,7 +244,7 @@ class Log(_Reading):
     @classmethod
     def load(cls, path) -> "Log":
         """A whole ``log.npz`` in memory (see :meth:`LogFile.open` to stream a long one)."""
-        with np.load(path) as data:
+        with np.load(path) as data:  # a log written before x_seen or u_applied existed has none
             return cls(**{k: data[k] for k in GROUPS if k in data.files},
                        **{k: tuple(str(v) for v in data[k]) for k in NAME_FIELDS})
 
@@ -259,11 +276,14 @@ class LogFile(_Reading):
                     names[name_field] = tuple(str(v) for v in np.lib.format.read_array(member))
             with archive.open("qpos.npy") as member:
                 shape = _read_header(member)[0]
-            applied = False
+            seen = applied = False
+            if "x_seen.npy" in archive.namelist():  # a log written before x_seen existed has none
+                with archive.open("x_seen.npy") as member:
+                    seen = _read_header(member)[0][1] > 0
             if "u_applied.npy" in archive.namelist():
                 with archive.open("u_applied.npy") as member:
                     applied = _read_header(member)[0][1] > 0
-        layout = LogLayout(**names, nq=shape[1], applied=applied)
+        layout = LogLayout(**names, nq=shape[1], seen=seen, applied=applied)
         return cls(layout, shape[0], npz=Path(path))
 
     def __len__(self) -> int:
@@ -287,7 +307,7 @@ class LogFile(_Reading):
         width = self._widths[group]
         if self._n == 0:
             return
-        if width == 0 and group in OPTIONAL_GROUPS:  # not in the file: nothing to read
+        if width == 0 and group != "t":  # x_seen without sensors, u_applied without actuators (maybe not in the file)
             for start in range(0, self._n, rows):
                 yield np.zeros((min(rows, self._n - start), 0))
             return

@@ -27,6 +27,7 @@ from ..plants import Plant
 from ..sim.actuation import Actuation
 from ..sim.disturbances import DisturbanceSet
 from ..sim.references import Reference
+from ..sim.sensors import Sensors
 from ..sim.variations import ParameterSchedule
 from .backends import SingleBackend
 from .core import Engine
@@ -51,6 +52,7 @@ class ClosedLoop:
         limits: list[tuple[int, str, float, float, str | None]] = (),
         schedule: ParameterSchedule | None = None,
         actuation: Actuation | None = None,
+        sensors: Sensors | None = None,
     ):
         self.model, self.plant, self.controller = model, plant, controller
         self.reference, self.disturbances = reference, disturbances
@@ -67,6 +69,8 @@ class ClosedLoop:
         self.schedule = schedule if schedule else None
         #: The scenario's actuator between the commanded u and MuJoCo (docs/bench.md, "Actuators").
         self.actuation = actuation
+        #: What the controller sees (docs/bench.md); None: the true state.
+        self.sensors = sensors
         self.backend = SingleBackend(model)
         self.data = self.backend.data
         qpos, qvel = plant.joint_state(self.initial_state)
@@ -74,7 +78,7 @@ class ClosedLoop:
         #: Names of the logged disturbance and parameter signals.
         self.external_names = disturbances.log_names + (self.schedule.log_names if self.schedule else ())
         self.engine = Engine([self], self.backend, plant, controller, reference, disturbances, self.initial_state,
-                             actuation)
+                             actuation, sensors)
 
     def reset(self) -> None:
         """The run's start: initial state, signals and controller restarted."""
@@ -84,7 +88,8 @@ class ClosedLoop:
         """The names of the log's columns (see :mod:`fuzzy_sm.log`)."""
         plant = self.plant
         return LogLayout(plant.state_names, plant.reference_names, plant.input_names, self.external_names,
-                         self.controller.signal_names, self.model.nq, applied=self.actuation is not None)
+                         self.controller.signal_names, self.model.nq, applied=self.actuation is not None,
+                         seen=self.sensors is not None)
 
     def run(self, progress: Callable[[float], None] | None = None, log_folder: Path | None = None) -> RunResult:
         """Run for the scenario's duration; ``progress(fraction)`` is called about 100 times.

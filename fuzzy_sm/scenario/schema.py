@@ -7,7 +7,7 @@ import re
 from typing import Annotated, Any, ClassVar, Literal, Union
 
 from pydantic import (BeforeValidator, Field, TypeAdapter, ValidationError, create_model, field_serializer,
-                      field_validator, model_validator)
+                      field_validator, model_serializer, model_validator)
 
 from ..control import CONTROLLERS
 from ..registry import DISTURBANCES, REFERENCES, SIGNALS
@@ -15,6 +15,7 @@ from ..schema import FuzzySet, NonNegativeNumber, Number, PositiveNumber, Strict
 from . import disturbances as _disturbances, references as _references  # noqa: F401 -- they register the built-in kinds
 from .actuation import ActuatorsConfig
 from .errors import _shown
+from .sensors import SensorsConfig
 from .signals import SignalConfig, signal_type, with_signals
 
 #: Default ceilings of ``simulation.max_steps`` and ``simulation.max_substeps``.
@@ -286,6 +287,20 @@ class ScenarioFields(Strict):
     sweep: SweepConfig | None = None
     #: What reaches the plant: saturation, rate limit, lag, dead zone (docs/bench.md, "Actuators").
     actuators: ActuatorsConfig | None = None
+    #: What the controller sees (docs/bench.md): measurement noise, quantisation, delay, jitter.
+    sensors: SensorsConfig | None = None
+
+    #: Sections left out of the dump when absent, so that a scenario without them dumps (and
+    #: fingerprints its sweeps) as it did before they existed.
+    _OMITTED_WHEN_ABSENT: ClassVar[tuple[str, ...]] = ("sensors", "actuators")
+
+    @model_serializer(mode="wrap")
+    def _without_absent_sections(self, handler):
+        data = handler(self)
+        for key in self._OMITTED_WHEN_ABSENT:
+            if isinstance(data, dict) and data.get(key, ...) is None:
+                del data[key]
+        return data
 
     @field_validator("name")
     @classmethod

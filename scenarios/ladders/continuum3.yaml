@@ -6,7 +6,7 @@ name: continuum3
 description: >
   Bench realism for the continuum robot: ideal, then sensor noise, then encoder quantisation
   with a filtered-derivative velocity, then a 2 ms measurement delay, then a 150 N force limit
-  with a 2 ms force lag.
+  with a 75 kN/s slew limit.
 model: continuum3
 metric: {path: outputs.theta1.iae, label: "bending angle theta1: IAE [rad s]"}
 levels:
@@ -46,13 +46,16 @@ levels:
     # 20 control periods = 2 ms at 10 kHz: two cycles of a 1 kHz fieldbus.
     sensors: &delayed {<<: *quantised, delay: 20}
   - name: limited
-    label: + 150 N limit, 2 ms lag
+    label: + 150 N limit, 75 kN/s slew
     sensors: *delayed
     actuators:
       # 150 N: tendon drives sized for what the paper's controllers ask in their own runs (VSC 110 N,
       # FBSA-VSC 108 N on the robot), with a third again in reserve.
       saturation: 150
-      lag: 0.002                      # a current loop closing at 80 Hz (tau = 1 / (2 pi 80 Hz))
+      # 7.5e4 N/s: the fastest a drive with a 2 ms current loop (80 Hz) slews its whole 150 N
+      # (150 N / 2 ms). The robot's inputs act as body wrenches, not as MuJoCo motors, so MuJoCo's
+      # filter dynamics (the other ladders' lag) cannot act on them: the slew limit stands in for it.
+      rate_limit: 7.5e+4
 breaks:
   above:
     # 9e4 N/s summed over the six inputs: each force swinging the whole +-150 N range 25 times a second
