@@ -207,3 +207,21 @@ def test_the_page_section_shows_a_current_ladder_and_refuses_a_stale_one(tmp_pat
     _ladder_json(tmp_path, "001", "0123456789abcdef")  # a scenario or the ladder changed since
     stale = bench_section("001", tmp_path)
     assert "out of date" in stale and "fuzzy-sm ladder --paper 001" in stale and "|" not in stale
+
+
+def test_every_level_of_every_bundled_ladder_makes_a_valid_scenario_of_its_contenders():
+    """Each ladder's levels built on one contender of its system (the sections' own checks: joint names,
+    encoders on hinges, a lag only where the inputs are MuJoCo motors), on contenders quick to build (no noise
+    sized by another run)."""
+    from fuzzy_sm.ladder.execution import plan_rungs
+
+    cheap = {"cartpole": "cartpole_hsmc", "double_pendulum_cart": "dip_smc", "two_link_arm": "arm_vsc_noiseless",
+             "continuum3": "continuum_vsc_noiseless"}
+    assert sorted(cheap) == sorted(bundled_ladders())
+    groups = [(*load_ladder(name), [load_scenario(bundled.resolve(scenario))]) for name, scenario in cheap.items()]
+    for ladder, _, _, (contender,) in groups:
+        assert groups_of([contender])[0][0].name == ladder.name  # the ladder --paper gives it
+    rungs = plan_rungs(groups, Path("unused"))
+    assert len(rungs) == sum(len(ladder.levels) for ladder, *_ in groups)
+    top = [r for r in rungs if r.level == len(groups[r.group][0].levels) - 1]
+    assert len(top) == 4 and all(r.setup.loop.sensors is not None and r.setup.loop.actuation is not None for r in top)
