@@ -19,6 +19,14 @@ def numbers_and_text(markdown: str):
     return [float(n) for n in NUMBER.findall(markdown)], NUMBER.sub("#", markdown)
 
 
+def with_committed_ladders(docs, root):
+    """``docs`` holding the committed ladders' results, which a page's "Survives a bench" section reads."""
+    for found in (root / "docs" / "reproduction").glob("[0-9][0-9][0-9]/ladder.json"):
+        (docs / found.parent.name).mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(found, docs / found.parent.name / "ladder.json")
+    return docs
+
+
 def assert_same_report(fresh: str, committed: str):
     fresh_numbers, fresh_text = numbers_and_text(fresh)
     committed_numbers, committed_text = numbers_and_text(committed)
@@ -30,14 +38,15 @@ def assert_same_report(fresh: str, committed: str):
 def test_a_regenerated_report_equals_the_committed_one(tmp_path, root):
     papers = bundled_papers(SCENARIOS)
     report = run_paper("001", papers["001"], tmp_path / "runs", fresh=True)
-    path = write_report(report, tmp_path / "docs")
+    path = write_report(report, with_committed_ladders(tmp_path / "docs", root))
     assert_same_report(path.read_text(), (root / "docs" / "reproduction" / "001.md").read_text())
     assert (tmp_path / "docs" / "001" / "comparison.png").stat().st_size > 0
 
 
 @pytest.mark.slow  # every paper: about two minutes with two processes
 def test_the_committed_reproduction_is_what_the_command_writes(tmp_path, root):
-    done = cli("reproduce", "--paper", "all", "--jobs", "2", "--docs", tmp_path / "docs", "--runs", tmp_path / "runs")
+    docs = with_committed_ladders(tmp_path / "docs", root)
+    done = cli("reproduce", "--paper", "all", "--jobs", "2", "--docs", docs, "--runs", tmp_path / "runs")
     assert done.returncode == 0, done.stderr
     committed = root / "docs" / "reproduction"
     for name in ["README.md"] + [f"{p}.md" for p in bundled_papers(SCENARIOS)]:
