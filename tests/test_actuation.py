@@ -111,7 +111,8 @@ def test_saturation_dead_zone_and_rate_limit_reach_mujoco_as_stated():
     np.testing.assert_array_equal(result.log.qpos, positions)  # and the run is that replay
 
 
-@pytest.mark.parametrize("integrator, tolerance", [("Euler", 1e-12), ("implicitfast", 1e-12), ("RK4", 1e-7)])
+@pytest.mark.parametrize("integrator, tolerance", [("Euler", 1e-12), ("implicit", 1e-12), ("implicitfast", 1e-12),
+                                                    ("RK4", 1e-7)])
 def test_the_lag_is_mujocos_first_order_filter_and_follows_the_exact_response(integrator, tolerance):
     tau, period = 0.02, 0.005  # five physics steps a period: the response within the period counts
     setup, result = run(loaded(actuators={"lag": tau}, control_period=period, integrator=integrator))
@@ -252,3 +253,90 @@ def test_the_applied_force_round_trips_through_log_npz_and_an_old_log_still_read
 
     assert "u_applied.npy" not in zipfile.ZipFile(tmp_path / "plain.npz").namelist()
     assert Log.load(tmp_path / "plain.npz").u_applied.shape == (300, 0)
+
+
+def test_a_sweep_varies_a_knob_and_each_member_is_its_run_alone():
+    from fuzzy_sm import runner
+    from fuzzy_sm.scenario import load_scenario
+    from fuzzy_sm.sweep import Spec, SweepConfig, execute_chunk, plan, variant
+
+    base = load_scenario(SCENARIOS / "arm_vsc_noiseless.yaml")  # no rms_of: nothing to measure first
+    data = yaml.safe_load(base.text)
+    data["simulation"]["duration"] = 0.05
+    data["actuators"] = {"saturation": {"all": 60, "tau2": 30}, "lag": {"tau1": 0.005}}
+    text = yaml.safe_dump(data)
+    short = LoadedScenario(Scenario.model_validate(data), base.path, text)
+    config = SweepConfig(vary={"actuators.rate_limit": Spec(values=[500.0, 5000.0])})
+    the_plan = plan([short], config, "knob")
+    rows = execute_chunk(text, str(base.path), [(r[0], r[2], r[3]) for r in the_plan.rows])
+    assert {r["engine"] for r in rows} == {"batch"} and len(rows) == 2
+    for row, (_, _, seed, overrides) in zip(rows, the_plan.rows, strict=True):
+        alone = variant(yaml.safe_load(text), overrides, seed)
+        setup = build(LoadedScenario(Scenario.model_validate(alone), base.path, yaml.safe_dump(alone)))
+        document = runner.metrics_document(setup, setup.loop.run())
+        for metric in ("total_variation_rate", "high_frequency_fraction", "saturated_fraction", "max_abs"):
+            assert row[f"control.tau2.{metric}"] == document["control"]["tau2"][metric], metric  # the same bits
+    assert rows[0]["control.tau1.total_variation_rate"] != rows[1]["control.tau1.total_variation_rate"]
+
+
+def test_an_environment_refuses_the_section_it_would_not_apply(tmp_path):
+    from fuzzy_sm import envs
+
+    raw = yaml.safe_load((SCENARIOS / "cartpole_lqr.yaml").read_text())
+    raw["actuators"] = {"rate_limit": 100}
+    path = tmp_path / "bench.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    with pytest.raises(ScenarioError, match="actuators: an environment's action is MuJoCo's ctrl itself"):
+        envs.load(str(path))
+
+
+def test_a_metric_missing_for_every_input_combines_to_none():
+    t = np.zeros(1)  # one row: no spectrum
+    log = Log(t, np.zeros((1, 2)), np.zeros((1, 2)), np.ones((1, 2)), np.zeros((1, 0)), np.zeros((1, 0)),
+              np.zeros((1, 2)), ("x1", "x2"), ("r1", "r2"), ("tau1", "tau2"), (), ())
+    control = compute(log, ("x1", "x2"), ("r1", "r2"), {"x1": 0.01, "x2": 0.01})["control"]
+    assert control["high_frequency_fraction"] is None and control["tau1"]["high_frequency_fraction"] is None
+    assert control["max_abs"] == 1.0
+
+
+@pytest.mark.parametrize("name", ["dip_lqr", "arm_pd", "std_gym_inverted_double_pendulum_lqr", "std_gym_reacher_smc"])
+def test_every_kind_of_plant_takes_a_lag_and_reads_its_state_as_before(name):
+    """The analytic plant is read from the model without the lag; the lagged model adds only activations."""
+    plain, lagged = build(loaded(name, duration=0.05)), build(loaded(name, duration=0.05, actuators={"lag": 0.01}))
+    assert lagged.model.na == lagged.plant.n_inputs and plain.model.na == 0
+    assert (lagged.model.nq, lagged.model.nv) == (plain.model.nq, plain.model.nv)
+    result = lagged.loop.run()
+    assert result.status == "ok" and np.isfinite(result.log.u_applied).all()
+    assert result.log.u_applied[0].tolist() == [0.0] * lagged.plant.n_inputs  # at rest when the run starts
+    np.testing.assert_array_equal(result.log.x[0], plain.loop.run().log.x[0])  # the same state map
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not compiled.available(), reason=str(compiled.UNAVAILABLE))
+def test_the_continuum_robot_applies_the_command_itself_on_both_paths_with_the_same_bits(monkeypatch):
+    """Inputs as body wrenches: the command of the dead zone, saturation and rate limit is what is applied."""
+    from fuzzy_sm.engine import compiled as engine_compiled
+
+    monkeypatch.setattr(engine_compiled, "COMPILE_MIN_STEPS", 0)
+    scenario = loaded("continuum_vsc_noiseless", duration=0.2,
+                      actuators={"saturation": {"all": 5.0}, "rate_limit": 200, "dead_zone": 0.01})
+    fast = build(scenario).loop
+    first = fast.run()
+    assert fast.engine.compiled_reason is None
+    monkeypatch.setattr(core, "compiled_form", lambda engine, min_steps=None: (None, "Python"))
+    slow = build(scenario)
+    second = slow.loop.run()
+    for group in ("x", "u", "qpos", "u_applied"):
+        np.testing.assert_array_equal(getattr(first.log, group), getattr(second.log, group), err_msg=group)
+    np.testing.assert_array_equal(second.log.u_applied, commands(slow, second.log.u))
+    assert np.abs(second.log.u_applied).max() == 5.0 < np.abs(second.log.u).max()
+
+
+def test_the_run_summary_says_the_metrics_read_the_applied_force():
+    from fuzzy_sm.runner import metrics_document, saturation_note
+
+    setup, result = run(loaded(actuators={"saturation": 40}))
+    document = metrics_document(setup, result)
+    assert document["control_signal"] == "u_applied" and document["actuators"]["u"]["bound"] == [-40.0, 40.0]
+    assert saturation_note(document, ("u",)).endswith("of the periods (max applied |u| 40)")
+    assert "control_signal" not in metrics_document(*run(loaded()))
