@@ -20,8 +20,9 @@ group                     shape            columns
 
 ``u`` is what the controller commanded; ``u_applied`` what the scenario's actuator and
 MuJoCo applied during the period's first physics step (docs/bench.md, "Actuators"). A
-group of width 0 is not written to ``log.npz`` (a run without an ``actuators:`` section
-writes the file it wrote before the group existed), and a file without it reads as width 0.
+group of width 0 among :data:`OPTIONAL_GROUPS` is not written to ``log.npz`` (a run
+without a ``sensors:`` or an ``actuators:`` section writes the file it wrote before the
+group existed), and a file without it reads as width 0.
 
 Two classes hold one, with the same reading interface (``len``, ``log[name]`` for
 one column, the group attributes, :meth:`iter_trajectory`, :meth:`save`):
@@ -55,7 +56,7 @@ import numpy as np
 #: The row groups of a log, in the order of ``log.npz`` and of the recorder's files.
 GROUPS = ("t", "x", "reference", "u", "disturbance", "signals", "qpos", "x_seen", "u_applied")
 #: Groups a log may lack (a log written before they existed, or of width 0): they read as width 0.
-OPTIONAL_GROUPS = ("u_applied",)
+OPTIONAL_GROUPS = ("x_seen", "u_applied")
 #: The suffix of a seen state's column name (``log["x1_seen"]``).
 SEEN = "_seen"
 NAME_FIELDS = ("state_names", "reference_names", "input_names", "disturbance_names", "signal_names")
@@ -307,7 +308,7 @@ class LogFile(_Reading):
         width = self._widths[group]
         if self._n == 0:
             return
-        if width == 0 and group != "t":  # x_seen without sensors, u_applied without actuators (maybe not in the file)
+        if width == 0 and group in OPTIONAL_GROUPS:  # not in the file: nothing to read
             for start in range(0, self._n, rows):
                 yield np.zeros((min(rows, self._n - start), 0))
             return

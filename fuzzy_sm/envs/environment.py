@@ -57,7 +57,8 @@ def load(scenario: api.ScenarioLike, seed: int | None = None) -> ScenarioEnviron
     fuzzy_sm.scenario.ScenarioError
         A scenario that cannot be built, whose initial state is already outside
         its ``limits`` (a run of it would stop before its first control period), or
-        with an ``actuators:`` section (docs/bench.md), which acts on the engine's ``u``, not on an action.
+        with an ``actuators:`` section (docs/bench.md), which acts on the engine's ``u``, not on an action,
+        or with a ``sensors:`` section (an environment observes the true state).
     """
     loaded = api.load(scenario).loaded
     if seed is not None:
@@ -67,6 +68,9 @@ def load(scenario: api.ScenarioLike, seed: int | None = None) -> ScenarioEnviron
         raise ScenarioError(loaded.path, "actuators", "an environment's action is MuJoCo's ctrl itself, so the "
                             "scenario's actuator (dead zone, saturation, rate limit, the u_applied log) would not "
                             "act on it; remove the actuators: section to make an environment of the scenario")
+    if setup.loop.sensors is not None:  # the agent observes the true state: the section would be silently lost
+        raise ScenarioError(loaded.path, "sensors", "an environment observes the true state; a scenario with a "
+                            "sensors: section runs with fuzzy-sm run or fuzzy_sm.simulate (docs/bench.md)")
     for index, name, low, high, _ in setup.loop.limits:
         value = setup.loop.initial_state[index]
         if not low <= value <= high:
