@@ -96,9 +96,10 @@ def plot(document: dict, path: Path, title: str) -> Path:
     """The metric of interest against the level, one line per controller, ✗ where it breaks.
 
     A run that did not end ``ok`` has no value to plot: its ✗ sits at the top of the
-    axes, and the controller's line ends there.
+    axes, and the controller's line is broken there.
     """
     import matplotlib
+    import numpy as np
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -111,17 +112,15 @@ def plot(document: dict, path: Path, title: str) -> Path:
         top = blended_transform_factory(axis.transData, axis.transAxes)
         for c, contender in enumerate(system["contenders"]):
             color = f"C{c % 10}"
-            xs, ys = [], []
+            ys = np.full(len(levels), np.nan)  # a level without a value breaks the line (nan)
             for x, outcome in enumerate(contender["levels"]):
                 if outcome["status"] != "ok":
                     axis.plot([x], [0.96], "X", color=color, markersize=11, transform=top, clip_on=False)
-                    break
-                if outcome["value"] is not None:
-                    xs.append(x)
-                    ys.append(outcome["value"])
+                elif outcome["value"] is not None:
+                    ys[x] = outcome["value"]
                     if outcome["broken"]:
                         axis.plot([x], [outcome["value"]], "X", color=color, markersize=11)
-            axis.plot(xs, ys, "o-", color=color, label=contender["scenario"])
+            axis.plot(range(len(levels)), ys, "o-", color=color, label=contender["scenario"])
         if system["metric"]["log"] and any(v["value"] and v["value"] > 0 for c in system["contenders"] for v in c["levels"]):
             axis.set_yscale("log")
         axis.set_xticks(range(len(levels)), [level["label"] for level in levels], rotation=15)
@@ -129,7 +128,7 @@ def plot(document: dict, path: Path, title: str) -> Path:
         axis.set_ylabel(system["metric"]["label"])
         axis.set_title(f"ladder {system['ladder']}: ✗ = breaks (at the top: did not finish ok)", fontsize=9)
         axis.grid(True, alpha=0.3)
-        axis.legend(fontsize=8, loc="upper left")
+        axis.legend(fontsize=8, loc="best")
     figure.suptitle(title)
     figure.tight_layout()
     with atomic_path(Path(path)) as temporary:
