@@ -194,7 +194,7 @@ def plain_run():
 
 def test_every_knob_off_is_the_run_without_sensors_bit_for_bit(plain_run):
     run = build(loaded(sensors={"position": {"all": {"noise": 0.0}}})).loop.run()
-    assert same_log(run.log, plain_run.log, GROUPS[:-1])
+    assert same_log(run.log, plain_run.log, tuple(g for g in GROUPS if g != "x_seen"))
     assert plain_run.log.x_seen.shape == (1000, 0)
     assert np.array_equal(run.log.x_seen, run.log.x)  # it saw the true state
 

@@ -168,15 +168,15 @@ def bench_section(paper_id: str, docs_dir: Path) -> str | None:
         return "\n".join(lines + [f"The ladder results in `{paper_id}/ladder.json` are out of date (a scenario or a "
                                   f"ladder changed since they were run): run `{command}`.", ""])
     lines += [f"Every contender climbs the bundled robustness ladder of its system, from the scenario as published "
-              f"to a bench's sensors and actuators (docs/ladder.md); written by `{document['command']}` in "
+              f"to a bench's sensors and actuators ([robustness ladders](../ladder.md)); written by `{document['command']}` in "
               f"{document['wall_time_s']:.0f} s.", ""]
     for system in document["systems"]:
         lines += [f"Levels of `{system['ladder']}`:", ""]
         lines += [f"- **{level['label']}**: " + (", ".join(
             f"`{s}: {_flow(level[s])}`" for s in ("sensors", "actuators") if s in level) or "the scenario as published")
             for level in system["levels"]]
-        rules = ", ".join([f"`{p}` above {b:g}" for p, b in system["breaks"]["above"].items()]
-                          + [f"`{p}` below {b:g}" for p, b in system["breaks"]["below"].items()])
+        rules = ", ".join([f"`{p}` is above {b:g}" for p, b in system["breaks"]["above"].items()]
+                          + [f"`{p}` is below {b:g}" for p, b in system["breaks"]["below"].items()])
         lines += ["", "A controller breaks on a level where its run does not end ok (it diverges or leaves its "
                   "model's domain)" + (f", or where {rules}" if rules else "") + ".", ""]
         for contender in system["contenders"]:
