@@ -20,6 +20,8 @@ from ..errors import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, FuzzySmErro
 from .batches import command_reproduce, command_sweep
 from .checks import _probe_backend, command_doctor, command_validate
 from .common import metrics_table
+from .ladder import add_parser as _add_ladder_parser
+from .ladder import command_ladder
 from .listing import KINDS, command_list, version_text
 from .runs import command_compare, command_run
 from .tuning import command_tune
@@ -75,6 +77,8 @@ def make_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--docs", type=Path, default=None,
                            help="where to write (default: docs/reproduction/ of a source checkout, else reproduction/)")
     reproduce.add_argument("--runs", type=Path, default=None, help="run folders (default: runs/reproduce/)")
+    reproduce.add_argument("--ladder", action="store_true",
+                           help="also run each paper's robustness ladder (reusing its runs) for the page's bench section")
     reproduce.add_argument("--scenarios", type=Path, default=None, help=argparse.SUPPRESS)
     reproduce.set_defaults(handler=command_reproduce)
 
@@ -106,6 +110,7 @@ def make_parser() -> argparse.ArgumentParser:
     tune.add_argument("--jobs", type=int, default=1, metavar="J", help="each batch's runs in J processes")
     tune.add_argument("--force", action="store_true", help="discard the folder's study and start again")
     tune.set_defaults(handler=command_tune)
+    _add_ladder_parser(with_progress)
 
     validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")
     validate.add_argument("model", help="bundled model name (e.g. cartpole), MJCF path, or a package's model "
@@ -147,8 +152,8 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_INTERRUPTED
 
 
-__all__ = ["_probe_backend", "command_compare", "command_list", "command_doctor", "command_reproduce", "command_run", "command_sweep",
-           "command_tune", "command_validate", "main", "make_parser", "metrics_table"]
+__all__ = ["_probe_backend", "command_compare", "command_ladder", "command_list", "command_doctor", "command_reproduce",
+           "command_run", "command_sweep", "command_tune", "command_validate", "main", "make_parser", "metrics_table"]
 
 
 if __name__ == "__main__":
