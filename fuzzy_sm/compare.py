@@ -125,6 +125,14 @@ def aggregate(documents: Sequence[dict]) -> dict:
     return None
 
 
+def seeds_text(seeds: Sequence[int]) -> str:
+    """``0-9`` for a run of consecutive seeds, else the seeds listed."""
+    seeds = list(seeds)
+    if len(seeds) > 2 and seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ", ".join(str(s) for s in seeds)
+
+
 def table_cells(names: Sequence[str], documents: Sequence[dict]) -> list[list[str]]:
     return [[row.label] + [format_value(lookup(d, row.path), row.digits, row.missing) for d in documents]
             for row in metric_rows(documents)]
@@ -180,13 +188,15 @@ class Comparison:
     no_renderer: str | None = None
 
 
-def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool = False, seeds: int | None = None,
-            jobs: int = 1, fresh: bool = False,
+def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool = False,
+            seeds: int | Sequence[int] | None = None, jobs: int = 1, fresh: bool = False,
             on_run: Callable[[str, int | None, dict, bool], None] | None = None) -> Comparison:
     """Run (or reuse) every scenario, then write the table, the overlay plot and, with ``video``, the tiled MP4.
 
-    A run folder that already holds a finished run of the same scenario text, seed,
-    dependencies and code version is reused unless ``fresh``. ``on_run(name, seed,
+    ``seeds``: a count ``N`` runs every stochastic scenario on seeds ``0 .. N-1``; a list
+    runs it on those seeds (the held-out seeds of an equal-budget comparison,
+    :mod:`fuzzy_sm.fair`). A run folder that already holds a finished run of the same
+    scenario text, seed, dependencies and code version is reused unless ``fresh``. ``on_run(name, seed,
     metrics, reused)`` is called as each run finishes.
 
     Raises :class:`~fuzzy_sm.errors.InputError` before anything runs if a run folder
@@ -202,17 +212,18 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
     if len(set(names)) != len(names):
         raise ValueError("two scenarios share a name; their output folders would collide")
     setups = [build(s) for s in scenarios]
+    seed_list = list(range(seeds)) if isinstance(seeds, int) else list(seeds or [])
     tasks = []  # (scenario index, seed, folder)
     for i, (loaded, setup) in enumerate(zip(scenarios, setups, strict=True)):
         if not _inside(out_dir / loaded.name, out_dir):
             raise InputError(f"{loaded.path}: name: {loaded.name!r} would put its runs in "
                              f"{(out_dir / loaded.name).resolve()}, outside the output folder {out_dir}")
-        if seeds and setup.stochastic:
-            tasks += [(i, k, out_dir / loaded.name / f"seed_{k}") for k in range(seeds)]
+        if seed_list and setup.stochastic:
+            tasks += [(i, k, out_dir / loaded.name / f"seed_{k}") for k in seed_list]
         else:
             tasks.append((i, None, out_dir / loaded.name))
     ensure_writable_folder(out_dir)
-    with_video = video and not seeds  # one video per scenario, not one per seed
+    with_video = video and not seed_list  # one video per scenario, not one per seed
     arguments = [(scenarios[i].text, str(scenarios[i].path), seed, str(folder), with_video)
                  for i, seed, folder in tasks]
     outcomes: list = [None] * len(tasks)
@@ -250,13 +261,13 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
         else:
             for n in pending:
                 keep(n, _run_one(*arguments[n]), False)
-        return _write_comparison(scenarios, setups, tasks, outcomes, out_dir, video, seeds, no_renderer[:1])
+        return _write_comparison(scenarios, setups, tasks, outcomes, out_dir, video, seed_list, no_renderer[:1])
     except KeyboardInterrupt:
         raise interrupted() from None
 
 
 def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: bool,
-                      seeds: int | None, no_renderer: list[str]) -> "Comparison":
+                      seeds: list[int], no_renderer: list[str]) -> "Comparison":
     """The table, the overlay plot and, with ``video``, the tiled MP4, from every task's ``(metrics, log)``.
 
     ``no_renderer``: why the runs' videos could not be rendered, if they could not (then no tiled MP4 is tried).
@@ -279,7 +290,7 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
     documents = [r.metrics for r in results]
     table = markdown_table(names, documents)
     files = {"table": out_dir / "comparison.md", "csv": out_dir / "comparison.csv", "plot": out_dir / "comparison.png"}
-    note = f"\nStochastic scenarios: mean ± std over seeds 0-{seeds - 1}.\n" if seeds and any(r.seeds for r in results) else ""
+    note = f"\nStochastic scenarios: mean ± std over seeds {seeds_text(seeds)}.\n" if seeds and any(r.seeds for r in results) else ""
     files["table"].write_text(f"# {' vs '.join(names)}\n\n{table}{note}")
     with files["csv"].open("w", newline="") as handle:
         writer = csv.writer(handle)
@@ -287,7 +298,7 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
         writer.writerows(table_cells(names, documents))
     runs = [(r.setup.scenario.name, _result_view(r), r.setup.plant, r.setup.controller) for r in results]
     options = scenarios[0].config.metrics
-    title = " vs ".join(names) + (" (seed 0 of each stochastic scenario)" if seeds else "")
+    title = " vs ".join(names) + (f" (seed {seeds[0]} of each stochastic scenario)" if seeds else "")
     plot_comparison(runs, files["plot"], title, late_window=options.late_window, bands=tuple(options.transition_bands))
     if video and not no_renderer:
         from .render import render_tiled_anywhere
