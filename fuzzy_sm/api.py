@@ -193,7 +193,8 @@ def simulate(scenario: ScenarioLike, seed: int | None = None) -> Run:
 
 def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *, video: bool = False,
             seeds: int | None = None, jobs: int = 1, fresh: bool = False,
-            on_run: Callable[[str, int | None, dict, bool], None] | None = None) -> _comparing.Comparison:
+            on_run: Callable[[str, int | None, dict, bool], None] | None = None,
+            tune: Sequence | None = None, budget: int | None = None, tune_seed: int = 0):
     """Run several scenarios and write their comparison, as ``fuzzy-sm compare`` does.
 
     Parameters
@@ -216,13 +217,23 @@ def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *,
         Rerun runs whose folders are already up to date (they are reused otherwise).
     on_run : callable, optional
         ``on_run(name, seed, metrics, reused)`` as each run finishes.
+    tune : sequence of str, pathlib.Path or TuningSpace, optional
+        One tuning space per scenario: tune each with ``budget`` trials first (into
+        ``out/tune/<name>/``), then compare untuned and tuned (``<name>_tuned``) on the
+        spaces' held-out seeds (docs/tuning.md, "Equal budgets"; ``seeds`` must be unset).
+    budget : int, optional
+        With ``tune``: trials per contender, the same for all.
+    tune_seed : int
+        With ``tune``: the sampler's seed, the same for all.
 
     Returns
     -------
-    fuzzy_sm.compare.Comparison
+    fuzzy_sm.compare.Comparison or fuzzy_sm.fair.TunedComparison
         ``results`` (per scenario: ``metrics``, ``log``, ``status``), ``table``
         (the markdown table), ``files`` (kind -> path) and ``no_renderer`` (why no
-        video was made, or ``None``).
+        video was made, or ``None``). With ``tune``: a ``TunedComparison``, whose
+        ``comparison`` is that, beside ``contenders`` (each one's tune result and
+        held-out objectives), ``budget`` and the seeds.
 
     Raises
     ------
@@ -238,6 +249,14 @@ def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *,
     if len(set(names)) != len(names):
         raise ScenarioError(loaded[0].path, "name", "two scenarios share a name (their output folders would collide)")
     folder = Path(out) if out is not None else Path("runs") / ("compare_" + "_vs_".join(names))
+    if tune is not None or budget is not None:
+        from . import fair
+
+        if tune is None or budget is None or seeds is not None:
+            raise ScenarioError(loaded[0].path, "tune", "tune and budget go together, and the held-out seeds "
+                                "of the spaces replace seeds")
+        return fair.compare_tuned(loaded, list(tune), budget, folder, seed=tune_seed, jobs=jobs, video=video,
+                                  fresh=fresh, on_run=on_run)
     return _comparing.compare(loaded, folder, video=video, seeds=seeds, jobs=jobs, fresh=fresh, on_run=on_run)
 
 

@@ -127,6 +127,8 @@ class PaperReport:
     sweeps: list[tuple[Path, Path, Path]] = field(default_factory=list)  # (sweep file, results folder, repository)
     systems: list[SystemVerdict] = field(default_factory=list)  # one per system, where the paper names them
     plots: list[tuple[str | None, str]] = field(default_factory=list)  # (system, comparison plot), primary first
+    #: ``reproduce --tuned``: a :class:`fuzzy_sm.reproduce_tuned.TunedPaper` (its ``markdown()`` and ``summary()``)
+    tuned: object | None = None
 
 
 def _scaled(value: float, scale: float) -> str:
@@ -332,6 +334,8 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
             lines.append(f"| {o.label} | {o.proposed} | {o.comparison} | {_format(o.paper[0])} vs {_format(o.paper[1])} | "
                          f"{_format(o.ours[0])} vs {_format(o.ours[1])} | {'yes' if o.holds else 'no'} |")
         lines += [""]
+    if report.tuned is not None:
+        lines += report.tuned.markdown()
     if report.notes:
         lines += ["## Notes", "", *[f"- {n}" for n in report.notes], ""]
     if report.interpretations:
@@ -349,6 +353,8 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
                "corrected": report.corrected,
                "claims": [sum(c.reproduced for c in report.claims), len(report.claims)],
                "orderings": [sum(o.holds for o in report.orderings), len(report.orderings)]}
+    if report.tuned is not None:
+        summary["tuned"] = report.tuned.summary()
     if report.systems:
         summary["systems"] = [{"system": v.system, "secondary": v.secondary, "verdict": v.verdict, "detail": v.detail}
                               for v in report.systems]
@@ -399,15 +405,20 @@ def write_summary(docs_dir: Path) -> Path:
     lines = ["# Reproduction: the papers' claims against MuJoCo physics", "",
              "Written by `fuzzy-sm reproduce --paper all`; each paper's page says how its verdict follows from its",
              "claims (the numbers of its scenarios' `paper:` blocks) and our runs.", "",
-             "| paper | title | verdict | with the corrections | claims within tolerance | orderings held | report |",
-             "|---|---|---|---|---|---|---|"]
+             "| paper | title | verdict | with the corrections | claims within tolerance | orderings held | "
+             "tuned on equal budget | report |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
+        tuned = r.get("tuned", {}).get("verdict", "-")  # reproduce --tuned (fuzzy_sm/reproduce_tuned.py)
         lines.append(f"| {r['paper']} | {r['title']} | **{r['verdict']}** | {r.get('corrected') or '-'} | "
                      f"{r['claims'][0]} of {r['claims'][1]} | {r['orderings'][0]} of {r['orderings'][1]} | "
-                     f"[{r['paper']}.md]({r['paper']}.md) |")
+                     f"{tuned} | [{r['paper']}.md]({r['paper']}.md) |")
     lines += ["", "Verdicts: *reproduced* (every claim within tolerance, every ordering held), *ordering only*",
               "(every ordering held, some values not), *not reproduced* (an ordering reversed), *the paper's design",
-              "fails in physics* (its design as printed diverged; the rest is judged with the corrections).", ""]
+              "fails in physics* (its design as printed diverged; the rest is judged with the corrections).",
+              "*Tuned on equal budget* (`fuzzy-sm reproduce --paper all --tuned`): whether the orderings survive when",
+              "every contender is tuned with the same budget, objective and seeds, judged on held-out seeds",
+              "(*survives tuning*, *reversed by tuning*, *holds only when tuned*, *partly holds*, *fails either way*;",
+              "the rules are in docs/tuning.md, \"Equal budgets\").", ""]
     path = docs_dir / "README.md"
     path.write_text("\n".join(lines))
     return path

@@ -21,7 +21,8 @@ LAYERS = [
     ("engine", {"engine"}),  # the closed loop and the batch
     ("outputs", {"plots", "render", "provenance"}),  # read a log
     ("scenario", {"scenario"}),  # YAML -> everything below
-    ("runs and reports", {"runner", "compare", "sweep", "reproduce"}),
+    # fair: equal-budget comparisons (compare + tune); reproduce_tuned: the pages' tuned column (fair + reproduce)
+    ("runs and reports", {"runner", "compare", "sweep", "reproduce", "fair", "reproduce_tuned"}),
     # envs: every scenario as a dm_env environment; it loads scenarios through the API
     ("front", {"api", "api_run", "cli", "__main__", "__init__", "envs"}),
 ]

@@ -65,6 +65,12 @@ def make_parser() -> argparse.ArgumentParser:
                          help="run stochastic scenarios over seeds 0..N-1, report mean ± std")
     compare.add_argument("--jobs", type=int, default=1, metavar="J", help="run independent runs in J processes")
     compare.add_argument("--fresh", action="store_true", help="rerun even runs whose folders are up to date")
+    compare.add_argument("--tune", nargs="+", default=None, metavar="SPACE",
+                         help="tune each scenario with its space (bundled name or file, one per scenario) on equal "
+                              "budget first, then compare untuned and tuned on the spaces' held-out seeds")
+    compare.add_argument("--budget", type=int, default=None, metavar="N", help="with --tune: trials per contender")
+    compare.add_argument("--tune-seed", type=int, default=0, metavar="S",
+                         help="with --tune: the sampler's seed, the same for every contender (default 0)")
     compare.set_defaults(handler=command_compare)
 
     reproduce = with_progress("reproduce", help="rerun every paper's scenarios, rewrite its reproduction page")
@@ -75,6 +81,10 @@ def make_parser() -> argparse.ArgumentParser:
                            help="where to write (default: docs/reproduction/ of a source checkout, else reproduction/)")
     reproduce.add_argument("--runs", type=Path, default=None, help="run folders (default: runs/reproduce/)")
     reproduce.add_argument("--scenarios", type=Path, default=None, help=argparse.SUPPRESS)
+    reproduce.add_argument("--tuned", action="store_true",
+                           help="also tune every paper's contenders on equal budget: the pages' tuned column")
+    reproduce.add_argument("--budget", type=int, default=None, metavar="N",
+                           help="with --tuned: trials per contender (default: fuzzy_sm.reproduce_tuned.DEFAULT_BUDGET)")
     reproduce.set_defaults(handler=command_reproduce)
 
     sweep = with_progress("sweep", help="a robustness sweep: many variants on mujoco.batch (or Ray)")

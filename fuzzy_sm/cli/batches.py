@@ -59,12 +59,28 @@ def command_reproduce(args) -> int:
 
             report = run_paper(paper_id, papers[paper_id], args.runs or Path("runs") / "reproduce", jobs=args.jobs,
                                fresh=args.fresh, on_run=finished)
+        if args.tuned:
+            report.tuned = _tuned(args, paper_id, papers[paper_id], console)
         written.append(write_report(report, docs))
         console.print(f"paper {paper_id}: [bold]{report.verdict}[/] ({report.detail})")
     written.append(write_summary(docs))
     for path in written:
         console.print(f"  wrote {path}")
     return EXIT_OK
+
+
+def _tuned(args, paper_id: str, scenarios, console):
+    """``reproduce --tuned``: the paper's contenders tuned on equal budget (fuzzy_sm/reproduce_tuned.py)."""
+    from ..reproduce_tuned import DEFAULT_BUDGET, tune_paper
+
+    budget = args.budget or DEFAULT_BUDGET
+    console.print(f"paper {paper_id}: tuning its contenders with {budget} trials each")
+    tuned = tune_paper(paper_id, scenarios, args.runs or Path("runs") / "reproduce", budget=budget, jobs=args.jobs,
+                       fresh=args.fresh, progress=not args.quiet)
+    for system in tuned.systems:
+        where = f" on the {system.system}" if system.system else ""
+        console.print(f"paper {paper_id}, tuned on equal budget{where}: [bold]{system.verdict}[/] ({system.detail})")
+    return tuned
 
 
 def command_sweep(args) -> int:

@@ -50,11 +50,8 @@ def command_run(args) -> int:
 
 
 def command_compare(args) -> int:
-    from rich.markup import escape
-    from rich.table import Table
-
     from .. import bundled
-    from ..compare import compare, table_cells
+    from ..compare import compare
     from ..scenario import ScenarioError, build, load_scenario
 
     console = _console()
@@ -69,9 +66,18 @@ def command_compare(args) -> int:
         print("fuzzy-sm compare: two scenarios share a name (their output folders would collide)", file=sys.stderr)
         return EXIT_BAD_INPUT
     out = args.out or Path("runs") / ("compare_" + "_vs_".join(names))
+    if (args.tune is None) != (args.budget is None):
+        print("fuzzy-sm compare: --tune and --budget go together (tuning spaces, and trials per contender)",
+              file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.tune is not None and args.seeds is not None:
+        print("fuzzy-sm compare: --seeds: with --tune the runs use the spaces' held-out seeds", file=sys.stderr)
+        return EXIT_BAD_INPUT
     from ..sweep import ensure_writable_folder
 
     ensure_writable_folder(out)  # a read-only disk, a file in the way: one line before any run
+    if args.tune is not None:
+        return _compare_tuned(args, scenarios, out, console)
 
     def finished(name, seed, metrics, reused):
         state = f"diverged at {metrics['diverged_at']:.3f} s" if metrics["status"] == "diverged" else "ok"
@@ -83,6 +89,20 @@ def command_compare(args) -> int:
     with BatchProgress(console, "compare", total, quiet=args.quiet) as progress:
         comparison = compare(scenarios, out, video=not args.no_video, seeds=args.seeds, jobs=args.jobs,
                              fresh=args.fresh, on_run=finished)
+    _print_comparison(console, names, comparison)
+    for kind, path in comparison.files.items():
+        console.print(f"  {kind:<10} {path}")
+    if comparison.no_renderer:
+        print(no_video_note(comparison.no_renderer), file=sys.stderr)
+    return EXIT_OK
+
+
+def _print_comparison(console, names, comparison) -> None:
+    from rich.markup import escape
+    from rich.table import Table
+
+    from ..compare import table_cells
+
     table = Table(title=" vs ".join(names), title_justify="left")
     table.add_column("metric")
     for name in names:
@@ -90,10 +110,25 @@ def command_compare(args) -> int:
     for row in table_cells(names, [r.metrics for r in comparison.results]):
         table.add_row(*(escape(c) for c in row))
     console.print(table)
-    for kind, path in comparison.files.items():
+
+
+def _compare_tuned(args, scenarios, out: Path, console) -> int:
+    """``compare --tune``: each scenario tuned on equal budget, then untuned and tuned on held-out seeds."""
+    from ..fair import compare_tuned
+
+    def finished(name, seed, metrics, reused):
+        state = f"diverged at {metrics['diverged_at']:.3f} s" if metrics["status"] == "diverged" else "ok"
+        console.print(f"  {name}{'' if seed is None else f' seed {seed}'}: {state}" + (" (reused)" if reused else ""))
+
+    console.print(f"tuning {len(scenarios)} scenarios with {args.budget} trials each into {out}/tune/")
+    tuned = compare_tuned(scenarios, args.tune, args.budget, out, seed=args.tune_seed, jobs=args.jobs,
+                          video=not args.no_video, fresh=args.fresh, progress=not args.quiet, on_run=finished)
+    console.print(tuned.table.split("\n\n| metric |")[0])
+    _print_comparison(console, [r.setup.scenario.name for r in tuned.comparison.results], tuned.comparison)
+    for kind, path in tuned.files.items():
         console.print(f"  {kind:<10} {path}")
-    if comparison.no_renderer:
-        print(no_video_note(comparison.no_renderer), file=sys.stderr)
+    if tuned.comparison.no_renderer:
+        print(no_video_note(tuned.comparison.no_renderer), file=sys.stderr)
     return EXIT_OK
 
 
