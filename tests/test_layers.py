@@ -22,7 +22,7 @@ LAYERS = [
     ("outputs", {"plots", "render", "provenance"}),  # read a log
     ("scenario", {"scenario"}),  # YAML -> everything below
     # fair: equal-budget comparisons (compare + tune); reproduce_tuned: the pages' tuned column (fair + reproduce)
-    ("runs and reports", {"runner", "compare", "sweep", "reproduce", "fair", "reproduce_tuned"}),
+    ("runs and reports", {"runner", "compare", "sweep", "tune", "reproduce", "fair", "reproduce_tuned"}),
     # envs: every scenario as a dm_env environment; it loads scenarios through the API
     ("front", {"api", "api_run", "cli", "__main__", "__init__", "envs"}),
 ]
