@@ -6,8 +6,10 @@
 1. the spaces must share the objective, the tuning seeds and the held-out seeds (a
    comparison on equal terms); anything else is one line naming the space and the field;
 2. each contender is tuned with the same budget ``N`` (trials, each one run per tuning
-   seed) and the same sampler seed, into ``DIR/tune/<name>/`` (:func:`fuzzy_sm.tune.tune`:
-   a folder already there is resumed or reused);
+   seed) and the same sampler seed, into ``DIR/tune/<name>/`` (:func:`fuzzy_sm.tune.tune_scenario`:
+   a folder already there is resumed or reused); where no trial beats the published gains on
+   the tuning seeds, the published gains are the contender's tuned ones (tuning never makes a
+   contender worse on the seeds it sees, whoever it is);
 3. every contender runs untuned and tuned (``<name>_tuned``) on the held-out seeds, never
    used in tuning, as one :func:`fuzzy_sm.compare.compare` into ``DIR``: the table and
    the plot show the untuned and the tuned runs side by side;
@@ -39,8 +41,21 @@ class Contender:
     space: object  # fuzzy_sm.tune.TuningSpace
     untuned: LoadedScenario
     tuned: LoadedScenario  # named <name>_tuned
-    result: object  # fuzzy_sm.TuneResult
+    result: object  # fuzzy_sm.tune.Outcome
     objectives: tuple[float, float] = (float("nan"), float("nan"))  # (untuned, tuned) on the held-out seeds
+
+    @property
+    def kept_published(self) -> bool:
+        """No trial beat the published gains on the tuning seeds: they stand as the tuned ones."""
+        return not self.result.best_objective < self.result.untuned_objective
+
+    @property
+    def best(self) -> dict:
+        """The tuned gains by key path (the published values where they were kept)."""
+        if not self.kept_published:
+            return dict(self.result.best)
+        data = yaml.safe_load(self.untuned.text)
+        return {path: _at(data, path) for path in self.result.best}
 
 
 @dataclass
@@ -114,8 +129,9 @@ def held_out_objective(documents: Sequence[dict], space) -> float:
 
 
 def compare_tuned(scenarios: Sequence[LoadedScenario], spaces: Sequence, budget: int, out_dir: Path, *,
-                  seed: int = 0, jobs: int = 1, video: bool = False, fresh: bool = False, progress: bool = False,
-                  on_run: Callable[[str, int | None, dict, bool], None] | None = None) -> TunedComparison:
+                  seed: int = 0, jobs: int = 1, video: bool = False, fresh: bool = False,
+                  on_run: Callable[[str, int | None, dict, bool], None] | None = None,
+                  on_batch: Callable[[str, int, int, float], None] | None = None) -> TunedComparison:
     """Tune every scenario with its space on the same budget, then compare untuned and tuned on held-out seeds.
 
     Parameters
@@ -131,6 +147,9 @@ def compare_tuned(scenarios: Sequence[LoadedScenario], spaces: Sequence, budget:
         and ``<name>_tuned/``.
     seed : int
         The sampler's seed, the same for every contender.
+    on_run, on_batch : callable, optional
+        ``on_run(name, seed, metrics, reused)`` as each held-out run finishes;
+        ``on_batch(name, trials_done, budget, best_objective)`` as each contender's tune advances.
 
     Raises
     ------
@@ -139,8 +158,7 @@ def compare_tuned(scenarios: Sequence[LoadedScenario], spaces: Sequence, budget:
     fuzzy_sm.errors.Interrupted
         Ctrl-C: the finished trials and runs are kept; the same call resumes.
     """
-    from .tune import load_space
-    from .tune import tune as run_tune
+    from .tune import load_space, tune_scenario
 
     if len(spaces) != len(scenarios):
         raise InputError(f"--tune: expected one tuning space per scenario ({len(scenarios)}), got {len(spaces)}")
@@ -151,10 +169,12 @@ def compare_tuned(scenarios: Sequence[LoadedScenario], spaces: Sequence, budget:
     out_dir = Path(out_dir)
     contenders = []
     for loaded, space in zip(scenarios, spaces, strict=True):
-        result = run_tune(loaded, space, budget, out=out_dir / "tune" / loaded.name, seed=seed, jobs=jobs,
-                          progress=progress)
-        best = getattr(result.scenario, "loaded", result.scenario)  # a fuzzy_sm.Scenario or its LoadedScenario
-        contenders.append(Contender(space, loaded, renamed(best, loaded.name + TUNED_SUFFIX), result))
+        advance = (lambda done, total, best, name=loaded.name: on_batch(name, done, total, best)) if on_batch else None
+        result = tune_scenario(loaded, space, budget, out=out_dir / "tune" / loaded.name, seed=seed, jobs=jobs,
+                               on_batch=advance)
+        kept = not result.best_objective < result.untuned_objective
+        contenders.append(Contender(space, loaded, renamed(loaded if kept else result.loaded,
+                                                           loaded.name + TUNED_SUFFIX), result))
     runs = [s for c in contenders for s in (c.untuned, c.tuned)]
     comparison = compare(runs, out_dir, video=video, seeds=held_out, jobs=jobs, fresh=fresh, on_run=on_run)
     documents = {r.setup.scenario.name: (r.runs or [r.metrics]) for r in comparison.results}
@@ -183,14 +203,20 @@ def budget_block(tuned: TunedComparison) -> str:
              "|---|---|---|---|---|---|"]
     for c in tuned.contenders:
         r = c.result
-        lines.append(f"| {c.untuned.name} | {tuned.budget} | {r.evaluations} | {r.simulated_seconds:.4g} | "
+        lines.append(f"| {c.untuned.name} | {r.evaluations} | {runs_of(r)} | {r.simulated_seconds:.4g} | "
                      f"{c.objectives[0]:.4g} | {c.objectives[1]:.4g} |")
     lines += ["", "| contender | gain | untuned | tuned |", "|---|---|---|---|"]
     for c in tuned.contenders:
         untuned = yaml.safe_load(c.untuned.text)
-        for path, value in c.result.best.items():
-            lines.append(f"| {c.untuned.name} | `{path}` | {_number(_at(untuned, path))} | {_number(value)} |")
+        kept = " (published kept: no trial beat it)" if c.kept_published else ""
+        for path, value in c.best.items():
+            lines.append(f"| {c.untuned.name} | `{path}` | {_number(_at(untuned, path))} | {_number(value)}{kept} |")
     return "\n".join(lines) + "\n"
+
+
+def runs_of(outcome) -> int:
+    """The runs a tune spent: its trials times the runs per trial (one for a deterministic scenario)."""
+    return int(outcome.summary["budget"]["runs"])
 
 
 def _at(data: dict, path: str):
@@ -214,8 +240,10 @@ def _at(data: dict, path: str):
 def summary(tuned: TunedComparison) -> dict:
     """``tuned.json``: the budget, the seeds, and per contender its best gains and held-out objectives."""
     return {"budget": tuned.budget, "tuning_seeds": tuned.tuning_seeds, "held_out_seeds": tuned.held_out_seeds,
-            "contenders": [{"scenario": c.untuned.name, "space": c.space.name, "best": c.result.best,
-                            "evaluations": c.result.evaluations, "simulated_seconds": c.result.simulated_seconds,
+            "contenders": [{"scenario": c.untuned.name, "space": c.space.name, "best": c.best,
+                            "kept_published": c.kept_published,
+                            "trials": c.result.evaluations, "runs": runs_of(c.result),
+                            "simulated_seconds": c.result.simulated_seconds,
                             "tune_objective": {"untuned": c.result.untuned_objective, "best": c.result.best_objective},
                             "held_out_objective": {"untuned": c.objectives[0], "tuned": c.objectives[1]},
                             "status": {"untuned": lookup(tuned.metrics(c.untuned.name, False), ("status",)),

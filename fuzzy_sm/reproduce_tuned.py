@@ -134,14 +134,17 @@ def contenders_of(members: Sequence[LoadedScenario], space_names: set[str]) -> t
 
 
 def tune_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Path, *, budget: int = DEFAULT_BUDGET,
-               seed: int = 0, jobs: int = 1, fresh: bool = False, progress: bool = False,
-               on_run: Callable | None = None) -> TunedPaper:
-    """Tune each system's contenders on equal budget into ``runs_dir/<paper>/tuned/<system>/`` and judge them."""
+               seed: int = 0, jobs: int = 1, fresh: bool = False, on_run: Callable | None = None,
+               on_batch: Callable | None = None, spaces_dir: Path | None = None) -> TunedPaper:
+    """Tune each system's contenders on equal budget into ``runs_dir/<paper>/tuned/<system>/`` and judge them.
+
+    A contender's space is ``<spaces_dir>/<scenario>.yaml`` (default: the bundled ``scenarios/tuning/``).
+    """
     from .fair import compare_tuned
     from .tune.space import space_names
 
     started = time.perf_counter()
-    names = set(space_names())
+    names = set(space_names()) if spaces_dir is None else {p.stem for p in Path(spaces_dir).glob("*.yaml")}
     systems, skipped = [], []
     for system, members in _by_system(scenarios):
         contenders, missing = contenders_of(members, names)
@@ -149,8 +152,9 @@ def tune_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Pat
         if not contenders:
             continue
         folder = Path(runs_dir) / paper_id / "tuned" / (_slug(system) if system else "all")
-        result = compare_tuned(contenders, [s.name for s in contenders], budget, folder, seed=seed, jobs=jobs,
-                               fresh=fresh, progress=progress, on_run=on_run)
+        spaces = [s.name if spaces_dir is None else Path(spaces_dir) / f"{s.name}.yaml" for s in contenders]
+        result = compare_tuned(contenders, spaces, budget, folder, seed=seed, jobs=jobs,
+                               fresh=fresh, on_run=on_run, on_batch=on_batch)
         systems.append(judge_system(system, contenders, result, folder))
     return TunedPaper(paper_id, budget, systems, time.perf_counter() - started, skipped)
 
@@ -161,8 +165,11 @@ def judge_system(system: str | None, contenders: Sequence[LoadedScenario], resul
     tuned = [c for s in contenders for c in evaluate_claims(s, result.metrics(s.name, True))]
     orderings = ordering_fates(find_orderings(contenders, untuned), find_orderings(contenders, tuned))
     verdict, detail = tuned_verdict(orderings)
-    rows = [{"scenario": c.untuned.name, "trials": result.budget, "runs": c.result.evaluations,
-             "simulated_seconds": c.result.simulated_seconds, "objective": c.objectives, "best": c.result.best}
+    from .fair import runs_of
+
+    rows = [{"scenario": c.untuned.name, "trials": c.result.evaluations, "runs": runs_of(c.result),
+             "simulated_seconds": c.result.simulated_seconds, "objective": c.objectives, "best": c.best,
+             "kept_published": c.kept_published}
             for c in result.contenders]
     return TunedSystem(system, rows, list(zip(untuned, tuned, strict=True)), orderings, verdict, detail,
                        result.tuning_seeds, result.held_out_seeds, folder)
@@ -201,9 +208,10 @@ def tuned_section(paper: TunedPaper) -> list[str]:
                       f"{'yes' if a.reproduced else 'no'} | {_format(b.ours)} | {'yes' if b.reproduced else 'no'} |"
                       for a, b in s.claims]
             lines += [""]
-        gains = [(c["scenario"], path, value) for c in s.contenders for path, value in c["best"].items()]
-        lines += ["Tuned gains: " + "; ".join(f"{name} `{path}` = {_format(_float(value))}"
-                                               for name, path, value in gains) + ".", ""]
+        for c in s.contenders:
+            gains = ", ".join(f"`{path}` = {_format(_float(value))}" for path, value in c["best"].items())
+            kept = " (the published gains: no trial beat them on the tuning seeds)" if c["kept_published"] else ""
+            lines += [f"Tuned gains of {c['scenario']}{kept}: {gains}.", ""]
     if paper.skipped:
         lines += [f"Not tuned (no bundled tuning space): {', '.join(paper.skipped)}.", ""]
     return lines

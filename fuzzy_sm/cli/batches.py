@@ -75,8 +75,13 @@ def _tuned(args, paper_id: str, scenarios, console):
 
     budget = args.budget or DEFAULT_BUDGET
     console.print(f"paper {paper_id}: tuning its contenders with {budget} trials each")
+    def advanced(name, done, total, best):
+        if not args.quiet:
+            console.print(f"  tune {name}: {done} of {total} trials, best objective {best:.4g}")
+
     tuned = tune_paper(paper_id, scenarios, args.runs or Path("runs") / "reproduce", budget=budget, jobs=args.jobs,
-                       fresh=args.fresh, progress=not args.quiet)
+                       fresh=args.fresh, on_batch=advanced,
+                       spaces_dir=args.scenarios / "tuning" if args.scenarios else None)
     for system in tuned.systems:
         where = f" on the {system.system}" if system.system else ""
         console.print(f"paper {paper_id}, tuned on equal budget{where}: [bold]{system.verdict}[/] ({system.detail})")

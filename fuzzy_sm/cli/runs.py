@@ -121,9 +121,13 @@ def _compare_tuned(args, scenarios, out: Path, console) -> int:
         console.print(f"  {name}{'' if seed is None else f' seed {seed}'}: {state}" + (" (reused)" if reused else ""))
 
     console.print(f"tuning {len(scenarios)} scenarios with {args.budget} trials each into {out}/tune/")
+    def advanced(name, done, budget, best):
+        if not args.quiet:
+            console.print(f"  tune {name}: {done} of {budget} trials, best objective {best:.4g}")
+
     tuned = compare_tuned(scenarios, args.tune, args.budget, out, seed=args.tune_seed, jobs=args.jobs,
-                          video=not args.no_video, fresh=args.fresh, progress=not args.quiet, on_run=finished)
-    console.print(tuned.table.split("\n\n| metric |")[0])
+                          video=not args.no_video, fresh=args.fresh, on_run=finished, on_batch=advanced)
+    console.print(tuned.table.split("\n\n| metric |")[0], markup=False)
     _print_comparison(console, [r.setup.scenario.name for r in tuned.comparison.results], tuned.comparison)
     for kind, path in tuned.files.items():
         console.print(f"  {kind:<10} {path}")
