@@ -290,7 +290,8 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
     documents = [r.metrics for r in results]
     table = markdown_table(names, documents)
     files = {"table": out_dir / "comparison.md", "csv": out_dir / "comparison.csv", "plot": out_dir / "comparison.png"}
-    note = f"\nStochastic scenarios: mean ± std over seeds {seeds_text(seeds)}.\n" if seeds and any(r.seeds for r in results) else ""
+    stochastic = seeds and any(r.seeds for r in results)
+    note = f"\nStochastic scenarios: mean ± std over seeds {seeds_text(seeds)}.\n" if stochastic else ""
     files["table"].write_text(f"# {' vs '.join(names)}\n\n{table}{note}")
     with files["csv"].open("w", newline="") as handle:
         writer = csv.writer(handle)

@@ -79,6 +79,7 @@ class TunedSystem:
     tuning_seeds: list[int]
     held_out_seeds: list[int]
     folder: Path
+    stochastic: bool = True  # False: every contender is deterministic, one run each whatever the seed
 
 
 @dataclass
@@ -171,8 +172,9 @@ def judge_system(system: str | None, contenders: Sequence[LoadedScenario], resul
              "simulated_seconds": c.result.simulated_seconds, "objective": c.objectives, "best": c.best,
              "kept_published": c.kept_published}
             for c in result.contenders]
+    stochastic = any(r.seeds for r in result.comparison.results)
     return TunedSystem(system, rows, list(zip(untuned, tuned, strict=True)), orderings, verdict, detail,
-                       result.tuning_seeds, result.held_out_seeds, folder)
+                       result.tuning_seeds, result.held_out_seeds, folder, stochastic)
 
 
 def tuned_section(paper: TunedPaper) -> list[str]:
@@ -187,7 +189,8 @@ def tuned_section(paper: TunedPaper) -> list[str]:
     for s in paper.systems:
         where = f" on the {s.system}" if s.system else ""
         lines += [f"### Verdict{where}: {s.verdict}", "", s.detail + ".", "",
-                  f"Tuning seeds {seeds_text(s.tuning_seeds)}; held-out seeds {seeds_text(s.held_out_seeds)}.", "",
+                  (f"Tuning seeds {seeds_text(s.tuning_seeds)}; held-out seeds {seeds_text(s.held_out_seeds)}."
+                   if s.stochastic else "The contenders are deterministic: one run each, whatever the seed."), "",
                   "| contender | trials | runs | simulated [s] | objective, published gains | objective, tuned |",
                   "|---|---|---|---|---|---|"]
         lines += [f"| {c['scenario']} | {c['trials']} | {c['runs']} | {c['simulated_seconds']:.4g} | "

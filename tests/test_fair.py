@@ -14,7 +14,8 @@ from fuzzy_sm.errors import InputError
 from fuzzy_sm.fair import TUNED_SUFFIX, _at, check_equal_terms, compare_tuned, flat_row, held_out_objective
 from fuzzy_sm.reproduce import _by_system, bundled_papers, write_summary
 from fuzzy_sm.reproduce_tuned import TunedOrdering, TunedPaper, TunedSystem, contenders_of, tuned_section, tuned_verdict
-from fuzzy_sm.scenario import load_scenario
+from fuzzy_sm.scenario import load_scenario, load_scenario_data
+from fuzzy_sm.sweep import set_path
 from fuzzy_sm.tune import evaluate, held_out_seeds, load_space, space_names, tuning_seeds
 
 SPACES = sorted(bundled.folder("scenarios/tuning").glob("*.yaml"))
@@ -29,11 +30,17 @@ def test_every_bundled_space_names_real_keys_of_its_scenario(path):
     assert scenario.name == path.stem  # a space is named after the scenario it tunes
     raw = yaml.safe_load(scenario.text)
     for key, bound in space.parameters.items():
-        value = _at(raw, key)
-        assert isinstance(value, (int, float)) and not isinstance(value, bool), f"{path.name}: {key} is not set"
-        assert bound.low <= value <= bound.high, f"{path.name}: {key} = {value} outside [{bound.low}, {bound.high}]"
-    for end in ("low", "high"):
-        changed = scenario.replace({key: getattr(bound, end) for key, bound in space.parameters.items()})
+        value = _at(raw, key)  # a number, or a per-joint list the tuned number replaces (both joints alike)
+        values = value if isinstance(value, list) else [value]
+        assert values and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in values), \
+            f"{path.name}: {key} is not set in {scenario.path.name}"
+        for v in values:
+            assert bound.low <= v <= bound.high, f"{path.name}: {key} = {v} outside [{bound.low}, {bound.high}]"
+    for end in ("low", "high"):  # validated as the tune sets them (building would run the noise's sizing runs)
+        data = yaml.safe_load(scenario.text)
+        for key, bound in space.parameters.items():
+            set_path(data, key, getattr(bound, end))
+        changed = load_scenario_data(data, scenario.path)
         for key, bound in space.parameters.items():
             assert _at(yaml.safe_load(changed.text), key) == getattr(bound, end)
 
@@ -68,11 +75,11 @@ def test_spaces_that_differ_in_objective_or_seeds_are_refused():
         check_equal_terms([first, fewer])
 
 
-def _short(tmp_path: Path, name: str, duration: float = 0.05) -> Path:
+def _short(tmp_path: Path, name: str, duration: float = 0.02) -> Path:
     """A bundled arm scenario cut short, its noise load a fixed std (the bundled one sizes it from a 3 s run)."""
     data = yaml.safe_load((bundled.folder("scenarios") / f"{name}.yaml").read_text())
     data["simulation"]["duration"] = duration
-    data["outputs"] = {"video": {"enabled": False}}
+    data["outputs"] = {"video": {"enabled": False}, "plot": False, "csv": False}  # the runs' own figures: not tested here
     data.pop("expect", None)
     data.pop("paper", None)
     for joint in data["disturbances"][0]["torque"].values():
@@ -93,7 +100,7 @@ def _space(tmp_path: Path, name: str) -> Path:
 
 @pytest.fixture(scope="module")
 def tuned_arm(tmp_path_factory):
-    """arm_vsc against arm_fbsa_vsc, 0.05 s each, tuned with 2 trials on one seed, judged on two held-out seeds."""
+    """arm_vsc against arm_fbsa_vsc, 0.02 s each, tuned with 2 trials on one seed, judged on two held-out seeds."""
     folder = tmp_path_factory.mktemp("fair")
     scenarios = [_short(folder, n) for n in ("arm_vsc", "arm_fbsa_vsc")]
     spaces = [_space(folder, n) for n in ("arm_vsc", "arm_fbsa_vsc")]
@@ -164,7 +171,8 @@ def test_an_ordering_that_survives_tuning():
 
 
 def test_an_ordering_that_tuning_reverses():
-    orderings = [_ordering("overshoot of s1", (1.0, 17.0), (4.0, 2.0)), _ordering("overshoot of s2", (1.0, 17.0), (1.0, 2.0))]
+    orderings = [_ordering("overshoot of s1", (1.0, 17.0), (4.0, 2.0)),
+                 _ordering("overshoot of s2", (1.0, 17.0), (1.0, 2.0))]
     verdict, detail = tuned_verdict(orderings)
     assert verdict == "reversed by tuning"
     assert detail == "1 of 2 orderings hold with both contenders tuned; reversed by tuning: overshoot of s1"
