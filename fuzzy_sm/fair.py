@@ -47,7 +47,7 @@ class Contender:
     @property
     def kept_published(self) -> bool:
         """No trial beat the published gains on the tuning seeds: they stand as the tuned ones."""
-        return not self.result.best_objective < self.result.untuned_objective
+        return not improved(self.result)
 
     @property
     def best(self) -> dict:
@@ -74,6 +74,11 @@ class TunedComparison:
         """The held-out metrics (aggregated over seeds where stochastic) of one contender, untuned or tuned."""
         wanted = name + (TUNED_SUFFIX if tuned else "")
         return next(r.metrics for r in self.comparison.results if r.setup.scenario.name == wanted)
+
+
+def improved(outcome) -> bool:
+    """Whether a tune's best trial beat the published gains on the tuning seeds."""
+    return outcome.best_objective < outcome.untuned_objective
 
 
 def check_equal_terms(spaces: Sequence) -> tuple[list[int], list[int]]:
@@ -172,9 +177,8 @@ def compare_tuned(scenarios: Sequence[LoadedScenario], spaces: Sequence, budget:
         advance = (lambda done, total, best, name=loaded.name: on_batch(name, done, total, best)) if on_batch else None
         result = tune_scenario(loaded, space, budget, out=out_dir / "tune" / loaded.name, seed=seed, jobs=jobs,
                                on_batch=advance)
-        kept = not result.best_objective < result.untuned_objective
-        contenders.append(Contender(space, loaded, renamed(loaded if kept else result.loaded,
-                                                           loaded.name + TUNED_SUFFIX), result))
+        best = result.loaded if improved(result) else loaded
+        contenders.append(Contender(space, loaded, renamed(best, loaded.name + TUNED_SUFFIX), result))
     runs = [s for c in contenders for s in (c.untuned, c.tuned)]
     comparison = compare(runs, out_dir, video=video, seeds=held_out, jobs=jobs, fresh=fresh, on_run=on_run)
     documents = {r.setup.scenario.name: (r.runs or [r.metrics]) for r in comparison.results}
