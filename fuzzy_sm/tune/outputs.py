@@ -113,6 +113,7 @@ def trials_csv(trials: list[Trial], space: TuningSpace, seeds: list[int], path: 
 def plots(trials: list[Trial], space: TuningSpace, untuned: float, out_dir: Path) -> dict[str, Path]:
     """``convergence.png`` (best objective against trials) and ``slices.png`` (objective against each value)."""
     import matplotlib
+    import matplotlib.ticker
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -130,7 +131,7 @@ def plots(trials: list[Trial], space: TuningSpace, untuned: float, out_dir: Path
         ax.set_yscale("log")
     ax.set(xlabel="evaluations (trials)", ylabel="objective", title=f"{space.name}: {space.sampler}")
     ax.legend(loc="upper right")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.12, right=0.97, bottom=0.13, top=0.92)  # fixed margins: tight_layout costs seconds
     with atomic_path(out_dir / "convergence.png") as temporary:
         fig.savefig(temporary, format="png", dpi=110)
     plt.close(fig)
@@ -144,11 +145,12 @@ def plots(trials: list[Trial], space: TuningSpace, untuned: float, out_dir: Path
         ax.scatter([best.values[path]], [best.objective], marker="*", s=120, color="r")
         if bound.logarithmic:
             ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())  # a short range labels its minor ticks
         if ok.size and ok.min() > 0:
             ax.set_yscale("log")
         ax.set_xlabel(path)
     axes[0][0].set_ylabel("objective (colour: trial)")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.9 / (3.2 * n), right=1 - 0.1 / (3.2 * n), bottom=0.17, top=0.95, wspace=0.12)
     with atomic_path(out_dir / "slices.png") as temporary:
         fig.savefig(temporary, format="png", dpi=110)
     plt.close(fig)
