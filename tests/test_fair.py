@@ -139,6 +139,7 @@ def test_held_out_objective_is_the_tunes_own_evaluation(tuned_arm):
     assert held_out_objective(documents, contender.space) == contender.objectives[0]
 
 
+@pytest.mark.slow  # a second tune and comparison, both read back from the folders
 def test_compare_tune_again_reuses_the_tunes(tuned_arm):
     result, scenarios, spaces, out = tuned_arm
     again = fuzzy_sm.compare(scenarios, out, tune=spaces, budget=2)
