@@ -31,6 +31,7 @@ within the time docs/tuning.md states (measured there, with the command).
 
 from __future__ import annotations
 
+import resource
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -91,12 +92,14 @@ class TunedPaper:
     systems: list[TunedSystem]
     wall_seconds: float
     skipped: list[str] = field(default_factory=list)  # contenders without a bundled tuning space
+    cpu_seconds: float = 0.0  # this process's and its finished workers' CPU time: what a busy machine does not inflate
 
     def markdown(self) -> list[str]:
         return tuned_section(self)
 
     def summary(self) -> dict:
         return {"budget": self.budget, "wall_seconds": round(self.wall_seconds, 1),
+                "cpu_seconds": round(self.cpu_seconds, 1),
                 "systems": [{"system": s.system, "verdict": s.verdict, "detail": s.detail,
                              "orderings": [sum(o.holds_tuned for o in s.orderings), len(s.orderings)]}
                             for s in self.systems],
@@ -144,7 +147,7 @@ def tune_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Pat
     from .fair import compare_tuned
     from .tune.space import space_names
 
-    started = time.perf_counter()
+    started, cpu = time.perf_counter(), _cpu_seconds()
     names = set(space_names()) if spaces_dir is None else {p.stem for p in Path(spaces_dir).glob("*.yaml")}
     systems, skipped = [], []
     for system, members in _by_system(scenarios):
@@ -157,7 +160,13 @@ def tune_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Pat
         result = compare_tuned(contenders, spaces, budget, folder, seed=seed, jobs=jobs,
                                fresh=fresh, on_run=on_run, on_batch=on_batch)
         systems.append(judge_system(system, contenders, result, folder))
-    return TunedPaper(paper_id, budget, systems, time.perf_counter() - started, skipped)
+    return TunedPaper(paper_id, budget, systems, time.perf_counter() - started, skipped, _cpu_seconds() - cpu)
+
+
+def _cpu_seconds() -> float:
+    """User and system CPU seconds of this process and of its children that have ended (the worker pools)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 def judge_system(system: str | None, contenders: Sequence[LoadedScenario], result, folder: Path) -> TunedSystem:
@@ -180,7 +189,8 @@ def judge_system(system: str | None, contenders: Sequence[LoadedScenario], resul
 def tuned_section(paper: TunedPaper) -> list[str]:
     """The markdown lines of the page's "Tuned on equal budget" section."""
     lines = ["## Tuned on equal budget", "",
-             f"Written by `fuzzy-sm reproduce --paper {paper.paper_id} --tuned` ({paper.wall_seconds:.0f} s here): "
+             f"Written by `fuzzy-sm reproduce --paper {paper.paper_id} --tuned` ({paper.wall_seconds:.0f} s, "
+             f"{paper.cpu_seconds:.0f} s of CPU here): "
              f"every contender tuned with {paper.budget} trials, the same objective and the same tuning seeds "
              "(its space: `scenarios/tuning/<scenario>.yaml`), then run with the published and with the tuned "
              "gains on held-out seeds never used in tuning. Fates and verdicts follow the rules of docs/tuning.md.", ""]
