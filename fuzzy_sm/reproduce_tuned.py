@@ -189,8 +189,8 @@ def judge_system(system: str | None, contenders: Sequence[LoadedScenario], resul
 def tuned_section(paper: TunedPaper) -> list[str]:
     """The markdown lines of the page's "Tuned on equal budget" section."""
     lines = ["## Tuned on equal budget", "",
-             f"Written by `fuzzy-sm reproduce --paper {paper.paper_id} --tuned` ({paper.wall_seconds:.0f} s, "
-             f"{paper.cpu_seconds:.0f} s of CPU here): "
+             f"Written by `fuzzy-sm reproduce --paper {paper.paper_id} --tuned` (this time {paper.wall_seconds:.0f} s, "
+             f"{paper.cpu_seconds:.0f} s of CPU, reusing any finished tune or run): "
              f"every contender tuned with {paper.budget} trials, the same objective and the same tuning seeds "
              "(its space: `scenarios/tuning/<scenario>.yaml`), then run with the published and with the tuned "
              "gains on held-out seeds never used in tuning. Fates and verdicts follow the rules of docs/tuning.md.", ""]
