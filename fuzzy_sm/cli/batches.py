@@ -63,12 +63,33 @@ def command_reproduce(args) -> int:
             from ..ladder import run_papers
 
             run_papers([paper_id], docs, (args.runs or Path("runs")) / "ladder", jobs=args.jobs, fresh=args.fresh)
+        if args.tuned:
+            report.tuned = _tuned(args, paper_id, papers[paper_id], console)
         written.append(write_report(report, docs))
         console.print(f"paper {paper_id}: [bold]{report.verdict}[/] ({report.detail})")
     written.append(write_summary(docs))
     for path in written:
         console.print(f"  wrote {path}")
     return EXIT_OK
+
+
+def _tuned(args, paper_id: str, scenarios, console):
+    """``reproduce --tuned``: the paper's contenders tuned on equal budget (fuzzy_sm/reproduce_tuned.py)."""
+    from ..reproduce_tuned import DEFAULT_BUDGET, tune_paper
+
+    budget = args.budget or DEFAULT_BUDGET
+    console.print(f"paper {paper_id}: tuning its contenders with {budget} trials each")
+    def advanced(name, done, total, best):
+        if not args.quiet:
+            console.print(f"  tune {name}: {done} of {total} trials, best objective {best:.4g}")
+
+    tuned = tune_paper(paper_id, scenarios, args.runs or Path("runs") / "reproduce", budget=budget, jobs=args.jobs,
+                       fresh=args.fresh, on_batch=advanced,
+                       spaces_dir=args.scenarios / "tuning" if args.scenarios else None)
+    for system in tuned.systems:
+        where = f" on the {system.system}" if system.system else ""
+        console.print(f"paper {paper_id}, tuned on equal budget{where}: [bold]{system.verdict}[/] ({system.detail})")
+    return tuned
 
 
 def command_sweep(args) -> int:
