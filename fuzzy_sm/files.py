@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -21,19 +22,26 @@ from .errors import InputError, MachineError
 PARTIAL_PREFIX = ".partial-"
 
 
-def partial_path(path: Path) -> Path:
-    """The temporary name ``path`` is written under (same folder, same suffix, so writers pick the format)."""
+def partial_path(path: Path, shared: bool = False) -> Path:
+    """The temporary name ``path`` is written under (same folder, same suffix, so writers pick the format).
+
+    ``shared``: several processes or threads may write ``path`` at once (a cache every worker of a
+    sweep fills), so each writes its own temporary file, named after its process and thread.
+    """
+    if shared:
+        return path.with_name(f"{PARTIAL_PREFIX}{os.getpid()}-{threading.get_ident()}-{path.name}")
     return path.with_name(f"{PARTIAL_PREFIX}{path.name}")
 
 
 @contextmanager
-def atomic_path(path: Path) -> Iterator[Path]:
+def atomic_path(path: Path, shared: bool = False) -> Iterator[Path]:
     """Yield a temporary path to write; on success it replaces ``path``, on any failure it is removed.
 
     An ``OSError`` of the writer or of the rename becomes a :class:`MachineError` naming ``path``.
+    ``shared``: other processes may write the same ``path`` at the same time (:func:`partial_path`).
     """
     path = Path(path)
-    temporary = partial_path(path)
+    temporary = partial_path(path, shared)
     try:
         yield temporary
         os.replace(temporary, path)
@@ -45,9 +53,9 @@ def atomic_path(path: Path) -> Iterator[Path]:
         raise
 
 
-def write_text(path: Path, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically."""
-    with atomic_path(path) as temporary:
+def write_text(path: Path, text: str, shared: bool = False) -> Path:
+    """Write ``text`` to ``path`` atomically (``shared``: others may write it at once, :func:`atomic_path`)."""
+    with atomic_path(path, shared) as temporary:
         temporary.write_text(text)
     return Path(path)
 

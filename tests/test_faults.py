@@ -242,3 +242,29 @@ def test_a_path_no_file_system_takes_is_one_line(tmp_path, capsys):
     for args in (["--out", "a\x00b"], ["--plugin", "x\x00.py"]):
         code, err = run_cli(capsys, "run", scenario, *args)
         assert code == 2 and len(err) == 1 and "embedded null byte" in err[0], err
+
+
+def test_writers_of_a_shared_file_at_once_each_use_their_own_temporary(tmp_path):
+    """A kernel cache that a sweep's workers fill together: the same file written by many threads at
+    once ends whole, and no writer fails (one temporary name for all made the renames race)."""
+    import threading
+
+    from fuzzy_sm.files import write_text
+
+    path, failures = tmp_path / "kernel.py", []
+
+    def write(i):
+        for _ in range(200):
+            try:
+                write_text(path, "x = 1\n" * 100, shared=True)
+            except Exception as err:  # noqa: BLE001 -- any failure is the test's finding
+                failures.append(err)
+
+    threads = [threading.Thread(target=write, args=(i,)) for i in range(6)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert failures == []
+    assert path.read_text() == "x = 1\n" * 100
+    assert [p.name for p in tmp_path.iterdir()] == ["kernel.py"]

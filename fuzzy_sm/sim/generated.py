@@ -148,7 +148,7 @@ def load(source: str, kind: str):
     name = f"fuzzy_sm_generated_{kind}_{digest}"
     path = _writable(cache_folder()) / f"{name}.py"
     if not (path.exists() and path.read_text() == source):
-        write_text(path, source)
+        write_text(path, source, shared=True)  # a sweep's worker processes may generate the same kernel at once
     spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
