@@ -131,6 +131,35 @@ def test_a_batch_member_is_bit_identical_to_the_same_simulation_alone(name, monk
                     np.testing.assert_array_equal(alone.signals, batch[k][1][member])
 
 
+@pytest.mark.parametrize("changes", [
+    {},
+    # the ball rescales and the floor clips on every step (the projection's branch of the held-back step)
+    {"bounds": {"f": 0.05, "b": 3.0, "rho": 0.01, "b_floor": 4.9, "d_min": 0.2, "w": 1e-3}},
+])
+def test_reading_theta_mid_run_applies_the_held_back_step_and_changes_no_later_number(changes, monkeypatch):
+    # The compiled law applies each adaptive step in its next pass over theta; reading theta applies it at
+    # once (AdaptiveApproximators.settle), and must give the reference's theta and leave later steps alone.
+    compiled, reference = controllers("cartpole_hfsmc", monkeypatch, **changes)
+    read = copy.deepcopy(compiled)
+    rng = np.random.default_rng(13)
+    x, refs = random_steps(reference, rng, 60, reference.plant.n_states)
+    with np.errstate(all="ignore"):
+        for k, (xk, rk) in enumerate(zip(x, refs)):
+            u = compiled.compute(0.0, xk, rk)
+            reference.compute(0.0, xk, rk)
+            np.testing.assert_array_equal(read.compute(0.0, xk, rk), u)
+            np.testing.assert_array_equal(read.signals, compiled.signals)
+            if k % 3 == 0:
+                assert read.approximators.pending[0] != 0.0
+                theta = read.approximators.theta  # applies the held-back step
+                assert read.approximators.pending[0] == 0.0
+                assert relative_to_scale(theta, reference.approximators.theta) <= STEP_TOLERANCE
+                assert relative_to_scale(read.approximators.norms, reference.approximators.norms) <= STEP_TOLERANCE
+                np.testing.assert_array_equal(theta[2:4].min(axis=-1) >= reference.approximators.floor[2:4], True)
+    np.testing.assert_array_equal(read.approximators.theta, compiled.approximators.theta)
+    np.testing.assert_array_equal(read.approximators.norms, compiled.approximators.norms)
+
+
 def trajectory_difference(name, monkeypatch, duration=None, disturbances=True):
     """Worst relative difference of every logged column between the two backends over a run."""
     monkeypatch.setenv("FUZZY_SM_BACKEND", "numba")
@@ -196,10 +225,11 @@ def test_the_kernels_can_be_called_from_compiled_code(monkeypatch):
     from fuzzy_sm.control.kernels import hierarchical_fuzzy_step
 
     @kernels.numba.njit
-    def steps(xs, r, r_dot, r_ddot, constants, theta, w_hat, norms, u, signals, mu, xi):
+    def steps(xs, r, r_dot, r_ddot, constants, theta, w_hat, norms, pending, bases, u, signals, mu, work):
         out = np.empty(xs.shape[0])
         for k in range(xs.shape[0]):
-            hierarchical_fuzzy_step(xs[k:k + 1], r, r_dot, r_ddot, *constants, theta, w_hat, norms, u, signals, mu, xi)
+            hierarchical_fuzzy_step(xs[k:k + 1], r, r_dot, r_ddot, *constants, theta, w_hat, norms, pending,
+                                    bases, u, signals, mu, work)
             out[k] = u[0]
         return out
 
@@ -209,8 +239,10 @@ def test_the_kernels_can_be_called_from_compiled_code(monkeypatch):
     expected = [alone.compute(0.0, x, reference)[0] for x in xs]
     a = compiled.approximators
     theta, w_hat, norms = a.theta.reshape(1, 6, -1), np.zeros(1), a.norms.reshape(1, 6).copy()
+    pending, bases = np.zeros((1, 7)), np.zeros((1, 2, theta.shape[-1]))
     u, signals = np.empty(1), np.empty((1, 18))
-    got = steps(xs, *reference, compiled._kernel_args, theta, w_hat, norms, u, signals, *compiled._scratch)
+    got = steps(xs, *reference, compiled._kernel_args, theta, w_hat, norms, pending, bases, u, signals,
+                *compiled._scratch)
     np.testing.assert_array_equal(got, expected)
 
 

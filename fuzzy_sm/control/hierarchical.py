@@ -311,7 +311,7 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
         self._kernel_ndims = (None, 1, None, 2, 2, 1, 1, None, 1, 1, 1)
         #: Shapes of the kernel's work arrays, allocated by reset(): scratch is a run's state, never
         #: shared with the controller a batch merged it from (its values would then differ between runs).
-        self._scratch_shapes = (tables["kind"].shape, (basis.n_rules,))
+        self._scratch_shapes = (tables["kind"].shape, (2, approximators.n_functions))
 
     @classmethod
     def from_config(cls, config, plant, control_period):
@@ -340,19 +340,25 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
         return self._compute_compiled(np.asarray(x, dtype=float), reference)
 
     def _compute_compiled(self, x, reference):
-        """The same law as the numpy reference, one kernel call for the whole batch (:mod:`.kernels`)."""
+        """The same law as the numpy reference, one kernel call for the whole batch (:mod:`.kernels`).
+
+        The kernel advances the approximators' own arrays in place, through views; it holds each
+        adaptive step back until the next call (:attr:`AdaptiveApproximators.pending`).
+        """
         batch, approximators = x.shape[:-1], self.approximators
-        if not approximators.theta.flags.c_contiguous:  # the kernel advances theta in place, through a view
-            approximators.theta = np.ascontiguousarray(approximators.theta)
-        theta = approximators.theta.reshape((-1,) + approximators.theta.shape[-2:])
+        n, rules = approximators.n_functions, self.basis.n_rules
+        theta, norms = approximators._theta, approximators._norms
+        if not (theta.flags.c_contiguous and isinstance(norms, np.ndarray) and norms.flags.c_contiguous):
+            approximators._theta = theta = np.ascontiguousarray(theta, dtype=float)
+            approximators._norms = norms = np.ascontiguousarray(norms, dtype=float)
         w_hat = np.array(self.w_hat, dtype=float).reshape(-1)
-        norms = np.array(approximators.norms, dtype=float).reshape(-1, approximators.n_functions)
-        u, signals = np.empty(theta.shape[0]), np.empty((theta.shape[0], N_HIERARCHICAL_SIGNALS))
+        u, signals = np.empty(w_hat.shape[0]), np.empty((w_hat.shape[0], N_HIERARCHICAL_SIGNALS))
         r, r_dot, r_ddot = reference
         hierarchical_fuzzy_step(flat(x).reshape(-1, x.shape[-1]), flat(r), flat(r_dot), flat(r_ddot),
-                                *self._kernel_args, theta, w_hat, norms, u, signals, *self._scratch)
+                                *self._kernel_args, theta.reshape(-1, n, rules), w_hat, norms.reshape(-1, n),
+                                approximators.pending.reshape(-1, n + 1), approximators.bases.reshape(-1, 2, rules),
+                                u, signals, *self._scratch)
         self.w_hat = w_hat.reshape(batch)[()]
-        approximators.norms = norms.reshape(batch + (approximators.n_functions,))
         self.signals = signals.reshape(batch + (N_HIERARCHICAL_SIGNALS,))
         return u.reshape(batch + (1,))
 
@@ -360,19 +366,19 @@ class HierarchicalFuzzySMC(HierarchicalSMC):
         """The law for the compiled closed loop (docs/engine.md), after ``reset(())``; None where
         :meth:`compute` runs the numpy reference (that backend, or overridden hooks).
 
-        The adaptive state it advances is this object's own: ``theta`` and the norms through
-        views with a batch axis of one, ``w_hat`` as a 0-d view of a one-element array.
+        The adaptive state it advances is this object's own: ``theta``, the norms and the pending
+        step through views with a batch axis of one, ``w_hat`` as a 0-d view of a one-element array.
         """
         approximators = self.approximators
         if not self._compiled or approximators.theta.ndim != 2:
             return None
-        approximators.theta = np.ascontiguousarray(approximators.theta, dtype=float)
-        approximators.norms = np.array(approximators.norms, dtype=float)
+        approximators.theta = theta = np.ascontiguousarray(approximators.theta, dtype=float)
+        approximators.norms = norms = np.array(approximators.norms, dtype=float)
         w_hat = np.array(self.w_hat, dtype=float).reshape(1)
         self.w_hat = w_hat.reshape(())
-        theta = approximators.theta
         return CompiledPart(hierarchical_fuzzy_run_step, (
-            *self._kernel_args, theta.reshape((1,) + theta.shape), w_hat, approximators.norms.reshape(1, -1),
+            *self._kernel_args, theta.reshape((1,) + theta.shape), w_hat, norms.reshape(1, -1),
+            approximators.pending.reshape(1, -1), approximators.bases.reshape((1,) + approximators.bases.shape),
             *self._scratch))
 
     def estimates(self, x):

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from ..fuzzy.kernels import estimates, kronecker, njit, normalised_memberships, update_approximators
+from ..fuzzy.kernels import advance_and_estimate, basis_slot, kronecker, njit, normalised_memberships
 
 # Layout of the hierarchical law's constants (``law``).
 (A1, K, EPS, REACHING, D_MIN, DT, GAMMA_W, W_BOUND, W_LEAK, TERMINAL,
@@ -109,27 +109,28 @@ def _hierarchical_law(x, r, r_dot, r_ddot, index, law, est, w_hat, signal):
 
 @njit
 def hierarchical_fuzzy_step(x, r, r_dot, r_ddot, index, law, kind, center, gain, low, high, sizes,
-                            row_weights, radius, floor, theta, w_hat, norms, u, signals, mu, xi):
+                            row_weights, radius, floor, theta, w_hat, norms, pending, bases, u, signals, mu, work):
     """One control step of HFSMC/AFHSMC/AFHTSMC for a batch (:class:`~.hierarchical.HierarchicalFuzzySMC`).
 
     Shapes: ``x`` ``(B, n_states)``; ``r, r_dot, r_ddot`` ``(2,)``; ``theta``
-    ``(B, 6, n_rules)``, ``w_hat`` ``(B,)`` and ``norms`` ``(B, 6)`` are advanced in place
-    (``norms`` holds the norms of ``theta`` before the step on entry, after it on exit);
-    ``u`` ``(B,)`` and ``signals`` ``(B, 18)`` are written; ``mu`` ``(n_inputs, max_sets)``
-    and ``xi`` ``(n_rules,)`` are scratch. The basis tables come from
-    :func:`fuzzy_sm.fuzzy.kernels.basis_tables`. The numbers a sweep may vary carry the
-    batch axis (:func:`fuzzy_sm.fuzzy.kernels.per_simulation`): ``law`` ``(B, N_LAW)``,
+    ``(B, 6, n_rules)``, ``w_hat`` ``(B,)``, ``norms`` ``(B, 6)``, ``pending`` ``(B, 7)`` and
+    ``bases`` ``(B, 2, n_rules)`` are advanced in place: the adaptive step of this call is held
+    back and applied in the next call's pass over ``theta``
+    (:func:`fuzzy_sm.fuzzy.kernels.advance_and_estimate`; :func:`fuzzy_sm.fuzzy.kernels.settle`
+    applies it at once). ``u`` ``(B,)`` and ``signals`` ``(B, 18)`` are written; ``mu``
+    ``(n_inputs, max_sets)`` and ``work`` ``(2, 6)`` are scratch. The basis tables come from
+    :func:`fuzzy_sm.fuzzy.kernels.basis_tables`. The numbers a sweep may vary carry the batch
+    axis (:func:`fuzzy_sm.fuzzy.kernels.per_simulation`): ``law`` ``(B, N_LAW)``,
     ``center, gain`` ``(B, n_inputs, max_sets)``, ``low, high`` ``(B, n_inputs)``,
     ``row_weights, radius, floor`` ``(B, 6)``; ``index``, ``kind`` and ``sizes`` are shared.
     """
-    est = np.empty(6)
-    steps = np.empty(6)
-    factors = np.empty(6)
+    est, factors = work[0], work[1]
     for b in range(x.shape[0]):
         lb = law[b]
         normalised_memberships(x[b], kind, center[b], gain[b], low[b], high[b], sizes, mu)
-        kronecker(mu, sizes, xi)
-        estimates(theta[b], xi, est)
+        slot = basis_slot(pending[b])  # the buffer the pending step does not read: no copy of xi
+        kronecker(mu, sizes, bases[b, slot])
+        advance_and_estimate(theta[b], pending[b], bases[b], slot, radius[b], floor[b], norms[b], est)
         signal = signals[b]
         ub, S, phi1, phi2 = _hierarchical_law(x[b], r, r_dot, r_ddot, index, lb, est, w_hat[b], signal)
         u[b] = ub
@@ -145,9 +146,10 @@ def hierarchical_fuzzy_step(x, r, r_dot, r_ddot, index, law, kind, center, gain,
         else:
             Su = S * ub
             factors[0], factors[1], factors[2], factors[3], factors[4], factors[5] = S, S, Su, Su, abs_S, abs_S
-        for j in range(6):
-            steps[j] = dt * (row_weights[b, j] * factors[j])
-        update_approximators(theta[b], steps, xi, radius[b], floor[b], norms[b])
+        held = pending[b]
+        for j in range(6):  # theta_j += steps_j xi(x), held back (advance_and_estimate)
+            held[1 + j] = dt * (row_weights[b, j] * factors[j])
+        held[0] = 1.0 + slot
         w = w_hat[b]
         leak = lb[W_LEAK] if abs(w) >= lb[W_BOUND] else 0.0
         w_hat[b] = w + dt * (lb[GAMMA_W] - leak * w) * abs_S
@@ -155,16 +157,17 @@ def hierarchical_fuzzy_step(x, r, r_dot, r_ddot, index, law, kind, center, gain,
 
 @njit
 def hierarchical_fuzzy_run_step(t, x, r, r_dot, r_ddot, u, signals, index, law, kind, center, gain, low, high,
-                                sizes, row_weights, radius, floor, theta, w_hat, norms, mu, xi):
+                                sizes, row_weights, radius, floor, theta, w_hat, norms, pending, bases, mu, work):
     """:func:`hierarchical_fuzzy_step` for one simulation, in the compiled loop's convention (docs/engine.md).
 
     ``x`` ``(n_states,)``, ``u`` ``(1,)`` and ``signals`` ``(18,)`` of one run; the constants and
-    the state (``theta`` ``(1, 6, n_rules)``, ``w_hat`` ``(1,)``, ``norms`` ``(1, 6)``) carry a
-    batch axis of one, as :meth:`HierarchicalFuzzySMC.compiled_step` hands them over.
+    the state (``theta`` ``(1, 6, n_rules)``, ``w_hat`` ``(1,)``, ``norms`` ``(1, 6)``, ``pending``
+    ``(1, 7)``, ``bases`` ``(1, 2, n_rules)``) carry a batch axis of one, as
+    :meth:`HierarchicalFuzzySMC.compiled_step` hands them over.
     """
     hierarchical_fuzzy_step(x.reshape((1, x.shape[0])), r, r_dot, r_ddot, index, law, kind, center, gain, low,
-                            high, sizes, row_weights, radius, floor, theta, w_hat, norms, u,
-                            signals.reshape((1, signals.shape[0])), mu, xi)
+                            high, sizes, row_weights, radius, floor, theta, w_hat, norms, pending, bases, u,
+                            signals.reshape((1, signals.shape[0])), mu, work)
 
 
 @njit

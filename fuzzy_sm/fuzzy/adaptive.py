@@ -16,6 +16,12 @@ inactive, which it is in every bundled run (radii 1e4),
 and flooring last is what guarantees ``theta_b >= delta`` in every case.
 With a floor on a vector whose basis sums to one, ``theta^T xi >= delta``, which
 keeps an estimated control gain away from zero.
+
+The compiled law (:func:`fuzzy_sm.fuzzy.kernels.advance_and_estimate`) holds each step back
+and applies it in its next pass over ``theta``: :attr:`pending` and :attr:`bases` keep
+that step, and reading :attr:`theta` or :attr:`norms` applies it first (:meth:`settle`), so
+that they always read as the steps applied at once (docs/performance.md, "Compiled
+controller laws").
 """
 
 from __future__ import annotations
@@ -70,13 +76,55 @@ class AdaptiveApproximators:
         self._floor_column = self.floor[self._floored, None]
         self._has_floor = bool(floored.size)
         self._bounded = bool(np.any(np.isfinite(self.radius)))
-        self.theta: np.ndarray = np.empty((0,))
-        self.norms: np.ndarray = np.empty((0,))
+        self._theta: np.ndarray = np.empty((0,))
+        self._norms: np.ndarray = np.empty((0,))
+        #: ``(..., 1 + n_functions)``: a step held back by the compiled law, ``(1 + b, steps...)``
+        #: with its basis in ``bases[..., b, :]`` (``bases`` ``(..., 2, n_rules)``), or ``(0, ...)``.
+        self.pending: np.ndarray = np.zeros((1 + n,))
+        self.bases: np.ndarray = np.zeros((2, self.basis.n_rules))
         self.reset()
+
+    @property
+    def theta(self) -> np.ndarray:
+        """``(..., n_functions, n_rules)``: the parameters, any pending step applied (:meth:`settle`)."""
+        self.settle()
+        return self._theta
+
+    @theta.setter
+    def theta(self, value: np.ndarray) -> None:
+        self._theta = value
+        self.pending[..., 0] = 0.0  # these are the parameters now: a step held for the old ones is dropped
+
+    @property
+    def norms(self) -> np.ndarray:
+        """``(..., n_functions)``: the rows' norms, any pending step applied (:meth:`settle`)."""
+        self.settle()
+        return self._norms
+
+    @norms.setter
+    def norms(self, value: np.ndarray) -> None:
+        self._norms = value
+
+    def settle(self) -> None:
+        """Apply a step the compiled law holds back (:func:`fuzzy_sm.fuzzy.kernels.settle`): the same
+        numbers as applying it when it was taken, and none of the later steps changes."""
+        if not self.pending[..., 0].any():
+            return
+        from .kernels import per_simulation, settle
+
+        n, rules = self.n_functions, self.basis.n_rules
+        theta = self._theta = np.ascontiguousarray(self._theta, dtype=float)
+        norms = self._norms = np.ascontiguousarray(self._norms, dtype=float)
+        batch = int(np.prod(theta.shape[:-2], dtype=int))
+        radius, floor = per_simulation((self.radius, self.floor), (1, 1), batch)
+        settle(theta.reshape(batch, n, rules), self.pending.reshape(batch, n + 1),
+               self.bases.reshape(batch, 2, rules), radius, floor, norms.reshape(batch, n), np.empty(n))
 
     def reset(self, batch_shape: tuple[int, ...] = ()) -> None:
         """Start every row (of every batch member) from its constant initial value."""
         shape = tuple(batch_shape) + (self.n_functions, self.basis.n_rules)
+        self.pending = np.zeros(tuple(batch_shape) + (1 + self.n_functions,))
+        self.bases = np.zeros(tuple(batch_shape) + (2, self.basis.n_rules))
         self.theta = np.broadcast_to(self.initial[:, None], shape).copy()
         self._step = np.empty(shape)
         # An enormous initial value (1e308) overflows the norm to inf: that is the value, not a

@@ -10,9 +10,11 @@ called from other compiled code, e.g. a fully compiled closed loop. Kernels work
 one simulation; the batch loop around them visits simulations one after another,
 so a batch member gets exactly the bits it gets alone, whatever the batch size.
 
-Sums over the rule axis (estimates, norms) are compiled with re-association allowed
-(SIMD); they differ from numpy's pairwise sums in the last bits (≈ 1e-16 relative),
-never between a batch member and the same simulation alone.
+Sums over the rule axis (estimates, norms) are compiled with re-association and fused
+multiply-adds allowed (SIMD); they differ from numpy's pairwise sums in the last bits
+(≈ 1e-16 relative), never between a batch member and the same simulation alone. The
+adaptive step itself keeps numpy's roundings, and is held back to the next step's pass
+over the parameters (:func:`advance_and_estimate`), so that they are walked once per step.
 
 Backend choice (:func:`resolve_backend`): ``numba`` when numba imports, else the
 numpy reference with the same results to ≈ 1e-12; ``FUZZY_SM_BACKEND=numpy`` selects the
@@ -85,12 +87,13 @@ def per_simulation(constants, shared_ndims, n: int) -> tuple:
     return tuple(out)
 
 
-def njit(function=None, *, reassociate: bool = False):
+def njit(function=None, *, reassociate: bool = False, fused: bool = False):
     """``numba.njit`` with this project's options: cached on disk, no GIL, numpy's division semantics.
 
     ``error_model="numpy"`` makes ``x / 0`` an inf or a NaN (caught by the closed loop's
     non-finite check) instead of an exception, as in the numpy reference.
-    ``reassociate`` lets LLVM re-associate the sums of that function (SIMD reductions).
+    ``reassociate`` lets LLVM re-associate the sums of that function (SIMD reductions), and
+    ``fused`` also lets it contract ``a * b + c`` into one fused multiply-add (one rounding).
     Without numba the function is returned as it is (never called: the numpy reference runs).
     Where no cache folder is writable (``NUMBA_CACHE_DIR`` unset, the package's folder and the
     user's cache folder read-only), numba refuses ``cache=True``: the kernel is then compiled
@@ -99,7 +102,8 @@ def njit(function=None, *, reassociate: bool = False):
     def decorate(f):
         if numba is None:  # pragma: no cover
             return f
-        options = {"nogil": True, "error_model": "numpy", "fastmath": {"reassoc"} if reassociate else False}
+        fastmath = ({"reassoc"} if reassociate else set()) | ({"contract"} if fused else set())
+        options = {"nogil": True, "error_model": "numpy", "fastmath": fastmath or False}
         try:
             # A function made in a factory closes over other kernels: cache_closure keys it stably.
             return cache_closure(numba.njit(cache=True, **options)(f))
@@ -173,14 +177,21 @@ def kronecker(mu, sizes, xi):
     n = sizes.shape[0]
     if n == 4 and sizes[0] == sizes[1] == sizes[2] == sizes[3]:
         m = sizes[0]
-        l = 0
+        block = m * m
+        # The right pair's products mu2 mu3 are a block of `block` values, written first into the last
+        # block of xi (no allocation), so that every block is one multiplication of contiguous arrays
+        # (SIMD); the last block is itself last, scaling its own values in place.
+        last = xi.shape[0] - block
+        for c in range(m):
+            for d in range(m):
+                xi[last + c * m + d] = mu[2, c] * mu[3, d]
+        pair = xi[last:]
         for a in range(m):
             for b in range(m):
                 left = mu[0, a] * mu[1, b]
-                for c in range(m):
-                    for d in range(m):
-                        xi[l] = left * (mu[2, c] * mu[3, d])
-                        l += 1
+                out = xi[(a * m + b) * block:(a * m + b + 1) * block]  # views: the loop vectorises
+                for k in range(block):
+                    out[k] = left * pair[k]
         return
     count = sizes[0]
     for k in range(count):
@@ -195,38 +206,33 @@ def kronecker(mu, sizes, xi):
         count *= m
 
 
-@njit(reassociate=True)
-def dot(a, b):
-    """``sum_l a[l] b[l]`` over contiguous vectors (a SIMD reduction)."""
-    total = 0.0
-    for l in range(a.shape[0]):
-        total += a[l] * b[l]
-    return total
+@njit
+def euler(value, step, xi):
+    """``value + step * xi``, rounded twice as numpy rounds it (compiled without contraction, so it
+    stays two operations where a function with ``fused`` sums inlines it)."""
+    return value + step * xi
 
 
-@njit(reassociate=True)
-def estimates(theta, xi, out):
-    """``out[j] = theta[j] . xi`` for every row of ``theta`` (``(n_functions, n_rules)``)."""
-    for j in range(theta.shape[0]):
-        out[j] = dot(theta[j], xi)
+@njit(reassociate=True, fused=True)
+def advance_row(row, step, pending_xi, floor, xi):
+    """The held-back Euler step of one row and its estimate at the new basis, in one pass over it.
 
-
-@njit(reassociate=True)
-def update_row(row, step, xi, floor):
-    """``row += step * xi``, floored element-wise at ``floor``; returns ``||row||^2``.
-
-    One pass: the Euler step, the floor and the norm of :meth:`AdaptiveApproximators.update`.
-    The step and the floor are written element by element (no fused multiply-add), so
-    only the norm's sum is re-associated.
+    ``row[l] = max(row[l] + step * pending_xi[l], floor)`` in place, with numpy's roundings
+    (:func:`euler`: the values are :meth:`AdaptiveApproximators.update`'s bit for bit); returns
+    ``(row . xi, ||row||^2)`` after the step, summed re-associated with fused multiply-adds (SIMD).
+    With ``step = 0`` and ``floor = -inf`` the row keeps its values (a ``-0.0`` becomes ``+0.0``)
+    and the pass is the estimate alone, summed in the same order.
     """
+    estimate = 0.0
     total = 0.0
     for l in range(row.shape[0]):
-        value = row[l] + step * xi[l]
+        value = euler(row[l], step, pending_xi[l])
         if value < floor:  # a NaN stays NaN, as np.maximum keeps it
             value = floor
         row[l] = value
         total += value * value
-    return total
+        estimate += value * xi[l]
+    return estimate, total
 
 
 @njit(reassociate=True)
@@ -243,14 +249,58 @@ def rescale_row(row, factor, floor):
 
 
 @njit
-def update_approximators(theta, steps, xi, radius, floor, norms):
-    """One explicit Euler step ``theta_j += steps_j xi`` with projection (:meth:`AdaptiveApproximators.update`).
+def basis_slot(pending):
+    """Which of a simulation's two basis buffers the next basis goes to: the one the pending step
+    does not read (``pending[0]`` is 0 for no pending step, else 1 + the buffer it reads)."""
+    return 1 if pending[0] == 1.0 else 0
 
-    ``theta`` ``(n_functions, n_rules)`` in place; ``radius``, ``floor`` ``(n_functions,)``
-    (``inf``, ``-inf`` for none); the rows' norms after the step go to ``norms``.
+
+@njit
+def advance_and_estimate(theta, pending, bases, slot, radius, floor, norms, estimates):
+    """The pending Euler step of ``theta`` with its projection, and the estimates at a new basis, in one pass.
+
+    An adaptive step ``theta_j += steps_j xi(x_k)`` (:meth:`AdaptiveApproximators.update`) needs
+    ``u_k``, known only after the estimates at ``x_k``; it is therefore held back
+    (``pending = (1 + buffer of xi(x_k), steps...)``) and applied at the start of the next call, in
+    the pass over ``theta`` that estimates at ``x_{k+1}``: ``theta`` is read and written once per
+    step instead of read twice and written once. The numbers are those of the step applied at
+    once, then projected (floor, ball, floor), then estimated.
+
+    One simulation: ``theta`` ``(n_functions, n_rules)``, ``pending`` ``(1 + n_functions,)``,
+    ``bases`` ``(2, n_rules)`` (the pending step's basis and, in buffer ``slot``
+    (:func:`basis_slot`), the new one), ``radius``, ``floor`` ``(n_functions,)`` (``inf``, ``-inf``
+    for none); ``norms`` (the rows' norms after the step, written only where a step was pending)
+    and ``estimates`` ``(n_functions,)``. No step is pending after the call. Every estimate is
+    summed by :func:`advance_row`, so that applying the step early (:func:`settle`) changes no
+    later number.
     """
+    xi = bases[slot]
+    held = int(pending[0]) - 1
     for j in range(theta.shape[0]):
-        norm = math.sqrt(update_row(theta[j], steps[j], xi, floor[j]))
-        if norm > radius[j]:
-            norm = math.sqrt(rescale_row(theta[j], radius[j] / norm, floor[j]))
-        norms[j] = norm
+        if held >= 0:
+            estimate, total = advance_row(theta[j], pending[1 + j], bases[held], floor[j], xi)
+            norm = math.sqrt(total)
+            if norm > radius[j]:
+                norm = math.sqrt(rescale_row(theta[j], radius[j] / norm, floor[j]))
+                estimate, total = advance_row(theta[j], 0.0, xi, -math.inf, xi)
+            norms[j] = norm
+        else:
+            estimate, total = advance_row(theta[j], 0.0, xi, -math.inf, xi)
+        estimates[j] = estimate
+    pending[0] = 0.0
+
+
+@njit
+def settle(theta, pending, bases, radius, floor, norms, estimates):
+    """Apply the pending steps of a batch now (:func:`advance_and_estimate`, estimates discarded).
+
+    ``theta`` ``(B, n_functions, n_rules)``, ``pending`` ``(B, 1 + n_functions)``, ``bases``
+    ``(B, 2, n_rules)``, ``radius``, ``floor``, ``norms`` ``(B, n_functions)``; ``estimates``
+    ``(n_functions,)`` is scratch. Afterwards ``theta`` and ``norms`` are what
+    :meth:`AdaptiveApproximators.update` leaves, and the next step gives the bits it would have
+    given without this call.
+    """
+    for b in range(theta.shape[0]):
+        if pending[b, 0] != 0.0:
+            held = int(pending[b, 0]) - 1
+            advance_and_estimate(theta[b], pending[b], bases[b], held, radius[b], floor[b], norms[b], estimates)
