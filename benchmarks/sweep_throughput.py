@@ -8,7 +8,10 @@
    on threads through the compiled loop where the runs have a compiled form, else on
    ``mujoco.batch``; the ``path`` column says which) against physics-only stepping of the
    same model by ``mujoco.batch`` with the same number of simulations and threads, in the
-   same process: the ratio is the figure, with the issue's goal beside it. The members
+   same process: the ratio is the figure, with the issue's goal beside it. The ``CPU ratio``
+   beside it divides CPU times instead of wall times (every thread of the process): on a quiet
+   machine the two agree; on one shared with other work the wall-time ratio depends on which
+   part the other work slowed, the CPU ratio much less. The members
    are ``--distinct`` runs built with seeds 0, 1, ... (their own random signals); a larger
    batch runs them again round after round on threads (a run on threads is independent
    of the others: its throughput does not depend on how many wait), or repeats them
@@ -59,7 +62,9 @@ def batched_run(built, nsim: int, nthread: int):
 
 
 def throughput(path: Path, nsims: list[int], periods: int, distinct: int, nthread: int) -> list[tuple]:
-    """``(nsim, closed env-steps/s, physics env-steps/s, why not batchable, path)`` per batch size, for one scenario."""
+    """``(nsim, closed env-steps/s, physics env-steps/s, why not batchable, path, CPU ratio)`` per batch size, for
+    one scenario. The CPU ratio is physics-only CPU time per env-step over the closed loop's (every thread of the
+    process): what the wall-time ratio is on a quiet machine, and what can still be read on a busy one."""
     simulation = load_short(path, None).config.simulation
     seconds = periods * (simulation.control_period or simulation.timestep)
     levels = measure_levels(load_short(path, seconds), lambda loaded: build(loaded).loop.run())  # rms_of, once
@@ -69,14 +74,16 @@ def throughput(path: Path, nsims: list[int], periods: int, distinct: int, nthrea
         try:
             run, path_taken = batched_run(built[:nsim], nsim, nthread)
         except NotBatchable as err:
-            rows.append((nsim, None, None, str(err), ""))
+            rows.append((nsim, None, None, str(err), "", None))
             continue
-        started = time.perf_counter()
+        started, cpu = time.perf_counter(), time.process_time()
         results = run()
-        wall = time.perf_counter() - started
+        wall, cpu = time.perf_counter() - started, time.process_time() - cpu
         steps = sum(r.physics_steps for r in results)
+        physics_cpu = time.process_time()
         physics = physics_steps_per_second(built[0].model, nsim, steps // nsim, nthread)
-        rows.append((nsim, steps / wall, physics, None, path_taken))
+        physics_cpu = time.process_time() - physics_cpu
+        rows.append((nsim, steps / wall, physics, None, path_taken, physics_cpu / cpu))
     return rows
 
 
@@ -96,20 +103,20 @@ def main() -> None:
     print(f"batches      {args.periods} control periods per run, threads: {args.threads or 'all'}, "
           f"{args.distinct} distinct runs")
     print(f"{'scenario':<20} {'controller':<18} {'nsim':>5} {'physics /s':>12} {'closed /s':>12} {'ratio':>7}  goal"
-          f"          path")
+          f"          {'CPU ratio':>9}  path")
     hfsmc_64 = None
     for path in bundled_controllers():
         if args.only and path.stem not in args.only:
             continue
         setup_type = load_scenario(path).config.controller["type"]
-        for nsim, closed, physics, why, path_taken in throughput(path, args.nsim, args.periods, args.distinct,
-                                                                   args.threads):
+        for nsim, closed, physics, why, path_taken, cpu_ratio in throughput(path, args.nsim, args.periods,
+                                                                              args.distinct, args.threads):
             if why:
                 print(f"{path.stem:<20} {setup_type:<18} {nsim:5d}  not batchable: {why}")
                 continue
             ratio = closed / physics
             print(f"{path.stem:<20} {setup_type:<18} {nsim:5d} {physics:12,.0f} {closed:12,.0f} {ratio:7.3f}  "
-                  f">= {GOAL:g} {'met    ' if ratio >= GOAL else 'not met'}  {path_taken}")
+                  f">= {GOAL:g} {'met    ' if ratio >= GOAL else 'not met'}  {cpu_ratio:9.3f}  {path_taken}")
             if path == HFSMC and nsim == 64:
                 hfsmc_64 = closed
     if hfsmc_64:

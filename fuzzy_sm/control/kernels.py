@@ -108,6 +108,35 @@ def _hierarchical_law(x, r, r_dot, r_ddot, index, law, est, w_hat, signal):
 
 
 @njit
+def _fuzzy_law(x, r, r_dot, r_ddot, index, law, kind, center, gain, low, high, sizes, row_weights, radius, floor,
+               theta, w_hat, norms, pending, bases, signal, mu, work):
+    """:func:`hierarchical_fuzzy_step` of one simulation, on its own rows: returns ``(u, w_hat after the step)``."""
+    est, factors = work[0], work[1]
+    normalised_memberships(x, kind, center, gain, low, high, sizes, mu)
+    slot = basis_slot(pending)  # the buffer the pending step does not read: no copy of xi
+    kronecker(mu, sizes, bases[slot])
+    advance_and_estimate(theta, pending, bases, slot, radius, floor, norms, est)
+    u, S, phi1, phi2 = _hierarchical_law(x, r, r_dot, r_ddot, index, law, est, w_hat, signal)
+    for j in range(6):  # recorded at time t, before the adaptive step
+        signal[6 + j] = est[j]
+        signal[12 + j] = norms[j]
+    abs_S = abs(S)
+    dt = law[DT]
+    if law[TERMINAL] != 0.0:  # the estimation errors enter S_dot weighted by phi_r
+        g1, g2 = S * phi1, S * phi2
+        factors[0], factors[1], factors[2], factors[3] = g1, g2, g1 * u, g2 * u
+        factors[4], factors[5] = abs_S * phi1, abs_S * phi2
+    else:
+        Su = S * u
+        factors[0], factors[1], factors[2], factors[3], factors[4], factors[5] = S, S, Su, Su, abs_S, abs_S
+    for j in range(6):  # theta_j += steps_j xi(x), held back (advance_and_estimate)
+        pending[1 + j] = dt * (row_weights[j] * factors[j])
+    pending[0] = 1.0 + slot
+    leak = law[W_LEAK] if abs(w_hat) >= law[W_BOUND] else 0.0
+    return u, w_hat + dt * (law[GAMMA_W] - leak * w_hat) * abs_S
+
+
+@njit
 def hierarchical_fuzzy_step(x, r, r_dot, r_ddot, index, law, kind, center, gain, low, high, sizes,
                             row_weights, radius, floor, theta, w_hat, norms, pending, bases, u, signals, mu, work):
     """One control step of HFSMC/AFHSMC/AFHTSMC for a batch (:class:`~.hierarchical.HierarchicalFuzzySMC`).
@@ -124,35 +153,10 @@ def hierarchical_fuzzy_step(x, r, r_dot, r_ddot, index, law, kind, center, gain,
     ``center, gain`` ``(B, n_inputs, max_sets)``, ``low, high`` ``(B, n_inputs)``,
     ``row_weights, radius, floor`` ``(B, 6)``; ``index``, ``kind`` and ``sizes`` are shared.
     """
-    est, factors = work[0], work[1]
     for b in range(x.shape[0]):
-        lb = law[b]
-        normalised_memberships(x[b], kind, center[b], gain[b], low[b], high[b], sizes, mu)
-        slot = basis_slot(pending[b])  # the buffer the pending step does not read: no copy of xi
-        kronecker(mu, sizes, bases[b, slot])
-        advance_and_estimate(theta[b], pending[b], bases[b], slot, radius[b], floor[b], norms[b], est)
-        signal = signals[b]
-        ub, S, phi1, phi2 = _hierarchical_law(x[b], r, r_dot, r_ddot, index, lb, est, w_hat[b], signal)
-        u[b] = ub
-        for j in range(6):  # recorded at time t, before the adaptive step
-            signal[6 + j] = est[j]
-            signal[12 + j] = norms[b, j]
-        abs_S = abs(S)
-        dt = lb[DT]
-        if lb[TERMINAL] != 0.0:  # the estimation errors enter S_dot weighted by phi_r
-            g1, g2 = S * phi1, S * phi2
-            factors[0], factors[1], factors[2], factors[3] = g1, g2, g1 * ub, g2 * ub
-            factors[4], factors[5] = abs_S * phi1, abs_S * phi2
-        else:
-            Su = S * ub
-            factors[0], factors[1], factors[2], factors[3], factors[4], factors[5] = S, S, Su, Su, abs_S, abs_S
-        held = pending[b]
-        for j in range(6):  # theta_j += steps_j xi(x), held back (advance_and_estimate)
-            held[1 + j] = dt * (row_weights[b, j] * factors[j])
-        held[0] = 1.0 + slot
-        w = w_hat[b]
-        leak = lb[W_LEAK] if abs(w) >= lb[W_BOUND] else 0.0
-        w_hat[b] = w + dt * (lb[GAMMA_W] - leak * w) * abs_S
+        u[b], w_hat[b] = _fuzzy_law(x[b], r, r_dot, r_ddot, index, law[b], kind, center[b], gain[b], low[b], high[b],
+                                    sizes, row_weights[b], radius[b], floor[b], theta[b], w_hat[b], norms[b],
+                                    pending[b], bases[b], signals[b], mu, work)
 
 
 @njit
@@ -163,11 +167,11 @@ def hierarchical_fuzzy_run_step(t, x, r, r_dot, r_ddot, u, signals, index, law, 
     ``x`` ``(n_states,)``, ``u`` ``(1,)`` and ``signals`` ``(18,)`` of one run; the constants and
     the state (``theta`` ``(1, 6, n_rules)``, ``w_hat`` ``(1,)``, ``norms`` ``(1, 6)``, ``pending``
     ``(1, 7)``, ``bases`` ``(1, 2, n_rules)``) carry a batch axis of one, as
-    :meth:`HierarchicalFuzzySMC.compiled_step` hands them over.
+    :meth:`HierarchicalFuzzySMC.compiled_step` hands them over; the law runs on their first rows.
     """
-    hierarchical_fuzzy_step(x.reshape((1, x.shape[0])), r, r_dot, r_ddot, index, law, kind, center, gain, low,
-                            high, sizes, row_weights, radius, floor, theta, w_hat, norms, pending, bases, u,
-                            signals.reshape((1, signals.shape[0])), mu, work)
+    u[0], w_hat[0] = _fuzzy_law(x, r, r_dot, r_ddot, index, law[0], kind, center[0], gain[0], low[0], high[0],
+                                sizes, row_weights[0], radius[0], floor[0], theta[0], w_hat[0], norms[0], pending[0],
+                                bases[0], signals, mu, work)
 
 
 @njit
