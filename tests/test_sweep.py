@@ -393,6 +393,7 @@ def test_chunks_give_every_worker_several_batches_of_at_most_64():
 
     loaded = load_scenario(SCENARIOS / "cartpole_hfsmc.yaml")
     assert _chunk_size(loaded, None, 200, 2) == 25  # eight chunks for two processes
-    assert _chunk_size(loaded, None, 1000, 2) == 64
+    assert _chunk_size(loaded, None, 1000, 2) == 63  # 16 chunks, eight per process, the last of 55
+    assert _chunk_size(loaded, None, 100_000, 2) == 64
     assert _chunk_size(loaded, None, 3, 1) == 1
     assert _chunk_size(loaded, 7, 1000, 2) == 7

@@ -71,7 +71,10 @@ def _chunk_size(loaded, requested: int | None, pending: int, workers: int) -> in
     Measured (benchmarks/sweep_throughput.py): the closed loop's throughput per
     process grows up to 64 simulations and is flat beyond; smaller chunks balance
     the processes, show progress and save results more often, so a sweep too
-    small to give every worker four chunks of 64 gets smaller ones.
+    small to give every worker four chunks of 64 gets smaller ones. The runs are
+    spread evenly over a whole number of chunks per worker (1000 runs on two
+    workers: 16 chunks of 63 runs, the last 55, rather than 15 of 64 and one of 40),
+    so that the workers finish together.
     """
     if requested:
         return requested
@@ -80,8 +83,9 @@ def _chunk_size(loaded, requested: int | None, pending: int, workers: int) -> in
     setup = build(loaded)
     columns = setup.plant.n_states + setup.plant.n_inputs + len(setup.controller.metric_signals)
     per_run = setup.loop.n_control * columns * 8
-    balanced = math.ceil(pending / (4 * max(1, workers)))
-    return int(max(1, min(64, balanced, (256 * 2**20) // per_run)))
+    workers = max(1, workers)
+    chunks = workers * max(4, math.ceil(pending / (64 * workers)))
+    return int(max(1, min(math.ceil(pending / chunks), (256 * 2**20) // per_run)))
 
 
 def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, nthread: int = 0,
