@@ -107,13 +107,14 @@ def repeater(function):
 
 
 def compiled_breakdown(setup, calls: int = 2000) -> None:
-    """Where one step of the compiled loop goes: each compiled part called alone from numba, best of 5."""
+    """Where one step of the compiled loop goes: each compiled part called alone from numba, best of 5,
+    in CPU time of this thread (time a busy machine gives to other work is not counted)."""
     from fuzzy_sm import compiled
     from fuzzy_sm.engine.compiled import compiled_form
 
     loop, model = setup.loop, setup.model
     loop.reset()
-    run, why = compiled_form(loop.engine)
+    run, why = compiled_form(loop.engine, 0)  # the path of the whole scenario, however short the cut run
     if run is None:
         return
     data = loop.data
@@ -128,11 +129,12 @@ def compiled_breakdown(setup, calls: int = 2000) -> None:
     }
     steps = [("mj_step (compiled call)", compiled.mj_step, (model._address, data._address), ())]
     steps += [(name, part.function, leading[name], tuple(part.args)) for name, part in run.parts.items() if part]
-    print(f"compiled breakdown (us per call, {loop.substeps} physics step(s) per control period):")
+    print(f"compiled breakdown (us of CPU per call, {loop.substeps} physics step(s) per control period):")
     for name, function, first, args in steps:
         repeat = repeater(function)
         repeat(1, first, args)  # compiled (or loaded) before timing
-        best = min(timeit.repeat(lambda: repeat(calls, first, args), number=1, repeat=5)) / calls
+        best = min(timeit.repeat(lambda: repeat(calls, first, args), number=1, repeat=5,
+                                 timer=time.thread_time)) / calls
         print(f"  {name:<32} {best * 1e6:8.2f}")
 
 

@@ -1,6 +1,7 @@
 """Sweep throughput: each bundled controller's closed loop on mujoco.batch, against physics alone.
 
     python benchmarks/sweep_throughput.py [--nsim 64 1024] [--periods 3000] [--distinct 64] [--threads 0] [--full]
+                                          [--sweep-runs 1000] [--only NAME ...]
 
 1. For every bundled controller (the scenarios of ``step_overhead.py --all``) and every
    batch size: environment steps per second (physics steps times simulations) of the
@@ -9,9 +10,11 @@
    ``mujoco.batch``; the ``path`` column says which) against physics-only stepping of the
    same model by ``mujoco.batch`` with the same number of simulations and threads, in the
    same process: the ratio is the figure, with the issue's goal beside it. The ``CPU ratio``
-   beside it divides CPU times instead of wall times (every thread of the process): on a quiet
-   machine the two agree; on one shared with other work the wall-time ratio depends on which
-   part the other work slowed, the CPU ratio much less. The members
+   beside it divides CPU times instead of wall times (every thread of the process): on a machine
+   shared with other work the wall-time ratio depends on which part the other work slowed, the
+   CPU ratio much less. It is not the goal's figure (the two parts spend their CPU differently:
+   threads of our own against MuJoCo's pool), but it compares two versions of the code on a
+   busy machine. The members
    are ``--distinct`` runs built with seeds 0, 1, ... (their own random signals); a larger
    batch runs them again round after round on threads (a run on threads is independent
    of the others: its throughput does not depend on how many wait), or repeats them
@@ -19,7 +22,8 @@
 2. The wall time of 1000 runs x 30 s of the 1296-rule HFSMC, estimated from its
    throughput at 64 simulations (threads on every CPU); with ``--full`` also measured for
    real (``fuzzy-sm sweep`` on one process per CPU, one thread each, pole masses drawn
-   uniformly on 0.03..0.2).
+   uniformly on 0.03..0.2); ``--sweep-runs`` runs fewer and scales the time to 1000, for a
+   machine too busy to give the whole sweep its CPUs.
 """
 
 from __future__ import annotations
@@ -64,7 +68,7 @@ def batched_run(built, nsim: int, nthread: int):
 def throughput(path: Path, nsims: list[int], periods: int, distinct: int, nthread: int) -> list[tuple]:
     """``(nsim, closed env-steps/s, physics env-steps/s, why not batchable, path, CPU ratio)`` per batch size, for
     one scenario. The CPU ratio is physics-only CPU time per env-step over the closed loop's (every thread of the
-    process): what the wall-time ratio is on a quiet machine, and what can still be read on a busy one."""
+    process), which a busy machine distorts much less than the wall-time ratio."""
     simulation = load_short(path, None).config.simulation
     seconds = periods * (simulation.control_period or simulation.timestep)
     levels = measure_levels(load_short(path, seconds), lambda loaded: build(loaded).loop.run())  # rms_of, once
@@ -96,6 +100,8 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=0)
     parser.add_argument("--only", nargs="*", help="scenario names (default: every bundled controller)")
     parser.add_argument("--full", action="store_true", help="also run 1000 HFSMC runs x 30 s for real")
+    parser.add_argument("--sweep-runs", type=int, default=1000,
+                        help="runs of the --full sweep (fewer: its time is also scaled to 1000 runs)")
     args = parser.parse_args()
     cpus = os.cpu_count() or 1
     print(f"machine      {platform.machine()}, {cpus} CPUs, python {platform.python_version()}, "
@@ -125,14 +131,18 @@ def main() -> None:
               f"(goal <= {SWEEP_GOAL_MIN:g} min)")
     if args.full:
         with tempfile.TemporaryDirectory() as folder:
-            config = SweepConfig(vary={"plant.pole_mass": Spec(uniform=(0.03, 0.2))}, runs=1000)
+            config = SweepConfig(vary={"plant.pole_mass": Spec(uniform=(0.03, 0.2))}, runs=args.sweep_runs)
             the_plan = plan([load_scenario(HFSMC)], config, "benchmark")
             started = time.perf_counter()
             store = run_sweep(the_plan, Path(folder), jobs=cpus, nthread=1)
             wall = time.perf_counter() - started
         ok = sum(r["status"] == "ok" for r in store.rows)
-        print(f"1000 x 30 s  {wall / 60:8.1f} min measured ({len(store.rows)} runs, {ok} ok, {cpus} processes; "
-              f"goal <= {SWEEP_GOAL_MIN:g} min)")
+        runs = len(store.rows)
+        print(f"{runs} x 30 s  {wall / 60:8.2f} min measured ({runs} runs, {ok} ok, {cpus} processes)")
+        if runs != 1000:
+            print(f"1000 x 30 s  {wall * 1000 / runs / 60:8.2f} min scaled from it (goal <= {SWEEP_GOAL_MIN:g} min)")
+        else:
+            print(f"             goal <= {SWEEP_GOAL_MIN:g} min: {'met' if wall <= 60 * SWEEP_GOAL_MIN else 'not met'}")
 
 
 if __name__ == "__main__":
