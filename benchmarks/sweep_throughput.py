@@ -9,12 +9,12 @@
    on threads through the compiled loop where the runs have a compiled form, else on
    ``mujoco.batch``; the ``path`` column says which) against physics-only stepping of the
    same model by ``mujoco.batch`` with the same number of simulations and threads, in the
-   same process: the ratio is the figure, with the issue's goal beside it. The ``CPU ratio``
-   beside it divides CPU times instead of wall times (every thread of the process): on a machine
-   shared with other work the wall-time ratio depends on which part the other work slowed, the
-   CPU ratio much less. It is not the goal's figure (the two parts spend their CPU differently:
-   threads of our own against MuJoCo's pool), but it compares two versions of the code on a
-   busy machine. The members
+   same process: the ratio is the figure, with the issue's goal beside it. On a machine shared
+   with other work the ratio depends on which part the other work slowed; the ``closed CPU``
+   column, the closed loop's CPU time per env-step (every thread of the process, in µs), is the
+   code's own cost and compares two versions of it there. (MuJoCo's pool spends CPU of its own
+   while it waits on a busy machine: a ratio of CPU times swung from 0.58 to 1.05 between two
+   runs of the unchanged LQR loop, so none is printed.) The members
    are ``--distinct`` runs built with seeds 0, 1, ... (their own random signals); a larger
    batch runs them again round after round on threads (a run on threads is independent
    of the others: its throughput does not depend on how many wait), or repeats them
@@ -66,9 +66,8 @@ def batched_run(built, nsim: int, nthread: int):
 
 
 def throughput(path: Path, nsims: list[int], periods: int, distinct: int, nthread: int) -> list[tuple]:
-    """``(nsim, closed env-steps/s, physics env-steps/s, why not batchable, path, CPU ratio)`` per batch size, for
-    one scenario. The CPU ratio is physics-only CPU time per env-step over the closed loop's (every thread of the
-    process), which a busy machine distorts much less than the wall-time ratio."""
+    """``(nsim, closed env-steps/s, physics env-steps/s, why not batchable, path, closed-loop CPU s per env-step)``
+    per batch size, for one scenario (CPU time of every thread of the process)."""
     simulation = load_short(path, None).config.simulation
     seconds = periods * (simulation.control_period or simulation.timestep)
     levels = measure_levels(load_short(path, seconds), lambda loaded: build(loaded).loop.run())  # rms_of, once
@@ -84,11 +83,17 @@ def throughput(path: Path, nsims: list[int], periods: int, distinct: int, nthrea
         results = run()
         wall, cpu = time.perf_counter() - started, time.process_time() - cpu
         steps = sum(r.physics_steps for r in results)
-        physics_cpu = time.process_time()
         physics = physics_steps_per_second(built[0].model, nsim, steps // nsim, nthread)
-        physics_cpu = time.process_time() - physics_cpu
-        rows.append((nsim, steps / wall, physics, None, path_taken, physics_cpu / cpu))
+        rows.append((nsim, steps / wall, physics, None, path_taken, cpu / steps))
     return rows
+
+
+def _cpu_with_workers() -> float:
+    """CPU seconds of this process and of its finished children (the sweep's workers)."""
+    import resource
+
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
 
 
 def main() -> None:
@@ -109,20 +114,20 @@ def main() -> None:
     print(f"batches      {args.periods} control periods per run, threads: {args.threads or 'all'}, "
           f"{args.distinct} distinct runs")
     print(f"{'scenario':<20} {'controller':<18} {'nsim':>5} {'physics /s':>12} {'closed /s':>12} {'ratio':>7}  goal"
-          f"          {'CPU ratio':>9}  path")
+          f"          {'closed CPU':>10}  path")
     hfsmc_64 = None
     for path in bundled_controllers():
         if args.only and path.stem not in args.only:
             continue
         setup_type = load_scenario(path).config.controller["type"]
-        for nsim, closed, physics, why, path_taken, cpu_ratio in throughput(path, args.nsim, args.periods,
-                                                                              args.distinct, args.threads):
+        for nsim, closed, physics, why, path_taken, cpu in throughput(path, args.nsim, args.periods, args.distinct,
+                                                                        args.threads):
             if why:
                 print(f"{path.stem:<20} {setup_type:<18} {nsim:5d}  not batchable: {why}")
                 continue
             ratio = closed / physics
             print(f"{path.stem:<20} {setup_type:<18} {nsim:5d} {physics:12,.0f} {closed:12,.0f} {ratio:7.3f}  "
-                  f">= {GOAL:g} {'met    ' if ratio >= GOAL else 'not met'}  {cpu_ratio:9.3f}  {path_taken}")
+                  f">= {GOAL:g} {'met    ' if ratio >= GOAL else 'not met'}  {cpu * 1e6:7.2f} us  {path_taken}")
             if path == HFSMC and nsim == 64:
                 hfsmc_64 = closed
     if hfsmc_64:
@@ -133,14 +138,16 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as folder:
             config = SweepConfig(vary={"plant.pole_mass": Spec(uniform=(0.03, 0.2))}, runs=args.sweep_runs)
             the_plan = plan([load_scenario(HFSMC)], config, "benchmark")
-            started = time.perf_counter()
+            started, cpu = time.perf_counter(), _cpu_with_workers()
             store = run_sweep(the_plan, Path(folder), jobs=cpus, nthread=1)
-            wall = time.perf_counter() - started
+            wall, cpu = time.perf_counter() - started, _cpu_with_workers() - cpu
         ok = sum(r["status"] == "ok" for r in store.rows)
         runs = len(store.rows)
-        print(f"{runs} x 30 s  {wall / 60:8.2f} min measured ({runs} runs, {ok} ok, {cpus} processes)")
+        print(f"{runs} x 30 s  {wall / 60:8.2f} min measured ({runs} runs, {ok} ok, {cpus} processes), "
+              f"{cpu / 60:.2f} min of CPU in all processes")
         if runs != 1000:
-            print(f"1000 x 30 s  {wall * 1000 / runs / 60:8.2f} min scaled from it (goal <= {SWEEP_GOAL_MIN:g} min)")
+            print(f"1000 x 30 s  {wall * 1000 / runs / 60:8.2f} min scaled from it (goal <= {SWEEP_GOAL_MIN:g} min); "
+                  f"its CPU time on {cpus} idle CPUs: {cpu * 1000 / runs / cpus / 60:.2f} min")
         else:
             print(f"             goal <= {SWEEP_GOAL_MIN:g} min: {'met' if wall <= 60 * SWEEP_GOAL_MIN else 'not met'}")
 
