@@ -129,6 +129,8 @@ class PaperReport:
     plots: list[tuple[str | None, str]] = field(default_factory=list)  # (system, comparison plot), primary first
     #: ``reproduce --tuned``: a :class:`fuzzy_sm.reproduce_tuned.TunedPaper` (its ``markdown()`` and ``summary()``)
     tuned: object | None = None
+    #: What the tuned section rests on (:func:`fuzzy_sm.reproduce_tuned.section_fingerprint`).
+    fingerprint: str = ""
 
 
 def _scaled(value: float, scale: float) -> str:
@@ -245,6 +247,9 @@ def run_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Path
                          {s.name: s.config.paper.role + (", as printed" if s.config.paper.as_printed else "")
                           for s in scenarios}, claims, orderings, headline, detail, corrected, statuses, interpretations,
                          notes, seeds, plots[0][1], "\n\n".join(tables), sweeps, systems, plots)
+    from .tuned_sections import section_fingerprint
+
+    report.fingerprint = section_fingerprint(scenarios)
     return report
 
 
@@ -334,8 +339,9 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
             lines.append(f"| {o.label} | {o.proposed} | {o.comparison} | {_format(o.paper[0])} vs {_format(o.paper[1])} | "
                          f"{_format(o.ours[0])} vs {_format(o.ours[1])} | {'yes' if o.holds else 'no'} |")
         lines += [""]
-    if report.tuned is not None:
-        lines += report.tuned.markdown()
+    tuned = _tuned_section(report, docs_dir)
+    if tuned is not None:
+        lines += tuned.markdown()
     if report.notes:
         lines += ["## Notes", "", *[f"- {n}" for n in report.notes], ""]
     if report.interpretations:
@@ -358,13 +364,24 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
                "corrected": report.corrected,
                "claims": [sum(c.reproduced for c in report.claims), len(report.claims)],
                "orderings": [sum(o.holds for o in report.orderings), len(report.orderings)]}
-    if report.tuned is not None:
-        summary["tuned"] = report.tuned.summary()
+    if tuned is not None and tuned.summary() is not None:
+        summary["tuned"] = tuned.summary()
     if report.systems:
         summary["systems"] = [{"system": v.system, "secondary": v.secondary, "verdict": v.verdict, "detail": v.detail}
                               for v in report.systems]
     (docs_dir / f"{report.paper_id}.json").write_text(json.dumps(summary, indent=2) + "\n")
     return path
+
+
+def _tuned_section(report: PaperReport, docs_dir: Path):
+    """The page's "Tuned on equal budget" section: this ``--tuned`` run's (kept beside the page), else the
+    one a ``--tuned`` run kept, while what it rests on is unchanged (:mod:`fuzzy_sm.tuned_sections`)."""
+    from .tuned_sections import save_section, stored_section
+
+    if report.tuned is not None:
+        save_section(report.tuned, report.fingerprint, docs_dir)
+        return report.tuned
+    return stored_section(report.paper_id, report.fingerprint, docs_dir) if report.fingerprint else None
 
 
 def _system_of(report: PaperReport, name: str) -> str:

@@ -25,6 +25,9 @@ Verdict of a system, from its orderings' fates, the first rule that applies:
 4. none holds, published or tuned: **fails either way**;
 5. otherwise: **holds only when tuned** where every ordering holds tuned, else **partly holds**.
 
+The section is kept beside the page (:mod:`fuzzy_sm.tuned_sections`), so a later
+``fuzzy-sm reproduce`` without ``--tuned`` shows it again while what it rests on is unchanged.
+
 :data:`DEFAULT_BUDGET` trials per contender keep ``fuzzy-sm reproduce --paper all --tuned``
 within the time docs/tuning.md states (measured there, with the command).
 """
@@ -233,3 +236,4 @@ def tuned_section(paper: TunedPaper) -> list[str]:
 def _float(value):
     number = _number(value)
     return value if number is None else number
+

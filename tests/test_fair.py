@@ -206,3 +206,28 @@ def test_the_tuned_section_and_the_summary_carry_the_tuned_column(tmp_path):
                                                     "claims": [1, 1], "orderings": [1, 1], "tuned": paper.summary()}))
     readme = write_summary(tmp_path).read_text()
     assert "| tuned on equal budget |" in readme and "| reversed by tuning |" in readme
+
+
+def test_a_tuned_section_is_kept_beside_its_page_and_shown_while_its_ground_holds(tmp_path):
+    """reproduce without --tuned shows what a --tuned run kept; a changed scenario or space makes it out of date."""
+    from fuzzy_sm.reproduce_tuned import TunedPaper
+    from fuzzy_sm.tuned_sections import save_section, section_fingerprint, stored_section
+    from fuzzy_sm.scenario import load_scenario
+
+    folder = bundled.folder("scenarios")
+    scenarios = [load_scenario(folder / "arm_vsc.yaml"), load_scenario(folder / "arm_fbsa_vsc.yaml")]
+    fingerprint = section_fingerprint(scenarios)
+    paper = TunedPaper("004", 24, [], 12.0, [], 10.0)
+    save_section(paper, fingerprint, tmp_path)
+    kept = stored_section("004", fingerprint, tmp_path)
+    assert kept.markdown() == paper.markdown() and kept.summary() == paper.summary()
+    assert stored_section("003", fingerprint, tmp_path) is None  # nothing kept for that paper
+    changed = [scenarios[0].__class__(scenarios[0].config, scenarios[0].path, scenarios[0].text + "\n# edited\n"),
+               scenarios[1]]
+    assert section_fingerprint(changed) != fingerprint
+    stale = stored_section("004", section_fingerprint(changed), tmp_path)
+    assert stale.summary() is None and "out of date" in " ".join(stale.markdown())
+    spaces = tmp_path / "spaces"
+    spaces.mkdir()
+    (spaces / "arm_vsc.yaml").write_text("name: arm_vsc\n")
+    assert section_fingerprint(scenarios, spaces) != section_fingerprint(scenarios, tmp_path / "none")

@@ -23,7 +23,9 @@ LAYERS = [
     ("scenario", {"scenario"}),  # YAML -> everything below
     # ladder: the robustness ladders (runs every contender up a ladder; reproduce reads its section);
     # fair: equal-budget comparisons (compare + tune); reproduce_tuned: the pages' tuned column (fair + reproduce)
-    ("runs and reports", {"runner", "compare", "sweep", "tune", "ladder", "reproduce", "fair", "reproduce_tuned"}),
+    # tuned_sections: the tuned section kept beside its page
+    ("runs and reports", {"runner", "compare", "sweep", "tune", "ladder", "reproduce", "fair", "reproduce_tuned",
+                          "tuned_sections"}),
     # envs: every scenario as a dm_env environment; it loads scenarios through the API
     ("front", {"api", "api_run", "cli", "__main__", "__init__", "envs"}),
 ]

@@ -20,10 +20,12 @@ def numbers_and_text(markdown: str):
 
 
 def with_committed_ladders(docs, root):
-    """``docs`` holding the committed ladders' results, which a page's "Survives a bench" section reads."""
-    for found in (root / "docs" / "reproduction").glob("[0-9][0-9][0-9]/ladder.json"):
-        (docs / found.parent.name).mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(found, docs / found.parent.name / "ladder.json")
+    """``docs`` holding the committed ladders' and tunes' results, which a page's "Survives a bench" and
+    "Tuned on equal budget" sections read."""
+    for name in ("ladder.json", "tuned.json"):
+        for found in (root / "docs" / "reproduction").glob(f"[0-9][0-9][0-9]/{name}"):
+            (docs / found.parent.name).mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(found, docs / found.parent.name / name)
     return docs
 
 
