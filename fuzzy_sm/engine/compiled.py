@@ -89,6 +89,22 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
     mj_step = compiled.mj_step
 
     @njit
+    def acting(step, t, state, qpos, qvel, qfrc, xfrc, d_values, p_values, report, held, model_ptr, data_ptr,
+               passive_args, disturb_args, wrench_args, schedule_args):
+        """Everything acting on the plant for one physics step besides ``ctrl``, in the Python path's order
+        (``Engine._external``); the index of a varied parameter that left its domain, else -1."""
+        if scheduled:  # first: the parameters of the step act on everything after them
+            bad = schedule(step, t, state, p_values, report, *schedule_args)
+            if bad >= 0:
+                return bad
+        if passive_on:
+            passive(qpos, qvel, qfrc, *passive_args)
+        disturb(step, t, state, qpos, qvel, xfrc, d_values, model_ptr, data_ptr, *disturb_args)
+        if wrenched:  # after the disturbances, which overwrite xfrc_applied
+            input_wrenches(qpos, held, xfrc, *wrench_args)
+        return -1
+
+    @njit
     def loop(k0, k1, times, substeps, dt, model_ptr, data_ptr, qpos, qvel, ctrl, xfrc, qfrc, warnings,
              limit_index, lows, highs, gear, act, x, x_step, r, r_dot, r_ddot, u, command, applied, signals,
              values, d_values, p_values, report, log_t, log_x, log_r, log_u, log_d, log_s, signal_columns, log_q,
@@ -111,17 +127,12 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
                 for j in range(late):
                     if external:
                         observe(qpos, qvel, x_step, *observe_args)
-                        if scheduled:  # as below: the parameters of the step act on everything after them
-                            bad = schedule(k * substeps + j, t + j * dt, x_step, p_values, report, *schedule_args)
-                            if bad >= 0:
-                                report[1] = j
-                                return INVALID, k, bad
-                        if passive_on:
-                            passive(qpos, qvel, qfrc, *passive_args)
-                        disturb(k * substeps + j, t + j * dt, x_step, qpos, qvel, xfrc, d_values, model_ptr, data_ptr,
-                                *disturb_args)
-                        if wrenched:
-                            input_wrenches(qpos, command if actuated else u, xfrc, *wrench_args)
+                        bad = acting(k * substeps + j, t + j * dt, x_step, qpos, qvel, qfrc, xfrc, d_values, p_values,
+                                     report, command if actuated else u, model_ptr, data_ptr, passive_args,
+                                     disturb_args, wrench_args, schedule_args)
+                        if bad >= 0:
+                            report[1] = j
+                            return INVALID, k, bad
                     mj_step(model_ptr, data_ptr)
             observe(qpos, qvel, x, *observe_args)
             if limited:
@@ -163,17 +174,12 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
                     if j > late:
                         observe(qpos, qvel, x_step, *observe_args)
                         state = x_step
-                    if scheduled:  # first: the parameters of the step act on everything after them
-                        bad = schedule(k * substeps + j, t + j * dt, state, p_values, report, *schedule_args)
-                        if bad >= 0:
-                            report[1] = j
-                            return INVALID, k, bad
-                    if passive_on:
-                        passive(qpos, qvel, qfrc, *passive_args)
-                    disturb(k * substeps + j, t + j * dt, state, qpos, qvel, xfrc, d_values, model_ptr, data_ptr,
-                            *disturb_args)
-                    if wrenched:  # after the disturbances, which overwrite xfrc_applied
-                        input_wrenches(qpos, command if actuated else u, xfrc, *wrench_args)
+                    bad = acting(k * substeps + j, t + j * dt, state, qpos, qvel, qfrc, xfrc, d_values, p_values,
+                                 report, command if actuated else u, model_ptr, data_ptr, passive_args, disturb_args,
+                                 wrench_args, schedule_args)
+                    if bad >= 0:
+                        report[1] = j
+                        return INVALID, k, bad
                     if j == late:
                         log_d[min(row, log_d.shape[0] - 1)] = values
                 mj_step(model_ptr, data_ptr)
