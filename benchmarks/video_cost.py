@@ -20,7 +20,13 @@ as the scenario has it (640x360 at 30 fps, camera ``side``, EGL through Mesa unl
    bytes; then, in separate runs (sampling memory costs CPU), the peak memory of the
    process tree for a 10 s and a 30 s video (flat in length is the goal);
 4. with ``--overlap``: a run's simulation followed by its video, against the video
-   drawn while the next simulation runs (what ``compare`` could gain by overlapping).
+   drawn while the next simulation runs (what ``compare`` could gain by overlapping);
+5. with ``--against REV``: the same 30 s video drawn by the package as it was at commit
+   ``REV`` of this repository (its ``fuzzy_sm/`` extracted with ``git archive``, run in a
+   fresh process), against the video of today's default path. The engine issue's goal, "a 30 s
+   video in at most half today's wall time", is judged against the package as it was when
+   the issue was filed (``--against d0df08a``: the first release, whose ``sim/loop.py`` and
+   ``sim/batch.py`` the issue describes), not against today's faster serial path.
 
 Wall times on a shared machine vary with its load; the CPU times beside them do not
 much. Each wall figure is the best of ``--repeat``.
@@ -189,14 +195,20 @@ def one_video(folder: str, duration: float, workers: int, options: dict, path: s
                 memory_start_mb=peak[0], memory_peak_mb=max(peak))
 
 
+def save_log(run, folder: Path) -> None:
+    """The run's log and model in ``folder``, where a child process reads them."""
+    folder.mkdir(parents=True, exist_ok=True)
+    if not (folder / "log.npz").exists():
+        np.savez(folder / "log.npz", t=run.t, qpos=run.qpos)
+        mujoco.mj_saveModel(run.setup.model, str(folder / "model.mjb"), None)
+
+
 def whole_video(run, options: dict, duration: float, workers: int, folder: Path, memory: bool = False) -> dict:
     """:func:`one_video` in a child process (a fresh interpreter, as a CLI run is); and the MP4's digest."""
     import json
 
     path = folder / f"video_{duration:g}s_{workers}.mp4"
-    if not (folder / "log.npz").exists():
-        np.savez(folder / "log.npz", t=run.t, qpos=run.qpos)
-        mujoco.mj_saveModel(run.setup.model, str(folder / "model.mjb"), None)
+    save_log(run, folder)
     job = json.dumps([str(folder), duration, workers, options, str(path), memory])
     done = subprocess.run([sys.executable, __file__, "--one", job], capture_output=True, text=True)
     if done.returncode != 0:
@@ -204,6 +216,42 @@ def whole_video(run, options: dict, duration: float, workers: int, folder: Path,
     result = json.loads(done.stdout.strip().splitlines()[-1])
     result["md5"] = hashlib.md5(path.read_bytes()).hexdigest()
     return result
+
+
+OLD_VIDEO = """
+import json, sys, time
+from pathlib import Path
+import numpy as np
+import fuzzy_sm  # that commit's package: it chooses MuJoCo's GL backend before mujoco is imported
+import mujoco
+from fuzzy_sm import render
+folder, options, path = json.loads(sys.argv[1])
+model = mujoco.MjModel.from_binary_path(str(Path(folder) / "model.mjb"))
+with np.load(Path(folder) / "log.npz") as data:
+    t, qpos = data["t"], data["qpos"]
+start = time.perf_counter()
+n = render.render_video(model, t, qpos, Path(path), **options)
+print(json.dumps({"frames": n, "wall": time.perf_counter() - start}))
+"""
+
+
+def video_at(revision: str, run, options: dict, folder: Path) -> dict:
+    """The 30 s video drawn by this repository's package at ``revision``, in a fresh process: frames, wall."""
+    import json
+
+    save_log(run, folder)
+    package = folder / f"at_{revision}"
+    package.mkdir()
+    archive = subprocess.run(["git", "archive", revision, "fuzzy_sm"], cwd=Path(__file__).resolve().parents[1],
+                             capture_output=True, check=True).stdout
+    subprocess.run(["tar", "-x", "-C", str(package)], input=archive, check=True)
+    env = dict(os.environ, PYTHONPATH=str(package))
+    job = json.dumps([str(folder), options, str(folder / f"video_at_{revision}.mp4")])
+    done = subprocess.run([sys.executable, "-c", OLD_VIDEO, job], capture_output=True, text=True, env=env,
+                          cwd=str(folder))
+    if done.returncode != 0:
+        sys.exit(f"the video at {revision} failed: {done.stderr.strip()[-400:]}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def best(results: list[dict]) -> dict:
@@ -235,6 +283,7 @@ def main(argv=None) -> int:
     parser.add_argument("--workers", type=int, default=2, help="processes of the parallel video")
     parser.add_argument("--repeat", type=int, default=2, help="times each whole video is made (best wall kept)")
     parser.add_argument("--overlap", action="store_true", help="also time a video drawn during a simulation")
+    parser.add_argument("--against", metavar="REV", help="also draw the 30 s video with the package at commit REV")
     parser.add_argument("--one", help=argparse.SUPPRESS)  # a child: one video, its figures as JSON
     args = parser.parse_args(argv)
     if args.one:
@@ -270,6 +319,8 @@ def main(argv=None) -> int:
                  for workers in (1, args.workers)}
         memory = {(duration, workers): whole_video(run, options, duration, workers, folder, memory=True)
                   for duration in (10.0, 30.0) for workers in (1, args.workers)}
+        then = (best([video_at(args.against, run, options, folder / f"then{i}") for i in range(args.repeat)])
+                if args.against else None)
     for workers, r in table.items():
         print(f"   workers={workers}: {r['frames']} frames in {r['wall']:6.2f} s "
               f"({1e3 * r['wall'] / r['frames']:.2f} ms per frame = {r['wall'] / r['frames'] / bare:.2f}x the bare "
@@ -287,6 +338,11 @@ def main(argv=None) -> int:
     growth = [memory[30.0, w]["memory_peak_mb"] - memory[10.0, w]["memory_peak_mb"] for w in (1, args.workers)]
     print(f"   peak memory, 30 s video minus 10 s video: {growth[0]:+.0f} MB serial, {growth[1]:+.0f} MB parallel "
           "(goal: flat)")
+    if then is not None:
+        print(f"\n5. the 30 s video as drawn at {args.against}: {then['frames']} frames in {then['wall']:.2f} s "
+              f"({1e3 * then['wall'] / then['frames']:.2f} ms per frame = {then['wall'] / then['frames'] / bare:.2f}x "
+              f"the bare render); today's {args.workers} workers / then: {parallel['wall']:.2f} s / "
+              f"{then['wall']:.2f} s = {parallel['wall'] / then['wall']:.2f} (goal <= {GOAL_WALL_RATIO})")
     if args.overlap:
         simulated, rendered, sequence, together = overlap(options, args.workers)
         print(f"\n4. simulation {simulated:.2f} s, video {rendered:.2f} s: one after the other {sequence:.2f} s, "
