@@ -198,6 +198,7 @@ def test_a_batch_member_is_the_run_alone_bit_for_bit():
 
 
 @pytest.mark.skipif(not compiled.available(), reason=str(compiled.UNAVAILABLE))
+@pytest.mark.slow  # compiles its own loop: the default suite keeps test_compiled_schedules' bench run
 def test_the_compiled_path_is_the_python_path_bit_for_bit_with_every_knob(monkeypatch):
     from fuzzy_sm.engine import compiled as engine_compiled
 

@@ -65,6 +65,7 @@ def assert_same_ends(fast, slow):
     assert (fast.plant.m1, fast.plant.m2) == (slow.plant.m1, slow.plant.m2)
 
 
+@pytest.mark.slow  # compiles its own loop (seconds cold): the default suite keeps the schedule on a bench below
 def test_a_scheduled_run_is_the_python_path_bit_for_bit(monkeypatch):
     """Random masses every millisecond, a random load: 500 periods of arm_pd's own schedule."""
     first, fast, second, slow = run_both(loaded("arm_pd", 0.05), monkeypatch)
@@ -146,6 +147,7 @@ def test_a_part_whose_constant_is_computed_from_a_varied_parameter_keeps_the_pyt
                                            "parameters it varies (cart_mass): a constant computed from them")
 
 
+@pytest.mark.slow  # compiles its own loop (seconds cold): the default suite keeps the schedule on a bench below
 def test_threaded_batch_members_with_schedules_are_their_runs_alone_bit_for_bit():
     scenarios = [loaded("arm_afsmc", 0.05, seed=seed) for seed in (0, 1, 2)]
     assert batch_module.compiled_batch_reason([build(s).loop for s in scenarios]) is None
@@ -205,6 +207,7 @@ def test_a_schedule_with_sensors_jitter_and_an_actuator_is_the_python_path_bit_f
     assert_same_ends(fast, slow)
 
 
+@pytest.mark.slow  # compiles its own loop (seconds cold): the default suite keeps the schedule on a bench below
 def test_a_parameter_leaving_its_domain_under_jitter_stops_both_paths_alike(monkeypatch):
     """A mass driven below zero at physics step 151 (the second step of period 30), where the sampling
     instant is late: the same stop, rows and message on both paths."""

@@ -299,6 +299,7 @@ def compiled_and_python(scenario, monkeypatch):
 
 
 @needs_compiler
+@pytest.mark.slow  # compiles its own loops (5 s cold): the default suite keeps test_compiled_schedules' bench run
 def test_the_compiled_path_sees_what_the_python_path_sees_bit_for_bit(monkeypatch):
     every_knob = {"position": {"all": {"noise": 0.001, "bias": 0.002, "resolution": 1e-4},
                                "hinge": {"counts_per_revolution": 4096}},

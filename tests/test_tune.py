@@ -99,6 +99,7 @@ def test_an_interrupted_tune_continues_to_the_trials_of_an_uninterrupted_one(tun
     assert resumed.best == tuned.best and resumed.best_objective == tuned.best_objective
 
 
+@pytest.mark.slow  # a second study: the default suite keeps the interrupted one
 def test_a_larger_budget_continues_the_study_and_a_smaller_one_reads_its_first_trials(tuned, sluggish, tmp_path):
     scenario, space = sluggish
     first = fuzzy_sm.tune(scenario, space, 6, out=tmp_path, seed=3, progress=False)  # batch 1 half done
