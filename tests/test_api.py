@@ -150,6 +150,7 @@ def test_a_video_that_cannot_be_made_raises(tmp_path, monkeypatch, short_run):
     assert (tmp_path / "out" / "run.json").is_file() and not (tmp_path / "out" / "video.mp4").exists()
 
 
+@pytest.mark.slow  # a comparison and a sweep (7 s)
 def test_compare_and_sweep_take_scenarios_changed_in_python(tmp_path, short):
     light = short.replace({"name": "light", "simulation.duration": 1})
     heavy = light.replace({"name": "heavy", "plant.pole_mass": 0.2})

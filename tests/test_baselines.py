@@ -65,6 +65,7 @@ def late_rmse(log, start=1.0):
     return [float(np.sqrt(np.mean((log[f"x{j}"][late] - log[f"r{j}"][late]) ** 2))) for j in (1, 2)]
 
 
+@pytest.mark.slow  # 3 s of the arm on the Python path (6 s)
 def test_arm_pd_tracks_seed_002_trajectories_under_random_masses(tmp_path):
     outputs = runner.run(arm_variant(tmp_path, 0), tmp_path / "a")
     log = outputs.result.log

@@ -76,7 +76,8 @@ def test_a_scheduled_run_is_the_python_path_bit_for_bit(monkeypatch):
     assert_same_ends(fast, slow)
 
 
-@pytest.mark.parametrize("control_period, samples", [(1e-4, 151), (5e-4, 31)])
+@pytest.mark.parametrize("control_period, samples", [  # the first compiles a loop of its own: slow suite
+    pytest.param(1e-4, 151, marks=pytest.mark.slow), (5e-4, 31)])
 def test_a_parameter_leaving_its_domain_stops_both_paths_alike(control_period, samples, monkeypatch):
     """At the first physics step of a period (its row is not kept) and inside one (it is)."""
     scenario = loaded("arm_smc", 0.05, simulation={"control_period": control_period},
@@ -129,6 +130,7 @@ def test_a_setter_that_is_not_a_scaled_copy_has_no_plan():
     {"variations": [{"parameter": "viscous_friction1", "value": "5 + 40*t"}]},  # the friction kernel's constant
     {"disturbances": [{"type": "acceleration", "d": {"d1": "0.5*x1 - 2*t", "d2": "x1_dot"}}]},  # M(q) of the masses
 ], ids=["varied friction", "masses under an acceleration disturbance"])
+@pytest.mark.slow  # each compiles its own wrapped loop (4-6 s cold)
 def test_plant_parts_follow_the_parameters_they_read(changes, monkeypatch):
     """A part whose constants are varied parameters reads them at every call, as the Python path's plant
     re-reads the model: the runs are the same bit for bit (with the constants of the run's start they are not)."""

@@ -15,6 +15,9 @@ HEAVY = {"cartpole_afhtsmc.yaml", "cartpole_afhsmc.yaml", "continuum_vsc.yaml", 
 # The published controllers on dm_control's and Gymnasium's models (std_*.yaml, docs/standard_models.md):
 # compiled in the slow suite, 3-30 s each on the Python path the default suite takes: slow.
 HEAVY |= {p.name for p in SCENARIOS.glob("std_*.yaml")}
+# The three arm scenarios whose masses are redrawn every millisecond: 3 s each on the Python path, compiled
+# in the slow suite.
+HEAVY |= {"arm_afsmc.yaml", "arm_smc.yaml", "arm_pd.yaml"}
 
 
 def test_every_bundled_scenario_pins_its_results():

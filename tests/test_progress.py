@@ -37,6 +37,7 @@ def piped(tmp_path, *args, **env_changes):
                           cwd=tmp_path, env=env, timeout=300)
 
 
+@pytest.mark.slow  # a whole CLI run in a subprocess (7 s)
 def test_a_piped_run_reports_progress_on_stderr_and_quiet_silences_it(tmp_path):
     path = lqr(tmp_path, 10.0)
     done = piped(tmp_path, "run", path, "--out", tmp_path / "a", "--no-video")

@@ -330,6 +330,7 @@ def test_an_environment_refuses_a_scenario_with_sensors():
 
 
 @needs_compiler
+@pytest.mark.slow  # compiles its loops on threads (5 s cold)
 def test_compiled_batch_members_on_threads_are_their_runs_alone(monkeypatch):
     from fuzzy_sm.engine import compiled as engine_compiled
     from fuzzy_sm.engine.batch import compiled_batch_reason

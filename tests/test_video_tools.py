@@ -78,6 +78,7 @@ def test_a_comparison_without_opengl_says_so_once_for_all_its_videos(tmp_path, n
     assert (tmp_path / "out" / "comparison.md").is_file() and not (tmp_path / "out" / "comparison.mp4").exists()
 
 
+@pytest.mark.slow  # a simulation, a save and a comparison in a subprocess (6 s)
 def test_the_api_without_opengl_simulates_saves_and_compares(tmp_path, no_gl):
     code = f"""
 import json, fuzzy_sm
