@@ -175,6 +175,7 @@ def _import_fuzzy_sm(env_changes: dict) -> dict:
     return json.loads(done.stdout)
 
 
+@pytest.mark.slow  # subprocesses (5 s)
 def test_importing_the_package_chooses_the_gl_backend_unless_the_user_did():
     assert _import_fuzzy_sm({}) == {"MUJOCO_GL": "egl", "FUZZY_SM_GL_CHOSEN_BY_USER": "0"}
     assert _import_fuzzy_sm({"MUJOCO_GL": "osmesa"}) == {"MUJOCO_GL": "osmesa", "FUZZY_SM_GL_CHOSEN_BY_USER": "1"}
@@ -183,6 +184,7 @@ def test_importing_the_package_chooses_the_gl_backend_unless_the_user_did():
     assert _import_fuzzy_sm(inherited) == inherited
 
 
+@pytest.mark.slow  # subprocesses (5 s)
 def test_the_example_script_shows_the_changed_parameter(tmp_path):
     script = ROOT / "docs" / "examples" / "change_a_parameter.py"
     done = subprocess.run([sys.executable, str(script), str(tmp_path)], capture_output=True, text=True, timeout=300,

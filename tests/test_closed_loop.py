@@ -235,6 +235,7 @@ def test_non_finite_control_stops_the_run(tmp_path):
     assert np.isfinite(result.log.u).all()
 
 
+@pytest.mark.slow  # two CLI runs (4 s)
 def test_seed_override_is_recorded(tmp_path):
     variant = short_variant(tmp_path, 0.5)
     done = cli("run", variant.path, "--out", tmp_path / "out", "--seed", "42", "--no-video")

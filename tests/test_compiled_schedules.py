@@ -76,8 +76,8 @@ def test_a_scheduled_run_is_the_python_path_bit_for_bit(monkeypatch):
     assert_same_ends(fast, slow)
 
 
-@pytest.mark.parametrize("control_period, samples", [  # the first compiles a loop of its own: slow suite
-    pytest.param(1e-4, 151, marks=pytest.mark.slow), (5e-4, 31)])
+@pytest.mark.slow  # each compiles a loop of its own (4 s cold): the default suite keeps the bench run below
+@pytest.mark.parametrize("control_period, samples", [(1e-4, 151), (5e-4, 31)])
 def test_a_parameter_leaving_its_domain_stops_both_paths_alike(control_period, samples, monkeypatch):
     """At the first physics step of a period (its row is not kept) and inside one (it is)."""
     scenario = loaded("arm_smc", 0.05, simulation={"control_period": control_period},

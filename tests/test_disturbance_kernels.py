@@ -170,6 +170,7 @@ def test_random_signal_tables_hold_what_their_python_calls_draw(make, first):
     np.testing.assert_array_equal(table[(np.arange(first, steps) - first) // signal.hold], expected)
 
 
+@pytest.mark.slow  # compiles every reference kind (4 s cold)
 def test_compiled_references_match_the_python_ones():
     t = np.round(np.arange(2000) * 0.0137, 12)
     cases = {

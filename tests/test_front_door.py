@@ -82,6 +82,7 @@ def test_renderer_falls_back_to_osmesa_in_a_child_process(tmp_path, monkeypatch)
     assert backend == "osmesa" and frames == 10 and (tmp_path / "v.mp4").stat().st_size > 0
 
 
+@pytest.mark.slow  # two runs and a tiled video in a subprocess (7 s)
 def test_compare_puts_a_converging_and_a_diverging_run_side_by_side(tmp_path, root):
     done = cli("compare", root / "scenarios" / "cartpole_hfsmc.yaml", root / "scenarios" / "cartpole_hfsmc_printed.yaml",
                "--out", tmp_path, "--no-video")

@@ -18,7 +18,7 @@ own temporary folder, and passes when
   directory and the repository's ``scenarios/`` and ``models/`` are unchanged);
 * it takes at most a few seconds.
 
-The default suite runs 300 cases; ``pytest -m slow`` runs 5,000 more. A failing
+The default suite runs 150 cases; ``pytest -m slow`` runs 5,150 more. A failing
 case is named by its seed, and its message prints the mutations.
 """
 
@@ -41,7 +41,7 @@ from fuzzy_sm import cli
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = {p.name: yaml.safe_load(p.read_text()) for p in sorted((ROOT / "scenarios").glob("*.yaml"))}
-DEFAULT_CASES, SLOW_CASES = 300, 5000
+DEFAULT_CASES, SLOW_CASES = 150, 5150  # every seed below 5300 runs in one of the two suites
 CASE_SECONDS = 10.0  # generous: the machine running the suite may be busy
 SHORT_DURATION = 0.03  # s, before rounding to whole control periods: a run costs a few hundredths of a second
 

@@ -208,6 +208,7 @@ def test_result_store_widens_its_header_for_new_columns(tmp_path):
     assert not (tmp_path / "results.csv.partial").exists()
 
 
+@pytest.mark.slow  # a CLI sweep (4 s)
 def test_a_drawn_value_the_scenario_cannot_take_is_recorded_as_invalid(tmp_path):
     path = short_sweep(tmp_path, duration=0.1)
     out = tmp_path / "out"
@@ -252,6 +253,7 @@ def short_sweep(tmp_path, runs=6, duration=0.5):
     return path
 
 
+@pytest.mark.slow  # a CLI sweep (4 s)
 def test_cli_sweep_writes_results_summary_and_plot(tmp_path):
     path = short_sweep(tmp_path)
     done = cli("sweep", path, "--runs", "6", "--vary", "plant.pole_mass=uniform(0.03,0.2)",
@@ -369,6 +371,7 @@ def two_scenario_sweep(tmp_path):
     return sweep_file
 
 
+@pytest.mark.slow  # a CLI sweep (4 s)
 def test_a_paper_report_shows_its_published_sweep_and_knows_when_it_is_stale(tmp_path):
     from fuzzy_sm.reproduce import _sweep_section
 

@@ -52,6 +52,7 @@ def assert_everything_but_the_video(folder):
     assert json.loads((folder / "run.json").read_text())["video"] is False
 
 
+@pytest.mark.slow  # subprocess runs (3-4 s)
 def test_a_run_without_opengl_writes_everything_but_the_video_and_says_so_once(tmp_path, no_gl):
     done = child(["-m", "fuzzy_sm", "run", tiny(tmp_path, "a"), "--out", tmp_path / "a"], no_gl, tmp_path)
     assert done.returncode == 0, done.stderr
@@ -128,6 +129,7 @@ def our_video(tmp_path_factory):
     return path
 
 
+@pytest.mark.slow  # subprocess runs (3-4 s)
 def test_mediapy_reads_our_video_once_fuzzy_sm_is_imported_and_is_not_imported_by_it(our_video):
     read = f"video = mediapy.read_video({str(our_video)!r}); shape = [list(video.shape), video.metadata.fps]\n"
     after = ("import sys, json, fuzzy_sm\n"
