@@ -54,7 +54,9 @@ def assert_same_run(a, b):
         np.testing.assert_array_equal(getattr(a.log, group), getattr(b.log, group), err_msg=group)
 
 
-@pytest.mark.parametrize("name", ["cartpole_lqr", "cartpole_hfsmc", "cartpole_afhtsmc"])
+@pytest.mark.parametrize("name", [  # one loop compiled in the default suite, the others in the slow one
+    pytest.param("cartpole_lqr", marks=pytest.mark.slow), "cartpole_hfsmc",
+    pytest.param("cartpole_afhtsmc", marks=pytest.mark.slow)])
 def test_a_compiled_run_is_the_python_path_bit_for_bit(name, monkeypatch):
     first, fast, second, slow = run_both(loaded(name, 0.5), monkeypatch)
     assert first.status == "ok" and len(first.log.t) == 500

@@ -84,6 +84,7 @@ def test_readme_paper002_table(paper002, root):
             assert line == f"| ours: {label} | {joint} | " + " | ".join(cells) + " |"
 
 
+@pytest.mark.slow  # three 3 s arm runs on the Python path (11 s): the reproduction's orderings check the same in the slow suite
 def test_fbsa_vsc_overshoots_less_than_vsc_on_both_joints(paper004):
     overshoot = {name: tuple(r.metrics["outputs"][o]["overshoot"] for o in ("x1", "x2")) for name, r in paper004.items()}
     for joint in (0, 1):
@@ -94,6 +95,7 @@ def test_fbsa_vsc_overshoots_less_than_vsc_on_both_joints(paper004):
         assert overshoot[name] == pytest.approx(expected, abs=5e-3), name
 
 
+@pytest.mark.slow  # three 3 s arm runs on the Python path (11 s): the reproduction's orderings check the same in the slow suite
 def test_both_are_stable_under_the_noise_load(paper004):
     for name in ("arm_vsc", "arm_fbsa_vsc"):
         result = paper004[name]
@@ -103,6 +105,7 @@ def test_both_are_stable_under_the_noise_load(paper004):
         assert noise.std() > 1.0  # the load really acted
 
 
+@pytest.mark.slow  # three 3 s arm runs on the Python path (11 s): the reproduction's orderings check the same in the slow suite
 def test_noise_is_40_percent_of_the_undisturbed_control_amplitude(paper004):
     import numpy as np
 
@@ -114,6 +117,7 @@ def test_noise_is_40_percent_of_the_undisturbed_control_amplitude(paper004):
         assert torque.channels[dof].period == pytest.approx(0.01)
 
 
+@pytest.mark.slow  # three 3 s arm runs on the Python path (11 s): the reproduction's orderings check the same in the slow suite
 def test_readme_paper004_table(paper004, root):
     order = ("arm_vsc", "arm_fbsa_vsc", "arm_vsc_noiseless")
     m = {name: paper004[name].metrics for name in order}

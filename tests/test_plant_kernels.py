@@ -262,7 +262,8 @@ def test_no_hierarchical_smc_step_for_the_adaptive_fuzzy_subclasses(monkeypatch)
 
 @pytest.mark.parametrize("name, duration", [  # the arm's and the continuum's loops compile for 5-10 s: slow suite
     pytest.param("arm_vsc_noiseless", 0.1, marks=pytest.mark.slow),
-    pytest.param("continuum_fbsa_vsc_noiseless", 0.2, marks=pytest.mark.slow), ("dip_smc", 0.5),
+    pytest.param("continuum_fbsa_vsc_noiseless", 0.2, marks=pytest.mark.slow),
+    pytest.param("dip_smc", 0.5, marks=pytest.mark.slow),
     pytest.param("dip_tet2fnn", 0.5, marks=pytest.mark.slow)])
 def test_a_compiled_run_with_these_steps_is_the_python_path_bit_for_bit(name, duration, monkeypatch):
     from fuzzy_sm.engine import compiled as engine_compiled
