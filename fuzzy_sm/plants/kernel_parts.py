@@ -43,6 +43,36 @@ def part(function, args: tuple | None = ()) -> CompiledPart | None:
     return CompiledPart(function, tuple(args))
 
 
+class KernelModuleForms:
+    """The compiled forms of a plant whose kernels sit in one module, ``KERNELS``: each form is that
+    module's function of the same name with the plant's arguments, ``KERNELS.arguments(plant, name)``
+    (docs/compiled_kernels.md, "Plant kernels"). Mixed in before :class:`~fuzzy_sm.plants.base.Plant`,
+    whose forms are ``None``; a plant adds the forms only it has."""
+
+    KERNELS = None
+
+    def _part(self, kernel: str):
+        return part(getattr(self.KERNELS, kernel), self.KERNELS.arguments(self, kernel))
+
+    def compiled_observe(self):
+        return self._part("observe")
+
+    def compiled_joint_state(self):
+        return self._part("joint_state")
+
+    def compiled_mass_matrix(self):
+        return self._part("mass_matrix")
+
+    def compiled_bias_force(self):
+        return self._part("bias_force")
+
+    def compiled_actuator_force(self):
+        return self._part("actuator_force")
+
+    def compiled_disturbance_to_qacc(self):
+        return self._part("disturbance_to_qacc")
+
+
 #: Longest row :func:`row_dot` sums in numpy's order (numpy's pairwise block; beyond it numpy splits the row).
 MAX_ROW = 128
 

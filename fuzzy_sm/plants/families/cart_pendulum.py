@@ -31,7 +31,7 @@ import numpy as np
 from ..._arrays import matvec, solve_by_elimination, stack_last
 from ...registry import register_family
 from ..base import ModelStructureError, Parameter, Plant
-from ..kernel_parts import part
+from ..kernel_parts import KernelModuleForms
 from . import cart_pendulum_kernels as kernels
 from . import chain as tree
 from .equilibrium import lean_sign, upright_angles
@@ -46,7 +46,7 @@ def _set_gravity_magnitude(model: mujoco.MjModel, value: float) -> None:
     model.opt.gravity[:] *= value / np.linalg.norm(model.opt.gravity)
 
 
-class CartPendulum(Plant):
+class CartPendulum(KernelModuleForms, Plant):
     """A cart with an n-link planar pendulum (docs/models/families.md), parameters from the compiled model."""
 
     model_name = "cart_pendulum"  # the family's name: it realises models of any <mujoco model=...> name
@@ -247,27 +247,9 @@ class CartPendulum(Plant):
     # here and above: a simulation of a batch gets the bits it gets alone.
         return matvec(self._joints_from_paper, np.asarray(d, dtype=float))
 
-    # --- compiled forms (.cart_pendulum_kernels, docs/compiled_kernels.md "Plant kernels") ----------
-    def _part(self, kernel: str):
-        return part(getattr(kernels, kernel), kernels.arguments(self, kernel))
-
-    def compiled_observe(self):
-        return self._part("observe")
-
-    def compiled_joint_state(self):
-        return self._part("joint_state")
-
-    def compiled_mass_matrix(self):
-        return self._part("mass_matrix")
-
-    def compiled_bias_force(self):
-        return self._part("bias_force")
-
-    def compiled_actuator_force(self):
-        return self._part("actuator_force")
-
-    def compiled_disturbance_to_qacc(self):
-        return self._part("disturbance_to_qacc")
+    # --- compiled forms: the common ones from .cart_pendulum_kernels (KernelModuleForms), then this family's own
+    # (docs/compiled_kernels.md "Plant kernels")
+    KERNELS = kernels
 
     def compiled_control_affine(self):
         """``control_affine(x, f (n+1,) OUT, b (n+1,) OUT, *args)``: the model of the SIMO controllers."""

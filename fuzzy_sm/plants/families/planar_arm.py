@@ -41,7 +41,7 @@ import numpy as np
 from ..._arrays import stack_last, unstack
 from ...registry import register_family
 from ..base import Parameter, Plant, require
-from ..kernel_parts import part
+from ..kernel_parts import KernelModuleForms
 from . import planar_arm_kernels as kernels
 from .planar_arm_tree import (ArmStructure, arm_structure, ctrl_bound, joint_name, motor_gains,
                               require_modelled_physics, sampling_box, structure_words, subtree)
@@ -153,7 +153,7 @@ def _dof_field(field: str, hinge: int):
     return get, put
 
 
-class PlanarArm(Plant):
+class PlanarArm(KernelModuleForms, Plant):
     """Planar serial arm with two parallel hinges, any MJCF file of that structure (docs/models/planar_arm.md)."""
 
     model_name = "planar_arm"  # a family: chosen by structure (identify_planar_arm), not by this name
@@ -320,21 +320,9 @@ class PlanarArm(Plant):
             rhs = rhs + tau
         return np.linalg.solve(self.mass_matrix(qpos), rhs[..., None])[..., 0]
 
-    # --- compiled forms (.planar_arm_kernels, docs/compiled_kernels.md "Plant kernels") ----------
-    def _part(self, kernel: str):
-        return part(getattr(kernels, kernel), kernels.arguments(self, kernel))
-
-    def compiled_observe(self):
-        return self._part("observe")
-
-    def compiled_joint_state(self):
-        return self._part("joint_state")
-
-    def compiled_mass_matrix(self):
-        return self._part("mass_matrix")
-
-    def compiled_bias_force(self):
-        return self._part("bias_force")
+    # --- compiled forms: the common ones from .planar_arm_kernels (KernelModuleForms), then this family's own
+    # (docs/compiled_kernels.md "Plant kernels")
+    KERNELS = kernels
 
     def compiled_joint_space_model(self):
         """``model(x (4,), M (2, 2) OUT, h (2,) OUT, *args)``: the arm's own ``M(q)`` and ``C q' + G``."""
@@ -345,12 +333,6 @@ class PlanarArm(Plant):
         if not (np.any(self.viscous) or np.any(self.coulomb)):
             return None
         return self._part("passive")
-
-    def compiled_actuator_force(self):
-        return self._part("actuator_force")
-
-    def compiled_disturbance_to_qacc(self):
-        return self._part("disturbance_to_qacc")
 
     @property
     def validation_ranges(self):
