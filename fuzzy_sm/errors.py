@@ -4,7 +4,8 @@ Every failure a user can cause or meet is one of these, printed as one line (no
 traceback) by ``fuzzy-sm``:
 
 * :class:`InputError` (exit 2): bad input, ``FILE: FIELD: what was expected``;
-* :class:`MachineError` (exit 1): a fault of the machine, ``PATH: the OS's reason``.
+* :class:`MachineError` (exit 1): a fault of the machine, ``PATH: the OS's reason``;
+* :class:`DependencyError` (exit 1): installed packages that do not work together, with the fix.
 
 A run that diverges, leaves its model's domain or is interrupted is not an error:
 it is a result (``status`` in ``metrics.json``), with exit codes 3 and 130.
@@ -41,6 +42,16 @@ class MachineError(FuzzySmError):
         reason = err.strerror or (os.strerror(err.errno) if err.errno else str(err)) or type(err).__name__
         text = f"{where}: " if where != "" else ""
         return cls(text + (f"{doing}: " if doing else "") + reason)
+
+
+class DependencyError(FuzzySmError):
+    """Installed packages that do not work together (dm_control with a MuJoCo it does not support), with the fix.
+
+    One line naming both versions and the pip command that installs the pair this package is
+    tested with (docs/dependencies.md); ``fuzzy-sm doctor`` shows the same line.
+    """
+
+    exit_code = EXIT_FAILURE
 
 
 class Interrupted(FuzzySmError):

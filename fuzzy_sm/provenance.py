@@ -37,6 +37,25 @@ def code_version() -> str:
     return digest.hexdigest()[:16]
 
 
+#: The packages whose versions a run's numbers depend on, as ``run.json`` names them (docs/dependencies.md).
+VERSIONED = ("mujoco", "numpy", "numba", "dm-control", "control")
+
+
+@functools.cache
+def versions() -> dict[str, str | None]:
+    """The installed versions of Python and of :data:`VERSIONED` (``None``: not installed), for ``run.json``."""
+    import platform
+    from importlib import metadata
+
+    found: dict[str, str | None] = {"fuzzy_sm": __version__, "python": platform.python_version()}
+    for name in VERSIONED:
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            found[name] = None
+    return found
+
+
 def fingerprint(text: str, seed: int, files: list[Path]) -> str:
     digest = hashlib.sha256(text.encode())
     digest.update(f"seed {seed}".encode())

@@ -42,7 +42,7 @@ from .errors import InputError, Interrupted, MachineError, NoRendererError, Vide
 from .files import PARTIAL_PREFIX, atomic_path, free_bytes, remove, writable_folder, write_text
 from .log import LogFile, RunResult
 from .plants.actuators import actuators_of
-from .provenance import code_version, fingerprint, read_stamp
+from .provenance import code_version, fingerprint, read_stamp, versions
 from .sim.actuation import with_scenario_actuator
 from .scenario import LoadedScenario, Setup, build
 
@@ -319,7 +319,8 @@ def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], N
     outputs.files["log"] = out_dir / "log.npz"
     origin = {"model": setup.model_origin.as_dict()} if setup.model_origin is not None else {}
     write_text(out_dir / "run.json", json.dumps({**stamp(setup), "video": "video" in outputs.files,
-                                                 "status": result.status, **origin}, indent=2) + "\n")
+                                                 "status": result.status, **origin,
+                                                 "versions": versions()}, indent=2) + "\n")
 
 
 def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) -> None:

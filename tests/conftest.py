@@ -59,6 +59,52 @@ def readme_table(root, first_row_label):
     return rows
 
 
+def locked_versions(root=None) -> dict[str, str]:
+    """The versions pinned by requirements/constraints.txt (the lock the published figures came from)."""
+    pins = {}
+    for line in ((root or ROOT) / "requirements" / "constraints.txt").read_text().splitlines():
+        name, equals, version = line.split("#")[0].strip().partition("==")
+        if equals:
+            pins[name.strip().lower().replace("_", "-")] = version.strip()
+    return pins
+
+
+def installed_as_locked(*distributions) -> bool:
+    """Whether each of ``distributions`` is installed at the lock's version (docs/dependencies.md)."""
+    from importlib import metadata
+
+    pins = locked_versions()
+    return all(metadata.version(name) == pins.get(name) for name in distributions)
+
+
+def same_rounding_figure(shown: str, printed: str, tolerance: float) -> bool:
+    """A rounding-level figure (``"1.6e-14"``) as other MuJoCo or numpy releases print it: the same text, or both
+    under ``tolerance`` and within a factor of 10 of each other (docs/dependencies.md, "Figures tied to a version")."""
+    if shown == printed:
+        return True
+    if "-" in (shown, printed):
+        return False
+    a, b = float(shown), float(printed)
+    return a <= tolerance and b <= tolerance and (a == b or (a > 0 and b > 0 and 0.1 <= a / b <= 10))
+
+
+def require_backend(backend: str) -> None:
+    """Skip unless ``backend`` (egl or osmesa) renders here; fail instead where ``FUZZY_SM_REQUIRE_GL`` names it.
+
+    ``.ci/run`` installs both backends and names them, so a video test there never skips: a skip is
+    left only where the system package truly cannot be installed, and then the reason is printed.
+    """
+    from fuzzy_sm.cli.checks import INSTALL_HINTS, _probe_backend
+
+    renders, detail = _probe_backend(backend)
+    if renders:
+        return
+    why = f"MUJOCO_GL={backend} does not render here ({detail}); {INSTALL_HINTS[backend]}"
+    if backend in os.environ.get("FUZZY_SM_REQUIRE_GL", "").replace(",", " ").split():
+        pytest.fail(f"{why}, and FUZZY_SM_REQUIRE_GL requires it", pytrace=False)
+    pytest.skip(why)
+
+
 def _repository_files() -> set[str]:
     """Every file of the repository a test could litter, ignoring caches and the virtualenv."""
     skip = {".git", ".venv", ".pytest_cache", "__pycache__", ".ruff_cache"}

@@ -191,8 +191,17 @@ def test_readme_numbers_are_those_of_the_bundled_run(bundled_run, root):
 
 
 def test_readme_validation_figures_are_what_validate_prints(root):
+    """The README's table is what ``fuzzy-sm validate`` prints: exactly, where MuJoCo and numpy are the versions of
+    requirements/constraints.txt (the README's figures were printed from that lock, docs/dependencies.md); with
+    any other versions in the declared ranges, within a factor of 10 and under each check's tolerance, because
+    these errors are rounding (1e-17 to 1e-8) and a patch release of MuJoCo moves their last digits
+    (4.0.1 printed 1.5e-14 where 4.2.0 prints 1.6e-14)."""
+    from conftest import installed_as_locked, same_rounding_figure
+
     from fuzzy_sm.plants import load
     from fuzzy_sm.plants.validation import NAMES, cross_check
+
+    exact = installed_as_locked("mujoco", "numpy")
 
     rows = readme_table(root, "qacc vs the paper's printed equations")
     models = ("cartpole", "double_pendulum_cart", "two_link_arm", "continuum3")
@@ -200,9 +209,14 @@ def test_readme_validation_figures_are_what_validate_prints(root):
     for column, name in enumerate(models):
         model, plant, _ = load(name)
         for check in cross_check(model, plant, samples=2000, seed=0):
-            measured[(check.key, column)] = f"{check.worst:.1e}"
+            measured[(check.key, column)] = (f"{check.worst:.1e}", check.tolerance)
     for key, label in NAMES.items():  # a check a plant does not have is "-"
-        assert rows[label][:4] == [measured.get((key, column), "-") for column in range(4)], label
+        printed = [measured.get((key, column), ("-", 0.0)) for column in range(4)]
+        if exact:
+            assert rows[label][:4] == [figure for figure, _ in printed], label
+        else:
+            for shown, (figure, tolerance) in zip(rows[label][:4], printed):
+                assert same_rounding_figure(shown, figure, tolerance), (label, shown, figure)
 
 
 def test_mujoco_instability_stops_the_run_with_its_time(tmp_path):

@@ -302,13 +302,18 @@ def test_bundled_controllers_run_on_foreign_models(scenario, model, initial):
 
 @pytest.mark.slow
 def test_readme_figures_of_the_standard_models_are_what_validate_prints(foreign):
-    from conftest import readme_table
+    """Exactly where MuJoCo, numpy and dm-control are the lock's versions (the README was printed from it), else
+    within a factor of 10 and under the tolerance: rounding-level figures (docs/dependencies.md)."""
+    from conftest import installed_as_locked, readme_table, same_rounding_figure
 
+    exact = installed_as_locked("mujoco", "numpy", "dm-control", "gymnasium")
     rows = readme_table(ROOT, "qacc vs f + b u")
     for column, name in enumerate(NAMES[:4]):
         model = foreign[name]
         for check in cross_check(model, CartPendulum.from_model(model), samples=2000, seed=0):
-            assert rows[check.name][column] == f"{check.worst:.1e}", (name, check.name)
+            figure, shown = f"{check.worst:.1e}", rows[check.name][column]
+            assert shown == figure if exact else same_rounding_figure(shown, figure, check.tolerance), (
+                name, check.name, shown, figure)
             assert rows[check.name][4] == f"{check.tolerance:.0e}"
 
 

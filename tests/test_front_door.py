@@ -62,12 +62,12 @@ def test_doctor_reports_versions_and_backends():
 def test_renderer_falls_back_to_osmesa_in_a_child_process(tmp_path, monkeypatch):
     import numpy as np
 
+    from conftest import require_backend
+
     from fuzzy_sm import render
-    from fuzzy_sm.cli import _probe_backend
     from fuzzy_sm.plants import load
 
-    if not _probe_backend("osmesa")[0]:
-        pytest.skip("OSMesa is not installed here (apt-get install libosmesa6)")
+    require_backend("osmesa")
     model, plant, _ = load("cartpole")
 
     def broken(*args, **kwargs):

@@ -107,11 +107,46 @@ def _mediapy_round_trip() -> tuple[bool, str]:
     return True, f"writes and reads back an MP4 ({len(back)} frames of {back.shape[2]}x{back.shape[1]})"
 
 
+#: What doctor lists, as ``(label, distribution, optional)``: the packages whose versions decide whether
+#: the figures reproduce or the environment layer works (docs/dependencies.md).
+VERSIONED = (("mujoco", "mujoco", False), ("dm_control", "dm-control", False), ("numba", "numba", False),
+             ("numpy", "numpy", False), ("gymnasium", "gymnasium", True))
+
+
+def _say_versions(say) -> bool:
+    """One line per :data:`VERSIONED` package: its version and whether fuzzy_sm's declared range admits it.
+
+    Returns whether every installed one is within its range (an optional one may be missing).
+    """
+    from packaging.specifiers import InvalidSpecifier, SpecifierSet  # matplotlib's own dependency
+
+    from ..envs.compatibility import declared_range, installed
+
+    inside = True
+    for label, distribution, optional in VERSIONED:
+        version, wanted = installed(distribution), declared_range(distribution)
+        if version is None:
+            say(f"{label:<12} not installed" + (" (optional: pip install -e \".[gymnasium]\")" if optional else ""))
+            inside = inside and optional
+            continue
+        try:
+            fits = wanted is None or SpecifierSet(wanted).contains(version, prereleases=True)
+        except InvalidSpecifier:
+            fits = True
+        note = "" if wanted is None else (f" (fuzzy_sm declares {wanted}: " + ("ok)" if fits else
+                                          f"[red]outside it[/]; pip install '{distribution}{wanted}')"))
+        say(f"{label:<12} {version}{note}")
+        inside = inside and fits
+    return inside
+
+
 def command_doctor(args) -> int:
-    """Versions, every GL backend with an install hint for each one that fails, ffmpeg and mediapy's round trip."""
+    """Versions against the declared ranges, dm_control tried for real, every GL backend with an install hint for
+    each one that fails, ffmpeg and mediapy's round trip; exit 1 where anything is wrong."""
     import mujoco
-    import numpy
     from rich.markup import escape
+
+    from ..envs.compatibility import CHECK_MODEL, dm_control_problem
 
     from ..render import ffmpeg_executable
 
@@ -122,8 +157,13 @@ def command_doctor(args) -> int:
 
     say(f"fuzzy_sm     {__import__('fuzzy_sm').__version__}")
     say(f"python       {sys.version.split()[0]}")
-    say(f"mujoco       {mujoco.__version__}")
-    say(f"numpy        {numpy.__version__}")
+    paired = _say_versions(say)
+    problem = dm_control_problem()
+    if problem is None:
+        say(f"  dm_control [green]ok[/]: builds, steps and reads by name the bundled {CHECK_MODEL} with MuJoCo "
+            f"{mujoco.__version__}")
+    else:
+        say(f"  dm_control [red]no[/]: {escape(problem)}")
     backend = os.environ.get("MUJOCO_GL", "(unset: mujoco was imported first)")
     say(f"MUJOCO_GL    {backend} ({'set by you' if chosen_by_user() else 'default; osmesa is the fallback'})")
     working = []
@@ -140,4 +180,5 @@ def command_doctor(args) -> int:
         + (f" ({escape(_ffmpeg_version(ffmpeg))})" if ffmpeg else ""))
     readable, detail = _mediapy_round_trip() if ffmpeg else (False, "no ffmpeg")
     say(f"  mediapy    {'[green]ok[/]' if readable else '[red]no[/]'}: {escape(detail)}")
-    return EXIT_OK if working and ffmpeg and readable else EXIT_FAILURE
+    healthy = working and ffmpeg and readable and problem is None and paired
+    return EXIT_OK if healthy else EXIT_FAILURE

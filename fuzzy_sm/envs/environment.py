@@ -6,6 +6,7 @@ from dm_control.rl import control
 
 from .. import api
 from ..scenario import ScenarioError, Setup, build, load_scenario_text
+from .compatibility import require_dm_control
 from .physics import ScenarioPhysics
 from .task import ScenarioTask
 
@@ -59,7 +60,11 @@ def load(scenario: api.ScenarioLike, seed: int | None = None) -> ScenarioEnviron
         its ``limits`` (a run of it would stop before its first control period), or
         with a ``sensors:`` section (an environment observes the true state), or with an ``actuators:``
         section (docs/bench.md), which acts on the engine's ``u``, not on an action.
+    fuzzy_sm.errors.DependencyError
+        The installed dm_control does not work with the installed MuJoCo: one line naming both
+        versions and the pip command that installs a working pair (docs/dependencies.md).
     """
+    require_dm_control()  # an incompatible dm_control is one line with the fix, not its traceback
     loaded = api.load(scenario).loaded
     if seed is not None:
         loaded = load_scenario_text(loaded.text, loaded.path, seed=seed)
