@@ -48,7 +48,7 @@ def bundled():
 
 def _assert_exact(model, plant, samples=400, seed=0):
     checks = cross_check(model, plant, samples=samples, seed=seed)
-    assert {c.key for c in checks} >= {"lagrange", "mass", "bias", "passive", "disturbance", "applyft"}
+    assert {c.key for c in checks} >= {"paper", "lagrange", "mass", "bias", "passive", "disturbance", "applyft"}
     worst = {c.key: c.worst for c in checks}
     assert all(c.passed and c.worst <= EXACT for c in checks), worst
 
@@ -86,10 +86,10 @@ def test_reacher_observe_picks_the_arm_and_joint_state_parks_the_target(reacher)
     np.testing.assert_array_equal(qpos[:, 2:], np.broadcast_to(model.qpos0[2:], (2, 2)))
     np.testing.assert_array_equal(qvel[:, 2:], 0.0)
     np.testing.assert_array_equal(plant.observe(qpos, qvel), x)
-    # state_derivative goes through MuJoCo-wide vectors and back: the arm's own model
-    mass, bias = plant.joint_space_model(x[0])
+    # state_derivative goes through MuJoCo-wide vectors and back: the arm's own model, whose h holds the damping
+    mass, h = plant.joint_space_model(x[0])
     u = np.array([0.2, -0.4])
-    expected = np.linalg.solve(mass, u - bias - plant.damping[:2] * x[0, 2:])
+    expected = np.linalg.solve(mass, u - h)
     np.testing.assert_allclose(plant.state_derivative(x[0], u), np.r_[x[0, 2:], expected], rtol=1e-13, atol=0)
 
 

@@ -118,8 +118,9 @@ def apply_parameters(model: mujoco.MjModel, cls: type[Plant], parameters: dict[s
         if name not in cls.parameters:
             raise KeyError(name)
         spec = cls.parameters[name]
-        if spec.positive and not value > 0:
-            raise ValueError(f"{name} must be > 0, got {value}")
+        problem = spec.problem(value)
+        if problem is not None:
+            raise ValueError(f"{name}: {problem}")
         spec.set(model, float(value))
 
 

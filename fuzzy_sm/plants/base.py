@@ -29,12 +29,25 @@ class ModelStructureError(ValueError):
 
 @dataclass(frozen=True)
 class Parameter:
-    """A named physical parameter a scenario may override on the compiled model."""
+    """A named physical parameter a scenario may override on the compiled model.
+
+    ``choices`` makes it a switch: only those values are accepted, and it cannot vary during a run
+    (the families' ``passive``, docs/models/families.md §4).
+    """
 
     description: str
     get: Callable[[mujoco.MjModel], float]
     set: Callable[[mujoco.MjModel, float], None]
     positive: bool = True
+    choices: tuple[float, ...] | None = None
+
+    def problem(self, value) -> str | None:
+        """What is wrong with ``value`` for this parameter (one phrase), or ``None``."""
+        if self.choices is not None and value not in self.choices:
+            return f"expected one of {', '.join(f'{c:g}' for c in self.choices)}, got {value}"
+        if self.positive and not value > 0:
+            return f"expected a positive number, got {value}"
+        return None
 
 
 class Plant(ABC):

@@ -138,8 +138,9 @@ def _plant(cfg, file: Path, fail):
     for name, value in cfg.plant.parameters.items():
         if name not in plant_cls.parameters:
             fail(f"plant.{name}", f"unknown plant parameter; expected one of: {', '.join(plant_cls.parameters)}")
-        if plant_cls.parameters[name].positive and not value > 0:
-            fail(f"plant.{name}", f"expected a positive number, got {value}")
+        problem = plant_cls.parameters[name].problem(value)
+        if problem is not None:
+            fail(f"plant.{name}", problem)
     plant_registry.apply_parameters(model, plant_cls, cfg.plant.parameters)
     try:
         plant = plant_cls.from_model(model)
@@ -173,8 +174,9 @@ def _controller(cfg, file: Path, model, plant_cls, control_period: float, fail) 
     for name, value in nominal.items():
         if name not in plant_cls.parameters:
             fail(f"controller.nominal.{name}", f"unknown plant parameter; expected one of: {', '.join(plant_cls.parameters)}")
-        if plant_cls.parameters[name].positive and not value > 0:
-            fail(f"controller.nominal.{name}", f"expected a positive number, got {value}")
+        problem = plant_cls.parameters[name].problem(value)
+        if problem is not None:
+            fail(f"controller.nominal.{name}", problem)
     controller_model = copy.deepcopy(model)
     plant_registry.apply_parameters(controller_model, plant_cls, nominal)
     try:
@@ -217,6 +219,10 @@ def _variations(cfg, context: BuildContext, plant_cls) -> ParameterSchedule | No
         if spec.parameter not in plant_cls.parameters:
             context.fail(f"variations[{i}].parameter",
                          f"unknown plant parameter {spec.parameter!r}; expected one of: {', '.join(plant_cls.parameters)}")
+        if plant_cls.parameters[spec.parameter].choices is not None:
+            context.fail(f"variations[{i}].parameter", f"{spec.parameter!r} is a switch (one of "
+                         f"{', '.join(f'{c:g}' for c in plant_cls.parameters[spec.parameter].choices)}), not a value "
+                         "that varies during a run; set it in plant or controller.nominal")
         variations.append(ParameterVariation(spec.parameter, context.signal(spec.value, f"variations[{i}].value")))
     if len({v.name for v in variations}) != len(variations):
         context.fail("variations", "a parameter is varied twice")

@@ -41,6 +41,8 @@ class ParameterSchedule:
         for variation in self.variations:
             if variation.name not in plant.parameters:
                 raise KeyError(variation.name)
+            if plant.parameters[variation.name].choices is not None:  # a switch, docs/models/families.md §4
+                raise ValueError(f"{variation.name!r} is a switch, not a parameter that varies during a run")
             variation.signal.prepare(timestep)
         self.specs = [plant.parameters[v.name] for v in self.variations]
         self.initial = [spec.get(model) for spec in self.specs]

@@ -34,6 +34,7 @@ from ..base import ModelStructureError, Parameter, Plant
 from ..kernel_parts import KernelModuleForms
 from . import cart_pendulum_kernels as kernels
 from . import chain as tree
+from .chain import PASSIVE
 from .equilibrium import lean_sign, upright_angles
 
 
@@ -57,6 +58,7 @@ class CartPendulum(KernelModuleForms, Plant):
                                lambda m, v: m.body_mass.__setitem__(_cart_body(m), v)),
         "gravity": Parameter("magnitude of gravity [m/s^2] (its direction kept)",
                              lambda m: float(np.linalg.norm(m.opt.gravity)), _set_gravity_magnitude),
+        "passive": PASSIVE,  # the one switch of the joints' damping and springs (docs/models/families.md §4)
     }
     validation_ranges: dict  # per model: see _validation_ranges
     #: What the ``paper`` check of :func:`~fuzzy_sm.plants.validation.cross_check` compares for a family.
@@ -212,8 +214,8 @@ class CartPendulum(KernelModuleForms, Plant):
         return bias
 
     def joint_passive_force(self, qpos, qvel):
-        """MuJoCo's ``qfrc_passive``: ``-damping q' - stiffness (q - qpos_spring)``, ``(..., nv)``."""
-        return -self.damping * np.asarray(qvel) - self.stiffness * (np.asarray(qpos) - self.spring_reference)
+        """MuJoCo's ``qfrc_passive``: ``-stiffness (q - qpos_spring) - damping q'``, ``(..., nv)``."""
+        return tree.joint_passive_force(self.damping, self.stiffness, self.spring_reference, qpos, qvel)
 
     def qacc(self, qpos, qvel, u, tau=None):
         passive = self.joint_passive_force(qpos, qvel)

@@ -216,7 +216,7 @@ def control_affine(x, f, b, qpos0, signs, convention, upright, com_offsets, hing
     bias_force(qpos, qvel, bias, qpos0, signs, com_offsets, hinge_offsets, masses, cart_mass, gravity_vector)
     columns, solved = np.empty((m, 2)), np.empty((m, 2))
     for i in range(m):
-        columns[i, 0] = (-damping[i] * qvel[i] - stiffness[i] * (qpos[i] - spring_reference[i])) - bias[i]
+        columns[i, 0] = (-(stiffness[i] * (qpos[i] - spring_reference[i])) - damping[i] * qvel[i]) - bias[i]
         columns[i, 1] = 1.0 if i == 0 else 0.0
     solve_by_elimination(M, columns, solved)
     free, inputs = np.ascontiguousarray(solved[:, 0]), np.ascontiguousarray(solved[:, 1])

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from ..base import ModelStructureError
+from ..base import ModelStructureError, Parameter
 
 _HINGE, _SLIDE = mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE
 _TYPE_NAMES = {mujoco.mjtJoint.mjJNT_FREE: "free", mujoco.mjtJoint.mjJNT_BALL: "ball",
@@ -130,14 +130,17 @@ def composite_links(model: mujoco.MjModel, data: mujoco.MjData, chain: list[int]
 
 def require_no_foreign_forces(model: mujoco.MjModel) -> None:
     """Refuse what adds forces the chain's equations do not have: tendons, equality constraints,
-    joint friction, gravity compensation, fluid forces and geoms that can collide."""
+    joint friction, the passive forces beyond linear damping and springs (docs/models/families.md §3),
+    gravity compensation, fluid forces and geoms that can collide."""
     checks = (
         (model.ntendon, f"{model.ntendon} tendon(s)"),
         (model.neq, f"{model.neq} equality constraint(s)"),
         (np.any(model.dof_frictionloss) and not _disabled(model, mujoco.mjtDisableBit.mjDSBL_FRICTIONLOSS),
          "joint frictionloss (a constraint force)"),
+        *((found, what) for what, found in unmodelled_passive(model)),
         (np.any(model.body_gravcomp), "gravity compensation (gravcomp)"),
         (model.opt.density or model.opt.viscosity or np.any(model.opt.wind), "fluid forces (density, viscosity, wind)"),
+        (model.nflex, "flexes"), (model.nplugin, "engine plugins"),
     )
     for found, what in checks:
         if found:
@@ -198,3 +201,42 @@ def passive_coefficients(model: mujoco.MjModel) -> tuple[np.ndarray, np.ndarray]
     if _disabled(model, mujoco.mjtDisableBit.mjDSBL_SPRING):
         stiffness[:] = 0.0
     return damping, stiffness
+
+
+def unmodelled_passive(model: mujoco.MjModel) -> list[tuple[str, bool]]:
+    """``(what, present)`` for each of MuJoCo's passive forces (``qfrc_passive``) beyond the linear joint damping
+    and springs that both families model: polynomial damping and stiffness, spring yield, and the actuators' own
+    damping (the actuators' armature goes to the mass matrix). The families refuse a model that has one."""
+    return [("polynomial damping", bool(np.any(model.dof_dampingpoly))),
+            ("polynomial stiffness", bool(np.any(model.jnt_stiffnesspoly))),
+            ("spring yield", bool(np.any(model.jnt_springyield))),
+            ("actuator damping or armature", bool(np.any(model.actuator_damping) or np.any(model.actuator_dampingpoly)
+                                                  or np.any(model.actuator_armature)))]
+
+
+def joint_passive_force(damping, stiffness, spring_reference, qpos, qvel):
+    """MuJoCo's ``qfrc_passive`` of linear joints: ``-stiffness (q - q_spring) - damping q'`` per dof, ``(..., nv)``
+    (docs/models/families.md §4; both families, the order of the compiled kernels)."""
+    return -(stiffness * (np.asarray(qpos) - spring_reference)) - damping * np.asarray(qvel)
+
+
+_NO_PASSIVE = mujoco.mjtDisableBit.mjDSBL_DAMPER | mujoco.mjtDisableBit.mjDSBL_SPRING
+
+
+def _passive_on(model: mujoco.MjModel) -> float:
+    return 0.0 if (model.opt.disableflags & _NO_PASSIVE) == _NO_PASSIVE else 1.0
+
+
+def _set_passive(model: mujoco.MjModel, value: float) -> None:
+    if value:
+        model.opt.disableflags &= ~_NO_PASSIVE
+    else:
+        model.opt.disableflags |= _NO_PASSIVE
+
+
+#: The one switch of both families' passive forces (docs/models/families.md §4, docs/models/planar_arm.md §3): 1,
+#: MuJoCo applies the joints' damping and springs as the file gives them; 0, MuJoCo's ``damper`` and ``spring`` flags
+#: are disabled, so a plant read from that model has none. ``controller.nominal: {passive: 0}`` gives a controller
+#: the model without them (a deliberate mismatch); ``plant: {passive: 0}`` removes them from the physics.
+PASSIVE = Parameter("1: the joints' damping and springs as the file gives them; 0: none (MuJoCo's damper and "
+                    "spring flags disabled)", _passive_on, _set_passive, positive=False, choices=(0.0, 1.0))

@@ -25,7 +25,9 @@ The plant's vectors are MuJoCo's (``nq``, ``nv`` wide, as every plant's), so
 ``observe`` picks the arm's joints by address, ``joint_state`` puts passengers at
 ``qpos0`` at rest, and the mass matrix and forces carry the passengers' constant
 block (§4 of the page), which is what lets ``mj_fullM`` and ``qfrc_bias`` be checked
-whole. ``joint_space_model`` gives the arm's own ``(M, bias)``.
+whole. ``joint_space_model`` gives the arm's own ``(M, h)``, the model the arm controllers invert: ``h`` is the
+bias less MuJoCo's ``qfrc_passive`` (the joints' damping and springs, §3), and the switch ``passive``
+(``controller.nominal: {passive: 0}``) leaves those out.
 
 A file that declares the friction of docs/models/two_link_arm.md §2 (5) in
 ``<custom><numeric name="viscous_friction"/"coulomb_friction">`` gets it as the
@@ -43,6 +45,7 @@ from ...registry import register_family
 from ..base import Parameter, Plant, require
 from ..kernel_parts import KernelModuleForms
 from . import planar_arm_kernels as kernels
+from .chain import PASSIVE, joint_passive_force
 from .planar_arm_tree import (ArmStructure, arm_structure, ctrl_bound, joint_name, motor_gains,
                               require_modelled_physics, sampling_box, structure_words, subtree)
 
@@ -172,7 +175,10 @@ class PlanarArm(KernelModuleForms, Plant):
         **{f"{field}{k + 1}": Parameter(f"joint {field} of hinge {k + 1}", *_dof_field(f"dof_{field}", k),
                                         positive=False)
            for field in ("damping", "armature") for k in range(2)},
+        "passive": PASSIVE,  # the one switch of the joints' damping and springs (docs/models/planar_arm.md §3)
     }
+    #: What the ``paper`` check of :func:`~fuzzy_sm.plants.validation.cross_check` compares for a family.
+    check_names = {"paper": "qacc vs M^-1 (u - h) of joint_space_model (the controllers' form)"}
 
     def __init__(self, **constants):
         #: Equation constants (floats; a batch's merged plant holds ``(nsim,)`` arrays): see :meth:`from_model`.
@@ -195,7 +201,7 @@ class PlanarArm(KernelModuleForms, Plant):
             **_arm_constants(model, data, arm, gravity), _actuator_gear=gear.copy(),
             ref=model.qpos0[model.jnt_qposadr[list(arm.hinges)]].copy(),
             damping=damper * model.dof_damping, stiffness=spring * model.jnt_stiffness[model.dof_jntid],
-            spring=model.qpos_spring.copy(), qpos0=model.qpos0.copy(),
+            spring_reference=model.qpos_spring.copy(), qpos0=model.qpos0.copy(),
             arm_dofs=model.jnt_dofadr[list(arm.hinges)].astype(np.int64),
             passenger_dofs=model.jnt_dofadr[list(arm.passengers)].astype(np.int64),
             passenger_mass=passenger_mass, passenger_bias=passenger_bias,
@@ -250,9 +256,32 @@ class PlanarArm(KernelModuleForms, Plant):
         return stack_last(2 * h * v1 * v2 + self.sign * h * v2 * v2 + g1, -h * v1 * v1 - self.sign * outer)
 
     def joint_space_model(self, x):
-        """The arm's own ``(M, bias)``, ``(..., 2, 2)`` and ``(..., 2)``, from the state x (passengers left out)."""
-        q1, q2, v1, v2 = unstack(np.asarray(x, dtype=float))
-        return self._arm_mass(q2), self._arm_bias(q1, q2, v1, v2)
+        """The arm's own ``(M, h)``, ``(..., 2, 2)`` and ``(..., 2)``, from the state x (passengers left out), with
+        ``M q'' + h = u`` the arm's part of (4) in docs/models/planar_arm.md §3: ``M`` with the armature, ``h = C q' + G
+        + k (q - q_spring) + b q'`` (MuJoCo's bias less its ``qfrc_passive``). The file's friction data (5) is not in
+        it (paper 002's controllers do not know it); ``passive: 0`` leaves the damping and springs out (§3)."""
+        x = np.asarray(x, dtype=float)
+        q1, q2, v1, v2 = unstack(x)
+        arm = self.arm_dofs
+        passive = joint_passive_force(self.damping[..., arm], self.stiffness[..., arm], self.spring_reference[..., arm],
+                                      x[..., :2], x[..., 2:])
+        return self._arm_mass(q2), self._arm_bias(q1, q2, v1, v2) - passive
+
+    def paper_qacc(self, qpos, qvel, u):
+        """``qacc`` of the controllers' form: the arm's ``M^-1 (u - h + F)`` of :meth:`joint_space_model` at its dofs
+        (``F`` the file's friction (5) where it declares any, which the closed loop applies), the passengers' from the
+        Lagrangian (they are no part of the controllers' model)."""
+        mass, h = self.joint_space_model(self.observe(qpos, qvel))
+        rhs = np.asarray(u, dtype=float) - h
+        friction = self.passive_force(qpos, qvel)
+        if friction is not None:
+            rhs = rhs + friction[..., self.arm_dofs]
+        arm = np.linalg.solve(mass, rhs[..., None])[..., 0]
+        if self.passenger_dofs.size == 0:
+            return arm
+        full = self.qacc(qpos, qvel, u)
+        full[..., self.arm_dofs] = arm
+        return full
 
     # --- in MuJoCo's coordinates ------------------------------------------------------
     def _arm_part(self, v):
@@ -278,7 +307,7 @@ class PlanarArm(KernelModuleForms, Plant):
 
     def joint_passive_force(self, qpos, qvel):
         """MuJoCo's ``qfrc_passive``: ``-k (q - q_spring) - b q'`` on every dof, ``(..., nv)``."""
-        return -(self.stiffness * (np.asarray(qpos) - self.spring)) - self.damping * np.asarray(qvel)
+        return joint_passive_force(self.damping, self.stiffness, self.spring_reference, qpos, qvel)
 
     def friction_force(self, qpos, qvel):
         """``F_d(q) q' + F_s(q')`` from the file's friction data: docs/models/planar_arm.md §3 (5)."""
@@ -325,7 +354,8 @@ class PlanarArm(KernelModuleForms, Plant):
     KERNELS = kernels
 
     def compiled_joint_space_model(self):
-        """``model(x (4,), M (2, 2) OUT, h (2,) OUT, *args)``: the arm's own ``M(q)`` and ``C q' + G``."""
+        """``model(x (4,), M (2, 2) OUT, h (2,) OUT, *args)``: the arm's own ``M(q)`` and ``h`` of
+        :meth:`joint_space_model` (damping and springs included)."""
         return self._part("joint_space_model")
 
     def compiled_passive(self):

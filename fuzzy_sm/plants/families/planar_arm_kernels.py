@@ -11,7 +11,8 @@ Vectors in MuJoCo's coordinates are ``nq = nv`` wide: the arm's two dofs at ``ar
 the passengers' (slide joints of other trees, the reacher's target) at ``passenger_dofs``
 with their constant mass block and gravity force (docs/models/planar_arm.md §4). Shapes:
 ``qpos, qvel`` ``(nv,)``, ``x`` ``(4,)`` (``q1, q2, q1', q2'``), ``u``, ``d`` ``(2,)``, ``M``
-``(nv, nv)``; the arm's own model of :func:`joint_space_model` ``(2, 2)`` and ``(2,)``.
+``(nv, nv)``; the arm's own model of :func:`joint_space_model` ``(2, 2)`` and ``(2,)`` (its ``h`` with the joints'
+damping and springs: docs/models/planar_arm.md §3).
 """
 
 from __future__ import annotations
@@ -31,14 +32,14 @@ ARGUMENTS = {
     "bias_force": ("arm_dofs", "passenger_dofs", "passenger_bias", *_COUPLING, "gravity_cos1", "gravity_sin1",
                    "gravity_cos2", "gravity_sin2"),
     "joint_space_model": (*_COUPLING, "A", "B", "armature1", "armature2", "gravity_cos1", "gravity_sin1",
-                          "gravity_cos2", "gravity_sin2"),
+                          "gravity_cos2", "gravity_sin2", "arm_dofs", "damping", "stiffness", "spring_reference"),
     "passive": ("arm_dofs", "viscous", "coulomb"),
     "actuator_force": ("arm_dofs",),
     "disturbance_to_qacc": ("arm_dofs",),
 }
 #: How many axes each constant has for one simulation (a merged sweep plant's carry one more).
 NDIM = {"arm_dofs": 1, "passenger_dofs": 1, "qpos0": 1, "passenger_mass": 2, "passenger_bias": 1, "ref": 1,
-        "viscous": 1, "coulomb": 1}
+        "viscous": 1, "coulomb": 1, "damping": 1, "stiffness": 1, "spring_reference": 1}
 _INTEGERS = ("arm_dofs", "passenger_dofs")
 
 
@@ -101,11 +102,15 @@ def _arm_bias(q1, q2, v1, v2, ref, kc, ks, sign, gravity_cos1, gravity_sin1, gra
 
 @njit
 def joint_space_model(x, M, h, ref, kc, ks, sign, A, B, armature1, armature2, gravity_cos1, gravity_sin1,
-                      gravity_cos2, gravity_sin2):
-    """The arm's own ``(M (2, 2), bias (2,))`` at the state ``x``: the model joint-space controllers invert."""
+                      gravity_cos2, gravity_sin2, arm_dofs, damping, stiffness, spring_reference):
+    """The arm's own ``(M (2, 2), h (2,))`` at the state ``x``, ``h = C q' + G - qfrc_passive`` (the joints'
+    damping and springs): the model joint-space controllers invert (``PlanarArm.joint_space_model``)."""
     _arm_mass(x[1], M, ref, kc, ks, sign, A, B, armature1, armature2)
-    h[0], h[1] = _arm_bias(x[0], x[1], x[2], x[3], ref, kc, ks, sign, gravity_cos1, gravity_sin1, gravity_cos2,
-                           gravity_sin2)
+    bias1, bias2 = _arm_bias(x[0], x[1], x[2], x[3], ref, kc, ks, sign, gravity_cos1, gravity_sin1, gravity_cos2,
+                             gravity_sin2)
+    a1, a2 = arm_dofs[0], arm_dofs[1]  # the order of PlanarArm.joint_space_model (chain.joint_passive_force)
+    h[0] = bias1 - (-(stiffness[a1] * (x[0] - spring_reference[a1])) - damping[a1] * x[2])
+    h[1] = bias2 - (-(stiffness[a2] * (x[1] - spring_reference[a2])) - damping[a2] * x[3])
 
 
 @njit

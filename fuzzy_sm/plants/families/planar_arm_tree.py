@@ -13,7 +13,7 @@ import mujoco
 import numpy as np
 
 from ..base import ModelStructureError, require
-from .chain import colliding_pair
+from .chain import colliding_pair, unmodelled_passive
 
 _HINGE, _SLIDE = int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)
 
@@ -76,9 +76,8 @@ def require_modelled_physics(model: mujoco.MjModel) -> None:
     present = [
         ("equality constraints", model.neq), ("tendons", model.ntendon),
         ("joint frictionloss", np.any(model.dof_frictionloss)),
-        ("polynomial damping", np.any(model.dof_dampingpoly)),
-        ("polynomial stiffness", np.any(model.jnt_stiffnesspoly)),
-        ("spring yield", np.any(model.jnt_springyield)), ("gravity compensation", np.any(model.body_gravcomp)),
+        *unmodelled_passive(model),  # the passive forces beyond linear damping and springs (shared with the carts)
+        ("gravity compensation", np.any(model.body_gravcomp)),
         ("fluid forces (density or viscosity)", model.opt.density or model.opt.viscosity),
         ("flexes", model.nflex), ("engine plugins", model.nplugin),
         ("actuation disabled", model.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION),
