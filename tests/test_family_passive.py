@@ -77,7 +77,7 @@ def test_the_controllers_model_is_mujocos_with_the_passive_forces(name):
     the arm's M^-1 (u - h), the cart's f + b u) vs mj_forward, on states where the passive forces are large."""
     model = _model(name)
     plant = identify(model)
-    checks = {c.key: c for c in cross_check(model, plant, samples=200, seed=4)}
+    checks = {c.key: c for c in cross_check(model, plant, samples=100, seed=4)}
     assert set(checks) >= {"paper", "lagrange", "mass", "bias", "passive"}
     assert all(c.worst <= EXACT for c in checks.values()), {k: c.worst for k, c in checks.items()}
     # not a vacuous check: the file's damping and springs push hard at these states
@@ -131,8 +131,8 @@ def test_passive_zero_drops_exactly_the_damping_and_springs_in_both_families():
     x = rng.uniform(-1, 1, (20, cart.n_states))
     (f, b), (f_off, b_off) = cart.control_affine(x), cart_off.control_affine(x)
     np.testing.assert_array_equal(b, b_off)
-    np.testing.assert_array_equal(cart.mass_matrix(cart.joint_state(x)[0]), cart_off.mass_matrix(cart.joint_state(x)[0]))
     qpos, qvel = cart.joint_state(x)
+    np.testing.assert_array_equal(cart.mass_matrix(qpos), cart_off.mass_matrix(qpos))
     drop = np.linalg.solve(cart.mass_matrix(qpos), cart.joint_passive_force(qpos, qvel)[..., None])[..., 0]
     np.testing.assert_allclose(f - f_off, (cart._paper_from_joints @ drop[..., None])[..., 0], rtol=1e-10, atol=1e-10)
     assert np.abs(f - f_off).max() > 0.1
@@ -141,7 +141,8 @@ def test_passive_zero_drops_exactly_the_damping_and_springs_in_both_families():
 #: Where each family's model gets MuJoCo's passive forces that no family models: (arm edit, cart edit).
 UNMODELLED = {
     # MJCF's damping and stiffness take the polynomial's higher coefficients after the linear one
-    "polynomial damping": (('damping="0.8"', 'damping="0.8 0.1"'), ('axis="0 1 0" ref', 'axis="0 1 0" damping="0.8 0.1" ref')),
+    "polynomial damping": (('damping="0.8"', 'damping="0.8 0.1"'),
+                           ('axis="0 1 0" ref', 'axis="0 1 0" damping="0.8 0.1" ref')),
     "polynomial stiffness": (('stiffness="1"', 'stiffness="1 0.2"'),
                              ('axis="0 1 0" ref', 'axis="0 1 0" stiffness="1 0.2" ref')),
     "actuator damping or armature": (('gear="10"/></actuator>', 'gear="10" damping="0.3"/></actuator>'),

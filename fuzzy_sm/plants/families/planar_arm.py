@@ -257,9 +257,10 @@ class PlanarArm(KernelModuleForms, Plant):
 
     def joint_space_model(self, x):
         """The arm's own ``(M, h)``, ``(..., 2, 2)`` and ``(..., 2)``, from the state x (passengers left out), with
-        ``M q'' + h = u`` the arm's part of (4) in docs/models/planar_arm.md §3: ``M`` with the armature, ``h = C q' + G
-        + k (q - q_spring) + b q'`` (MuJoCo's bias less its ``qfrc_passive``). The file's friction data (5) is not in
-        it (paper 002's controllers do not know it); ``passive: 0`` leaves the damping and springs out (§3)."""
+        ``M q'' + h = u`` the arm's part of (4a) in docs/models/planar_arm.md §3: ``M`` with the armature,
+        ``h = C q' + G + k (q - q_spring) + b q'`` (MuJoCo's bias less its ``qfrc_passive``). The file's friction
+        data (5) is not in it (paper 002's controllers do not know it); ``passive: 0`` leaves the damping and
+        springs out (§3)."""
         x = np.asarray(x, dtype=float)
         q1, q2, v1, v2 = unstack(x)
         arm = self.arm_dofs
