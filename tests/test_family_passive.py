@@ -206,3 +206,22 @@ def test_computed_torque_pd_on_the_damped_vertical_arm_tracks_as_on_an_undamped_
     before, after = late(_vertical(), ", nominal: {passive: 0}"), late(_vertical())
     undamped = late(_vertical(d1=0, d2=0, k1=0, k2=0))
     assert before > 0.01 and after < 1e-4 and after < 5 * undamped and before > 300 * after, (before, after, undamped)
+
+
+@pytest.mark.slow  # the loop compiles for ~10 s on an empty numba cache
+@pytest.mark.parametrize("nominal", ["", ", nominal: {passive: 0}"])
+def test_the_held_out_arm_runs_compiled_with_the_python_paths_bits(tmp_path, monkeypatch, nominal):
+    """The compiled PD step reads the arm's compiled ``joint_space_model`` (damping and springs in its ``h``, or
+    not): the compiled run's log is the Python path's, bit for bit."""
+    from fuzzy_sm.engine import compiled as engine_compiled
+    from fuzzy_sm.engine import core
+
+    monkeypatch.setattr(engine_compiled, "COMPILE_MIN_STEPS", 0)
+    scenario = _scenario(tmp_path, _vertical(), nominal)
+    fast = build(scenario).loop
+    compiled_run = fast.run()
+    assert fast.engine.compiled_reason is None
+    monkeypatch.setattr(core, "compiled_form", lambda engine, min_steps=None: (None, "the test asks for Python"))
+    python_run = build(scenario).loop.run()
+    assert compiled_run.status == python_run.status == "ok"
+    np.testing.assert_array_equal(compiled_run.log.columns()[1], python_run.log.columns()[1])

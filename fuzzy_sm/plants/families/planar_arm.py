@@ -178,7 +178,7 @@ class PlanarArm(KernelModuleForms, Plant):
         "passive": PASSIVE,  # the one switch of the joints' damping and springs (docs/models/planar_arm.md §3)
     }
     #: What the ``paper`` check of :func:`~fuzzy_sm.plants.validation.cross_check` compares for a family.
-    check_names = {"paper": "qacc vs M^-1 (u - h) of joint_space_model (the controllers' form)"}
+    check_names = {"paper": "qacc vs M^-1 (u - h) (the controllers' form)"}
 
     def __init__(self, **constants):
         #: Equation constants (floats; a batch's merged plant holds ``(nsim,)`` arrays): see :meth:`from_model`.
