@@ -5,8 +5,10 @@ and MuJoCo's ``qfrc_passive`` (joint damping, and stiffness about ``springref``)
 ``control_affine`` and the planar arm's ``joint_space_model`` alike. Each is cross-checked against
 MuJoCo (``mj_fullM``, ``qfrc_bias``, ``qfrc_passive`` and ``mj_forward``'s ``qacc`` against the
 controllers' form, ``paper`` in :func:`~fuzzy_sm.plants.validation.cross_check`) on models whose
-passive forces are large: a held-out vertical arm with damping, stiffness and armature, Gymnasium's
-reacher, a random arm, a cart chain and Gymnasium's double pendulum. The one switch ``passive``
+passive forces are large: a held-out vertical arm with damping, stiffness and armature and a cart
+chain (the families' own test files run the same checks on every other model they accept), and the
+arm's ``h`` against ``qfrc_bias - qfrc_passive`` on the held-out arm, Gymnasium's reacher and a
+random arm. The one switch ``passive``
 (``controller.nominal: {passive: 0}``) gives a controller the model without them, in both families the
 same way. Computed-torque PD on the held-out arm shows what the passive terms are worth in closed loop.
 """
@@ -67,8 +69,9 @@ def _model(name: str) -> mujoco.MjModel:
     return mujoco.MjModel.from_xml_path(str(GYM / f"{name.split()[1]}.xml"))
 
 
-MODELS = ["held-out vertical arm", "gymnasium reacher", "random arm", "awkward three-link chain",
-          "gymnasium inverted_double_pendulum"]
+#: The models of the whole cross-check here; every other model the families accept gets the same checks, the
+#: controllers' form (``paper``) included, in tests/test_planar_arm_family.py and tests/test_families.py.
+MODELS = ["held-out vertical arm", "awkward three-link chain"]
 
 
 @pytest.mark.parametrize("name", MODELS)
