@@ -45,15 +45,10 @@ VERSIONED = ("mujoco", "numpy", "numba", "dm-control", "control")
 def versions() -> dict[str, str | None]:
     """The installed versions of Python and of :data:`VERSIONED` (``None``: not installed), for ``run.json``."""
     import platform
-    from importlib import metadata
 
-    found: dict[str, str | None] = {"fuzzy_sm": __version__, "python": platform.python_version()}
-    for name in VERSIONED:
-        try:
-            found[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            found[name] = None
-    return found
+    from ._versions import installed
+
+    return {"fuzzy_sm": __version__, "python": platform.python_version(), **{name: installed(name) for name in VERSIONED}}
 
 
 def fingerprint(text: str, seed: int, files: list[Path]) -> str:

@@ -90,8 +90,10 @@ def test_a_bad_package_mapping_is_one_line(model, message, tmp_path):
 
 def test_a_missing_package_says_what_to_install(tmp_path, monkeypatch):
     """Gymnasium is an optional extra: without it, one line names the file, the field and the install."""
-    monkeypatch.setitem(sources.PACKAGES, "gymnasium", sources.Package(
-        "fuzzy_sm_no_such_package", "gymnasium", "envs/mujoco/assets", sources.PACKAGES["gymnasium"].install))
+    from dataclasses import replace
+
+    monkeypatch.setitem(sources.PACKAGES, "gymnasium", replace(sources.PACKAGES["gymnasium"],
+                                                               module="fuzzy_sm_no_such_package"))
     error = build_error({"gymnasium": "inverted_pendulum"}, tmp_path)
     assert str(error) == (f"{tmp_path / 'scenario.yaml'}: plant.model.gymnasium: gymnasium is not installed; "
                           "pip install 'fuzzy-sm[gymnasium]' (an optional extra)")

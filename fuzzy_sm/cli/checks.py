@@ -120,7 +120,7 @@ def _say_versions(say) -> bool:
     """
     from packaging.specifiers import InvalidSpecifier, SpecifierSet  # matplotlib's own dependency
 
-    from ..envs.compatibility import declared_range, installed
+    from .._versions import declared_range, installed
 
     inside = True
     for label, distribution, optional in VERSIONED:

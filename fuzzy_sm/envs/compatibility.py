@@ -12,42 +12,11 @@ with, read from its own declared ranges (docs/dependencies.md).
 from __future__ import annotations
 
 import functools
-from importlib import metadata
+
+from .._versions import declared_range, installed
 
 #: The bundled model every check builds: the smallest one, with a named joint and an actuator.
 CHECK_MODEL = "cartpole"
-
-
-def installed(distribution: str) -> str | None:
-    """The installed version of ``distribution`` (a PyPI name), or ``None`` when it is not installed."""
-    try:
-        return metadata.version(distribution)
-    except metadata.PackageNotFoundError:
-        return None
-
-
-def declared_range(distribution: str) -> str | None:
-    """The version range fuzzy_sm declares for ``distribution`` (``">=4.2,<4.3"``), or ``None``.
-
-    Read from the installed package's metadata (its ``pyproject.toml`` ranges, extras included).
-    """
-    from packaging.requirements import InvalidRequirement, Requirement  # matplotlib's own dependency
-
-    try:
-        requirements = metadata.requires("fuzzy_sm") or []
-    except metadata.PackageNotFoundError:  # a source checkout on PYTHONPATH without an install
-        return None
-    wanted = distribution.lower().replace("_", "-")
-    for line in requirements:
-        try:
-            requirement = Requirement(line)
-        except InvalidRequirement:
-            continue
-        if requirement.name.lower().replace("_", "-") == wanted and requirement.specifier:
-            # lower bounds first, as pyproject.toml writes them
-            specs = sorted(requirement.specifier, key=lambda spec: (spec.operator.startswith("<"), spec.version))
-            return ",".join(str(spec) for spec in specs)
-    return None
 
 
 def tested_pair_fix() -> str:

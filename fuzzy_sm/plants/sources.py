@@ -31,16 +31,23 @@ class Package:
     distribution: str
     #: The folder of the package that holds its models.
     folder: str
-    #: How to get the package, said when it is missing.
-    install: str
+    #: The optional extra of fuzzy-sm that installs it, or ``None`` for a dependency.
+    extra: str | None = None
+
+    @property
+    def install(self) -> str:
+        """How to get the package, said when it is missing: within the range fuzzy_sm declares (docs/dependencies.md)."""
+        from .._versions import install_hint
+
+        if self.extra:
+            return f"pip install 'fuzzy-sm[{self.extra}]' (an optional extra)"
+        return install_hint(self.distribution, "a dependency of fuzzy-sm")
 
 
 #: The packages a scenario may name models of, by the key it uses.
 PACKAGES = {
-    "dm_control": Package("dm_control", "dm-control", "suite",
-                          "pip install 'dm-control>=1.0.52,<1.0.53' (a dependency of fuzzy-sm)"),
-    "gymnasium": Package("gymnasium", "gymnasium", "envs/mujoco/assets",
-                         "pip install 'fuzzy-sm[gymnasium]' (an optional extra)"),
+    "dm_control": Package("dm_control", "dm-control", "suite"),
+    "gymnasium": Package("gymnasium", "gymnasium", "envs/mujoco/assets", extra="gymnasium"),
 }
 
 
