@@ -42,6 +42,10 @@ class Run:
         Every named column, in the order of ``trajectory.csv`` (``t`` first).
     status : {"ok", "diverged", "invalid", "interrupted"}
         How it ended; ``message`` says why it stopped, ``stopped_at`` when.
+    engine : dict
+        Which form of the closed loop ran it, as ``run.json`` records it:
+        ``{"path": "compiled" | "interpreted", "reason": one line, or None when compiled}``
+        (docs/engine.md, "Which path a run took").
     metrics : dict
         The document of ``metrics.json`` (:func:`fuzzy_sm.runner.metrics_document`).
     log : fuzzy_sm.log.Log
@@ -99,6 +103,11 @@ class Run:
     stopped_at = property(lambda self: self.result.stopped_at)
     diverged_at = property(lambda self: self.result.diverged_at)
     wall_time = property(lambda self: self.result.wall_time)
+
+    @property
+    def engine(self) -> dict:
+        """``{"path": "compiled" | "interpreted", "reason": ...}``: the form of the loop that ran it (a copy)."""
+        return dict(self.result.engine or {"path": None, "reason": None})
 
     @property
     def scenario(self):

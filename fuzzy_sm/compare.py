@@ -34,6 +34,7 @@ import numpy as np
 from . import runner
 from .errors import InputError, Interrupted, NoRendererError
 from .log import Log
+from .provenance import read_stamp, recorded_engine
 from .scenario import LoadedScenario, Setup, build, load_scenario_text
 
 
@@ -58,6 +59,8 @@ def metric_rows(documents: Sequence[dict]) -> list[Row]:
                       key=lambda item: item[1].rank)
 
     rows = [Row("status", ("status",)), Row("diverged at [s]", ("diverged_at",))]
+    if any(isinstance(d.get("engine"), dict) for d in documents):  # which form of the loop ran it (compiled or not)
+        rows.append(Row("engine path", ("engine", "path")))
     for output in documents[0]["outputs"]:
         rows += [Row(f"{output}: {m.row}", ("outputs", output, name), missing=m.missing or "-")
                  for name, m in ranked("output")]
@@ -165,13 +168,30 @@ def _run_one(text: str, path: str, seed: int | None, out_dir: str, video: bool):
     MuJoCo objects). The text, not the file, is run: a scenario changed in Python has no file of its own.
 
     Returns ``(metrics, log, status, no_renderer)``; status ``interrupted`` is a run that Ctrl-C
-    stopped; ``no_renderer`` is why no OpenGL backend rendered its video, or ``None``.
+    stopped; ``no_renderer`` is why no OpenGL backend rendered its video, or ``None``. ``metrics``
+    carries the path the run took (``engine``, as its ``run.json``: :func:`with_engine`).
     """
     # An earlier stamp must not vouch for outputs that this run, if stopped, leaves half rewritten.
     (Path(out_dir) / "run.json").unlink(missing_ok=True)
     outputs = runner.run(load_scenario_text(text, path, seed=seed), Path(out_dir), video=video)
-    return (outputs.metrics, outputs.result.log, outputs.result.status,
+    return (with_engine(outputs.metrics, outputs.result.engine), outputs.result.log, outputs.result.status,
             outputs.video_error if outputs.no_renderer else None)
+
+
+def with_engine(metrics: dict, engine: dict | None) -> dict:
+    """The run's ``metrics.json`` document with the path its ``run.json`` records beside it (``engine``:
+    ``{"path", "reason"}``, both ``None`` for a folder written before runs recorded it), for the table."""
+    return {**metrics, "engine": engine or {"path": None, "reason": None}}
+
+
+def engine_notes(names: Sequence[str], documents: Sequence[dict]) -> str:
+    """One line per scenario that ran on the Python path, with the reason (the table shows only the path)."""
+    lines = []
+    for name, document in zip(names, documents, strict=True):
+        engine = document.get("engine") if isinstance(document.get("engine"), dict) else {}
+        if engine.get("reason"):
+            lines.append(f"- {name}: {engine['path']}: {engine['reason']}")
+    return ("\nEngine: the scenarios not on the compiled path, and why:\n\n" + "\n".join(lines) + "\n") if lines else ""
 
 
 def _inside(folder: Path, root: Path) -> bool:
@@ -250,7 +270,7 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
         for n, (i, seed, folder) in enumerate(tasks):
             reused = None if fresh else runner.finished(setups[i], folder, with_video, seed)
             if reused is not None:
-                keep(n, reused, True)
+                keep(n, (with_engine(reused[0], recorded_engine(read_stamp(folder))), *reused[1:]), True)
             else:
                 pending.append(n)
         if jobs > 1 and len(pending) > 1:
@@ -292,11 +312,13 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
     files = {"table": out_dir / "comparison.md", "csv": out_dir / "comparison.csv", "plot": out_dir / "comparison.png"}
     stochastic = seeds and any(r.seeds for r in results)
     note = f"\nStochastic scenarios: mean ± std over seeds {seeds_text(seeds)}.\n" if stochastic else ""
-    files["table"].write_text(f"# {' vs '.join(names)}\n\n{table}{note}")
+    files["table"].write_text(f"# {' vs '.join(names)}\n\n{table}{note}{engine_notes(names, documents)}")
     with files["csv"].open("w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["metric", *names])
         writer.writerows(table_cells(names, documents))
+        if any(isinstance(d.get("engine"), dict) for d in documents):
+            writer.writerow(["engine reason", *(format_value(lookup(d, ("engine", "reason"))) for d in documents)])
     runs = [(r.setup.scenario.name, _result_view(r), r.setup.plant, r.setup.controller) for r in results]
     options = scenarios[0].config.metrics
     title = " vs ".join(names) + (f" (seed {seeds[0]} of each stochastic scenario)" if seeds else "")

@@ -463,6 +463,9 @@ class RunResult:
     timings: dict = field(default_factory=dict)
     #: When a run that did not finish stopped (diverged, invalid or interrupted); ``None`` if it finished.
     stopped_at: float | None = None
+    #: Which form of the closed loop ran it: ``{"path": "compiled" | "interpreted", "reason": one line or None}``
+    #: (docs/engine.md, "Which path a run took"); ``None`` for a result no engine made (a test's).
+    engine: dict | None = None
 
     def __post_init__(self):
         if self.stopped_at is None and self.diverged_at is not None:

@@ -50,3 +50,13 @@ def read_stamp(folder: Path) -> dict | None:
         return json.loads((folder / "run.json").read_text())
     except (OSError, ValueError):
         return None
+
+
+def recorded_engine(stamp: dict | None) -> dict | None:
+    """The path a folder's run took, ``{"path": "compiled" | "interpreted", "reason": ...}``, from its ``run.json``
+    (:func:`read_stamp`); ``None`` for a ``run.json`` written before runs recorded it, or a malformed entry."""
+    engine = stamp.get("engine") if isinstance(stamp, dict) else None
+    if isinstance(engine, dict) and engine.get("path") in ("compiled", "interpreted"):
+        reason = engine.get("reason")
+        return {"path": engine["path"], "reason": reason if isinstance(reason, str) else None}
+    return None

@@ -129,6 +129,13 @@ def saturation_note(metrics: dict, input_names) -> str | None:
     return f"actuator saturation: {'; '.join(said)}" if said else None
 
 
+def engine_text(engine: dict | None) -> str:
+    """The path a run took, for a terminal: ``compiled``, or ``interpreted: <reason>``."""
+    if not engine or engine.get("path") is None:
+        return "engine path not recorded"
+    return engine["path"] + (f": {engine['reason']}" if engine.get("reason") else "")
+
+
 def write_trajectory(result: RunResult, path: Path, every: int = 1) -> Path:
     """``trajectory.csv``: every ``every``-th row of the log's trajectory table (README, "Outputs").
 
@@ -318,8 +325,11 @@ def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], N
         result.log = LogFile.open(out_dir / "log.npz")  # the streamed files are about to go
     outputs.files["log"] = out_dir / "log.npz"
     origin = {"model": setup.model_origin.as_dict()} if setup.model_origin is not None else {}
+    # Which form of the loop ran it (docs/engine.md, "Which path a run took"); not part of the stamp: both give
+    # the same results, and an older run.json without it still vouches for its folder.
+    engine = {"engine": result.engine} if result.engine is not None else {}
     write_text(out_dir / "run.json", json.dumps({**stamp(setup), "video": "video" in outputs.files,
-                                                 "status": result.status, **origin}, indent=2) + "\n")
+                                                 "status": result.status, **origin, **engine}, indent=2) + "\n")
 
 
 def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) -> None:

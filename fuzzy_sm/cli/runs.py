@@ -32,7 +32,8 @@ def command_run(args) -> int:
         console.print(note, soft_wrap=True)  # one line, however narrow the terminal
     steps_per_second = result.physics_steps / result.wall_time if result.wall_time > 0 else float("nan")
     console.print(f"simulated {outputs.metrics['simulated_time']:.3f} s in {result.wall_time:.2f} s "
-                  f"({steps_per_second:,.0f} physics steps/s)")
+                  f"({steps_per_second:,.0f} physics steps/s, {runner.engine_text(result.engine)})",
+                  soft_wrap=True, markup=False)
     for kind, path in outputs.files.items():
         extra = f" ({outputs.video_frames} frames, MUJOCO_GL={outputs.video_backend})" if kind == "video" else ""
         console.print(f"  {kind:<10} {path}{extra}")
@@ -101,15 +102,19 @@ def _print_comparison(console, names, comparison) -> None:
     from rich.markup import escape
     from rich.table import Table
 
-    from ..compare import table_cells
+    from ..compare import engine_notes, table_cells
 
     table = Table(title=" vs ".join(names), title_justify="left")
     table.add_column("metric")
     for name in names:
         table.add_column(name, justify="right")
-    for row in table_cells(names, [r.metrics for r in comparison.results]):
+    documents = [r.metrics for r in comparison.results]
+    for row in table_cells(names, documents):
         table.add_row(*(escape(c) for c in row))
     console.print(table)
+    notes = engine_notes(names, documents).strip()
+    if notes:  # the reasons the table's "engine path" row leaves out
+        console.print(notes, soft_wrap=True, markup=False)
 
 
 def _compare_tuned(args, scenarios, out: Path, console) -> int:

@@ -40,8 +40,8 @@ from ..sim.expressions import Expression
 from ..sim.sensors import Sensors
 from ..sim.signals import ExpressionSignal, Signal
 from .backends import BatchBackend, varied_fields
-from .compiled import compiled_form
 from .core import Engine
+from .paths import choose, record
 from .recording import MetricsRecorder
 
 
@@ -196,12 +196,16 @@ def run_batch(loops: Sequence, nthread: int = 0, progress: Callable[[float], Non
     Runs with a compiled form run on threads (:func:`run_threaded`); the others on
     ``mujoco.batch``. Ctrl-C discards the batch and raises again (a sweep keeps only whole chunks).
     """
-    if loops and compiled_batch_reason(loops) is None:
+    reason = compiled_batch_reason(loops) if loops else None
+    if loops and reason is None:
         return run_threaded(loops, nthread, progress)
     engine = batch_engine(loops, nthread)
     recorder = MetricsRecorder(engine.backend.nsim, engine.n_control, engine.plant, engine.controller,
                                engine.actuation is not None)
-    return engine.run(recorder, progress, keep_interrupted=False)
+    results = engine.run(recorder, progress, keep_interrupted=False)
+    for result in results:  # why the runs are on mujoco.batch: the reason of the run alone
+        result.engine = record(reason or engine.compiled_reason)
+    return results
 
 
 def compiled_batch_reason(loops: Sequence) -> str | None:
@@ -210,7 +214,7 @@ def compiled_batch_reason(loops: Sequence) -> str | None:
     would still run correctly, on the Python path, in its thread)."""
     loops[0].engine.reset()
     # The same rule as for the run alone (its own steps), so that a member takes the path it takes alone.
-    reason = compiled_form(loops[0].engine)[1]
+    reason = choose(loops[0].engine)[1]
     if reason is not None:  # every run restarted alike, so that their objects stack (the batch resets them again)
         for loop in loops[1:]:
             loop.engine.reset()

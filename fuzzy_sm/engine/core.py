@@ -42,6 +42,7 @@ import numpy as np
 from ..errors import DomainError
 from ..log import RunResult
 from .compiled import compiled_form, run_periods
+from .paths import choose, record
 
 
 class Engine:
@@ -108,12 +109,13 @@ class Engine:
         ``progress(fraction)`` is called about 100 times. Ctrl-C ends the runs as
         ``interrupted`` and keeps them (``keep_interrupted``) or, for a sweep's chunk,
         discards them and raises again. The periods run compiled where every part offers
-        a compiled form (:mod:`.compiled`; :attr:`compiled_reason` says why not).
+        a compiled form (:mod:`.compiled`; :attr:`compiled_reason` says why not, and every
+        result records the path: :mod:`.paths`).
         ``said`` collects MuJoCo's warning texts where the caller installed the handler (a
         batch's threads share one), and ``cancelled`` stops a compiled run between chunks.
         """
         self.reset()
-        run, self.compiled_reason = compiled_form(self, self.compile_min_steps)
+        run, self.compiled_reason = choose(self, self.compile_min_steps, compiled_form)
         out = Outcomes(self.backend)
         own_handler = said is None
         if own_handler:  # MuJoCo's warnings, here instead of the terminal and a MUJOCO_LOG.TXT
@@ -149,7 +151,7 @@ class Engine:
             raise
         return [RunResult(log, out.status[i], out.stopped_at[i] if out.status[i] == "diverged" else None,
                           out.message[i], wall / len(logs), int(out.recorded[i]) * self.substeps,
-                          stopped_at=out.stopped_at[i])
+                          stopped_at=out.stopped_at[i], engine=record(self.compiled_reason))
                 for i, log in enumerate(logs)]
 
     def _periods(self, recorder, out: "Outcomes", said: list[str], progress) -> None:

@@ -61,7 +61,9 @@ def execute_chunk(scenario_text: str, scenario_path: str, rows: list[tuple[int, 
     for (run, seed, overrides), setup, result in zip(built, setups, results, strict=True):
         document = runner.metrics_document(setup, result)
         document.pop("settling_band", None)
+        path = result.engine or {}  # the form of the loop that ran it (docs/engine.md, "Which path a run took")
         out.append({"run": run, "scenario": setup.scenario.name, "seed": seed, **overrides, "engine": engine,
+                    "engine_path": path.get("path") or "", "engine_reason": path.get("reason") or "",
                     **_flatten(document)})
     return out
 
