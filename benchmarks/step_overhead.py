@@ -3,6 +3,8 @@
     python benchmarks/step_overhead.py [SCENARIO] [--seconds S] [--repeats N]
     python benchmarks/step_overhead.py --all [--seconds S] [--repeats N]
     python benchmarks/step_overhead.py --all --only arm_afsmc arm_smc arm_pd   (those rows only)
+    python benchmarks/step_overhead.py --all --only cartpole_hfsmc docs/examples/super_twisting.yaml \
+        --plugin docs/examples/super_twisting.py     (a plugin's scenario beside a bundled one)
 
 Both loops run in this one process, alternating, on the same compiled model
 (same time step and integrator); the figure to read is the *ratio* of the
@@ -12,6 +14,8 @@ its adaptive update, disturbances as body wrenches, logging, divergence checks),
 minus the outputs. With one scenario a breakdown of one control step by component
 follows; ``--all`` prints one row per bundled controller (the first bundled scenario
 of each model and controller type that runs to its end), with the issue's goal beside it.
+``--plugin FILE`` (repeatable) loads plugins first, and ``--only`` takes scenario files as well as
+bundled names, so that a plugin's controller is measured in the same process as a bundled one.
 """
 
 from __future__ import annotations
@@ -175,8 +179,14 @@ def main() -> None:
                         help="simulated seconds per run (default: the scenario's own; 1 with --all)")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--only", nargs="+", metavar="NAME", default=None,
-                        help="with --all: the rows of these bundled scenarios only (a busy machine)")
+                        help="with --all: the rows of these bundled scenarios (or scenario files) only")
+    parser.add_argument("--plugin", action="append", default=[], metavar="FILE",
+                        help="load this plugin first (repeatable): its scenarios can then be measured")
     args = parser.parse_args()
+    for plugin in args.plugin:
+        from fuzzy_sm import load_plugin
+
+        load_plugin(plugin)
     print(f"machine      {platform.machine()}, {platform.processor() or platform.platform()}, "
           f"python {platform.python_version()}, mujoco {mujoco.__version__}, numpy {np.__version__}")
     if args.all:
@@ -184,7 +194,8 @@ def main() -> None:
         print(f"runs         {seconds:g} s of each scenario, {args.repeats} runs of each loop, alternating")
         print(f"{'scenario':<20} {'controller':<18} {'mj_step us':>10} {'closed us':>10} {'ratio':>8}  goal"
               f"           path")
-        paths = bundled_controllers() if args.only is None else [SCENARIOS / f"{name}.yaml" for name in args.only]
+        paths = bundled_controllers() if args.only is None else [
+            Path(name) if name.endswith((".yaml", ".yml")) else SCENARIOS / f"{name}.yaml" for name in args.only]
         for path in paths:
             setup = build(load_short(path, seconds))
             closed, bare, _ = measure(setup, args.repeats)
