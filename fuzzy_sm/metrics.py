@@ -181,6 +181,9 @@ class Metric:
             raise ValueError(f"a metric's kind is 'output' or 'control', not {self.kind!r}")
         if self.combine not in ("sum", "max"):
             raise ValueError(f"a control metric combines by 'sum' or 'max', not {self.combine!r}")
+        if not callable(self.function):  # refused at registration, not skipped or failing in every run
+            raise ValueError(f"a metric's function is function(t, e_or_u, context) -> float, not "
+                             f"{type(self.function).__name__}")
 
 
 def register_metric(name: str, function: Callable, *, kind: str = "output", label: str = "", column: str | None = None,

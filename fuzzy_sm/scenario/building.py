@@ -23,7 +23,7 @@ from ..files import available_memory
 from ..metrics import metrics_of
 from ..plants import ModelNotFoundError, ModelOrigin, ModelStructureError, Plant, model_files
 from ..registry import DISTURBANCES, REFERENCES
-from ..sim.disturbances import AccelerationDisturbance, DisturbanceSet
+from ..sim.disturbances import RUNTIME_KINDS, AccelerationDisturbance, DisturbanceSet
 from ..sim.references import Constant, Reference
 from ..sim.variations import ParameterSchedule, ParameterVariation
 from .actuation import actuation as build_actuation, lag_model
@@ -203,11 +203,26 @@ def _disturbances(cfg, context: BuildContext) -> DisturbanceSet:
     """Every disturbance, built by its registered kind."""
     disturbances = []
     for i, spec in enumerate(cfg.disturbances):
-        disturbances.append(DISTURBANCES.entry(spec.type).details["build"](spec, context, f"disturbances[{i}]", i))
+        entry = DISTURBANCES.entry(spec.type)
+        built = entry.details["build"](spec, context, f"disturbances[{i}]", i)
+        if not isinstance(built, RUNTIME_KINDS):  # the engine applies these four only: refused, never ignored
+            context.fail(f"disturbances[{i}]", f"the {spec.type!r} builder of {_origin(entry.module)} returned a "
+                         f"{type(built).__name__}; expected one of the runtime disturbances of "
+                         f"fuzzy_sm.sim.disturbances: {', '.join(k.__name__ for k in RUNTIME_KINDS)} "
+                         "(docs/examples/README.md)")
+        disturbances.append(built)
     names = [d.name for d in disturbances if not isinstance(d, AccelerationDisturbance)]
     if len(set(names)) != len(names):
         context.fail("disturbances", "two disturbances share a name")
     return DisturbanceSet(context.model, context.plant, disturbances, context.timestep)
+
+
+def _origin(module: str) -> str:
+    """Where a registered thing comes from, for a message: its plugin's file where it has one, else its module."""
+    import sys
+
+    found = getattr(sys.modules.get(module), "__file__", None)
+    return f"the plugin {found}" if found and not module.startswith("fuzzy_sm.") else module
 
 
 def _variations(cfg, context: BuildContext, plant_cls) -> ParameterSchedule | None:

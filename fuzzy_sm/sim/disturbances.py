@@ -156,10 +156,23 @@ def impulse(body: int, linear: np.ndarray, angular: np.ndarray, time: float, dur
     return BodyWrench(body, np.asarray(linear) / length, np.asarray(angular) / length, point, frame, window, name)
 
 
+#: The runtime disturbances :class:`DisturbanceSet` applies (a plugin's builder returns one of them, or its kind
+#: is refused when the scenario is built: never ignored).
+RUNTIME_KINDS = (AccelerationDisturbance, JointTorque, InputLoad, BodyWrench)
+
+
 class DisturbanceSet:
-    """All disturbances of a run, written into ``xfrc_applied`` each physics step."""
+    """All disturbances of a run, written into ``xfrc_applied`` each physics step.
+
+    ``disturbances`` are instances of :data:`RUNTIME_KINDS`; anything else raises ``TypeError``
+    (it would otherwise act on nothing).
+    """
 
     def __init__(self, model: mujoco.MjModel, plant: Plant, disturbances: Sequence, timestep: float):
+        unknown = [type(d).__name__ for d in disturbances if not isinstance(d, RUNTIME_KINDS)]
+        if unknown:
+            raise TypeError(f"DisturbanceSet applies {', '.join(k.__name__ for k in RUNTIME_KINDS)}, "
+                            f"not {', '.join(unknown)}")
         self.model, self.plant = model, plant
         self.accelerations = [d for d in disturbances if isinstance(d, AccelerationDisturbance)]
         self.torques = [d for d in disturbances if isinstance(d, JointTorque)]
