@@ -70,6 +70,8 @@ def test_a_small_tune_improves_the_objective_and_writes_its_folder(tuned):
     summary = tuned.summary
     assert summary["budget"] == {"trials": BUDGET, "runs": BUDGET, "simulated_seconds": tuned.simulated_seconds}
     assert summary["untuned"]["values"] == {"controller.Q[0]": 100, "controller.R": 1.0}
+    assert summary["untuned"]["engine"]["path"] == "interpreted"  # which path its runs took, and why
+    assert summary["untuned"]["engine"]["reason"].startswith("a short run")
     best = fuzzy_sm.load(tuned.folder / "best.yaml")  # runs from the tune's folder
     assert best.name == tuned.scenario.name == "cartpole_lqr_tuned"
     assert yaml.safe_load(best.text)["controller"]["R"] == tuned.best["controller.R"]

@@ -120,8 +120,12 @@ def tune_scenario(scenario, space, budget: int, *, out: str | Path | None = None
                                          on_runs=on_runs)[0]
                 if any(r.get("status") != "invalid" for r in result.rows):
                     check_metrics({k for r in result.rows for k in r}, space)
+                # The path of the scenario's runs (docs/engine.md, "Which path a run took"); the trials vary
+                # numbers only, and their runs take the same.
+                ran = next((r for r in result.rows if r.get("engine_path")), {})
                 untuned = {"objective": result.objective, "per_seed": result.per_seed, "statuses": result.statuses,
-                           "simulated_seconds": result.simulated_seconds}
+                           "simulated_seconds": result.simulated_seconds,
+                           "engine": {"path": ran.get("engine_path") or None, "reason": ran.get("engine_reason") or None}}
                 study.set_user_attr("untuned", untuned)
             trials = run_search(study, loaded, space, budget, seed, seeds, jobs=jobs, pool=pool,
                                 stochastic=stochastic, on_batch=on_batch, on_runs=on_runs)
