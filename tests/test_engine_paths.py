@@ -3,6 +3,7 @@
 
 import json
 import math
+import sys
 
 import numpy as np
 import pytest
@@ -18,6 +19,7 @@ from fuzzy_sm.fuzzy.kernels import njit
 from fuzzy_sm.provenance import read_stamp, recorded_engine
 from fuzzy_sm.registry import CONTROLLERS, DISTURBANCES
 from fuzzy_sm.scenario import ScenarioError, build, load_scenario
+from fuzzy_sm.sim.disturbances import DisturbanceSet
 
 EXAMPLE = ROOT / "docs" / "examples"
 
@@ -193,6 +195,10 @@ def test_a_plugin_disturbance_the_engine_cannot_apply_is_refused_at_load(tmp_pat
         with pytest.raises(ScenarioError, match=r"pushed.yaml: disturbances\[0\]: the 'big_push' builder of the "
                                                 r"plugin .*big_push.py returned a BigPush; expected one of .*BodyWrench"):
             build(load_scenario(scenario))
+        setup = build(load_scenario(SCENARIOS / "cartpole_lqr.yaml"))
+        with pytest.raises(TypeError, match="not BigPush"):  # nor does the engine's set ignore one
+            DisturbanceSet(setup.model, setup.plant, [sys.modules[DISTURBANCES.entry("big_push").module].BigPush(1e6)],
+                           1e-3)
     finally:
         DISTURBANCES.unregister("big_push")
         plugins._loaded[:] = loaded
@@ -244,3 +250,12 @@ def test_a_metric_that_cannot_be_computed_is_refused_when_registered():
         fuzzy_sm.register_metric("not_a_function", 3.0)
     with pytest.raises(ValueError, match="'output' or 'control'"):
         fuzzy_sm.register_metric("of_nothing", lambda t, e, context: 0.0, kind="state")
+
+
+def test_the_controller_base_class_states_the_compiled_step_contract():
+    from fuzzy_sm.control import Controller
+
+    assert Controller.compiled_step is not None and "compiled_step" in Controller.__doc__
+    contract = Controller.compiled_step.__doc__
+    assert "function(t, x, r, r_dot, r_ddot, u, signals, *args)" in contract and "in place" in contract
+    assert "(n_states,)" in contract and "float64" in contract

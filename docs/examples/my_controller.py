@@ -11,6 +11,11 @@ state ``x`` ``(..., n_states)``, the time and the reference sample (``value``, `
 ``acceleration``, each ``(..., n_outputs)``), never MuJoCo, and returns ``u``
 ``(..., n_inputs)``, held over one control period. Everything is batch-first: a
 single run is a batch of shape ``()``, a sweep a batch of ``(B,)``.
+
+It has no compiled step, so its runs take the Python path (``run.json``:
+``"engine": {"path": "interpreted", ...}``, said once on stderr), several times slower than
+the bundled controllers; ``docs/examples/super_twisting.py`` adds the compiled step that
+puts a plugin on the compiled closed loop (docs/examples/README.md, "A compiled step").
 """
 
 from typing import Literal
