@@ -325,11 +325,10 @@ def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], N
         result.log = LogFile.open(out_dir / "log.npz")  # the streamed files are about to go
     outputs.files["log"] = out_dir / "log.npz"
     origin = {"model": setup.model_origin.as_dict()} if setup.model_origin is not None else {}
-    # Which form of the loop ran it (docs/engine.md, "Which path a run took"); not part of the stamp: both give
-    # the same results, and an older run.json without it still vouches for its folder.
-    engine = {"engine": result.engine} if result.engine is not None else {}
+    if result.engine is not None:  # which form of the loop ran it (docs/engine.md, "Which path a run took"); not
+        origin["engine"] = result.engine  # in the stamp: both give the same results, and older run.json files vouch
     write_text(out_dir / "run.json", json.dumps({**stamp(setup), "video": "video" in outputs.files,
-                                                 "status": result.status, **origin, **engine}, indent=2) + "\n")
+                                                 "status": result.status, **origin}, indent=2) + "\n")
 
 
 def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) -> None:
