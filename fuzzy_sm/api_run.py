@@ -228,10 +228,14 @@ class Run:
         fuzzy_sm.errors.MachineError
             ``folder`` cannot be written.
         """
-        out_dir = runner.start_folder(self.setup, folder, force)
-        # A copy: writing may swap a streamed log for the file written, and this run keeps its own.
-        outputs = runner.write_outputs(self.setup, dataclasses.replace(self.result), out_dir, video=video,
-                                       metrics=self.metrics)
+        from .locks import folder_lock
+
+        folder = Path(folder) if folder is not None else Path("runs") / self.setup.scenario.name
+        with folder_lock(folder, "fuzzy_sm save " + self.setup.scenario.name):  # one writer per folder
+            out_dir = runner.start_folder(self.setup, folder, force)
+            # A copy: writing may swap a streamed log for the file written, and this run keeps its own.
+            outputs = runner.write_outputs(self.setup, dataclasses.replace(self.result), out_dir, video=video,
+                                           metrics=self.metrics)
         if outputs.video_error:
             error = NoRendererError if outputs.no_renderer else VideoError
             raise error(f"{out_dir / 'video.mp4'}: {outputs.video_error}")

@@ -33,6 +33,7 @@ import numpy as np
 
 from . import runner
 from .errors import InputError, Interrupted, NoRendererError
+from .locks import folder_lock
 from .log import Log
 from .scenario import LoadedScenario, Setup, build, load_scenario_text
 
@@ -205,7 +206,7 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
     returns status ``interrupted``, or a ``KeyboardInterrupt`` anywhere), keeping the
     finished runs.
     """
-    from .sweep import ensure_writable_folder, worker_pool
+    from .sweep import ensure_writable_folder
 
     out_dir = Path(out_dir)
     names = [s.name for s in scenarios]
@@ -223,6 +224,16 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
         else:
             tasks.append((i, None, out_dir / loaded.name))
     ensure_writable_folder(out_dir)
+    with folder_lock(out_dir, "fuzzy-sm compare"):  # one writer per folder (fuzzy_sm.locks)
+        return _compare(scenarios, setups, tasks, out_dir, video, seed_list, jobs, fresh, on_run)
+
+
+def _compare(scenarios, setups, tasks, out_dir: Path, video: bool, seed_list: list[int], jobs: int, fresh: bool,
+             on_run) -> "Comparison":
+    """:func:`compare` once its folder is checked and locked: run or reuse every task, then write the comparison."""
+    from .sweep import worker_pool
+
+    names = [s.name for s in scenarios]
     with_video = video and not seed_list  # one video per scenario, not one per seed
     arguments = [(scenarios[i].text, str(scenarios[i].path), seed, str(folder), with_video)
                  for i, seed, folder in tasks]

@@ -40,6 +40,7 @@ import yaml
 from . import metrics as metrics_module
 from .errors import InputError, Interrupted, MachineError, NoRendererError, VideoError
 from .files import PARTIAL_PREFIX, atomic_path, free_bytes, remove, writable_folder, write_text
+from .locks import folder_lock
 from .log import LogFile, RunResult
 from .plants.actuators import actuators_of
 from .provenance import code_version, fingerprint, read_stamp
@@ -260,15 +261,17 @@ def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = Tr
         from .render import video_workers
 
         video_workers()  # a bad FUZZY_SM_VIDEO_WORKERS fails before the simulation, not after it
-    out_dir = start_folder(setup, out_dir, force)
-    log_folder = out_dir / LOG_FOLDER
-    try:
-        result = setup.loop.run(progress, log_folder=log_folder)
-        return write_outputs(setup, result, out_dir, video=video, on_stage=on_stage)
-    except OSError as err:  # the streamed log could not be written
-        raise MachineError.from_os_error(err, log_folder, "cannot write the log") from None
-    finally:
-        remove([log_folder])
+    out_dir = Path(out_dir) if out_dir is not None else Path("runs") / setup.scenario.name
+    with folder_lock(out_dir, "fuzzy-sm run " + setup.scenario.name):  # one writer per folder (fuzzy_sm.locks)
+        out_dir = start_folder(setup, out_dir, force)
+        log_folder = out_dir / LOG_FOLDER
+        try:
+            result = setup.loop.run(progress, log_folder=log_folder)
+            return write_outputs(setup, result, out_dir, video=video, on_stage=on_stage)
+        except OSError as err:  # the streamed log could not be written
+            raise MachineError.from_os_error(err, log_folder, "cannot write the log") from None
+        finally:
+            remove([log_folder])
 
 
 def write_outputs(setup: Setup, result: RunResult, out_dir: Path, *, video: bool = True,

@@ -180,7 +180,11 @@ def test_a_streamed_log_gives_the_metrics_of_the_same_log_in_memory(tmp_path):
 
 
 # --- Ctrl-C ------------------------------------------------------------------------------
-def test_ctrl_c_during_a_run_keeps_the_partial_run_and_exits_130(tmp_path):
+@pytest.mark.parametrize("signal_name", ["SIGINT", pytest.param("SIGTERM", marks=pytest.mark.slow),
+                                         pytest.param("SIGHUP", marks=pytest.mark.slow)])
+def test_ctrl_c_during_a_run_keeps_the_partial_run_and_exits_130(tmp_path, signal_name):
+    """Ctrl-C, and SIGTERM and SIGHUP as Ctrl-C (fuzzy_sm.stops): the partial run kept, exit 128 + signal."""
+    number = getattr(signal, signal_name)
     # 300 s: with the compiled laws a 30 s run can end before a busy machine delivers the signal
     scenario = variant(tmp_path, simulation={"duration": 300}, outputs={"plot": True})
     out = tmp_path / "out"
@@ -194,10 +198,11 @@ def test_ctrl_c_during_a_run_keeps_the_partial_run_and_exits_130(tmp_path):
     while not (times.exists() and times.stat().st_size > 0):
         assert process.poll() is None and time.monotonic() < deadline, process.communicate()
         time.sleep(0.05)
-    os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C does
+    os.killpg(process.pid, number)  # as a terminal's Ctrl-C does (a scheduler's SIGTERM, a closed terminal's SIGHUP)
     _, stderr = process.communicate(timeout=60)
     lines = [line for line in stderr.splitlines() if line.strip()]
-    assert process.returncode == 130 and len(lines) == 1 and "interrupted at t =" in lines[0], stderr
+    said = "interrupted at t =" if number == signal.SIGINT else f"interrupted ({signal_name}) at t ="
+    assert process.returncode == 128 + number and len(lines) == 1 and said in lines[0], stderr
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["status"] == "interrupted" and 0 < metrics["simulated_time"] < 300
     assert json.loads((out / "run.json").read_text())["status"] == "interrupted"

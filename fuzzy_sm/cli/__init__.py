@@ -5,7 +5,8 @@ every output but the video, and one line saying so), 1 a failure of the machine 
 video that fails otherwise, a read-only or full disk: one line with the path and the OS's reason),
 2 bad input (one line ``FILE: FIELD: what was expected``, no traceback), 3 the run
 diverged or left its model's domain (a result, not an error: its partial outputs
-are on disk), 130 interrupted (Ctrl-C; finished work is kept).
+are on disk), 130 interrupted (Ctrl-C; finished work is kept), 143 and 129 the same for SIGTERM and SIGHUP
+(128 + the signal's number: :mod:`fuzzy_sm.stops`).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from pathlib import Path
 
 # MuJoCo chooses its OpenGL backend when it is first imported: the package's
 # __init__ has chosen it already (fuzzy_sm/_gl.py), before any module of ours imports mujoco.
+from .. import stops
 from ..errors import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, FuzzySmError, MachineError
 from .batches import command_reproduce, command_sweep
 from .checks import _probe_backend, command_doctor, command_validate
@@ -146,6 +148,16 @@ def main(argv: list[str] | None = None) -> int:
         print(version_text())
         return 0
     args = make_parser().parse_args(argv)
+    stops.stop_on_signals()  # SIGTERM and SIGHUP stop a command as Ctrl-C does (fuzzy_sm.stops)
+    try:
+        code = _handle(args)
+    except KeyboardInterrupt:  # a second signal while the first one's message was being written
+        code = EXIT_INTERRUPTED
+    # An interrupted command exits 128 + the signal's number, as a shell reports a process a signal ended.
+    return stops.exit_code() if code == EXIT_INTERRUPTED else code
+
+
+def _handle(args) -> int:
     try:
         from ..plugins import load_all
 
@@ -158,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
         print(MachineError.from_os_error(err), file=sys.stderr)
         return EXIT_FAILURE
     except KeyboardInterrupt:  # commands that keep partial work handle it themselves, nearer the work
-        print("fuzzy-sm: interrupted", file=sys.stderr)
+        print(f"fuzzy-sm: interrupted{stops.described()}", file=sys.stderr)
         return EXIT_INTERRUPTED
 
 

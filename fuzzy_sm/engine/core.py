@@ -228,7 +228,9 @@ class Engine:
 
     @staticmethod
     def interrupted_message(t: float) -> str:
-        return f"interrupted at t = {t:.4f} s"
+        from ..stops import described  # the signal, where one other than Ctrl-C stopped the run
+
+        return f"interrupted{described()} at t = {t:.4f} s"
 
     def _left_limits(self, out: "Outcomes", broken: np.ndarray, value: np.ndarray, t: float, k: int) -> bool:
         """Stop the simulations that left a limit (the first in the scenario's order names it)."""

@@ -159,10 +159,19 @@ def run_ladders(groups: Sequence[tuple[Ladder, Path, str, Sequence[LoadedScenari
     Interrupted
         Ctrl-C; the finished rungs are kept.
     """
-    from ..sweep import ensure_writable_folder, worker_pool
+    from ..locks import folder_lock
+    from ..sweep import ensure_writable_folder
 
     rungs = plan_rungs(groups, runs_dir, prefixes)
     ensure_writable_folder(Path(runs_dir))
+    with folder_lock(Path(runs_dir), "fuzzy-sm ladder"):  # one writer per folder (fuzzy_sm.locks)
+        return _run_rungs(groups, rungs, runs_dir, jobs, fresh, on_run)
+
+
+def _run_rungs(groups, rungs: list[_Rung], runs_dir: Path, jobs: int, fresh: bool, on_run) -> list[LadderResult]:
+    """:func:`run_ladders` once its folder is checked and locked: run or reuse every rung."""
+    from ..sweep import worker_pool
+
     documents: list[dict | None] = [None] * len(rungs)
     reused = [False] * len(rungs)
     outcomes: dict[int, Outcome] = {}

@@ -23,7 +23,9 @@ from pathlib import Path
 import yaml
 from pydantic import ValidationError
 
+from .. import stops
 from ..errors import Interrupted, MachineError
+from ..locks import folder_lock
 from .definition import Plan, SweepError, fingerprint, variant
 from .store import ResultStore, _flatten, _read_json, ensure_writable_folder
 
@@ -98,6 +100,22 @@ def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, n
     checked before the first run too.
     """
     folder = ensure_writable_folder(folder)
+    with folder_lock(folder, "fuzzy-sm sweep " + p.name):  # one writer per folder (fuzzy_sm.locks)
+        return _run_sweep(p, folder, backend, jobs, nthread, address, fresh, on_chunk)
+
+
+def _in_run_order(store: ResultStore, failing: bool) -> None:
+    """``results.csv`` in run order at the end of a sweep; after a failure, without hiding it."""
+    if not failing:
+        store.put_in_run_order()
+        return
+    with contextlib.suppress(Exception, KeyboardInterrupt):
+        store.put_in_run_order()
+
+
+def _run_sweep(p: Plan, folder: Path, backend: str, jobs: int, nthread: int, address: str | None, fresh: bool,
+               on_chunk) -> ResultStore:
+    """:func:`run_sweep` once its folder is checked and locked."""
     stamp = {"name": p.name, "fingerprint": fingerprint(p), "runs": len(p.rows),
              "scenarios": [_relative(s.path) for s in p.scenarios], "sweep": json.loads(p.config.model_dump_json())}
     meta = folder / "sweep.json"
@@ -175,6 +193,9 @@ def worker_pool(jobs: int, initializer: Callable[[], None] | None = None):
 def _start_worker(initializer: Callable[[], None] | None, plugin_specs: tuple[str, ...] = ()) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     from ..plugins import load_all
+    from ..stops import default_in_worker
+
+    default_in_worker()  # the parent ends its workers with SIGTERM: it must not become a KeyboardInterrupt here
 
     load_all(plugin_specs)
     if initializer is not None:

@@ -14,12 +14,11 @@ import csv
 import io
 import json
 import os
-import signal
-import threading
 from pathlib import Path
 
 from ..errors import MachineError
 from ..files import writable_folder
+from ..stops import deferred
 
 
 class ResultStore:
@@ -52,13 +51,15 @@ class ResultStore:
         return {int(r["run"]) for r in self.rows}
 
     def append(self, rows: list[dict]) -> None:
-        """Save one chunk's rows; Ctrl-C meanwhile waits until they are saved (or not at all, on a fault)."""
+        """Save one chunk's rows; Ctrl-C, SIGTERM or SIGHUP meanwhile waits until they are saved (or not at all,
+        on a fault)."""
         if not rows:
             return
         keys = list(dict.fromkeys(k for r in rows for k in r))
         new_columns = [k for k in keys if k not in (self.columns or [])]
+        self._keys.update((str(row.get("run")), list(row)) for row in rows)
         rows = [{k: str("" if row.get(k) is None else row.get(k)) for k in keys} for row in rows]
-        with _ctrl_c_deferred():
+        with deferred():
             try:
                 if self.columns is not None and new_columns:
                     # Another scenario (or an invalid run's short row) brought columns the header lacks: widen
@@ -115,25 +116,6 @@ def _write_all(fd: int, data: bytes) -> None:
     view = memoryview(data)
     while view:
         view = view[os.write(fd, view):]
-
-
-@contextlib.contextmanager
-def _ctrl_c_deferred():
-    """Hold Ctrl-C until the block ends, then raise it: what the block writes is written whole.
-
-    Only the main thread receives signals (and may set their handlers); elsewhere this does nothing.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught = []
-    previous = signal.signal(signal.SIGINT, lambda number, frame: caught.append((number, frame)))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-        if caught and callable(previous):
-            previous(*caught[0])  # the default handler raises KeyboardInterrupt
 
 
 #: Create a folder and prove it writable before anything is simulated (one check for runs, sweeps, comparisons).

@@ -95,6 +95,18 @@ def tune_scenario(scenario, space, budget: int, *, out: str | Path | None = None
         raise TuneError(f"budget: expected a whole number of trials >= 1, got {budget!r}")
     if not isinstance(jobs, int) or jobs < 1:
         raise TuneError(f"jobs: expected a whole number >= 1, got {jobs!r}")
+    arguments = (scenario, space, budget, out, seed, jobs, force, command, on_batch, on_runs)
+    if out is None:
+        return _tune(*arguments)
+    from ..locks import folder_lock
+
+    with folder_lock(Path(out), "fuzzy-sm tune"):  # one writer per folder (fuzzy_sm.locks)
+        return _tune(*arguments)
+
+
+def _tune(scenario, space, budget: int, out, seed: int, jobs: int, force: bool, command: str | None, on_batch,
+          on_runs) -> Outcome:
+    """:func:`tune_scenario` once its folder, if any, is locked."""
     loaded, space = _loaded(scenario), load_space(space)
     optuna = optuna_module()
     check_space(loaded, space)

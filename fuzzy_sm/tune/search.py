@@ -161,7 +161,7 @@ def run_search(study, loaded, space: TuningSpace, budget: int, seed: int, seeds:
 
     ``pool``: an open :func:`~fuzzy_sm.sweep.worker_pool` of ``jobs`` processes, kept over the batches.
     """
-    from ..sweep.store import _ctrl_c_deferred
+    from ..stops import deferred
 
     started = time.perf_counter()
     batches = math.ceil(budget / space.batch)
@@ -177,7 +177,7 @@ def run_search(study, loaded, space: TuningSpace, budget: int, seed: int, seeds:
         missing = [slot for slot in range(count) if slot not in have]
         results = evaluate_trials(loaded, space, [asked[s].params for s in missing], seeds, jobs=jobs, pool=pool,
                                   stochastic=stochastic, on_runs=on_runs)
-        with _ctrl_c_deferred():  # a batch is saved whole (a kill meanwhile leaves its first slots)
+        with deferred():  # a batch is saved whole (a kill meanwhile leaves its first slots)
             for slot, result in zip(missing, results, strict=True):
                 trial = asked[slot]
                 for key, value in (("batch", b), ("slot", slot), ("per_seed", result.per_seed),
