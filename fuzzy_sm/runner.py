@@ -38,6 +38,7 @@ import numpy as np
 import yaml
 
 from . import metrics as metrics_module
+from . import yaml_input
 from .errors import InputError, Interrupted, MachineError, NoRendererError, VideoError
 from .files import PARTIAL_PREFIX, atomic_path, free_bytes, remove, writable_folder, write_text
 from .locks import folder_lock
@@ -182,10 +183,10 @@ def folder_owner(out_dir: Path) -> str | None:
     stamp_ = read_stamp(out_dir) or {}
     if isinstance(stamp_.get("scenario"), str):
         return stamp_["scenario"]
-    for name, read in (("metrics.json", json.loads), ("scenario.yaml", yaml.safe_load)):
+    for name, read in (("metrics.json", json.loads), ("scenario.yaml", yaml_input.safe_load)):
         try:
             document = read((out_dir / name).read_text())
-        except (OSError, ValueError, yaml.YAMLError):
+        except (OSError, ValueError, RecursionError, yaml.YAMLError):
             continue
         key = "scenario" if name == "metrics.json" else "name"
         if isinstance(document, dict) and isinstance(document.get(key), str):

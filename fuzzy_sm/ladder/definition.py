@@ -22,7 +22,7 @@ from typing import Any
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-from .. import bundled
+from .. import bundled, yaml_input
 from ..errors import InputError
 
 #: A level's name becomes a folder name: letters, digits, ``_`` and ``-`` only.
@@ -106,13 +106,17 @@ def load_ladder(reference: str | Path) -> tuple[Ladder, Path, str]:
     """
     path = resolve(reference)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = yaml_input.read_text(path)  # refused above its size limit before it is read
+    except yaml_input.YamlRefused as err:
+        raise LadderError(f"{path}: {err.where}: {err}") from None
     except FileNotFoundError:
         raise LadderError(f"{path}: file not found") from None
     except (OSError, UnicodeDecodeError) as err:
         raise LadderError(f"{path}: cannot read the ladder file ({getattr(err, 'strerror', None) or err})") from None
     try:
-        document = yaml.safe_load(text)
+        document = yaml_input.safe_load(text)
+    except yaml_input.YamlRefused as err:
+        raise LadderError(f"{path}: {err.where}: {err}") from None
     except yaml.YAMLError as err:
         raise LadderError(f"{path}: not valid YAML ({' '.join(str(err).split())[:120]})") from None
     if not isinstance(document, dict):

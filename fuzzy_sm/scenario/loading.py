@@ -1,4 +1,5 @@
-"""Loading a scenario: YAML from a file, text or data, validated, with one-line errors."""
+"""Loading a scenario: YAML from a file, text or data, bounded (:mod:`fuzzy_sm.yaml_input`), validated, with
+one-line errors."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ from pathlib import Path
 
 import yaml
 from pydantic import ValidationError
+
+from .. import yaml_input
 
 from .errors import ScenarioError, _shown
 from .schema import ScenarioFields, union_tags, validate_scenario
@@ -102,9 +105,11 @@ def load_scenario(path: str | Path, seed: int | None = None) -> LoadedScenario:
     if not found:
         raise ScenarioError(path, "", "file not found")
     try:
-        text = path.read_text(encoding="utf-8")
+        text = yaml_input.read_text(path)  # refused above its size limit before it is read
     except UnicodeDecodeError as err:
         raise ScenarioError(path, "", f"not UTF-8 text (byte {err.start})") from None
+    except yaml_input.YamlRefused as err:
+        raise ScenarioError(path, err.where, str(err)) from None
     return load_scenario_text(text, path, seed)
 
 
@@ -115,7 +120,9 @@ def load_scenario_text(text: str, path: str | Path, seed: int | None = None) -> 
     """
     path = Path(path)
     try:
-        data = yaml.safe_load(text)
+        data = yaml_input.safe_load(text)  # sizes, node counts and depths bounded (fuzzy_sm.yaml_input)
+    except yaml_input.YamlRefused as err:
+        raise ScenarioError(path, err.where, str(err)) from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
         where = f"line {mark.line + 1}" if mark is not None else "yaml"

@@ -25,6 +25,7 @@ import numpy as np
 import yaml
 from pydantic import ValidationError
 
+from .. import yaml_input
 from ..errors import InputError
 from ..schema import GRID_KINDS, RANDOM_KINDS, Spec, SweepConfig  # the `sweep:` block of a scenario
 
@@ -47,9 +48,13 @@ def load_sweep_file(path: Path) -> tuple[str, SweepConfig, list]:
 
     path = Path(path)
     try:
-        document = yaml.safe_load(path.read_text())
+        document = yaml_input.safe_load(yaml_input.read_text(path))
     except OSError as err:
         raise SweepError(f"{path}: cannot read the sweep file ({err.strerror})") from None
+    except UnicodeDecodeError as err:
+        raise SweepError(f"{path}: not UTF-8 text (byte {err.start})") from None
+    except yaml_input.YamlRefused as err:
+        raise SweepError(f"{path}: {err.where}: {err}") from None
     except yaml.YAMLError as err:
         raise SweepError(f"{path}: not valid YAML ({str(err).splitlines()[0]})") from None
     try:
@@ -68,8 +73,8 @@ def load_sweep_file(path: Path) -> tuple[str, SweepConfig, list]:
 
 def is_sweep_file(path: Path) -> bool:
     try:
-        document = yaml.safe_load(Path(path).read_text())
-    except (OSError, yaml.YAMLError):
+        document = yaml_input.safe_load(yaml_input.read_text(path))
+    except (OSError, UnicodeDecodeError, yaml.YAMLError):
         return False
     return isinstance(document, dict) and "scenarios" in document
 

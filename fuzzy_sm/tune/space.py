@@ -18,7 +18,7 @@ import numpy as np
 import yaml
 from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
 
-from .. import bundled
+from .. import bundled, yaml_input
 from ..errors import InputError
 from ..schema import Number, Spec, Strict
 
@@ -157,9 +157,11 @@ def load_space(name_or_path: str | os.PathLike | TuningSpace) -> TuningSpace:
         return name_or_path
     path = _locate(name_or_path)
     try:
-        document = yaml.safe_load(path.read_text())
+        document = yaml_input.safe_load(yaml_input.read_text(path))
     except OSError as err:
         raise TuneError(f"{path}: cannot read the tuning space ({err.strerror or err})") from None
+    except yaml_input.YamlRefused as err:
+        raise TuneError(f"{path}: {err.where}: {err}") from None
     except (yaml.YAMLError, UnicodeDecodeError) as err:
         raise TuneError(f"{path}: not valid YAML ({str(err).splitlines()[0]})") from None
     if not isinstance(document, dict):
