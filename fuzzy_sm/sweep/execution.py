@@ -148,22 +148,32 @@ def _run_sweep(p: Plan, folder: Path, backend: str, jobs: int, nthread: int, add
     payloads = [(loaded.text, str(loaded.path), [(run, seed, overrides) for run, _, seed, overrides in rows])
                 for loaded, rows in chunks]
     try:
-        if backend == "ray":
-            _run_on_ray(payloads, address, finished)
-        elif jobs > 1:
-            from concurrent.futures import as_completed
-
-            with worker_pool(jobs, _single_threaded) as pool:
-                futures = [pool.submit(execute_chunk, *payload, 1) for payload in payloads]
-                _save_as_they_finish((f.result for f in as_completed(futures)), finished,
-                                     stop=lambda: [f.cancel() for f in futures])
-        else:
-            for payload in payloads:
-                finished(execute_chunk(*payload, nthread))
+        _execute(payloads, backend, jobs, nthread, address, finished)
     except KeyboardInterrupt:
-        raise Interrupted(f"{store.path}: interrupted; {len(store.done)} of {total} runs are kept there (the chunks in "
-                          "progress were discarded); the same command runs the rest") from None
+        _in_run_order(store, failing=True)
+        raise Interrupted(f"{store.path}: interrupted{stops.described()}; {len(store.done)} of {total} runs are kept "
+                          "there (the chunks in progress were discarded); the same command runs the rest") from None
+    except BaseException:
+        _in_run_order(store, failing=True)
+        raise
+    _in_run_order(store, failing=False)
     return store
+
+
+def _execute(payloads, backend: str, jobs: int, nthread: int, address: str | None, finished) -> None:
+    """Run every chunk on the backend, ``finished(rows)`` as each one ends (in any order)."""
+    if backend == "ray":
+        _run_on_ray(payloads, address, finished)
+    elif jobs > 1:
+        from concurrent.futures import as_completed
+
+        with worker_pool(jobs, _single_threaded) as pool:
+            futures = [pool.submit(execute_chunk, *payload, 1) for payload in payloads]
+            _save_as_they_finish((f.result for f in as_completed(futures)), finished,
+                                 stop=lambda: [f.cancel() for f in futures])
+    else:
+        for payload in payloads:
+            finished(execute_chunk(*payload, nthread))
 
 
 @contextlib.contextmanager

@@ -30,6 +30,8 @@ class ResultStore:
         self.path = self.folder / "results.csv"
         self.columns: list[str] | None = None
         self.rows: list[dict] = []
+        #: Each run's own columns, in the order its chunk gave them (for :meth:`put_in_run_order`).
+        self._keys: dict[str, list[str]] = {}
         if self.path.exists():
             self._recover()
 
@@ -74,6 +76,26 @@ class ResultStore:
             except OSError as err:
                 raise MachineError.from_os_error(err, self.path, "cannot save the finished runs") from None
             self.rows += [{k: r.get(k, "") for k in self.columns} for r in rows]
+
+    def put_in_run_order(self) -> None:
+        """Rewrite ``results.csv`` with its rows in run order and its columns in their order of first use in
+        that order, whatever order the chunks finished in (``--jobs``), so that the file's bytes depend only on the
+        runs (docs/reliability.md, "Sweeps and comparisons"). Written aside and renamed over the file; a file
+        already in that order is left alone."""
+        if not self.rows:
+            return
+        ordered = sorted(self.rows, key=lambda r: int(r["run"]))
+        columns = list(dict.fromkeys(k for r in ordered for k in self._keys.get(
+            r["run"], [c for c in self.columns or [] if r.get(c, "") != ""]) if k in (self.columns or [])))
+        columns += [c for c in self.columns or [] if c not in columns]  # a column no row's keys name
+        if columns == self.columns and ordered == self.rows:
+            return
+        with deferred():
+            try:
+                self._write(columns, ordered, replace=True)
+            except OSError as err:
+                raise MachineError.from_os_error(err, self.path, "cannot put the results in run order") from None
+            self.columns, self.rows = columns, [{k: r.get(k, "") for k in columns} for r in ordered]
 
     def _write(self, columns: list[str], rows: list[dict], replace: bool) -> None:
         buffer = io.StringIO()
