@@ -463,6 +463,8 @@ class RunResult:
     timings: dict = field(default_factory=dict)
     #: When a run that did not finish stopped (diverged, invalid or interrupted); ``None`` if it finished.
     stopped_at: float | None = None
+    #: MuJoCo's warnings during the run, each once, in order (``run.json``'s ``mujoco_warnings``).
+    warnings: list[str] = field(default_factory=list)
 
     def __post_init__(self):
         if self.stopped_at is None and self.diverged_at is not None:

@@ -41,6 +41,18 @@ def envelope(*series: np.ndarray, max_samples: int = MAX_LINE_SAMPLES) -> np.nda
     return np.unique(np.concatenate(keep))
 
 
+#: Largest magnitude drawn: beyond it matplotlib's axis arithmetic overflows (a diverged run's 1e308).
+MAX_DRAWN = 1e100
+
+
+def drawable(values: np.ndarray) -> np.ndarray:
+    """``values`` with magnitudes beyond :data:`MAX_DRAWN` left out (NaN: a gap in the line), so that the
+    plot of a run that blew up shows it up to there instead of failing."""
+    values = np.asarray(values, dtype=float)
+    with np.errstate(invalid="ignore"):
+        return np.where(np.abs(values) <= MAX_DRAWN, values, np.nan)
+
+
 def run_figure(result: RunResult, plant, controller, title: str) -> Figure:
     """The figure of one run: a panel per tracked output (with its reference), per controller panel, per input.
 
@@ -67,7 +79,7 @@ def run_figure(result: RunResult, plant, controller, title: str) -> Figure:
         for name, label, style in lines:
             values = log[name]  # one column at a time: a long log is never whole in memory
             keep = envelope(values)
-            ax.plot(t[keep], values[keep], label=label, **style)
+            ax.plot(t[keep], drawable(values[keep]), label=label, **style)
         ax.set_title(panel_title, fontsize=9, loc="left")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8, loc="upper right", ncol=min(3, len(lines)))
@@ -127,7 +139,8 @@ def plot_comparison(runs, path: Path, title: str, late_window: float = 10.0, ban
                     values = log[name][keep]
                 marker = f" (DIVERGED at {result.diverged_at:.3f} s)" if result.diverged else ""
                 drawn = envelope(values)
-                ax.plot(t[drawn], values[drawn], lw=1.0, color=colors[i % len(colors)], label=f"{label}{marker}")
+                ax.plot(t[drawn], drawable(values[drawn]), lw=1.0, color=colors[i % len(colors)],
+                        label=f"{label}{marker}")
                 if tracking and not late and i == 0:
                     reference_values = log[reference][keep]
                     drawn = envelope(reference_values)
@@ -164,9 +177,9 @@ def phase_figure(result: RunResult, plant, title: str) -> Figure:
         reference_rate = np.gradient(log[ref], log.t) if len(log) > 1 else 0 * e
         e_dot = log[rate] - reference_rate
         keep = envelope(e, e_dot)
-        ax.plot(e[keep], e_dot[keep], lw=0.9)
-        ax.plot(e[:1], e_dot[:1], "o", color="tab:green", label="start")
-        ax.plot(e[-1:], e_dot[-1:], "s", color="tab:red", label="end")
+        ax.plot(drawable(e[keep]), drawable(e_dot[keep]), lw=0.9)
+        ax.plot(drawable(e[:1]), drawable(e_dot[:1]), "o", color="tab:green", label="start")
+        ax.plot(drawable(e[-1:]), drawable(e_dot[-1:]), "s", color="tab:red", label="end")
         ax.axhline(0, color="grey", lw=0.6)
         ax.axvline(0, color="grey", lw=0.6)
         ax.set_xlabel(f"e = {output} - {ref}")

@@ -46,7 +46,9 @@ def fingerprint(text: str, seed: int, files: list[Path]) -> str:
 
 
 def read_stamp(folder: Path) -> dict | None:
+    """``run.json`` of ``folder`` as a mapping; ``None`` if it is missing, unreadable, not JSON or not an object."""
     try:
-        return json.loads((folder / "run.json").read_text())
-    except (OSError, ValueError):
+        stamp = json.loads((folder / "run.json").read_text())
+    except (OSError, ValueError, RecursionError):
         return None
+    return stamp if isinstance(stamp, dict) else None

@@ -409,7 +409,7 @@ def _sweep_section(sweep_file: Path, results: Path, repository: Path, figures: P
     command = f"fuzzy-sm sweep {shown(sweep_file)} --jobs 2 --out {shown(results)}"
     lines = [f"## Robustness sweep `{name}`", "", f"Results read from `{shown(results)}/`, written by `{command}`.", ""]
     meta = results / "sweep.json"
-    stamp = json.loads(meta.read_text()) if meta.exists() else {}
+    stamp = sweeps.read_json(meta) if meta.exists() else {}  # {} for a file that is not a sweep's
     store = sweeps.ResultStore(results) if (results / "results.csv").exists() else None
     if stamp.get("fingerprint") != sweeps.fingerprint(the_plan) or store is None or len(store.done) < len(the_plan.rows):
         state = "not run yet" if not stamp else "out of date or unfinished (the scenarios or the sweep changed)"

@@ -30,7 +30,8 @@ import json
 import math
 import zipfile
 import zlib
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -69,6 +70,8 @@ class RunOutputs:
     video_error: str | None = None
     #: No OpenGL backend renders on this machine (then ``video_error`` says why): not a failure of the run.
     no_renderer: bool = False
+    #: The stages after the physics that failed (``trajectory``, ``plot``, ``phase``, ``video``): one line each.
+    failed_stages: dict[str, str] = field(default_factory=dict)
 
 
 def _json_safe(value):
@@ -296,25 +299,29 @@ def write_outputs(setup: Setup, result: RunResult, out_dir: Path, *, video: bool
 
 
 def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], None] | None) -> None:
-    """Every output after the simulation, cheap and valuable first; ``run.json`` last."""
+    """Every output after the simulation, cheap and valuable first; ``run.json`` last.
+
+    The trajectory, the plots and the video are each a stage of their own (:func:`_stage`):
+    one that fails is named in ``failed_stages`` and in ``run.json``, and the others are still written.
+    """
     setup, result, out_dir = outputs.setup, outputs.result, outputs.out_dir
     loaded, options = setup.scenario, setup.scenario.config.outputs
     outputs.files["metrics"] = write_text(out_dir / "metrics.json", json.dumps(outputs.metrics, indent=2) + "\n")
     if setup.csv_every is not None:
-        outputs.files["trajectory"] = write_trajectory(result, out_dir / "trajectory.csv", setup.csv_every)
+        _stage(outputs, "trajectory", lambda: write_trajectory(result, out_dir / "trajectory.csv", setup.csv_every))
     if options.plot and len(result.log) and result.status != "interrupted":
         from .plots import plot_phase, plot_run
 
         if on_stage:
             on_stage("plot")
         title = f"{loaded.name}: {setup.controller.title}"
-        with atomic_path(out_dir / "plot.png") as temporary:
-            plot_run(result, setup.plant, setup.controller, temporary, title)
-        with atomic_path(out_dir / "phase.png") as temporary:
-            plot_phase(result, setup.plant, temporary, loaded.name)
-        outputs.files["plot"], outputs.files["phase"] = out_dir / "plot.png", out_dir / "phase.png"
+        _stage(outputs, "plot", lambda: _plotted(out_dir / "plot.png", plot_run, result, setup.plant,
+                                                 setup.controller, title=title))
+        _stage(outputs, "phase", lambda: _plotted(out_dir / "phase.png", plot_phase, result, setup.plant,
+                                                  title=loaded.name))
     if video and options.video.enabled and len(result.log):
-        _write_video(outputs, on_stage)
+        with mujoco_warnings(result.warnings):  # rendering computes poses: MuJoCo may warn of them too
+            _stage(outputs, "video", lambda: _write_video(outputs, on_stage))
     # The log (exact, for reuse by `fuzzy-sm compare`) and, last, the stamp that marks the folder finished.
     with atomic_path(out_dir / "log.npz") as temporary:
         result.log.save(temporary)
@@ -322,8 +329,57 @@ def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], N
         result.log = LogFile.open(out_dir / "log.npz")  # the streamed files are about to go
     outputs.files["log"] = out_dir / "log.npz"
     origin = {"model": setup.model_origin.as_dict()} if setup.model_origin is not None else {}
+    failed = {"failed_stages": outputs.failed_stages} if outputs.failed_stages else {}
+    warned = {"mujoco_warnings": result.warnings} if getattr(result, "warnings", None) else {}
     write_text(out_dir / "run.json", json.dumps({**stamp(setup), "video": "video" in outputs.files,
-                                                 "status": result.status, **origin}, indent=2) + "\n")
+                                                 "status": result.status, **origin, **failed, **warned},
+                                                indent=2) + "\n")
+
+
+#: What a stage's file is called in ``RunOutputs.files``, by stage.
+_STAGE_FILES = {"trajectory": "trajectory", "plot": "plot", "phase": "phase"}
+
+
+def _stage(outputs: RunOutputs, name: str, write: Callable[[], Path | None]) -> None:
+    """Run one output stage; a failure other than a machine fault (a full disk stays one) or Ctrl-C is noted
+    in ``failed_stages`` as one line, its file is not left half written (:func:`~fuzzy_sm.files.atomic_path`),
+    and the run's other outputs go on (docs/reliability.md, "Output folders that tell the truth")."""
+    try:
+        with np.errstate(all="ignore"):  # a diverged run's huge values are drawn or refused, not warned about
+            path = write()
+    except MachineError:
+        raise
+    except Exception as err:  # noqa: BLE001 (any failure of a stage after the physics must not lose the run)
+        text = " ".join(f"{type(err).__name__}: {err}".split())
+        outputs.failed_stages[name] = text if len(text) <= 200 else text[:200] + "..."
+        return
+    if name in _STAGE_FILES and path is not None:
+        outputs.files[_STAGE_FILES[name]] = path
+
+
+@contextmanager
+def mujoco_warnings(into: list[str]) -> Iterator[None]:
+    """MuJoCo's warnings during the block appended to ``into`` (each once), instead of printed and written to a
+    ``MUJOCO_LOG.TXT`` in the working directory, which is what MuJoCo does without a handler."""
+    import mujoco
+
+    def keep(text: str) -> None:
+        text = " ".join(text.split())
+        if text not in into:
+            into.append(text)
+
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(keep)
+    try:
+        yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+def _plotted(path: Path, draw, *arguments, title: str) -> Path:
+    with atomic_path(path) as temporary:
+        draw(*arguments, temporary, title)
+    return path
 
 
 def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) -> None:

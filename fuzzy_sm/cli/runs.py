@@ -37,6 +37,12 @@ def command_run(args) -> int:
         extra = f" ({outputs.video_frames} frames, MUJOCO_GL={outputs.video_backend})" if kind == "video" else ""
         console.print(f"  {kind:<10} {path}{extra}")
     code = EXIT_OK
+    for text in [w for w in result.warnings if w not in (result.message or "")]:  # also in run.json
+        print(f"{args.scenario}: MuJoCo warned: {text}", file=sys.stderr)
+    for stage, why in outputs.failed_stages.items():  # the other outputs are written; run.json names the stage
+        print(f"{args.scenario}: the {stage} stage failed ({why}); every other output is in {outputs.out_dir}",
+              file=sys.stderr)
+        code = EXIT_FAILURE
     if outputs.no_renderer:  # a machine without OpenGL: everything but the video, and said once
         print(no_video_note(outputs.video_error), file=sys.stderr)
     elif outputs.video_error:

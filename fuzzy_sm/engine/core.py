@@ -43,6 +43,9 @@ from ..errors import DomainError
 from ..log import RunResult
 from .compiled import compiled_form, run_periods
 
+#: MuJoCo's distinct warnings a run keeps (``RunResult.warnings``); a run that warns every step says the same few.
+MAX_WARNINGS = 20
+
 
 class Engine:
     """The closed loops of ``loops`` (run descriptions of one structure), stepped together on ``backend``.
@@ -112,14 +115,19 @@ class Engine:
         ``said`` collects MuJoCo's warning texts where the caller installed the handler (a
         batch's threads share one), and ``cancelled`` stops a compiled run between chunks.
         """
-        self.reset()
-        run, self.compiled_reason = compiled_form(self, self.compile_min_steps)
-        out = Outcomes(self.backend)
         own_handler = said is None
         if own_handler:  # MuJoCo's warnings, here instead of the terminal and a MUJOCO_LOG.TXT
             said = []
             previous_handler = mujoco.get_mju_user_warning()
             mujoco.set_mju_user_warning(said.append)
+        try:  # the reset computes the initial state's dynamics: MuJoCo may warn already (a singular inertia)
+            self.reset()
+            run, self.compiled_reason = compiled_form(self, self.compile_min_steps)
+        except BaseException:
+            if own_handler:
+                mujoco.set_mju_user_warning(previous_handler)
+            raise
+        out = Outcomes(self.backend)
         started = _time.perf_counter()
         try:
             with np.errstate(all="ignore"):  # non-finite values are caught below, not warned about
@@ -147,9 +155,10 @@ class Engine:
         except BaseException:
             recorder.discard()
             raise
+        warnings = list(dict.fromkeys(" ".join(text.split()) for text in said))[:MAX_WARNINGS]
         return [RunResult(log, out.status[i], out.stopped_at[i] if out.status[i] == "diverged" else None,
                           out.message[i], wall / len(logs), int(out.recorded[i]) * self.substeps,
-                          stopped_at=out.stopped_at[i])
+                          stopped_at=out.stopped_at[i], warnings=warnings)
                 for i, log in enumerate(logs)]
 
     def _periods(self, recorder, out: "Outcomes", said: list[str], progress) -> None:

@@ -159,8 +159,10 @@ def bench_section(paper_id: str, docs_dir: Path) -> str | None:
     path = Path(docs_dir) / paper_id / "ladder.json"
     try:
         document = json.loads(path.read_text())
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):
         return None
+    if not isinstance(document, dict) or not all(isinstance(s, dict) for s in document.get("systems") or []):
+        document = {"systems": [{"ladder": None, "fingerprint": None}]}  # not one we wrote: out of date
     command = f"fuzzy-sm ladder --paper {paper_id} --jobs 2"
     lines = ["## Survives a bench", ""]
     recorded = {s["ladder"]: s["fingerprint"] for s in document.get("systems", [])}

@@ -104,12 +104,20 @@ def package_model(package: str, name: str) -> ModelOrigin:
     folder = package_folder(package) / PACKAGES[package].folder
     plain = bool(name) and name.isprintable() and "/" not in name and "\\" not in name and name not in (".", "..")
     path = folder / f"{name}.xml"
-    if not plain or not path.is_file():
+    if not plain or not _is_file(path):
         shown = name if len(name) <= 80 else f"{name[:80]}... ({len(name)} characters)"
         version = package_version(package)
         raise ModelNotFoundError(f"{package} {version} has no model {shown!r} (it has: "
                                  f"{', '.join(package_models(package)) or f'none in {folder}'})")
     return ModelOrigin(package, package_version(package), name, path)
+
+
+def _is_file(path: Path) -> bool:
+    """Whether ``path`` is a file; a name the file system cannot look up (too long) is not one."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False
 
 
 def model_files(path: Path) -> list[Path]:

@@ -50,11 +50,11 @@ from .definition import (
 )
 from .execution import _chunk_size, execute_chunk, run_sweep, worker_pool  # noqa: F401 (_chunk_size: for the tests)
 from .report import default_metrics, ordering_text, paired, plot, summary
-from .store import ResultStore, _write_all, ensure_writable_folder  # noqa: F401 (_write_all: for the tests)
+from .store import ResultStore, _write_all, ensure_writable_folder, read_json  # noqa: F401 (_write_all: for the tests)
 
 __all__ = [
     "GRID_KINDS", "RANDOM_KINDS", "Plan", "ResultStore", "Spec", "SweepConfig", "SweepError", "SweepFile",
-    "default_metrics", "design", "ensure_writable_folder", "execute_chunk",
+    "default_metrics", "design", "ensure_writable_folder", "execute_chunk", "read_json",
     "fingerprint", "is_sweep_file", "load_sweep_file", "ordering_text", "paired", "parse_vary", "plan", "plot",
     "run_seeds", "run_sweep", "set_path", "summary", "variant", "worker_pool",
 ]

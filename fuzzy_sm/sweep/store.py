@@ -148,9 +148,12 @@ def _read_json(path: Path) -> dict:
     """A JSON file written by an earlier sweep, or ``{}`` if it is not one (then it counts as another sweep's)."""
     try:
         document = json.loads(path.read_text())
-    except ValueError:
+    except (OSError, ValueError, RecursionError):
         return {}
     return document if isinstance(document, dict) else {}
+
+
+read_json = _read_json
 
 
 def _flatten(document: dict, prefix: str = "") -> dict[str, object]:
