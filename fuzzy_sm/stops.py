@@ -30,11 +30,23 @@ def _raise_interrupt(number: int, frame) -> None:
     raise KeyboardInterrupt
 
 
-def stop_on_signals() -> None:
-    """Make SIGTERM and SIGHUP raise ``KeyboardInterrupt`` in the main thread, remembering which came."""
-    for number in STOP_SIGNALS:
-        if number != signal.SIGINT:
-            signal.signal(number, _raise_interrupt)
+@contextlib.contextmanager
+def stop_on_signals(finally_ignore: bool = False) -> Iterator[None]:
+    """In the block, SIGTERM and SIGHUP raise ``KeyboardInterrupt`` in the main thread, remembering which came.
+
+    After it the handlers are restored, or, with ``finally_ignore`` (a command's own process, about to
+    exit), every stopping signal is ignored: the work is done, and a signal arriving while Python shuts
+    down would only turn a finished command's exit status into a killed one.
+    """
+    _received.clear()  # a caller in Python may run several commands: each exits by its own signal
+    previous = {number: signal.signal(number, _raise_interrupt) for number in STOP_SIGNALS if number != signal.SIGINT}
+    try:
+        yield
+    finally:
+        for number in STOP_SIGNALS if finally_ignore else ():
+            signal.signal(number, signal.SIG_IGN)
+        for number, handler in previous.items() if not finally_ignore else ():
+            signal.signal(number, handler)
 
 
 def default_in_worker() -> None:

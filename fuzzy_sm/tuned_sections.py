@@ -68,7 +68,7 @@ def stored_section(paper_id: str, fingerprint: str, docs_dir: Path) -> StoredSec
     tuning space changed since (the fingerprint differs), a section saying that the results are out of date."""
     try:
         document = json.loads((Path(docs_dir) / paper_id / TUNED_FILE).read_text())
-    except (OSError, ValueError):
+    except (OSError, ValueError, RecursionError):  # RecursionError: JSON nested deeper than Python's stack
         return None
     if not isinstance(document, dict) or document.get("fingerprint") != fingerprint:
         return StoredSection(["## Tuned on equal budget", "",

@@ -20,15 +20,35 @@ own temporary folder, and passes when
 
 The default suite runs 150 cases; ``pytest -m slow`` runs 5,150 more. A failing
 case is named by its seed, and its message prints the mutations.
+
+Four more classes (issue 28), each seeded the same way:
+
+* **oversized and many-node files**: wide lists, deep nesting, alias bombs, long
+  scalars and many keys, up to 20 MB, put into a scenario; loading it must give the
+  scenario or one line, within a second (``test_fuzz_shapes``);
+* **non-object JSON read back**: every JSON file the tools read from a folder
+  (``run.json``, ``sweep.json``, ``ladder.json``, ``tuned.json``) holding a value of
+  another type, deep nesting, huge numbers or bytes that are not JSON, must read as
+  "not ours / not finished", never raise (``test_fuzz_json``);
+* **concurrent writers** (slow): two or three ``fuzzy-sm run`` at random offsets into
+  one folder: each finishes or is refused in one line, and the folder ends whole,
+  stamped by one of the runs that finished (``test_fuzz_concurrent_writers``);
+* **signals at random instants** (slow): SIGINT, SIGTERM or SIGHUP at a random moment
+  of a run: it finishes, or stops with 128 + signal and one line, and the folder never
+  lies (``test_fuzz_signals``).
 """
 
 from __future__ import annotations
 
 import copy
 import io
+import json
 import math
+import os
 import random
 import signal
+import subprocess
+import sys
 import time
 import warnings
 from contextlib import redirect_stderr, redirect_stdout
@@ -292,3 +312,177 @@ def test_fuzz(seed, tmp_path, monkeypatch):
 @pytest.mark.parametrize("seed", range(DEFAULT_CASES, DEFAULT_CASES + SLOW_CASES))
 def test_fuzz_slow(seed, tmp_path, monkeypatch):
     check(seed, tmp_path, monkeypatch)
+
+
+# --- oversized and many-node files (issue 28) -------------------------------------------------
+SHAPE_CASES, SLOW_SHAPE_CASES = 6, 60
+
+
+def shape_text(rng: random.Random) -> tuple[str, str]:
+    """A YAML fragment of a random shape and size, and what it is."""
+    kind = rng.choice(["wide flow", "wide block", "deep", "alias bomb", "long scalar", "many keys"])
+    n = rng.choice([10, 1000, 60_000, 150_000, 1_000_000, 5_000_000])
+    if kind == "wide flow":
+        return kind + f" {n}", "[" + ",".join(["0"] * n) + "]"
+    if kind == "wide block":
+        n = min(n, 1_000_000)
+        return kind + f" {n}", "\n" + "  - 1\n" * n
+    if kind == "deep":
+        depth = rng.choice([50, 101, 1000, 100_000])
+        return kind + f" {depth}", "[" * depth + "]" * depth
+    if kind == "alias bomb":
+        levels, fan = rng.choice([3, 5, 9]), rng.choice([2, 10])
+        lines = ["&l0 [1]"] + [f"&l{i} [{', '.join([f'*l{i - 1}'] * fan)}]" for i in range(1, levels)]
+        return kind + f" {fan}^{levels}", "[" + ", ".join(lines) + "]"
+    if kind == "long scalar":
+        return kind + f" {n}", "'" + "x" * (n * 4) + "'"
+    return kind + f" {min(n, 200_000)}", "{" + ", ".join(f"k{i}: {i}" for i in range(min(n, 200_000))) + "}"
+
+
+def check_shape_case(seed: int, tmp_path: Path) -> None:
+    from fuzzy_sm.scenario import ScenarioError, load_scenario
+
+    rng = random.Random(seed)
+    name = rng.choice(sorted(BUNDLED))
+    what, fragment = shape_text(rng)
+    text = yaml.safe_dump(shortened(BUNDLED[name]), sort_keys=False) + "extra: " + fragment + "\n"
+    path = tmp_path / f"shape_{name}"
+    path.write_text(text)
+    started, refused = time.perf_counter(), False
+    try:
+        load_scenario(path)
+    except ScenarioError as err:
+        assert "\n" not in str(err) and str(err).startswith(str(path)), (seed, what, str(err)[:300])
+        refused = err.field == "yaml" or err.field.startswith("line ")  # by a limit, or as YAML
+    elapsed = time.perf_counter() - started
+    # Refused in a second; a file within the limits (up to 100,000 nodes) is parsed and validated in a few.
+    assert elapsed <= (1.0 if refused else 4.0), (seed, what, len(text), elapsed)
+
+
+@pytest.mark.parametrize("seed", range(SHAPE_CASES))
+def test_fuzz_shapes(seed, tmp_path):
+    check_shape_case(seed, tmp_path)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(SHAPE_CASES, SHAPE_CASES + SLOW_SHAPE_CASES))
+def test_fuzz_shapes_slow(seed, tmp_path):
+    check_shape_case(seed, tmp_path)
+
+
+# --- non-object JSON in every file read back ---------------------------------------------
+JSON_CASES, SLOW_JSON_CASES = 8, 100
+JSON_VALUES = ["[1]", "null", '"ok"', "3", "true", "{}", '{"status": [1]}', '{"fingerprint": {"a": 1}}',
+               '{"systems": [1, 2]}', '{"systems": "x"}', "[" * 50_000 + "]" * 50_000, "1e400", "NaN", "",
+               "\x00\xff", '{"scenario": 7}', '{"markdown": null, "fingerprint": "x"}', '[{"ladder": 1}]']
+
+
+def check_json_case(seed: int, tmp_path: Path) -> None:
+    from fuzzy_sm import runner
+    from fuzzy_sm.ladder.report import bench_section
+    from fuzzy_sm.provenance import read_stamp
+    from fuzzy_sm.sweep import read_json
+    from fuzzy_sm.tuned_sections import stored_section
+
+    rng = random.Random(seed)
+    value = rng.choice(JSON_VALUES)
+    if rng.random() < 0.3:  # a file cut short
+        value = value[: rng.randrange(len(value) + 1)]
+    (tmp_path / "000").mkdir()
+    for name in ("run.json", "sweep.json", "000/ladder.json", "000/tuned.json", "metrics.json"):
+        (tmp_path / name).write_bytes(value.encode("utf-8", "surrogateescape"))
+    stamp = read_stamp(tmp_path)
+    assert stamp is None or isinstance(stamp, dict), (seed, value[:50])
+    assert runner.folder_owner(tmp_path) in (None, *[v for v in [stamp and stamp.get("scenario")] if v])
+    assert isinstance(read_json(tmp_path / "sweep.json"), dict)
+    section = bench_section("000", tmp_path)
+    assert section is None or "out of date" in section, (seed, value[:50])
+    stored_section("000", "fingerprint", tmp_path)
+
+
+@pytest.mark.parametrize("seed", range(JSON_CASES))
+def test_fuzz_json(seed, tmp_path):
+    check_json_case(seed, tmp_path)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(JSON_CASES, JSON_CASES + SLOW_JSON_CASES))
+def test_fuzz_json_slow(seed, tmp_path):
+    check_json_case(seed, tmp_path)
+
+
+# --- concurrent writers and signals at random instants (slow: real processes) ------------------
+def _cli_process(tmp_path: Path, *args) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, "-m", "fuzzy_sm", *map(str, args)], cwd=tmp_path, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                            env=dict(os.environ, PYTHONPATH=str(ROOT)))
+
+
+def _short_scenario(tmp_path: Path, duration: float) -> Path:
+    data = shortened(BUNDLED["cartpole_lqr.yaml"])
+    data["simulation"]["duration"] = duration
+    path = tmp_path / "cartpole_lqr.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def _folder_tells_the_truth(out: Path) -> dict | None:
+    """The folder's run.json (``None`` if it has none), after checking it against metrics.json; nothing partial."""
+    from fuzzy_sm.files import PARTIAL_PREFIX
+    from fuzzy_sm.locks import LOCK_NAME
+
+    if not out.exists():  # stopped before the folder was made
+        return None
+    left = [p.name for p in out.iterdir() if p.name.startswith(PARTIAL_PREFIX) or p.name == LOCK_NAME]
+    assert not left, left
+    if not (out / "run.json").exists():
+        return None
+    stamp = json.loads((out / "run.json").read_text())
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert (stamp["seed"], stamp["status"]) == (metrics["seed"], metrics["status"]), (stamp, metrics)
+    assert (out / "log.npz").is_file()
+    return stamp
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(4))
+def test_fuzz_concurrent_writers(seed, tmp_path):
+    rng = random.Random(seed)
+    scenario = _short_scenario(tmp_path, rng.choice([1.0, 3.0]))
+    processes = []
+    for k in range(rng.choice([2, 3])):
+        processes.append((k, _cli_process(tmp_path, "run", scenario, "--seed", k, "--no-video")))
+        time.sleep(rng.uniform(0, 3))
+    outcomes = [(k, p.wait(timeout=300), p.stderr.read()) for k, p in processes]
+    for k, code, err in outcomes:
+        assert code in (0, 2) and "Traceback" not in err, (seed, k, code, err)
+        if code == 2:
+            assert len(err.strip().splitlines()) == 1 and "in use by process" in err, (seed, k, err)
+    stamp = _folder_tells_the_truth(tmp_path / "runs" / "cartpole_lqr")
+    assert stamp is not None and stamp["seed"] in [k for k, code, _ in outcomes if code == 0], (seed, outcomes)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(6))
+def test_fuzz_signals(seed, tmp_path):
+    rng = random.Random(seed)
+    number = rng.choice([signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
+    out = tmp_path / "out"
+    process = _cli_process(tmp_path, "run", _short_scenario(tmp_path, 5.0), "--out", out, "--no-video")
+    # From the moment the command has started (its folder exists; Python's own imports before it are not
+    # the command's), at a random instant of the run or of the writing of its outputs.
+    deadline = time.monotonic() + 120
+    while not out.exists() and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    time.sleep(rng.uniform(0.0, 6.0))
+    os.killpg(process.pid, number)
+    code = process.wait(timeout=300)
+    err = process.stderr.read()
+    assert "Traceback" not in err, (seed, err)
+    assert code in (0, 128 + number), (seed, number, code, err)
+    stamp = _folder_tells_the_truth(out)
+    if code == 128 + number:
+        assert len(err.strip().splitlines()) == 1 and "interrupted" in err, (seed, err)
+        assert stamp is None or stamp["status"] == "interrupted", (seed, stamp)
+    else:
+        assert stamp is not None and stamp["status"] == "ok", (seed, stamp)

@@ -93,7 +93,7 @@ def test_a_run_into_a_folder_another_process_writes_changes_nothing_and_exits_2(
 
 @pytest.mark.slow  # two CLI runs (about 8 s)
 def test_two_runs_into_one_folder_at_once_leave_one_complete_folder_and_one_refusal(tmp_path):
-    scenario = variant(tmp_path, simulation={"duration": 20})
+    scenario = variant(tmp_path, simulation={"duration": 10})
     out = tmp_path / "runs" / "cartpole_lqr"  # the default folder of both: runs/<name>/
     command = [sys.executable, "-m", "fuzzy_sm", "run", str(scenario), "--no-video"]
     env = dict(os.environ, PYTHONPATH=str(ROOT))
@@ -127,12 +127,13 @@ def stop_handlers(monkeypatch):
 
 def test_sigterm_and_sighup_stop_as_ctrl_c_and_set_the_exit_code(stop_handlers):
     assert stops.exit_code() == 130
-    stops.stop_on_signals()
-    for number in (signal.SIGTERM, signal.SIGHUP):
-        with pytest.raises(KeyboardInterrupt):
-            signal.raise_signal(number)
-        assert stops.exit_code() == 128 + number and stops.described() == f" ({signal.Signals(number).name})"
-    with pytest.raises(KeyboardInterrupt):  # held while a chunk of results is saved, then acted on
+    with stops.stop_on_signals():
+        for number in (signal.SIGTERM, signal.SIGHUP):
+            with pytest.raises(KeyboardInterrupt):
+                signal.raise_signal(number)
+            assert stops.exit_code() == 128 + number and stops.described() == f" ({signal.Signals(number).name})"
+    assert signal.getsignal(signal.SIGTERM) is not stops._raise_interrupt  # restored for a caller in Python
+    with stops.stop_on_signals(), pytest.raises(KeyboardInterrupt):  # held while results are saved, then acted on
         with stops.deferred():
             signal.raise_signal(signal.SIGTERM)
             saved = True

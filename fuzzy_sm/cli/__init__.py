@@ -142,15 +142,16 @@ def make_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """Run one command; every failure ends as one line on stderr and its exit code (module docstring)."""
+    own_process = argv is None  # the console script or python -m fuzzy_sm, not a caller in Python
     if argv is None:
         argv = sys.argv[1:]
     if list(argv)[:1] == ["--version"]:  # said before anything heavy is imported or any plugin loaded
         print(version_text())
         return 0
     args = make_parser().parse_args(argv)
-    stops.stop_on_signals()  # SIGTERM and SIGHUP stop a command as Ctrl-C does (fuzzy_sm.stops)
     try:
-        code = _handle(args)
+        with stops.stop_on_signals(finally_ignore=own_process):  # SIGTERM, SIGHUP as Ctrl-C (fuzzy_sm.stops)
+            code = _handle(args)
     except KeyboardInterrupt:  # a second signal while the first one's message was being written
         code = EXIT_INTERRUPTED
     # An interrupted command exits 128 + the signal's number, as a shell reports a process a signal ended.
