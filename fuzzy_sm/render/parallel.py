@@ -79,7 +79,7 @@ def stream(source, workers: int, sink: Callable[[int, np.ndarray], None]) -> int
                 processes.append(subprocess.Popen(
                     [sys.executable, "-c", _BOOT, frame_sources.__file__, str(spec_file), str(index), str(workers)],
                     stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=logs[-1], bufsize=0,
-                    env=worker_environment()))
+                    env=worker_environment(), cwd=folder))  # a MUJOCO_LOG.TXT of MuJoCo's lands here, not in yours
                 _widen_pipe(processes[-1].stdout.fileno(), frame.nbytes)
             view = memoryview(frame).cast("B")
             for k in range(n_frames):
