@@ -371,7 +371,7 @@ def test_fuzz_shapes_slow(seed, tmp_path):
 
 
 # --- non-object JSON in every file read back ---------------------------------------------
-JSON_CASES, SLOW_JSON_CASES = 8, 100
+JSON_CASES, SLOW_JSON_CASES = 4, 100
 JSON_VALUES = ["[1]", "null", '"ok"', "3", "true", "{}", '{"status": [1]}', '{"fingerprint": {"a": 1}}',
                '{"systems": [1, 2]}', '{"systems": "x"}', "[" * 50_000 + "]" * 50_000, "1e400", "NaN", "",
                "\x00\xff", '{"scenario": 7}', '{"markdown": null, "fingerprint": "x"}', '[{"ladder": 1}]']

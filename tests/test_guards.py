@@ -287,6 +287,7 @@ def test_a_failing_plot_keeps_every_other_output_and_says_which_stage_failed(tmp
                                                "log.npz", "run.json"}
 
 
+@pytest.mark.slow  # the TET2FNN's build and two figures (5 s)
 def test_a_run_that_blows_up_to_1e308_still_gets_its_plot(tmp_path, capsys):
     data = yaml.safe_load((SCENARIOS / "dip_tet2fnn.yaml").read_text())
     initial = data["initial_state"]
