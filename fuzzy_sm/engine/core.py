@@ -44,6 +44,9 @@ from ..log import RunResult
 from .compiled import compiled_form, run_periods
 from .paths import choose, record
 
+#: MuJoCo's distinct warnings a run keeps (``RunResult.warnings``); a run that warns every step says the same few.
+MAX_WARNINGS = 20
+
 
 class Engine:
     """The closed loops of ``loops`` (run descriptions of one structure), stepped together on ``backend``.
@@ -114,14 +117,19 @@ class Engine:
         ``said`` collects MuJoCo's warning texts where the caller installed the handler (a
         batch's threads share one), and ``cancelled`` stops a compiled run between chunks.
         """
-        self.reset()
-        run, self.compiled_reason = choose(self, self.compile_min_steps, compiled_form)
-        out = Outcomes(self.backend)
         own_handler = said is None
         if own_handler:  # MuJoCo's warnings, here instead of the terminal and a MUJOCO_LOG.TXT
             said = []
             previous_handler = mujoco.get_mju_user_warning()
             mujoco.set_mju_user_warning(said.append)
+        try:  # the reset computes the initial state's dynamics: MuJoCo may warn already (a singular inertia)
+            self.reset()
+            run, self.compiled_reason = choose(self, self.compile_min_steps, compiled_form)
+        except BaseException:
+            if own_handler:
+                mujoco.set_mju_user_warning(previous_handler)
+            raise
+        out = Outcomes(self.backend)
         started = _time.perf_counter()
         try:
             with np.errstate(all="ignore"):  # non-finite values are caught below, not warned about
@@ -149,9 +157,10 @@ class Engine:
         except BaseException:
             recorder.discard()
             raise
+        warnings = list(dict.fromkeys(" ".join(text.split()) for text in said))[:MAX_WARNINGS]
         return [RunResult(log, out.status[i], out.stopped_at[i] if out.status[i] == "diverged" else None,
                           out.message[i], wall / len(logs), int(out.recorded[i]) * self.substeps,
-                          stopped_at=out.stopped_at[i], engine=record(self.compiled_reason))
+                          stopped_at=out.stopped_at[i], engine=record(self.compiled_reason), warnings=warnings)
                 for i, log in enumerate(logs)]
 
     def _periods(self, recorder, out: "Outcomes", said: list[str], progress) -> None:
@@ -230,7 +239,9 @@ class Engine:
 
     @staticmethod
     def interrupted_message(t: float) -> str:
-        return f"interrupted at t = {t:.4f} s"
+        from ..stops import described  # the signal, where one other than Ctrl-C stopped the run
+
+        return f"interrupted{described()} at t = {t:.4f} s"
 
     def _left_limits(self, out: "Outcomes", broken: np.ndarray, value: np.ndarray, t: float, k: int) -> bool:
         """Stop the simulations that left a limit (the first in the scenario's order names it)."""

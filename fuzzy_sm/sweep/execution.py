@@ -23,7 +23,9 @@ from pathlib import Path
 import yaml
 from pydantic import ValidationError
 
+from .. import stops
 from ..errors import Interrupted, MachineError
+from ..locks import folder_lock
 from .definition import Plan, SweepError, fingerprint, variant
 from .store import ResultStore, _flatten, _read_json, ensure_writable_folder
 
@@ -100,6 +102,22 @@ def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, n
     checked before the first run too.
     """
     folder = ensure_writable_folder(folder)
+    with folder_lock(folder, "fuzzy-sm sweep " + p.name):  # one writer per folder (fuzzy_sm.locks)
+        return _run_sweep(p, folder, backend, jobs, nthread, address, fresh, on_chunk)
+
+
+def _in_run_order(store: ResultStore, failing: bool) -> None:
+    """``results.csv`` in run order at the end of a sweep; after a failure, without hiding it."""
+    if not failing:
+        store.put_in_run_order()
+        return
+    with contextlib.suppress(Exception, KeyboardInterrupt):
+        store.put_in_run_order()
+
+
+def _run_sweep(p: Plan, folder: Path, backend: str, jobs: int, nthread: int, address: str | None, fresh: bool,
+               on_chunk) -> ResultStore:
+    """:func:`run_sweep` once its folder is checked and locked."""
     stamp = {"name": p.name, "fingerprint": fingerprint(p), "runs": len(p.rows),
              "scenarios": [_relative(s.path) for s in p.scenarios], "sweep": json.loads(p.config.model_dump_json())}
     meta = folder / "sweep.json"
@@ -132,22 +150,32 @@ def run_sweep(p: Plan, folder: Path, *, backend: str = "local", jobs: int = 1, n
     payloads = [(loaded.text, str(loaded.path), [(run, seed, overrides) for run, _, seed, overrides in rows])
                 for loaded, rows in chunks]
     try:
-        if backend == "ray":
-            _run_on_ray(payloads, address, finished)
-        elif jobs > 1:
-            from concurrent.futures import as_completed
-
-            with worker_pool(jobs, _single_threaded) as pool:
-                futures = [pool.submit(execute_chunk, *payload, 1) for payload in payloads]
-                _save_as_they_finish((f.result for f in as_completed(futures)), finished,
-                                     stop=lambda: [f.cancel() for f in futures])
-        else:
-            for payload in payloads:
-                finished(execute_chunk(*payload, nthread))
+        _execute(payloads, backend, jobs, nthread, address, finished)
     except KeyboardInterrupt:
-        raise Interrupted(f"{store.path}: interrupted; {len(store.done)} of {total} runs are kept there (the chunks in "
-                          "progress were discarded); the same command runs the rest") from None
+        _in_run_order(store, failing=True)
+        raise Interrupted(f"{store.path}: interrupted{stops.described()}; {len(store.done)} of {total} runs are kept "
+                          "there (the chunks in progress were discarded); the same command runs the rest") from None
+    except BaseException:
+        _in_run_order(store, failing=True)
+        raise
+    _in_run_order(store, failing=False)
     return store
+
+
+def _execute(payloads, backend: str, jobs: int, nthread: int, address: str | None, finished) -> None:
+    """Run every chunk on the backend, ``finished(rows)`` as each one ends (in any order)."""
+    if backend == "ray":
+        _run_on_ray(payloads, address, finished)
+    elif jobs > 1:
+        from concurrent.futures import as_completed
+
+        with worker_pool(jobs, _single_threaded) as pool:
+            futures = [pool.submit(execute_chunk, *payload, 1) for payload in payloads]
+            _save_as_they_finish((f.result for f in as_completed(futures)), finished,
+                                 stop=lambda: [f.cancel() for f in futures])
+    else:
+        for payload in payloads:
+            finished(execute_chunk(*payload, nthread))
 
 
 @contextlib.contextmanager
@@ -177,6 +205,9 @@ def worker_pool(jobs: int, initializer: Callable[[], None] | None = None):
 def _start_worker(initializer: Callable[[], None] | None, plugin_specs: tuple[str, ...] = ()) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     from ..plugins import load_all
+    from ..stops import default_in_worker
+
+    default_in_worker()  # the parent ends its workers with SIGTERM: it must not become a KeyboardInterrupt here
 
     load_all(plugin_specs)
     if initializer is not None:
