@@ -17,9 +17,10 @@ are cacheable on disk like any other kernel. Where numba or the library is missi
 from __future__ import annotations
 
 import glob
-import hashlib
 import os
 from typing import NamedTuple
+
+from .kernel_cache import closure_key, make_safe  # noqa: F401 - closure_key: named here before
 
 
 class CompiledPart(NamedTuple):
@@ -35,53 +36,9 @@ class CompiledPart(NamedTuple):
     args: tuple
 
 
-def closure_key(value) -> bytes:
-    """Bytes that name a closure variable of a compiled function the same way in every process.
-
-    A numba dispatcher is named by its module, qualified name, bytecode and, recursively, its own
-    closure; an external function by its symbol and signature; numbers and flags by their pickled value. (numba hashes the
-    pickled dispatcher, which carries a random id: a closure over kernels would never be found
-    in the disk cache by another process.)
-    """
-    from numba.core import types
-    from numba.core.dispatcher import Dispatcher
-    from numba.core.serialize import dumps
-
-    if isinstance(value, Dispatcher):
-        function = value.py_func
-        cells = function.__closure__ or ()
-        return b"|".join([function.__module__.encode(), function.__qualname__.encode(),
-                          hashlib.sha256(function.__code__.co_code).hexdigest().encode()]
-                         + [closure_key(cell.cell_contents) for cell in cells])
-    if isinstance(value, types.Type):  # an external C function: its symbol and signature
-        return f"{type(value).__name__}:{value}".encode()
-    if isinstance(value, tuple):
-        return b"(" + b",".join(closure_key(item) for item in value) + b")"
-    return dumps(value)
-
-
 def cache_closure(dispatcher):
-    """Make a numba dispatcher built in a factory (a closure over other kernels) cacheable on disk.
-
-    Its cache index is keyed by :func:`closure_key` of the closure's variables; where no cache
-    folder is writable it stays as it is (compiled in every process).
-    """
-    function = dispatcher.py_func
-    if not function.__closure__:
-        return dispatcher
-    from numba.core.caching import FunctionCache
-
-    class StableClosureCache(FunctionCache):
-        def _index_key(self, sig, codegen):
-            cells = b"(" + b",".join(closure_key(c.cell_contents) for c in function.__closure__) + b")"
-            hashes = (hashlib.sha256(function.__code__.co_code).hexdigest(), hashlib.sha256(cells).hexdigest())
-            return sig, codegen.magic_tuple(), hashes
-
-    try:
-        dispatcher._cache = StableClosureCache(function)
-    except RuntimeError:  # no writable cache folder: compiled in every process
-        pass
-    return dispatcher
+    """The dispatcher with this package's safe disk cache (:func:`fuzzy_sm.kernel_cache.make_safe`)."""
+    return make_safe(dispatcher)
 
 
 def _library_path() -> tuple[str | None, str | None]:

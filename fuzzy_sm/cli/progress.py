@@ -153,6 +153,24 @@ class RunProgress:
         self.progress.start()
         self.task = self.progress.add_task(self.description, total=1.0)
 
+    def phase(self, text: str | None) -> None:
+        """Before the first period the engine is doing ``text`` (compiling the closed loop), or is done (None).
+
+        Said at once, delay or not: it is what a first run spends its tens of seconds on.
+        """
+        if self.quiet:
+            return
+        if text is None:
+            if self.progress is not None:
+                self.progress.update(self.task, description=self.description)
+            return
+        if self.plain is not None:
+            _say(f"{self.description}: {text}")
+            return
+        if self.progress is None:
+            self._start_bar()
+        self.progress.update(self.task, description=f"{self.description}: {text}")
+
     def stage(self, name: str) -> None:
         """The simulation is over and ``name`` (``"plot"``, ``"video"``) is being written."""
         if self.quiet:

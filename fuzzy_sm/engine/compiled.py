@@ -25,7 +25,7 @@ import os
 
 import numpy as np
 
-from .. import compiled
+from .. import compiled, kernel_cache
 from ..fuzzy.kernels import njit
 from ..sim.sensors import measure_positions, see
 
@@ -36,6 +36,8 @@ DONE, LIMIT, NONFINITE, UNSTABLE, INVALID = 0, 1, 2, 3, 4
 #: About how many chunks a run is cut into (progress and Ctrl-C are handled between chunks), and the
 #: fewest periods of a chunk (a call into the loop costs tens of microseconds: spread over 1000 periods).
 CHUNKS, MIN_CHUNK = 100, 1000
+#: What a first run on a machine is doing while its loop compiles (told to the progress's ``phase``).
+COMPILING = "compiling the closed loop (first run on this machine)"
 #: The fewest physics steps of a run that takes the compiled path. Compiling a loop costs seconds the
 #: first time on a machine (docs/performance.md), more than a short run's Python path; the rule looks at
 #: the run alone — not at what is cached, nor at the batch it is in — so that the same scenario always
@@ -77,6 +79,11 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
     scenario's actuator (:func:`fuzzy_sm.sim.actuation.actuate`; ``None``: none, and the loop
     is the one without it): the command it applies replaces ``u`` from ``ctrl`` on.
     """
+    # The structure's stamp, a constant of the machine code: a finished chunk returns it, and the engine
+    # checks it before the first period (CompiledRun.prepare), so a loop loaded from a cache entry
+    # compiled for another structure is never run.
+    structure = kernel_cache.stamp(observe, control, reference, disturb, passive, input_wrenches, limited,
+                                   external, wrenched, geared, schedule, sensed, jittered, actuate)
     scheduled = schedule is not None
     schedule = schedule or no_schedule
     passive_on = passive is not None
@@ -88,7 +95,7 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
     actuate = actuate or _nothing
     mj_step = compiled.mj_step
 
-    @njit
+    @njit(cache=False)  # compiled inside the loop, whose cached machine code carries it
     def acting(step, t, state, qpos, qvel, qfrc, xfrc, d_values, p_values, report, held, model_ptr, data_ptr,
                passive_args, disturb_args, wrench_args, schedule_args):
         """Everything acting on the plant for one physics step besides ``ctrl``, in the Python path's order
@@ -112,6 +119,7 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
              schedule_args, actuate_args, z_q, z_v, lateness, q_m, v_m, x_m, x_seen, log_seen, sensor_args):
         """Periods ``k0 .. k1 - 1``, logged from buffer row ``row0``; returns ``(code, period, column)``.
 
+        A finished chunk returns ``(DONE, k1, structure)``, the stamp of the structure it was built for.
         ``values`` is the logged row of the disturbances (``d_values``, its first part) and the
         parameters (``p_values``, the rest); a parameter leaving its domain puts the physics step
         of the period in ``report[1]`` (its value is in ``report[0]``, the period's sampling step in
@@ -186,8 +194,9 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
             for w in range(warnings.shape[0]):
                 if warnings[w] != 0:
                     return UNSTABLE, k, w
-        return DONE, k1, -1
+        return DONE, k1, structure
 
+    loop.structure = structure
     return loop
 
 
@@ -218,10 +227,11 @@ class CompiledRun:
         function = {name: (part.function if part is not None else None) for name, part in parts.items()}
         sensors = self.sensors = engine.sensors
         jittered = sensors is not None and sensors.jitter_steps > 0
-        self.loop = make_loop(function["observe"], function["control"], function["reference"],
-                              function["disturb"] or no_disturbances, function["passive"],
-                              function["input_wrenches"], bool(engine.limits), external, engine.wrenched, geared,
-                              function["schedule"], sensors is not None, jittered, function["actuate"])
+        self.structure = (function["observe"], function["control"], function["reference"],
+                          function["disturb"] or no_disturbances, function["passive"], function["input_wrenches"],
+                          bool(engine.limits), external, engine.wrenched, geared, function["schedule"],
+                          sensors is not None, jittered, function["actuate"])
+        self.loop = make_loop(*self.structure)
         self.times = _period_times(engine.n_control, engine.control_period)
         n_states, n_r = plant.n_states, len(plant.reference_names)
         self.x, self.x_step = np.zeros(n_states), np.zeros(n_states)
@@ -264,6 +274,30 @@ class CompiledRun:
                          self.p_values, self.report, t, x, r, u, d, s, signal_columns, q, a, row0,
                          *self.part_args, *draws, self.q_m, self.v_m, self.x_m, self.x_seen,
                          self.unseen if seen is None else seen, self.sensor_args)
+
+    def prepare(self, buffers: tuple, signal_columns: np.ndarray, row0: int, seen, progress) -> None:
+        """Load or compile the loop for these arguments and check it is this structure's, before the first period.
+
+        A call of no periods returns the stamp compiled into the machine code (:func:`make_loop`). Where it
+        is another structure's (a wrong disk-cache entry), this structure's entries are removed from the
+        cache, the loop is compiled again and one line on stderr says so. A first run on a machine
+        tells ``progress`` (its ``phase``, where it has one) that the loop is being compiled.
+        """
+        phase = getattr(progress, "phase", None)
+        cold = phase is not None and not kernel_cache.is_cached(self.loop)
+        if cold:
+            phase(COMPILING)
+        if self.chunk(0, 0, buffers, signal_columns, row0, seen)[2] != self.loop.structure:
+            kernel_cache.say_once("the compiled-code cache held another structure's machine code for this run's "
+                                  "closed loop; the entry was removed and the loop is compiled again")
+            kernel_cache.forget(self.loop)
+            make_loop.cache_clear()  # a new dispatcher: the wrong code is in the old one's memory
+            self.loop = make_loop(*self.structure)
+            if self.chunk(0, 0, buffers, signal_columns, row0, seen)[2] != self.loop.structure:
+                raise RuntimeError("the compiled closed loop does not return its structure's stamp "
+                                   "after a fresh compile (a bug: please report it)")
+        if cold:
+            phase(None)
 
     def finish(self) -> None:
         """The schedule, if any, takes the parameters the compiled run left (the plant re-reads them)."""
@@ -345,6 +379,8 @@ def _chunks(run: CompiledRun, recorder, out, said: list[str], progress, cancelle
         if cancelled is not None and cancelled.is_set():
             raise KeyboardInterrupt
         row0, count, buffers, columns = recorder.reserve(min(per_chunk, n - k))
+        if k == 0:
+            run.prepare(buffers, columns, row0, recorder.seen_rows(), progress)
         code, stop, column = run.chunk(k, k + count, buffers, columns, row0, recorder.seen_rows())
         if code == DONE:
             out.t, out.complete, k = float(run.times[stop - 1]), stop, stop
@@ -418,5 +454,5 @@ def _column_mask(column: int, n: int) -> np.ndarray:
     return mask
 
 
-__all__ = ["CHUNKS", "COMPILE_MIN_STEPS", "INVALID", "MIN_CHUNK", "CompiledRun", "compiled_form", "make_loop",
+__all__ = ["CHUNKS", "COMPILE_MIN_STEPS", "COMPILING", "INVALID", "MIN_CHUNK", "CompiledRun", "compiled_form", "make_loop",
            "no_disturbances", "no_schedule", "run_periods"]

@@ -30,7 +30,7 @@ import os
 
 import numpy as np
 
-from ..compiled import cache_closure
+from ..kernel_cache import make_safe
 
 try:  # numba is a dependency; a platform without it runs the numpy reference
     import numba
@@ -87,7 +87,7 @@ def per_simulation(constants, shared_ndims, n: int) -> tuple:
     return tuple(out)
 
 
-def njit(function=None, *, reassociate: bool = False, fused: bool = False):
+def njit(function=None, *, reassociate: bool = False, fused: bool = False, cache: bool = True):
     """``numba.njit`` with this project's options: cached on disk, no GIL, numpy's division semantics.
 
     ``error_model="numpy"`` makes ``x / 0`` an inf or a NaN (caught by the closed loop's
@@ -97,16 +97,19 @@ def njit(function=None, *, reassociate: bool = False, fused: bool = False):
     Without numba the function is returned as it is (never called: the numpy reference runs).
     Where no cache folder is writable (``NUMBA_CACHE_DIR`` unset, the package's folder and the
     user's cache folder read-only), numba refuses ``cache=True``: the kernel is then compiled
-    in every process instead (docs/performance.md gives the cost).
+    in every process instead (docs/performance.md gives the cost). The disk cache is this package's
+    (:mod:`fuzzy_sm.kernel_cache`: per-structure files, a lock, a check on load); ``cache=False``
+    compiles in every process (a function only ever compiled inside a cached caller).
     """
     def decorate(f):
         if numba is None:  # pragma: no cover
             return f
         fastmath = ({"reassoc"} if reassociate else set()) | ({"contract"} if fused else set())
         options = {"nogil": True, "error_model": "numpy", "fastmath": fastmath or False}
+        if not cache:
+            return numba.njit(cache=False, **options)(f)
         try:
-            # A function made in a factory closes over other kernels: cache_closure keys it stably.
-            return cache_closure(numba.njit(cache=True, **options)(f))
+            return make_safe(numba.njit(cache=True, **options)(f))
         except RuntimeError:  # no writable cache folder anywhere: compile in every process instead
             return numba.njit(cache=False, **options)(f)
 
