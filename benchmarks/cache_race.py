@@ -10,7 +10,9 @@ the same data file, and the index then maps a key to another key's machine code
   ``make(c)`` (``f(x) = x + c``, ``c`` distinct across workers and rounds) and calls each once, so
   that it is compiled and saved into the shared cache (``NUMBA_CACHE_DIR``, empty at the start);
   with ``--kind tuples``, one function instead, called on a tuple of ``c + 1`` numbers (a
-  specialisation per length, all of them in that one function's index);
+  specialisation per length, all of them in that one function's index); with ``--kind loops``, a short
+  dip_smc run on the compiled path whose disturbances have a structure of their own per ``c`` (its
+  closed loop is a specialisation of ``make_loop``'s closures), checked against the Python path;
 * then one worker builds every closure of the round again (a new dispatcher, nothing in memory:
   it loads from disk) and checks its value.
 
@@ -26,23 +28,44 @@ line, ``<mode>: <bad> of <rounds> rounds loaded another closure's code (<wrong> 
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
+import math
 import os
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 MODE = os.environ.get("CACHE_RACE_MODE", "numba")
 
 
 def _decorator():
-    if MODE == "fuzzy_sm":
-        from fuzzy_sm.fuzzy.kernels import njit
+    """``numba.njit(cache=True)``, with this package's cache where ``--mode fuzzy_sm`` (what its ``njit`` applies).
 
-        return njit
+    The cache's module is loaded from its file, without importing the package (whose front door takes a
+    second or two per process): ``fuzzy_sm/kernel_cache.py``'s ``make_safe``, or, in a version of the
+    package without it, ``fuzzy_sm/compiled.py``'s ``cache_closure``.
+    """
     import numba
 
-    return numba.njit(cache=True)
+    plain = numba.njit(cache=True)
+    if MODE != "fuzzy_sm":
+        return plain
+    global _SAFE
+    if _SAFE is None:
+        folder = Path(importlib.util.find_spec("fuzzy_sm").submodule_search_locations[0])
+        for file, name in (("kernel_cache.py", "make_safe"), ("compiled.py", "cache_closure")):
+            if (folder / file).exists():
+                spec = importlib.util.spec_from_file_location(f"_race_{file[:-3]}", folder / file)
+                module = importlib.util.module_from_spec(spec)
+                spec.loader.exec_module(module)
+                _SAFE = getattr(module, name)
+                break
+    return lambda f: _SAFE(plain(f))
+
+
+_SAFE = None
 
 
 def make(c: float):
@@ -53,6 +76,25 @@ def make(c: float):
         return x + c
 
     return njit(f)
+
+
+def nested(c: float):
+    """A closure calling another closure over ``c``: the caller's cached machine code calls the callee by its
+    symbol name, which must not be another structure's callee once both are loaded into one process."""
+    njit = _decorator()
+
+    def inner(x, n):  # big enough, and called from enough places, not to be inlined
+        s = 0.0
+        for i in range(n):
+            s += math.sqrt(x * x + i) * math.cos(x / (i + 1.0)) + math.exp(-x * i) - math.tanh(x + i)
+        return s + c
+
+    g = njit(inner)
+
+    def outer(x):
+        return (g(x, 0) + g(2.0 * x, 0) + g(3.0 * x, 0) + g(x + 1.0, 0) + g(x - 1.0, 0) + g(x + 2.0, 0)) / 3.0
+
+    return njit(outer)
 
 
 def _tuple_sum():
@@ -73,11 +115,40 @@ _SUM = None
 KIND = os.environ.get("CACHE_RACE_KIND", "closures")
 
 
+#: The disturbance channels' shapes of ``--kind loops``: each pair is a structure of its own (its kernels).
+SHAPES = ("sin(t)", "cos(t)", "tanh(t)", "exp(-t)", "t", "sin(t)*cos(t)", "sin(t)+cos(t)", "1")
+
+
+def run_structure(c: int, compiled: bool = True) -> float:
+    """``--kind loops``: a 0.2 s dip_smc run with disturbances of structure ``c`` (compiled, or the Python
+    path); the sum of |x| over the run."""
+    import numpy as np
+
+    import fuzzy_sm
+    from fuzzy_sm.engine import compiled as engine_compiled
+    from fuzzy_sm.scenario import build
+
+    engine_compiled.make_loop.cache_clear()  # a new loop every time: compiled or loaded from disk
+    d = {"d1": f"0.08*{SHAPES[c % 8]}", "d2": f"0.08*{SHAPES[(c // 8) % 8]}"}
+    scenario = fuzzy_sm.load("dip_smc").replace({"simulation.duration": 0.2, "disturbances[0].d": d,
+                                                  "initial_state": ["10*pi/180", 0, "-2*pi/180", 0, 0.2, 0]})
+    loop = build(scenario.loaded).loop
+    loop.engine.compile_min_steps = 0 if compiled else 10**12
+    result = loop.run()
+    assert (loop.engine.compiled_reason is None) == compiled, loop.engine.compiled_reason
+    return float(np.abs(result.log.x).sum())
+
+
 def _value(c: int) -> float:
-    """``make(c)(1.0)`` (a closure per c), or the one function on a tuple of ``c + 1`` ones; a fresh
-    dispatcher each time, so that it is compiled or loaded from disk, never found in memory."""
+    """``make(c)(1.0)`` (a closure per c), the one function on a tuple of ``c + 1`` ones, or a run of
+    structure ``c``; a fresh dispatcher each time, so that it is compiled or loaded from disk, never found
+    in memory."""
     if KIND == "closures":
         return make(float(c))(1.0)
+    if KIND == "nested":
+        return nested(float(c))(1.0)
+    if KIND == "loops":
+        return run_structure(c)
     global _SUM
     _SUM = None
     return _tuple_sum()((1.0,) * (c + 1))
@@ -86,18 +157,26 @@ def _value(c: int) -> float:
 def _wrong(c: int) -> bool:
     """Whether the code loaded for ``c`` gives another value, or fails (code of another tuple length)."""
     try:
-        return _value(c) != _expected(c)
+        value, expected = _value(c), _expected(c)
+        return not abs(value - expected) <= 1e-9 * abs(expected)  # libm's sin against numpy's: ulps
     except Exception:  # noqa: BLE001 - numba refuses a 13-tuple for the machine code of a 12-tuple
         return True
 
 
 def _expected(c: int) -> float:
+    if KIND == "loops":  # the Python path: what an empty cache gives (the compiled path is the same bits)
+        return run_structure(c, compiled=False)
+    if KIND == "nested":
+        return 2.0 * c
     return 1.0 + c if KIND == "closures" else (c + 1) * 1001.0
 
 
 def worker() -> None:
     """Answer the parent's rounds on stdin: ``<start time> <first c> <count>``, then ``<first> <end>`` to check."""
-    make(-1.0)(0.0)  # imports and a first compile outside the timed rounds
+    if KIND == "loops":  # imports outside the timed rounds
+        import fuzzy_sm.scenario  # noqa: F401
+    else:  # a constant of its own: compiled in every worker, whose numba counters then stay in step
+        make(-1.0 - os.getpid())(0.0)
     print("ready", flush=True)
     for line in iter(sys.stdin.readline, ""):
         start, first, count = line.split()
@@ -151,8 +230,9 @@ def race(mode: str, workers: int, rounds: int, per_worker: int, kind: str = "clo
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mode", choices=("numba", "fuzzy_sm"), default="numba")
-    parser.add_argument("--kind", choices=("closures", "tuples"), default="closures",
-                        help="closures: make(c) per c; tuples: one function, a tuple length per c (one index)")
+    parser.add_argument("--kind", choices=("closures", "nested", "tuples", "loops"), default="closures",
+                        help="closures: make(c) per c; nested: a closure calling a closure over c; tuples: one function, a tuple length per c (one index); "
+                             "loops: the compiled closed loop of dip_smc with a disturbance structure per c")
     parser.add_argument("--workers", type=int, default=8)
     parser.add_argument("--rounds", type=int, default=20)
     parser.add_argument("--per-worker", type=int, default=1)

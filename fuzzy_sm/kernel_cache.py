@@ -9,11 +9,13 @@ process loads that code without a sign (docs/performance.md, "The compiled-code 
 Every kernel of this package (:func:`fuzzy_sm.fuzzy.kernels.njit`) uses :class:`SafeCache`
 instead, which closes that race three ways:
 
-* **its own files per structure.** A function made in a factory (a closure over other kernels,
-  as the compiled closed loop is) is keyed by its bytecode and a stable description of what it
-  closes over (:func:`closure_key`); the SHA-256 of both, its *structure digest*, is also in the
-  name of its index and data files, so that each structure's specialisations have files of their
-  own and one structure's compile never writes where another's is kept;
+* **its own names and files per structure.** A function made in a factory (a closure over other
+  kernels, as the compiled closed loop is) is keyed by its bytecode and a stable description of
+  what it closes over (:func:`closure_key`); the SHA-256 of both, its *structure digest*, is also in
+  its qualified name (:func:`named_by_structure`), hence in the name of its index and data files
+  and of its machine-code symbols: each structure's specialisations have files of their own, one
+  structure's compile never writes where another's is kept, and two structures' cached code loaded
+  into one process never link to each other's functions;
 * **a lock.** Loading an entry and saving one hold an exclusive ``fcntl`` lock on one file of the
   cache folder (``fuzzy_sm-cache.lock``), so that the index's load, the choice of a data file and
   both saves are one step for every other process (where ``fcntl`` does not exist, Windows, the
@@ -81,6 +83,21 @@ def structure_digest(function) -> str:
     return hashlib.sha256(function.__code__.co_code + b"\0" + cells).hexdigest()
 
 
+def named_by_structure(function):
+    """``function`` (a Python function about to be compiled) with its structure digest in its qualified name.
+
+    numba names a compiled function's machine-code symbol by its module, qualified name, argument types and
+    a counter of this process. Two closures of one factory compiled in two processes can get the same
+    symbol; once both cached libraries are loaded into one process, a caller in one can be linked to the
+    other's callee, with no error: the second of two dip_smc runs in one process computed with the first
+    one's disturbances (issue 26). A digest of what the closure closes over in its name makes the symbols of
+    different structures different. Functions without a closure are left as they are (one code per types).
+    """
+    if function.__closure__:
+        function.__qualname__ = f"{function.__qualname__}__{structure_digest(function)[:16]}"
+    return function
+
+
 def stamp(*values) -> int:
     """A positive 56-bit number naming ``values`` (as :func:`closure_key` does): compiled into a function as
     a constant, it lets its caller check that the machine code it runs was built for those values."""
@@ -141,9 +158,7 @@ def _classes():
         def __init__(self, py_func):
             super().__init__(py_func)
             self.structure = structure_digest(py_func) if py_func.__closure__ else None
-            base = f"{self._impl.filename_base}.fsm{FORMAT}"
-            if self.structure is not None:
-                base += f"-{self.structure[:20]}"
+            base = f"{self._impl.filename_base}.fsm{FORMAT}"  # a closure's name carries its structure's digest
             self._cache_file = LockedCacheFile(self._cache_path, base, self._impl.locator.get_source_stamp())
 
         def _index_key(self, sig, codegen):
@@ -221,5 +236,5 @@ def forget(dispatcher) -> None:
         forget_all()
 
 
-__all__ = ["FORMAT", "closure_key", "folder_lock", "forget", "is_cached", "make_safe", "say_once", "stamp",
-           "structure_digest"]
+__all__ = ["FORMAT", "closure_key", "folder_lock", "forget", "is_cached", "make_safe", "named_by_structure",
+           "say_once", "stamp", "structure_digest"]

@@ -45,7 +45,9 @@ def test_a_piped_run_reports_progress_on_stderr_and_quiet_silences_it(tmp_path):
     lines = done.stderr.splitlines()
     simulated = [float(RUN_LINE.fullmatch(line).group(1)) for line in lines if " s simulated " in line]
     assert len(simulated) >= 2, done.stderr
-    assert all(RUN_LINE.fullmatch(line) or line == "simulating cartpole_lqr: writing the plot" for line in lines), lines
+    compiling = "simulating cartpole_lqr: compiling the closed loop (first run on this machine)"  # a cold cache
+    assert all(RUN_LINE.fullmatch(line) or line in ("simulating cartpole_lqr: writing the plot", compiling)
+               for line in lines), lines
     assert simulated == sorted(simulated) and 0 < simulated[-1] <= 10
     assert any("eta 0:" in line for line in lines if "simulated s per s" in line)
     assert "simulating" not in done.stdout  # results on stdout, progress on stderr

@@ -30,7 +30,7 @@ import os
 
 import numpy as np
 
-from ..kernel_cache import make_safe
+from ..kernel_cache import make_safe, named_by_structure
 
 try:  # numba is a dependency; a platform without it runs the numpy reference
     import numba
@@ -106,6 +106,7 @@ def njit(function=None, *, reassociate: bool = False, fused: bool = False, cache
             return f
         fastmath = ({"reassoc"} if reassociate else set()) | ({"contract"} if fused else set())
         options = {"nogil": True, "error_model": "numpy", "fastmath": fastmath or False}
+        f = named_by_structure(f)  # a closure's machine-code symbols are its structure's own
         if not cache:
             return numba.njit(cache=False, **options)(f)
         try:
