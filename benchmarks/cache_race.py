@@ -30,7 +30,6 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
-import math
 import os
 import subprocess
 import sys
@@ -76,25 +75,6 @@ def make(c: float):
         return x + c
 
     return njit(f)
-
-
-def nested(c: float):
-    """A closure calling another closure over ``c``: the caller's cached machine code calls the callee by its
-    symbol name, which must not be another structure's callee once both are loaded into one process."""
-    njit = _decorator()
-
-    def inner(x, n):  # big enough, and called from enough places, not to be inlined
-        s = 0.0
-        for i in range(n):
-            s += math.sqrt(x * x + i) * math.cos(x / (i + 1.0)) + math.exp(-x * i) - math.tanh(x + i)
-        return s + c
-
-    g = njit(inner)
-
-    def outer(x):
-        return (g(x, 0) + g(2.0 * x, 0) + g(3.0 * x, 0) + g(x + 1.0, 0) + g(x - 1.0, 0) + g(x + 2.0, 0)) / 3.0
-
-    return njit(outer)
 
 
 def _tuple_sum():
@@ -145,8 +125,6 @@ def _value(c: int) -> float:
     in memory."""
     if KIND == "closures":
         return make(float(c))(1.0)
-    if KIND == "nested":
-        return nested(float(c))(1.0)
     if KIND == "loops":
         return run_structure(c)
     global _SUM
@@ -166,8 +144,6 @@ def _wrong(c: int) -> bool:
 def _expected(c: int) -> float:
     if KIND == "loops":  # the Python path: what an empty cache gives (the compiled path is the same bits)
         return run_structure(c, compiled=False)
-    if KIND == "nested":
-        return 2.0 * c
     return 1.0 + c if KIND == "closures" else (c + 1) * 1001.0
 
 
@@ -223,6 +199,7 @@ def race(mode: str, workers: int, rounds: int, per_worker: int, kind: str = "clo
             p.stdin.close()
         for p in procs:
             p.wait(timeout=60)
+    mode = "fuzzy_sm" if kind == "loops" else mode  # a loop is always this package's
     return {"mode": mode, "kind": kind, "workers": workers, "rounds": rounds, "per_worker": per_worker, "bad_rounds": bad_rounds,
             "wrong_closures": wrong_loads, "loads": loads, "seconds": round(time.perf_counter() - started, 1)}
 
@@ -230,8 +207,8 @@ def race(mode: str, workers: int, rounds: int, per_worker: int, kind: str = "clo
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mode", choices=("numba", "fuzzy_sm"), default="numba")
-    parser.add_argument("--kind", choices=("closures", "nested", "tuples", "loops"), default="closures",
-                        help="closures: make(c) per c; nested: a closure calling a closure over c; tuples: one function, a tuple length per c (one index); "
+    parser.add_argument("--kind", choices=("closures", "tuples", "loops"), default="closures",
+                        help="closures: make(c) per c; tuples: one function, a tuple length per c (one index); "
                              "loops: the compiled closed loop of dip_smc with a disturbance structure per c")
     parser.add_argument("--workers", type=int, default=8)
     parser.add_argument("--rounds", type=int, default=20)

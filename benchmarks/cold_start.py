@@ -10,8 +10,9 @@ For each scenario, in fresh processes, on an empty ``NUMBA_CACHE_DIR`` and kerne
 Each row gives the run's wall and CPU time (``time.process_time`` of the process, which counts compile
 threads too) from the scenario's build to its end, without the imports. Then, to choose
 ``COMPILE_MIN_STEPS``: a warm process's compiled run of ``--short`` physics steps (``t_c`` per step and
-its fixed cost, which is loading the loop from disk) and the Python path's cost per step, ``t_py``;
-the compiled path pays off from ``fixed / (t_py - t_c)`` steps. Run::
+its fixed cost) and the Python path's (``t_py``, its fixed cost), each from two run lengths; the
+compiled path pays off from ``(fixed_c - fixed_py) / (t_py - t_c)`` steps (the difference of the fixed
+costs is loading the loop from disk). Run::
 
     python benchmarks/cold_start.py cartpole_hfsmc dip_smc
 
@@ -69,13 +70,20 @@ def scenario_rows(name: str, short: int) -> list[dict]:
                  dict(measure(name, env, short, compiled=False), kind="python short")]
     finally:
         shutil.rmtree(folder, ignore_errors=True)
-    warm, python = rows[1], rows[2]
-    t_c = (warm["run_wall"] - rows[3]["run_wall"]) / (warm["steps"] - rows[3]["steps"])
-    t_py = python["run_wall"] / python["steps"]
-    fixed = rows[3]["run_wall"] - t_c * rows[3]["steps"]
-    rows.append({"scenario": name, "kind": "threshold", "t_c_us": 1e6 * t_c, "t_py_us": 1e6 * t_py,
-                 "fixed_s": fixed, "break_even_steps": fixed / (t_py - t_c) if t_py > t_c else None})
+    rows.append(threshold(name, *rows[1:]))
     return rows
+
+
+def threshold(name: str, warm: dict, python: dict, warm_short: dict, python_short: dict) -> dict:
+    """Per-step costs and fixed costs of both paths (two run lengths each), and where they cross."""
+    def line(long: dict, short: dict) -> tuple[float, float]:
+        per_step = (long["run_wall"] - short["run_wall"]) / (long["steps"] - short["steps"])
+        return per_step, short["run_wall"] - per_step * short["steps"]
+
+    (t_c, fixed_c), (t_py, fixed_py) = line(warm, warm_short), line(python, python_short)
+    extra = fixed_c - fixed_py  # what a warm compiled run pays before its first step: loading its loop
+    return {"scenario": name, "kind": "threshold", "t_c_us": 1e6 * t_c, "t_py_us": 1e6 * t_py, "fixed_s": extra,
+            "break_even_steps": max(extra, 0.0) / (t_py - t_c) if t_py > t_c else None}
 
 
 def main() -> None:
@@ -102,7 +110,7 @@ def main() -> None:
         print(f"| {row['scenario']} | {row['kind']} | {path} | {row['steps']} | {row['build_wall']:.2f} | "
               f"{row['run_wall']:.2f} | {row['cpu']:.2f} |")
     print()
-    print("| scenario | compiled per step | Python per step | fixed cost of a warm compiled run | break-even |")
+    print("| scenario | compiled per step | Python per step | a warm compiled run's extra fixed cost | break-even |")
     print("|---|---|---|---|---|")
     for row in rows:
         if row["kind"] == "threshold":

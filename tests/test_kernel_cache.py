@@ -207,3 +207,19 @@ def test_the_two_disturbance_runs_of_the_issue_both_get_their_own_code(tmp_path)
     assert (d0, d1) == (p0, pytest.approx(p1, rel=1e-9))  # and the Python path's (an empty cache's)
     assert x0 == pytest.approx(px0, rel=1e-9, abs=1e-12) and x1 == pytest.approx(px1, rel=1e-9)
     assert "compiled again" not in done.stderr  # nothing wrong was saved, so nothing was caught
+
+
+def test_a_piped_run_prints_the_compiling_phase_at_once(monkeypatch, capsys):
+    """Off a terminal the phase is a line of its own, with no delay (the compile is what takes the time)."""
+    from fuzzy_sm.cli import progress
+    from fuzzy_sm.engine import compiled as engine_compiled
+
+    monkeypatch.setattr(progress, "stderr_is_terminal", lambda: False)
+    monkeypatch.delenv(progress.QUIET_VARIABLE, raising=False)
+    shown = progress.RunProgress("simulating dip_smc", 10.0)
+    shown.phase(engine_compiled.COMPILING)
+    shown.phase(None)
+    assert capsys.readouterr().err == "simulating dip_smc: compiling the closed loop (first run on this machine)\n"
+    monkeypatch.setenv(progress.QUIET_VARIABLE, "1")
+    progress.RunProgress("simulating dip_smc", 10.0).phase(engine_compiled.COMPILING)
+    assert capsys.readouterr().err == ""
