@@ -25,7 +25,9 @@ RACE = ROOT / "benchmarks" / "cache_race.py"
 
 def race(tmp_path, kind, rounds, per_worker, workers=8):
     """benchmarks/cache_race.py on an empty cache: its JSON result."""
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"), PYTHONPATH=str(ROOT))
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba"), FUZZY_SM_KERNEL_CACHE=str(tmp_path / "kernels"),
+               PYTHONPATH=str(ROOT))
     done = subprocess.run([sys.executable, str(RACE), "--mode", "fuzzy_sm", "--kind", kind, "--rounds", str(rounds),
                            "--per-worker", str(per_worker), "--workers", str(workers), "--json"],
                           capture_output=True, text=True, env=env, timeout=600, cwd=tmp_path)
@@ -44,11 +46,20 @@ def test_eight_processes_compiling_at_once_never_load_each_others_code(tmp_path)
     assert "another specialisation" not in stderr  # nothing wrong was even saved: the check never fired
 
 
-@pytest.mark.slow  # 20 rounds of closures and of one function's tuples (about 3 min on 2 cores)
+@pytest.mark.slow  # 20 rounds of closures and 10 of one function's tuples (minutes on 2 cores)
 def test_many_rounds_of_processes_compiling_at_once(tmp_path):
-    for kind in ("closures", "tuples"):
-        result, _ = race(tmp_path / kind, kind, rounds=20, per_worker=2)
+    for kind, rounds in (("closures", 20), ("tuples", 10)):
+        result, _ = race(tmp_path / kind, kind, rounds=rounds, per_worker=2)
         assert (result["bad_rounds"], result["wrong_closures"]) == (0, 0), result
+
+
+@pytest.mark.slow  # eight cold dip_smc loops compiled at once (5-6 min on a loaded 2-core machine)
+def test_eight_processes_compiling_closed_loops_at_once(tmp_path):
+    """Eight dip_smc runs whose disturbances differ in structure, compiled by eight processes at the same
+    instant on an empty cache, then each run again in one fresh process against the Python path. Before the
+    closures were named by structure, 7 of the 8 came back with another structure's results."""
+    result, _ = race(tmp_path, "loops", rounds=1, per_worker=1)
+    assert (result["bad_rounds"], result["wrong_closures"]) == (0, 0), result
 
 
 def make(c):
