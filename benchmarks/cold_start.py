@@ -8,7 +8,8 @@ For each scenario, in fresh processes, on an empty ``NUMBA_CACHE_DIR`` and kerne
 * ``python``: the same run on the Python path (``compile_min_steps`` above its steps).
 
 Each row gives the run's wall and CPU time (``time.process_time`` of the process, which counts compile
-threads too) from the scenario's build to its end, without the imports. Then, to choose
+threads too) from the scenario's build to its end, without the imports. The threshold's figures are
+CPU times of the run alone (on a loaded machine wall times are mostly waiting). Then, to choose
 ``COMPILE_MIN_STEPS``: a warm process's compiled run of ``--short`` physics steps (``t_c`` per step and
 its fixed cost) and the Python path's (``t_py``, its fixed cost), each from two run lengths; the
 compiled path pays off from ``(fixed_c - fixed_py) / (t_py - t_c)`` steps (the difference of the fixed
@@ -48,7 +49,7 @@ def child(name: str, steps: int | None, compiled: bool) -> dict:
     done_wall, done_cpu = time.perf_counter(), time.process_time()
     return {"scenario": name, "compiled": loop.engine.compiled_reason is None, "steps": result.physics_steps,
             "build_wall": built_wall - wall, "run_wall": done_wall - built_wall, "wall": done_wall - wall,
-            "cpu": done_cpu - cpu, "status": result.status}
+            "cpu": done_cpu - cpu, "run_cpu": done_cpu - built_cpu, "status": result.status}
 
 
 def measure(name: str, env: dict, steps: int | None = None, compiled: bool = True) -> dict:
@@ -76,9 +77,9 @@ def scenario_rows(name: str, short: int) -> list[dict]:
 
 def threshold(name: str, warm: dict, python: dict, warm_short: dict, python_short: dict) -> dict:
     """Per-step costs and fixed costs of both paths (two run lengths each), and where they cross."""
-    def line(long: dict, short: dict) -> tuple[float, float]:
-        per_step = (long["run_wall"] - short["run_wall"]) / (long["steps"] - short["steps"])
-        return per_step, short["run_wall"] - per_step * short["steps"]
+    def line(long: dict, short: dict) -> tuple[float, float]:  # CPU time: a loaded machine's wall time is noise
+        per_step = (long["run_cpu"] - short["run_cpu"]) / (long["steps"] - short["steps"])
+        return per_step, short["run_cpu"] - per_step * short["steps"]
 
     (t_c, fixed_c), (t_py, fixed_py) = line(warm, warm_short), line(python, python_short)
     extra = fixed_c - fixed_py  # what a warm compiled run pays before its first step: loading its loop
@@ -101,16 +102,17 @@ def main() -> None:
     if args.json:
         print(json.dumps(rows))
         return
-    print("| scenario | run | path | physics steps | build wall [s] | run wall [s] | CPU [s] |")
-    print("|---|---|---|---|---|---|---|")
+    print("| scenario | run | path | physics steps | build wall [s] | run wall [s] | CPU [s] | run CPU [s] |")
+    print("|---|---|---|---|---|---|---|---|")
     for row in rows:
         if row["kind"] == "threshold":
             continue
         path = "compiled" if row["compiled"] else "Python"
         print(f"| {row['scenario']} | {row['kind']} | {path} | {row['steps']} | {row['build_wall']:.2f} | "
-              f"{row['run_wall']:.2f} | {row['cpu']:.2f} |")
+              f"{row['run_wall']:.2f} | {row['cpu']:.2f} | {row['run_cpu']:.2f} |")
     print()
-    print("| scenario | compiled per step | Python per step | a warm compiled run's extra fixed cost | break-even |")
+    print("| scenario | compiled CPU per step | Python CPU per step | a warm compiled run's extra fixed CPU "
+          "| break-even |")
     print("|---|---|---|---|---|")
     for row in rows:
         if row["kind"] == "threshold":

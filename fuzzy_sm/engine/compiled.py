@@ -38,8 +38,9 @@ DONE, LIMIT, NONFINITE, UNSTABLE, INVALID = 0, 1, 2, 3, 4
 CHUNKS, MIN_CHUNK = 100, 1000
 #: What a first run on a machine is doing while its loop compiles (told to the progress's ``phase``).
 COMPILING = "compiling the closed loop (first run on this machine)"
-#: The fewest physics steps of a run that takes the compiled path. Compiling a loop costs seconds the
-#: first time on a machine (docs/performance.md), more than a short run's Python path; the rule looks at
+#: The fewest physics steps of a run that takes the compiled path. Compiling a loop costs 9-11 s of CPU the
+#: first time on a machine, ten times a short run's Python path; warm, the compiled path pays from the first
+#: step (docs/performance.md, "Cold start, warm start and the short-run threshold"); the rule looks at
 #: the run alone — not at what is cached, nor at the batch it is in — so that the same scenario always
 #: takes the same path and gets the same bits, alone or as a batch member. Every bundled scenario has
 #: 10 000 physics steps or more. ``FUZZY_SM_COMPILE_MIN_STEPS`` sets it (the default test suite raises
