@@ -12,12 +12,22 @@ from fuzzy_sm.plants import load
 from fuzzy_sm.scenario import load_scenario
 
 
-@pytest.fixture(scope="module")
-def dip_run(tmp_path_factory):
+def _dip_lqr(tmp_path_factory, *options):
     out = tmp_path_factory.mktemp("dip_lqr")
-    done = cli("run", SCENARIOS / "dip_lqr.yaml", "--out", out)
+    done = cli("run", SCENARIOS / "dip_lqr.yaml", "--out", out, *options)
     assert done.returncode == 0, done.stderr
     return out, Log.load(out / "log.npz")
+
+
+@pytest.fixture(scope="module")
+def dip_run(tmp_path_factory):
+    """``fuzzy-sm run scenarios/dip_lqr.yaml`` without its video (the slow suite draws it: :func:`dip_run_with_video`)."""
+    return _dip_lqr(tmp_path_factory, "--no-video")
+
+
+@pytest.fixture(scope="module")
+def dip_run_with_video(tmp_path_factory):
+    return _dip_lqr(tmp_path_factory)
 
 
 def test_dip_lqr_holds_both_poles_within_a_degree_after_5_s(dip_run):
@@ -28,12 +38,13 @@ def test_dip_lqr_holds_both_poles_within_a_degree_after_5_s(dip_run):
     assert np.abs(tr["d1"] - 0.0873 * np.sin(tr["t"])).max() < 1e-12  # the disturbance acted throughout
 
 
-def test_dip_video_shows_cart_and_both_poles(dip_run):
+@pytest.mark.slow  # a 10 s video drawn and decoded
+def test_dip_video_shows_cart_and_both_poles(dip_run_with_video):
     import imageio_ffmpeg
     import mediapy
 
     mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
-    out, _ = dip_run
+    out, _ = dip_run_with_video
     video = mediapy.read_video(str(out / "video.mp4"))
     assert abs(len(video) - 300) <= 2
     for frame in (video[0], video[-1]):

@@ -12,23 +12,49 @@ from fuzzy_sm.log import Log
 from fuzzy_sm.scenario import load_scenario
 
 
-@pytest.fixture(scope="module")
-def bundled_run(tmp_path_factory):
-    """The README's main job: `fuzzy-sm run scenarios/cartpole_hfsmc.yaml`, as a user runs it; its log at full rate."""
+def _main_job(tmp_path_factory, *options):
     out = tmp_path_factory.mktemp("cartpole_hfsmc")
-    done = cli("run", SCENARIOS / "cartpole_hfsmc.yaml", "--out", out)
+    done = cli("run", SCENARIOS / "cartpole_hfsmc.yaml", "--out", out, *options)
     assert done.returncode == 0, done.stderr
     return out, json.loads((out / "metrics.json").read_text()), Log.load(out / "log.npz"), done.stdout
 
 
-def test_bundled_run_writes_every_output(bundled_run):
-    out, metrics, trajectory, stdout = bundled_run
-    for name in ("metrics.json", "trajectory.csv", "plot.png", "video.mp4", "scenario.yaml"):
+@pytest.fixture(scope="module")
+def bundled_run(tmp_path_factory):
+    """The README's main job, `fuzzy-sm run scenarios/cartpole_hfsmc.yaml`, without its video: every number of it.
+
+    The 30 s video is most of the run's cost (docs/performance.md); the slow suite runs the command exactly as the
+    README writes it (:func:`bundled_run_with_video`), and tests/test_gl_backends.py draws with both backends here.
+    """
+    return _main_job(tmp_path_factory, "--no-video")
+
+
+@pytest.fixture(scope="module")
+def bundled_run_with_video(tmp_path_factory):
+    """The README's main job exactly as a user runs it, video included; its log at full rate."""
+    return _main_job(tmp_path_factory)
+
+
+def _assert_the_run_outputs(out, stdout, names):
+    for name in names:
         assert (out / name).stat().st_size > 0, name
     header = (out / "trajectory.csv").read_text().split("\n", 1)[0].split(",")
     assert header[:6] == ["t", "x1", "x2", "x3", "x4", "u"]
     assert {"s1", "s2", "S", "w_hat", "norm_theta_f1", "d1", "d2"} <= set(header)
-    assert "IAE" in stdout and "video" in stdout
+    assert "IAE" in stdout
+
+
+def test_bundled_run_writes_every_output_but_the_video_it_was_told_to_skip(bundled_run):
+    out, _, _, stdout = bundled_run
+    _assert_the_run_outputs(out, stdout, ("metrics.json", "trajectory.csv", "plot.png", "scenario.yaml", "run.json"))
+    assert not (out / "video.mp4").exists() and json.loads((out / "run.json").read_text())["video"] is False
+
+
+@pytest.mark.slow  # the 30 s video (12 s of both cores); the default suite checks the rest without it
+def test_bundled_run_writes_every_output(bundled_run_with_video):
+    out, metrics, trajectory, stdout = bundled_run_with_video
+    _assert_the_run_outputs(out, stdout, ("metrics.json", "trajectory.csv", "plot.png", "video.mp4", "scenario.yaml"))
+    assert "video" in stdout
 
 
 def test_bundled_trajectory_is_every_20th_sample_at_50_hz(bundled_run):
@@ -40,8 +66,9 @@ def test_bundled_trajectory_is_every_20th_sample_at_50_hz(bundled_run):
         np.testing.assert_allclose(csv[name], log[name][::20], rtol=1e-9, atol=1e-300, err_msg=name)
 
 
-def test_bundled_run_folder_is_under_6_mb_and_the_readme_says_its_sizes(bundled_run, root):
-    out, _, _, _ = bundled_run
+@pytest.mark.slow  # the folder's size includes its video
+def test_bundled_run_folder_is_under_6_mb_and_the_readme_says_its_sizes(bundled_run_with_video, root):
+    out, _, _, _ = bundled_run_with_video
     sizes = {p.name: p.stat().st_size for p in out.iterdir()}
     assert sum(sizes.values()) < 6e6, sizes
     rows = readme_table(root, "log.npz")  # README, "Outputs": benchmarks/folder_sizes.py
@@ -99,12 +126,12 @@ def test_reference_numbers_of_the_bundled_run(bundled_run):
 
 
 @pytest.mark.slow  # 8 s: a 30 s video decoded (the bundled run above checks the video is written)
-def test_video_has_duration_times_fps_frames_showing_cart_and_pole(bundled_run):
+def test_video_has_duration_times_fps_frames_showing_cart_and_pole(bundled_run_with_video):
     import imageio_ffmpeg
     import mediapy
 
     mediapy.set_ffmpeg(imageio_ffmpeg.get_ffmpeg_exe())
-    out, _, _, _ = bundled_run
+    out, _, _, _ = bundled_run_with_video
     video = mediapy.read_video(str(out / "video.mp4"))
     assert abs(len(video) - 30 * 30) <= 2
     assert video.shape[1:] == (360, 640, 3)
