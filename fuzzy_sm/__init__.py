@@ -31,43 +31,39 @@ from ._ffmpeg import point_mediapy_at_ffmpeg as _point_mediapy_at_ffmpeg  # noqa
 
 _point_mediapy_at_ffmpeg()
 
-import types as _types  # noqa: E402
 from importlib import import_module as _import_module  # noqa: E402
 
-from . import api as _api  # noqa: E402
 from ._version import __version__  # noqa: E402
-from .api import Run, Scenario, SweepResult, TuneResult, bundled_scenarios, load, scenarios_folder, simulate  # noqa: E402
-from .metrics import register_metric  # noqa: E402
-from .plugins import load_plugin  # noqa: E402
-from .registry import (  # noqa: E402
-    register_controller,
-    register_disturbance,
-    register_plant,
-    register_reference,
-    register_signal,
-)
+
+# Every other public name is imported when it is first used (PEP 562), so that ``import fuzzy_sm``,
+# ``fuzzy-sm --help`` and ``fuzzy-sm --version`` import neither MuJoCo nor numba (docs/performance.md, "Import time").
+_WHERE = {"Run": "api", "Scenario": "api", "SweepResult": "api", "TuneResult": "api", "bundled_scenarios": "api",
+          "load": "api", "scenarios_folder": "api", "simulate": "api", "register_metric": "metrics",
+          "load_plugin": "plugins", "register_controller": "registry", "register_disturbance": "registry",
+          "register_plant": "registry", "register_reference": "registry", "register_signal": "registry"}
+# Modules that are also the API function of their name (fuzzy_sm/_callable.py).
+_CALLABLE_MODULES = ("compare", "sweep", "tune", "ladder")
+# A registration sees the built-in entries first: a plugin's name that clashes with a built-in one is
+# refused when the plugin registers it, and a plugin may read or extend what is built in.
+_REGISTERING = {"load_plugin", "register_controller", "register_disturbance", "register_metric", "register_plant",
+                "register_reference", "register_signal"}
 
 
-class _CallableModule(_types.ModuleType):
-    """A module that is also the API function of its name.
+def __getattr__(name: str):
+    if name in _CALLABLE_MODULES:
+        return _import_module(f"{__name__}.{name}")  # the import binds it here, callable (fuzzy_sm/_callable.py)
+    if name not in _WHERE:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    if name in _REGISTERING:
+        _import_module(f"{__name__}.scenario.builtins").load_builtins()
+    value = getattr(_import_module(f"{__name__}.{_WHERE[name]}"), name)
+    globals()[name] = value
+    return value
 
-    ``fuzzy_sm.compare`` and ``fuzzy_sm.sweep`` name modules that the CLI and the tests
-    import (``from fuzzy_sm import sweep as sweeps``); the API wants them callable too
-    (``fuzzy_sm.compare([a, b])``). A plain function bound here would be replaced by the
-    module, or would replace it for ``import fuzzy_sm.sweep as sweeps``.
-    """
 
-    def __call__(self, *args, **kwargs):
-        return getattr(_api, self.__name__.rpartition(".")[2])(*args, **kwargs)
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))
 
-
-for _name in ("compare", "sweep", "tune", "ladder"):
-    _import_module(f"{__name__}.{_name}").__class__ = _CallableModule
-compare = _import_module(f"{__name__}.compare")
-sweep = _import_module(f"{__name__}.sweep")
-tune = _import_module(f"{__name__}.tune")
-ladder = _import_module(f"{__name__}.ladder")
-del _name
 
 __all__ = ["Run", "Scenario", "SweepResult", "TuneResult", "__version__", "bundled_scenarios", "compare", "ladder",
            "load", "load_plugin", "register_controller", "register_disturbance", "register_metric", "register_plant",

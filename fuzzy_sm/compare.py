@@ -331,3 +331,9 @@ class _ResultView:
 
 def _result_view(result: ScenarioResult) -> _ResultView:
     return _ResultView(result.log, result.status, result.diverged_at)
+
+
+# Also callable: fuzzy_sm.compare(...) is fuzzy_sm.api.compare(...) (fuzzy_sm/_callable.py says why).
+from ._callable import make_callable as _make_callable  # noqa: E402
+
+_make_callable(__name__, "fuzzy_sm.api:compare")

@@ -112,6 +112,68 @@ def test_version_names_the_package_and_mujoco():
     assert done.returncode == 0 and done.stdout.startswith(f"fuzzy-sm {__version__} (MuJoCo {mujoco.__version__}")
 
 
+HEAVY = ("mujoco", "numba", "scipy", "matplotlib", "pydantic.main", "pydantic._internal._model_construction")
+
+
+def imported_in_a_fresh_process(code: str) -> list[str]:
+    """The heavy modules (:data:`HEAVY`) in ``sys.modules`` after ``code`` ran in a fresh interpreter."""
+    import subprocess
+    import sys
+
+    probe = f"{code}\nimport sys\nprint(' '.join(m for m in {HEAVY!r} if m in sys.modules))"
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return done.stdout.split()
+
+
+def test_import_fuzzy_sm_imports_no_engine():
+    """``import fuzzy_sm`` is lazy (docs/performance.md, "Import time"): MuJoCo, numba, scipy, matplotlib and
+    pydantic's models load when a name that needs them is first used, not before."""
+    assert imported_in_a_fresh_process("import fuzzy_sm; fuzzy_sm.__version__; dir(fuzzy_sm)") == []
+    # --help and --version say what they say without the engine (fuzzy_sm/cli/__init__.py).
+    for argv in (["--help"], ["--version"], ["run", "--help"]):
+        assert imported_in_a_fresh_process(
+            "import contextlib, io\nfrom fuzzy_sm.cli import main\nwith contextlib.redirect_stdout(io.StringIO()):\n"
+            f"    try:\n        main({argv!r})\n    except SystemExit:\n        pass") == [], argv
+    # A public name still works from a fresh process, and brings what it needs.
+    assert "mujoco" in imported_in_a_fresh_process("import fuzzy_sm; fuzzy_sm.Scenario")
+
+
+def test_the_callable_modules_are_modules_and_functions(monkeypatch):
+    import fuzzy_sm
+    import fuzzy_sm.api
+    import fuzzy_sm.sweep as sweeps
+    from fuzzy_sm import compare
+    from fuzzy_sm.api import compare as api_compare
+
+    assert callable(sweeps) and sweeps.parse_vary and sweeps is fuzzy_sm.sweep
+    assert callable(compare) and compare is fuzzy_sm.compare and compare.__name__ == "fuzzy_sm.compare"
+    assert {"compare", "sweep", "tune", "ladder", "simulate", "register_metric"} <= set(dir(fuzzy_sm))
+    assert set(fuzzy_sm.__all__) <= set(dir(fuzzy_sm))
+    for name in fuzzy_sm.__all__:
+        assert getattr(fuzzy_sm, name) is not None, name
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        fuzzy_sm.nope  # noqa: B018
+    assert api_compare.__module__ == "fuzzy_sm.api"
+    for name in ("compare", "sweep", "tune", "ladder"):  # each call is the API function's, arguments and all
+        monkeypatch.setattr(fuzzy_sm.api, name, lambda *a, name=name, **k: (name, a, k))
+        assert getattr(fuzzy_sm, name)(1, out=2) == (name, (1,), {"out": 2})
+
+
+def test_a_registration_from_the_front_door_sees_the_built_ins_first():
+    """``fuzzy_sm.register_*`` loads the built-in entries before it registers (fuzzy_sm/scenario/builtins.py), so a
+    plugin that takes a built-in name is refused when it registers, in a process that imported nothing else."""
+    import subprocess
+    import sys
+
+    code = ("import fuzzy_sm\nfrom fuzzy_sm.registry import CONTROLLERS, DISTURBANCES, METRICS, PLANTS, SIGNALS\n"
+            "register = fuzzy_sm.register_controller\n"
+            "print(all(n in r for n, r in [('hfsmc', CONTROLLERS), ('joint_torque', DISTURBANCES), ('iae', METRICS),"
+            " ('cartpole', PLANTS), ('white_noise', SIGNALS)]))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0 and done.stdout.strip() == "True", done.stderr
+
+
 def test_list_reads_the_registries_and_the_bundled_files(root):
     done = cli("list")
     assert done.returncode == 0, done.stderr
@@ -119,3 +181,4 @@ def test_list_reads_the_registries_and_the_bundled_files(root):
         assert name in done.stdout, name
     plugin = cli("list", "controllers", "--plugin", root / "docs" / "examples" / "my_controller.py")
     assert "boundary_layer_smc" in plugin.stdout and "white_noise" not in plugin.stdout
+

@@ -13,7 +13,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "fuzzy_sm"
 #: From the bottom up. A component is a top-level module or subpackage of fuzzy_sm.
 LAYERS = [
     # import nothing above; bundled: where the bundled models, scenarios and sweeps are
-    ("core", {"errors", "_arrays", "_version", "_gl", "_ffmpeg", "log", "files", "registry", "plugins", "bundled",
+    ("core", {"errors", "_arrays", "_version", "_gl", "_ffmpeg", "_callable", "log", "files", "registry", "plugins", "bundled",
               "compiled"}),
     ("models", {"fuzzy", "plants", "metrics"}),  # fuzzy systems, analytic plants, metric definitions
     ("signals and configuration", {"sim", "schema"}),  # expressions, references, disturbances; config blocks

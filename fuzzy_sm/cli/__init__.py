@@ -16,15 +16,24 @@ from pathlib import Path
 
 # MuJoCo chooses its OpenGL backend when it is first imported: the package's
 # __init__ has chosen it already (fuzzy_sm/_gl.py), before any module of ours imports mujoco.
+from importlib import import_module
+
 from ..errors import EXIT_BAD_INPUT, EXIT_FAILURE, EXIT_INTERRUPTED, FuzzySmError, MachineError
-from .batches import command_reproduce, command_sweep
-from .checks import _probe_backend, command_doctor, command_validate
-from .common import metrics_table
 from .ladder import add_parser as _add_ladder_parser
-from .ladder import command_ladder
-from .listing import KINDS, command_list, version_text
-from .runs import command_compare, command_run
-from .tuning import command_tune
+from .listing import KINDS, version_text
+
+# Each command's module is imported when that command runs (its handler is named, not imported), so that
+# --help and --version import nothing heavy; the modules below import their engine inside their functions.
+_HANDLERS = {"command_run": "runs", "command_compare": "runs", "command_reproduce": "batches",
+             "command_sweep": "batches", "command_tune": "tuning", "command_ladder": "ladder",
+             "command_validate": "checks", "command_doctor": "checks", "command_list": "listing",
+             "_probe_backend": "checks", "metrics_table": "common"}
+
+
+def __getattr__(name: str):
+    if name not in _HANDLERS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(import_module(f"{__name__}.{_HANDLERS[name]}"), name)
 
 
 class _ArgumentParser(argparse.ArgumentParser):
@@ -57,7 +66,7 @@ def make_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=int, default=None, help="override the scenario's seed")
     run.add_argument("--force", action="store_true",
                      help="replace another scenario's run in the output folder (only its run files are removed)")
-    run.set_defaults(handler=command_run)
+    run.set_defaults(handler="command_run")
 
     compare = with_progress("compare", help="run several scenarios and compare them side by side")
     compare.add_argument("scenarios", nargs="+", help="scenario YAML files or bundled scenarios' names")
@@ -74,7 +83,7 @@ def make_parser() -> argparse.ArgumentParser:
     compare.add_argument("--budget", type=int, default=None, metavar="N", help="with --tune: trials per contender")
     compare.add_argument("--tune-seed", type=int, default=0, metavar="S",
                          help="with --tune: the sampler's seed, the same for every contender (default 0)")
-    compare.set_defaults(handler=command_compare)
+    compare.set_defaults(handler="command_compare")
 
     reproduce = with_progress("reproduce", help="rerun every paper's scenarios, rewrite its reproduction page")
     reproduce.add_argument("--paper", default="all", help="000 ... 004, or all (default)")
@@ -90,7 +99,7 @@ def make_parser() -> argparse.ArgumentParser:
                            help="also tune every paper's contenders on equal budget: the pages' tuned column")
     reproduce.add_argument("--budget", type=int, default=None, metavar="N",
                            help="with --tuned: trials per contender (default: fuzzy_sm.reproduce_tuned.DEFAULT_BUDGET)")
-    reproduce.set_defaults(handler=command_reproduce)
+    reproduce.set_defaults(handler="command_reproduce")
 
     sweep = with_progress("sweep", help="a robustness sweep: many variants on mujoco.batch (or Ray)")
     sweep.add_argument("files", nargs="+",
@@ -107,7 +116,7 @@ def make_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--jobs", type=int, default=1, help="local: chunks in J processes")
     sweep.add_argument("--threads", type=int, default=0, help="mujoco.batch threads (0: all CPUs)")
     sweep.add_argument("--fresh", action="store_true", help="discard the folder's earlier results")
-    sweep.set_defaults(handler=command_sweep)
+    sweep.set_defaults(handler="command_sweep")
 
     tune = with_progress("tune", help="search a scenario's gains within a tuning space's bounds (Optuna)")
     tune.add_argument("scenario", help="scenario YAML file, or a bundled scenario's name")
@@ -119,7 +128,7 @@ def make_parser() -> argparse.ArgumentParser:
     tune.add_argument("--out", type=Path, default=None, help="tune folder (default: runs/<scenario>_tune_<space>/)")
     tune.add_argument("--jobs", type=int, default=1, metavar="J", help="each batch's runs in J processes")
     tune.add_argument("--force", action="store_true", help="discard the folder's study and start again")
-    tune.set_defaults(handler=command_tune)
+    tune.set_defaults(handler="command_tune")
     _add_ladder_parser(with_progress)
 
     validate = commands.add_parser("validate", help="compare a model's analytic dynamics with MuJoCo")
@@ -127,14 +136,14 @@ def make_parser() -> argparse.ArgumentParser:
                           "as PACKAGE:NAME (dm_control:cartpole, gymnasium:reacher)")
     validate.add_argument("--samples", type=int, default=2000, help="random states (default 2000)")
     validate.add_argument("--seed", type=int, default=0)
-    validate.set_defaults(handler=command_validate)
+    validate.set_defaults(handler="command_validate")
 
     listing = commands.add_parser("list", help="the bundled scenarios, models, papers and the registered types")
     listing.add_argument("kind", nargs="?", choices=KINDS, help="what to list (default: everything)")
-    listing.set_defaults(handler=command_list)
+    listing.set_defaults(handler="command_list")
 
     doctor = commands.add_parser("doctor", help="MuJoCo version, working GL backends, ffmpeg")
-    doctor.set_defaults(handler=command_doctor)
+    doctor.set_defaults(handler="command_doctor")
     return parser
 
 
@@ -148,9 +157,12 @@ def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
     try:
         from ..plugins import load_all
+        from ..scenario.builtins import load_builtins
 
+        load_builtins()  # before any plugin, which may extend them or clash with them (fuzzy_sm/scenario/builtins.py)
         load_all(args.plugin)
-        return args.handler(args)
+        handler = args.handler if callable(args.handler) else __getattr__(args.handler)
+        return handler(args)
     except FuzzySmError as err:
         print(err, file=sys.stderr)
         return err.exit_code

@@ -13,12 +13,20 @@ KINDS = ("scenarios", "ladders", "models", "controllers", "disturbances", "refer
 
 
 def version_text() -> str:
-    """The version, MuJoCo's, and the git commit of a source checkout when there is one."""
-    import mujoco
+    """The version, MuJoCo's, and the git commit of a source checkout when there is one.
+
+    MuJoCo's version is read from its installed metadata, not by importing it (a second's import:
+    docs/performance.md, "Import time").
+    """
+    from importlib.metadata import PackageNotFoundError, version
 
     from .._version import __version__
 
-    text = f"fuzzy-sm {__version__} (MuJoCo {mujoco.__version__})"
+    try:
+        mujoco_version = version("mujoco")
+    except PackageNotFoundError:
+        mujoco_version = "not installed"
+    text = f"fuzzy-sm {__version__} (MuJoCo {mujoco_version})"
     root = bundled.source_checkout()
     if root is not None and (root / ".git").exists():
         try:
@@ -37,7 +45,10 @@ def _first_line(text: str | None) -> str:
 
 def rows(kind: str) -> list[tuple[str, str]]:
     """``(name, one-line description)`` of every thing of a kind."""
-    from .. import control, metrics, plants, scenario  # noqa: F401 -- importing them fills the registries
+    from .. import plants
+    from ..scenario.builtins import load_builtins
+
+    load_builtins()  # the registries' built-in entries (the command line has loaded them; Python may not have)
     from ..api import bundled_scenarios, load
     from ..registry import CONTROLLERS, DISTURBANCES, METRICS, PLANTS, REFERENCES, SIGNALS
 

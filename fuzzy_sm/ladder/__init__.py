@@ -83,3 +83,9 @@ def run_papers(paper_ids: Sequence[str], docs_dir: Path, runs_dir: Path, *, jobs
         written[paper_id] = write(mine, Path(docs_dir) / paper_id, paper=paper_id, command=command, wall_time=wall,
                                   shown_paths=[shown_path(r.ladder_path) for r in mine])
     return written
+
+
+# Also callable: fuzzy_sm.ladder(...) is fuzzy_sm.api.ladder(...) (fuzzy_sm/_callable.py says why).
+from .._callable import make_callable as _make_callable  # noqa: E402
+
+_make_callable(__name__, "fuzzy_sm.api:ladder")

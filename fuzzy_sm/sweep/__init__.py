@@ -58,3 +58,9 @@ __all__ = [
     "fingerprint", "is_sweep_file", "load_sweep_file", "ordering_text", "paired", "parse_vary", "plan", "plot",
     "run_seeds", "run_sweep", "set_path", "summary", "variant", "worker_pool",
 ]
+
+
+# Also callable: fuzzy_sm.sweep(...) is fuzzy_sm.api.sweep(...) (fuzzy_sm/_callable.py says why).
+from .._callable import make_callable as _make_callable  # noqa: E402
+
+_make_callable(__name__, "fuzzy_sm.api:sweep")

@@ -203,3 +203,9 @@ __all__ = ["STUDY_FILE", "Bound", "Evaluation", "Objective", "Outcome", "Trial",
            "best_of", "default_folder", "draws_for", "evaluate", "evaluate_trials", "fingerprint", "held_out_seeds",
            "load_space", "open_study", "optuna_module", "run_objective", "space_names", "stored_trials",
            "tune_scenario", "tuning_seeds"]
+
+
+# Also callable: fuzzy_sm.tune(...) is fuzzy_sm.api.tune(...) (fuzzy_sm/_callable.py says why).
+from .._callable import make_callable as _make_callable  # noqa: E402
+
+_make_callable(__name__, "fuzzy_sm.api:tune")
