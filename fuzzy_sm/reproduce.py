@@ -32,7 +32,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -44,9 +44,13 @@ ROLE_ORDER = {"proposed": 0, "comparison": 1, "rival": 2, "ablation": 3}
 
 def bundled_papers(scenarios_dir: Path) -> dict[str, list[LoadedScenario]]:
     """The bundled scenarios with a ``paper:`` block, grouped by paper id, in report order."""
+    return group_papers(load_scenario(path) for path in sorted(Path(scenarios_dir).glob("*.yaml")))
+
+
+def group_papers(scenarios: Iterable[LoadedScenario]) -> dict[str, list[LoadedScenario]]:
+    """The scenarios with a ``paper:`` block, grouped by paper id, in report order (:func:`bundled_papers`)."""
     papers: dict[str, list[LoadedScenario]] = {}
-    for path in sorted(Path(scenarios_dir).glob("*.yaml")):
-        loaded = load_scenario(path)
+    for loaded in scenarios:
         if loaded.config.paper is not None:
             papers.setdefault(loaded.config.paper.id, []).append(loaded)
     for paper_id, members in papers.items():

@@ -179,6 +179,27 @@ def test_list_reads_the_registries_and_the_bundled_files(root):
     assert done.returncode == 0, done.stderr
     for name in ("cartpole_hfsmc", "two_link_arm", "afhtsmc", "joint_torque", "sine", "white_noise", "iae", "004"):
         assert name in done.stdout, name
+    # Descriptions are plain text, cut at a word with "…", and variants of one scenario still read apart.
+    assert "``" not in done.stdout and ":class:" not in done.stdout and "…" in done.stdout
+    assert 'd1: "1.5*x2**2"' in done.stdout  # an expression's stars are not markup
+    shown = {line.split(maxsplit=1)[0]: line.split(maxsplit=1)[1].strip() for line in done.stdout.splitlines()
+             if len(line.split(maxsplit=1)) == 2}
+    assert shown["arm_vsc"] != shown["arm_vsc_noiseless"] and shown["continuum_vsc"] != shown["continuum_vsc_noiseless"]
+    assert all(len(line.rstrip()) <= 110 for line in done.stdout.splitlines())
     plugin = cli("list", "controllers", "--plugin", root / "docs" / "examples" / "my_controller.py")
     assert "boundary_layer_smc" in plugin.stdout and "white_noise" not in plugin.stdout
 
+
+def test_listed_descriptions_lose_their_markup_and_are_cut_at_a_word():
+    from fuzzy_sm.cli.listing import plain, shorten
+
+    assert plain("Spread over ``duration``; see :class:`~fuzzy_sm.sim.Window` and [a link](https://example.org), **not** *this*") \
+        == "Spread over duration; see Window and a link, not this"
+    assert plain('``d1: "1.5*x2**2"`` of `t`') == 'd1: "1.5*x2**2" of t'
+    text = "Classical VSC of paper 004 stepping the arm from rest to the goal under a band-limited load"
+    assert shorten(text, 200) == text
+    cut = shorten(text, 40)
+    assert len(cut) <= 40 and cut.endswith("…") and text.startswith(cut[:-1]) and text[len(cut) - 1] == " "
+    other = "Classical VSC of paper 004 stepping the arm from rest to the goal: no noise"
+    a, b = shorten(text, 50, [text, other]), shorten(other, 50, [text, other])
+    assert len(a) <= 50 and len(b) <= 50 and a != b and "under a band" in a and "no noise" in b

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 
 from .. import bundled
@@ -39,21 +40,84 @@ def version_text() -> str:
     return text
 
 
+# Markup a docstring or description may carry, shown as its text: ``code``, `code`, :role:`~a.b.name`,
+# [text](link), **bold**, *emphasis* (never the `*` of an expression such as 1.5*x2**2: word characters beside it).
+_MARKUP = [(re.compile(r":[a-z]+(?::[a-z]+)?:`~?(?:[^`<]*?\.)?([^`.<]+)`"), r"\1"), (re.compile(r"``(.+?)``"), r"\1"),
+           (re.compile(r"`([^`]+)`"), r"\1"), (re.compile(r"\[([^\]]+)\]\([^)]+\)"), r"\1"),
+           (re.compile(r"(?<![\w*])\*\*(\S(?:.*?\S)?)\*\*(?![\w*])"), r"\1"),
+           (re.compile(r"(?<![\w*])\*(\S(?:[^*]*?\S)?)\*(?![\w*])"), r"\1")]
+
+
+def plain(text: str) -> str:
+    """``text`` without its RST and Markdown markup, on one line."""
+    text = " ".join(text.split())
+    for pattern, replacement in _MARKUP:
+        text = pattern.sub(replacement, text)
+    return text
+
+
 def _first_line(text: str | None) -> str:
-    return " ".join((text or "").strip().split("\n\n")[0].split())[:110]
+    """The first paragraph of a docstring or description, on one line, without markup (cut when shown)."""
+    return plain((text or "").strip().split("\n\n")[0])
 
 
-def rows(kind: str) -> list[tuple[str, str]]:
-    """``(name, one-line description)`` of every thing of a kind."""
+def _cut(text: str, width: int) -> str:
+    """``text`` in ``width`` characters: whole, or cut at a word and ended with "…"."""
+    if len(text) <= width:
+        return text
+    cut = text[:width - 1]
+    space = cut.rfind(" ")
+    if space >= width // 2:  # at a word, unless that loses half the room
+        cut = cut[:space]
+    return cut.rstrip(" ,;:") + "…"
+
+
+def _shared_words(text: str, other: str) -> int:
+    """How many leading characters ``text`` shares with ``other``, up to a word's end."""
+    n = 0
+    for a, b in zip(text, other):
+        if a != b:
+            break
+        n += 1
+    if n == len(text) or n == len(other) or (text[n:n + 1] == " " and other[n:n + 1] == " "):
+        return n
+    return max(text.rfind(" ", 0, n), 0)
+
+
+def shorten(text: str, width: int, others=()) -> str:
+    """``text`` in ``width`` characters, cut at a word with "…"; where its beginning is that of one of
+    ``others`` (two variants of one scenario) for longer than the cut keeps, the shared middle gives way
+    to "…" so that what tells them apart shows: "Classical VSC of paper 004 … under a band-limited…"."""
+    if len(text) <= width:
+        return text
+    shared = max((_shared_words(text, other) for other in others if other != text), default=0)
+    if shared < width - 20:  # the difference shows in the cut anyway
+        return _cut(text, width)
+    head = text[:width * 2 // 5]
+    head = head[:head.rfind(" ")] if " " in head else head
+    return _cut(f"{head.rstrip(' ,;:')} … {text[shared:].lstrip(' ,;:')}", width)
+
+
+def _bundled_scenarios():
+    """Every bundled scenario, validated once for both the scenarios and the papers (each is read in full)."""
+    from ..api import scenarios_folder
+    from ..scenario import load_scenario
+
+    folder = scenarios_folder()
+    return [load_scenario(folder / f"{name}.yaml") for name in bundled.names("scenarios")]
+
+
+def rows(kind: str, scenarios=None) -> list[tuple[str, str]]:
+    """``(name, one-line description)`` of every thing of a kind (``scenarios``: the bundled ones, loaded)."""
     from .. import plants
+    from ..registry import CONTROLLERS, DISTURBANCES, METRICS, PLANTS, REFERENCES, SIGNALS
     from ..scenario.builtins import load_builtins
 
     load_builtins()  # the registries' built-in entries (the command line has loaded them; Python may not have)
-    from ..api import bundled_scenarios, load
-    from ..registry import CONTROLLERS, DISTURBANCES, METRICS, PLANTS, REFERENCES, SIGNALS
-
+    if kind in ("scenarios", "papers") and scenarios is None:
+        scenarios = _bundled_scenarios()
     if kind == "scenarios":
-        return [(name, _first_line(load(name).config.description)) for name in bundled_scenarios()]
+        return [(loaded.name, _first_line(loaded.config.description)) for loaded in scenarios]
     if kind == "ladders":
         from ..ladder import bundled_ladders, load_ladder
 
@@ -61,11 +125,10 @@ def rows(kind: str) -> list[tuple[str, str]]:
     if kind == "models":
         return [(name, _first_line(PLANTS[name].__doc__) if name in PLANTS else "") for name in plants.bundled_models()]
     if kind == "papers":
-        from ..api import scenarios_folder
-        from ..reproduce import bundled_papers
+        from ..reproduce import group_papers
 
         return [(paper_id, f"{members[0].config.paper.title} ({', '.join(s.name for s in members)})")
-                for paper_id, members in bundled_papers(scenarios_folder()).items()]
+                for paper_id, members in group_papers(scenarios).items()]
     registry = {"controllers": CONTROLLERS, "disturbances": DISTURBANCES, "references": REFERENCES,
                 "signals": SIGNALS, "metrics": METRICS}[kind]
     described = []
@@ -73,8 +136,11 @@ def rows(kind: str) -> list[tuple[str, str]]:
         if kind == "metrics":
             description = f"{entry.value.kind} metric: {entry.value.label}"
         else:
-            description = entry.label if entry.label != entry.name else _first_line(getattr(entry.value, "__doc__", ""))
-        described.append((entry.name, description))
+            doc = " ".join((getattr(entry.value, "__doc__", "") or "").split())
+            # A label that is the docstring's first line (a kind's default) reads better as its first paragraph.
+            whole = entry.label == entry.name or doc.startswith(" ".join(entry.label.split()))
+            description = getattr(entry.value, "__doc__", "") if whole else entry.label
+        described.append((entry.name, _first_line(description)))
     return described
 
 
@@ -82,12 +148,17 @@ def command_list(args) -> int:
     from rich.table import Table
 
     console = _console()
-    for kind in [args.kind] if args.kind else KINDS:
-        found = rows(kind)
+    kinds = [args.kind] if args.kind else KINDS
+    scenarios = _bundled_scenarios() if {"scenarios", "papers"} & set(kinds) else None
+    for kind in kinds:
+        found = rows(kind, scenarios)
+        name_width = max((len(name) for name, _ in found), default=1)
+        room = max(console.width - name_width - 1, 30)  # the descriptions' column: what the console leaves
+        descriptions = [description for _, description in found]
         table = Table(title=kind, title_justify="left", show_header=False, box=None, pad_edge=False)
-        table.add_column("name", no_wrap=True, min_width=max((len(name) for name, _ in found), default=1))
+        table.add_column("name", no_wrap=True, min_width=name_width)
         table.add_column("description", no_wrap=True, overflow="ellipsis")
         for name, description in found:
-            table.add_row(name, description)
+            table.add_row(name, shorten(description, room, descriptions))
         console.print(table, markup=False)
     return EXIT_OK
