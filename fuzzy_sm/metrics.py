@@ -189,9 +189,26 @@ def register_metric(name: str, function: Callable, *, kind: str = "output", labe
                     replace: bool = False) -> Metric:
     """Add a metric to every run's ``metrics.json`` (and, with ``row``, to ``compare``'s table).
 
+    ``function(t, e, context)`` is called once per tracked output (``kind="output"``) or once
+    per input (``kind="control"``) at the end of every run, and returns a float, or ``None``
+    where the metric does not exist for that run (``missing`` says how tables show it):
+
+    * ``t``: the log's sample times in seconds, a float array ``(n,)`` (one sample per control period);
+    * ``e``: for an output metric, the tracking error ``e = x - r`` of one output ``(n,)``; for a
+      control metric, that input's ``u`` ``(n,)`` (the force applied, ``u_applied``, when the
+      scenario has an ``actuators:`` section, else the commanded ``u``);
+    * ``context``: a :class:`MetricContext`: ``band`` (the output's settling band), ``late_window``
+      (seconds), ``actuator`` (the input's :class:`~fuzzy_sm.plants.actuators.Actuator`, or ``None``),
+      ``chatter_frequency`` (Hz) and ``commanded`` (the commanded ``u`` where ``e`` is the applied force).
+
     An output metric appears as ``outputs.<output>.<name>``, a control metric as
     ``control.<name>`` (and ``control.<input>.<name>`` with several inputs); claims,
-    ``expect`` blocks and sweeps may then name it.
+    ``expect`` blocks and sweeps may then name it. ``label``, ``column``, ``row``, ``rank``,
+    ``combine``, ``input_row``, ``unit`` and ``limited`` are those of :class:`Metric`; a taken
+    ``name`` needs ``replace=True``. Example (``docs/examples/my_controller.py``)::
+
+        register_metric("mean_abs_error", lambda t, e, context: float(np.mean(np.abs(e))) if len(e) else None,
+                        label="mean |e|", row="mean |e|", rank=7)
     """
     metric = Metric(kind, function, label or name, column, row, rank, missing, combine, input_row, unit, limited)
     METRICS.register(name, metric, label=metric.label, replace=replace)

@@ -1,7 +1,14 @@
-"""Plugins: your own controllers and metrics, registered without editing fuzzy_sm.
+"""Plugins: your own controllers, metrics, disturbances and more, registered without editing fuzzy_sm.
 
-A plugin is ordinary Python that registers things when it is imported (see
-:mod:`fuzzy_sm.registry` and ``docs/examples/my_controller.py``):
+A plugin is ordinary Python that registers things when it is imported, with any
+registration the package offers (see :mod:`fuzzy_sm.registry`): controllers
+(:func:`fuzzy_sm.register_controller`), metrics (:func:`fuzzy_sm.register_metric`),
+disturbance, reference and signal kinds (:func:`fuzzy_sm.register_disturbance`,
+:func:`fuzzy_sm.register_reference`, :func:`fuzzy_sm.register_signal`), analytic plant
+models (:func:`fuzzy_sm.register_plant`) and plant families
+(:func:`fuzzy_sm.registry.register_family`). Examples: ``docs/examples/my_controller.py``
+(a controller and a metric), ``docs/examples/my_disturbance.py`` (a disturbance kind).
+A plugin is loaded as
 
 * a file, ``fuzzy-sm run my.yaml --plugin my_controllers.py`` (or
   ``fuzzy_sm.load_plugin("my_controllers.py")`` in Python);

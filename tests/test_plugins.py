@@ -239,3 +239,17 @@ def test_signal_and_reference_kinds_registered_in_python_validate_and_run(tmp_pa
     with pytest.raises(ScenarioError, match=r"d1: expected an expression or a signal \{type: random_steps \| "
                                             r"white_noise \| ramp, \.\.\.\} \(a plugin adds more: --plugin FILE\)"):
         load_scenario(path)
+
+
+def test_the_plugin_docs_say_what_a_plugin_may_register():
+    """The plugins' docstring names every registration the registry offers; the CLI page says disturbances too;
+    ``help(fuzzy_sm.register_metric)`` gives the metric function's signature and what each argument is."""
+    import fuzzy_sm
+    from fuzzy_sm import registry
+
+    offered = [name for name in registry.__all__ if name.startswith("register_")] + ["register_metric"]
+    assert [name for name in offered if name not in plugins.__doc__] == []
+    assert "disturbance" in (ROOT / "docs" / "cli.md").read_text().split("--plugin FILE_OR_MODULE", 1)[1][:300]
+    doc = fuzzy_sm.register_metric.__doc__
+    assert "function(t, e, context)" in doc and "MetricContext" in doc
+    assert all(f"* ``{arg}``:" in doc for arg in ("t", "e", "context"))

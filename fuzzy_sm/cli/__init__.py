@@ -50,7 +50,7 @@ def make_parser() -> argparse.ArgumentParser:
     # Every command takes plugins: files or modules that register controllers, metrics, ... (fuzzy_sm.plugins).
     with_plugins = _ArgumentParser(add_help=False)
     with_plugins.add_argument("--plugin", action="append", default=[], metavar="FILE_OR_MODULE",
-                              help="load a plugin that registers controllers or metrics (repeatable)")
+                              help="load a plugin that registers controllers, metrics, disturbances, ... (repeatable)")
     original_add_parser = commands.add_parser
     commands.add_parser = lambda *a, **k: original_add_parser(*a, parents=[with_plugins], **k)
     # Long commands show progress: a bar on a terminal, a line every few seconds on stderr elsewhere (cli/progress.py).
