@@ -58,7 +58,7 @@ def group_papers(scenarios: Iterable[LoadedScenario]) -> dict[str, list[LoadedSc
                                     ROLE_ORDER[s.config.paper.role], s.name))
         first = members[0].config.paper
         for other in members[1:]:
-            for key in ("title", "citation", "seed_file"):
+            for key in ("title", "citation"):
                 if getattr(other.config.paper, key) != getattr(first, key):
                     raise ScenarioError(other.path, f"paper.{key}", f"differs from {members[0].path.name}'s for paper {paper_id}")
     return dict(sorted(papers.items()))
@@ -114,7 +114,6 @@ class PaperReport:
     paper_id: str
     title: str
     citation: str
-    seed_file: str
     scenarios: list[str]
     roles: dict[str, str]
     claims: list[ClaimResult]
@@ -247,7 +246,7 @@ def run_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Path
     sweeps = list(dict.fromkeys(
         ((s.path.parent / w.file).resolve(), (s.path.parent / w.results).resolve(), s.path.parent.parent.resolve())
         for s in scenarios for w in s.config.paper.sweeps))
-    report = PaperReport(paper_id, first.title, first.citation, first.seed_file, [s.name for s in scenarios],
+    report = PaperReport(paper_id, first.title, first.citation, [s.name for s in scenarios],
                          {s.name: s.config.paper.role + (", as printed" if s.config.paper.as_printed else "")
                           for s in scenarios}, claims, orderings, headline, detail, corrected, statuses, interpretations,
                          notes, seeds, plots[0][1], "\n\n".join(tables), sweeps, systems, plots)

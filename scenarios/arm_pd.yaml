@@ -54,7 +54,6 @@ paper:
   id: "002"
   title: "An Adaptive Fuzzy Sliding Mode Control Scheme for Robotic Systems"
   citation: "Sharkawy and Salman, Intelligent Control and Automation 2 (2011) 299-309"
-  seed_file: 002_9f9ec16f979a32f2.txt
   role: rival
   seeds: 10
   notes:

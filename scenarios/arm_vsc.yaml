@@ -49,8 +49,7 @@ outputs:
 paper:
   id: "004"
   title: "Artificial Error Tuning Based on Design a Novel SISO Fuzzy Backstepping Adaptive Variable Structure Control"
-  citation: "authors not legible in the seed text"
-  seed_file: 004_2fa5c7fe0f5e1821.txt
+  citation: "authors and venue unknown to us: cited by its title"
   system: two-link arm           # the claim checked on a second robot, paper 002's arm
   secondary: true
   role: comparison

@@ -74,7 +74,6 @@ paper:
   id: "000"
   title: "Trajectory tracking of under-actuated nonlinear dynamic robots: adaptive fuzzy hierarchical terminal sliding-mode control"
   citation: "Y. Vaghei and A. Farshidianfar (received 2015)"
-  seed_file: 000_643b22823e29116f.txt
   role: proposed
   claims:
     - {metric: "controller.transition_time", value: 0.42, unit: "s", label: "transition time of S2", source: "text and Fig. 8"}

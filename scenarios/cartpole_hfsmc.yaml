@@ -62,7 +62,6 @@ paper:
   id: "001"
   title: "Hierarchical Fuzzy Sliding-Mode Control for Uncertain Nonlinear Under-Actuated Systems"
   citation: "C.-C. Chiang and Y.-W. Yeh, FUZZ-IEEE 2014, Beijing"
-  seed_file: 001_f8f2f7c1984fb469.txt
   role: proposed
   claims:
     - {metric: "status", equals: "ok", label: "all states converge under the disturbances", source: "text, Section IV"}

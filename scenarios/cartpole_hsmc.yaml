@@ -51,7 +51,6 @@ paper:
   id: "001"
   title: "Hierarchical Fuzzy Sliding-Mode Control for Uncertain Nonlinear Under-Actuated Systems"
   citation: "C.-C. Chiang and Y.-W. Yeh, FUZZ-IEEE 2014, Beijing"
-  seed_file: 001_f8f2f7c1984fb469.txt
   role: rival
   notes:
     - "cartpole_hsmc and cartpole_lqr are the project's model-based baselines on the same task; the paper has no rival"

@@ -46,7 +46,6 @@ paper:
   id: "001"
   title: "Hierarchical Fuzzy Sliding-Mode Control for Uncertain Nonlinear Under-Actuated Systems"
   citation: "C.-C. Chiang and Y.-W. Yeh, FUZZ-IEEE 2014, Beijing"
-  seed_file: 001_f8f2f7c1984fb469.txt
   role: rival
 
 expect:                          # our own measured values (seed 0): the regression tests pin them

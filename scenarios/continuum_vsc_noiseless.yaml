@@ -48,8 +48,7 @@ outputs:
 paper:
   id: "004"
   title: "Artificial Error Tuning Based on Design a Novel SISO Fuzzy Backstepping Adaptive Variable Structure Control"
-  citation: "authors not legible in the seed text"
-  seed_file: 004_2fa5c7fe0f5e1821.txt
+  citation: "authors and venue unknown to us: cited by its title"
   system: continuum robot        # the paper's own robot: the primary check
   role: rival
   notes:

@@ -61,7 +61,6 @@ paper:
   id: "003"
   title: "Design of Decoupling Control Based TSK Fuzzy Brain-Imitated Neural Network for Underactuated Systems with Uncertainty"
   citation: "Pham and Mai, Mathematics 14(1):102, 2026"
-  seed_file: 003_d60904a637aaec4e.txt
   role: ablation
 
 expect:                          # our own measured values (seed 0): the regression tests pin them

@@ -56,7 +56,6 @@ paper:
   id: "003"
   title: "Design of Decoupling Control Based TSK Fuzzy Brain-Imitated Neural Network for Underactuated Systems with Uncertainty"
   citation: "Pham and Mai, Mathematics 14(1):102, 2026"
-  seed_file: 003_d60904a637aaec4e.txt
   role: comparison
   claims:
     - {metric: "outputs.x1.rmse", value: 0.311, unit: "rad", label: "RMSE1", source: "Table 3"}

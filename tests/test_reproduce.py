@@ -139,3 +139,15 @@ def test_compare_tiles_a_converging_and_a_diverging_run_on_one_clock(tmp_path):
     for name in ("comparison.md", "comparison.csv", "comparison.png"):
         assert (tmp_path / "out" / name).stat().st_size > 0
     shutil.rmtree(tmp_path / "out")
+
+
+def test_a_paper_block_cites_the_paper_and_an_old_seed_file_still_loads(tmp_path, root):
+    """``paper.seed_file`` named a file never shipped: no bundled scenario or page names one now, and an older
+    scenario that still has it loads (the field is deprecated and ignored)."""
+    text = (SCENARIOS / "cartpole_hfsmc.yaml").read_text()
+    assert "seed_file" not in text and "\npaper:\n" in text
+    old = tmp_path / "old.yaml"
+    old.write_text(text.replace("\npaper:\n", "\npaper:\n  seed_file: 001_0123456789abcdef.txt\n", 1))
+    assert load_scenario(old).config.paper.citation == load_scenario(SCENARIOS / "cartpole_hfsmc.yaml").config.paper.citation
+    for path in [*SCENARIOS.glob("*.yaml"), *(root / "docs").rglob("*.md")]:
+        assert "seed_file" not in path.read_text() and "seed text" not in path.read_text(), path

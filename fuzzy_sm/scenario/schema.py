@@ -218,10 +218,12 @@ class PaperSweepConfig(Strict):
 class PaperConfig(Strict):
     """Which paper this scenario reproduces, and what that paper reports for it."""
 
-    id: Annotated[str, Field(pattern=r"^\d{3}$")]  # the seed: "000" ... "004"
+    id: Annotated[str, Field(pattern=r"^\d{3}$")]  # the paper's number: "000" ... "004" (docs/reproduction/)
     title: str
-    citation: str
-    seed_file: str
+    citation: str  # authors, venue, year (and DOI where known), as the reproduction page prints it under the title
+    #: Deprecated and ignored: older scenario files named a text file that was never part of the project.
+    #: Accepted so that they still load; the paper is cited by ``title`` and ``citation``.
+    seed_file: str | None = None
     role: Literal["proposed", "comparison", "rival", "ablation"]  # the paper's controller, its rival, ours
     as_printed: bool = False  # the paper's own design exactly as printed (no correction)
     #: The system the scenario runs the paper on, where a paper is checked on more than one (paper 004:
