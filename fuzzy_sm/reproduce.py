@@ -134,6 +134,9 @@ class PaperReport:
     tuned: object | None = None
     #: What the tuned section rests on (:func:`fuzzy_sm.reproduce_tuned.section_fingerprint`).
     fingerprint: str = ""
+    #: The scenarios of the paper's design as printed that diverged: the verdict "with the corrections",
+    #: and the claims it counts, leave theirs out (:func:`verdict`).
+    failed_as_printed: list[str] = field(default_factory=list)
 
 
 def _scaled(value: float, scale: float) -> str:
@@ -253,6 +256,7 @@ def run_paper(paper_id: str, scenarios: Sequence[LoadedScenario], runs_dir: Path
     from .tuned_sections import section_fingerprint
 
     report.fingerprint = section_fingerprint(scenarios)
+    report.failed_as_printed = failed
     return report
 
 
@@ -363,10 +367,16 @@ def write_report(report: PaperReport, docs_dir: Path) -> Path:
         lines.append(bench)
     path = docs_dir / f"{report.paper_id}.md"
     path.write_text("\n".join(lines))
+    # The claims counted as the verdict (and the console) counts them: with the corrections, those of the
+    # diverged as-printed scenarios apart.
+    counted = [c for c in report.claims if c.scenario not in report.failed_as_printed]
+    printed = [c for c in report.claims if c.scenario in report.failed_as_printed]
     summary = {"paper": report.paper_id, "title": report.title, "verdict": report.verdict, "detail": report.detail,
                "corrected": report.corrected,
-               "claims": [sum(c.reproduced for c in report.claims), len(report.claims)],
+               "claims": [sum(c.reproduced for c in counted), len(counted)],
                "orderings": [sum(o.holds for o in report.orderings), len(report.orderings)]}
+    if printed:
+        summary["claims_as_printed"] = [sum(c.reproduced for c in printed), len(printed)]
     if tuned is not None and tuned.summary() is not None:
         summary["tuned"] = tuned.summary()
     if report.systems:
@@ -423,19 +433,24 @@ def _sweep_section(sweep_file: Path, results: Path, repository: Path, figures: P
     return lines + [ordering.rstrip(), "", f"![sweep {name}]({figures.name}/sweep_{name}.png)", ""]
 
 
-def write_summary(docs_dir: Path) -> Path:
-    """``docs/reproduction/README.md`` from every paper's summary (so one paper can be redone alone)."""
+def write_summary(docs_dir: Path, command: str = "fuzzy-sm reproduce --paper all") -> Path:
+    """``docs/reproduction/README.md`` from every paper's summary (so one paper can be redone alone).
+
+    ``command`` is the command that writes it, as the page says; the rows of papers it did not rerun
+    are read from their own summaries (``NNN.json``), as their last runs left them.
+    """
     docs_dir = Path(docs_dir)
     rows = [json.loads(p.read_text()) for p in sorted(docs_dir.glob("[0-9][0-9][0-9].json"))]
+    rerun = "" if " --paper all" in command else " (the other papers' rows are read from their last runs' summaries)"
     lines = ["# Reproduction: the papers' claims against MuJoCo physics", "",
-             "Written by `fuzzy-sm reproduce --paper all`; each paper's page says how its verdict follows from its",
+             f"Written by `{command}`{rerun}; each paper's page says how its verdict follows from its",
              "claims (the numbers of its scenarios' `paper:` blocks) and our runs.", "",
              "| paper | title | verdict | with the corrections | claims within tolerance | orderings held | "
              "tuned on equal budget | report |", "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         tuned = r.get("tuned", {}).get("verdict", "-")  # reproduce --tuned (fuzzy_sm/reproduce_tuned.py)
         lines.append(f"| {r['paper']} | {r['title']} | **{r['verdict']}** | {r.get('corrected') or '-'} | "
-                     f"{r['claims'][0]} of {r['claims'][1]} | {r['orderings'][0]} of {r['orderings'][1]} | "
+                     f"{_claims_cell(r)} | {r['orderings'][0]} of {r['orderings'][1]} | "
                      f"{tuned} | [{r['paper']}.md]({r['paper']}.md) |")
     lines += ["", "Verdicts: *reproduced* (every claim within tolerance, every ordering held), *ordering only*",
               "(every ordering held, some values not), *not reproduced* (an ordering reversed), *the paper's design",
@@ -447,3 +462,11 @@ def write_summary(docs_dir: Path) -> Path:
     path = docs_dir / "README.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def _claims_cell(row: dict) -> str:
+    """"4 of 4", and "(as printed: 0 of 1)" beside it where the design as printed diverged (:func:`write_report`)."""
+    cell = f"{row['claims'][0]} of {row['claims'][1]}"
+    if "claims_as_printed" in row:
+        cell += f" (as printed: {row['claims_as_printed'][0]} of {row['claims_as_printed'][1]})"
+    return cell

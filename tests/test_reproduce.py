@@ -141,6 +141,29 @@ def test_compare_tiles_a_converging_and_a_diverging_run_on_one_clock(tmp_path):
     shutil.rmtree(tmp_path / "out")
 
 
+def test_the_summary_page_names_the_command_and_counts_the_claims_as_the_console(tmp_path):
+    """After ``reproduce --paper 001`` the summary says so, and counts the claims the verdict counts (the diverged
+    as-printed design's apart), as the console's "with the corrections: ... (4 of 4 claims)" does. No run: a report
+    made by hand."""
+    from fuzzy_sm.reproduce import PaperReport, write_summary
+
+    plot = tmp_path / "comparison.png"
+    plot.write_bytes(b"png")
+    claims = [claim("fixed", True), claim("fixed", True, label="y"), claim("printed", False, label="z")]
+    headline, detail, corrected = verdict(claims, [], ["printed"])
+    report = PaperReport("001", "A title", "A. Author, Venue 2014", ["fixed", "printed"],
+                         {"fixed": "proposed", "printed": "proposed, as printed"}, claims, [], headline, detail,
+                         corrected, {"fixed": "ok", "printed": "diverged"}, plot=str(plot))
+    report.failed_as_printed = ["printed"]
+    write_report(report, tmp_path / "docs")
+    assert "(2 of 2 claims within tolerance)" in detail  # what the console prints
+    page = write_summary(tmp_path / "docs", "fuzzy-sm reproduce --paper 001").read_text()
+    assert "Written by `fuzzy-sm reproduce --paper 001` (the other papers' rows" in page
+    assert "Written by `fuzzy-sm reproduce --paper all`" not in page
+    assert "| 2 of 2 (as printed: 0 of 1) |" in page
+    assert "Written by `fuzzy-sm reproduce --paper all`;" in write_summary(tmp_path / "docs").read_text()
+
+
 def test_a_paper_block_cites_the_paper_and_an_old_seed_file_still_loads(tmp_path, root):
     """``paper.seed_file`` named a file never shipped: no bundled scenario or page names one now, and an older
     scenario that still has it loads (the field is deprecated and ignored)."""

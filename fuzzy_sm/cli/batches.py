@@ -67,7 +67,9 @@ def command_reproduce(args) -> int:
             report.tuned = _tuned(args, paper_id, papers[paper_id], console)
         written.append(write_report(report, docs))
         console.print(f"paper {paper_id}: [bold]{report.verdict}[/] ({report.detail})")
-    written.append(write_summary(docs))
+    command = f"fuzzy-sm reproduce --paper {args.paper}" + "".join(  # the summary page says what wrote it
+        f" --{flag}" for flag in ("ladder", "tuned") if getattr(args, flag))
+    written.append(write_summary(docs, command))
     for path in written:
         console.print(f"  wrote {path}")
     return EXIT_OK
