@@ -3,7 +3,7 @@
 Data flow: scenario (``scenario/``) -> plant (``plants/``) + controller
 (``control/``) + disturbances and references (``sim/``) -> closed loop
 (``engine/``) -> log (``log.py``) -> metrics (``metrics.py``), plots (``plots.py``) and
-video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``),
+video (``render.py``); ``runner.py`` ties them together for the CLI (``cli/``),
 ``api.py`` for Python:
 
 * :func:`load` a scenario (bundled name or path) -> :class:`Scenario`, changed with
@@ -13,12 +13,16 @@ video (``render.py``); ``runner.py`` ties them together for the CLI (``cli.py``)
 * :func:`compare`, :func:`sweep`, :func:`tune` and :func:`ladder`, as ``fuzzy-sm compare``,
   ``fuzzy-sm sweep``, ``fuzzy-sm tune`` (:class:`TuneResult`; :func:`fuzzy_sm.tune.evaluate`,
   :func:`fuzzy_sm.tune.load_space`) and ``fuzzy-sm ladder``;
-* :func:`register_controller`, :func:`register_metric` and :func:`load_plugin` add
-  your own (:mod:`fuzzy_sm.registry`, :mod:`fuzzy_sm.plugins`).
+* :func:`register_controller`, :func:`register_metric`, :func:`register_disturbance` (and the
+  other ``register_*``) and :func:`load_plugin` add your own (:mod:`fuzzy_sm.registry`,
+  :mod:`fuzzy_sm.plugins`).
 
 ``fuzzy_sm.compare``, ``fuzzy_sm.sweep``, ``fuzzy_sm.tune`` and ``fuzzy_sm.ladder`` are also the
 modules of those commands; calling them calls :func:`fuzzy_sm.api.compare`, :func:`fuzzy_sm.api.sweep`,
-:func:`fuzzy_sm.api.tune` and :func:`fuzzy_sm.api.ladder`.
+:func:`fuzzy_sm.api.tune` and :func:`fuzzy_sm.api.ladder` (:mod:`fuzzy_sm._callable`).
+
+Importing the package is cheap: each of these names is imported when it is first used, so
+``import fuzzy_sm`` loads neither MuJoCo nor numba (docs/performance.md, "Import time").
 """
 
 # MuJoCo reads MUJOCO_GL when it is first imported: choose before any module of ours imports it.

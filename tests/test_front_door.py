@@ -130,13 +130,11 @@ def test_import_fuzzy_sm_imports_no_engine():
     """``import fuzzy_sm`` is lazy (docs/performance.md, "Import time"): MuJoCo, numba, scipy, matplotlib and
     pydantic's models load when a name that needs them is first used, not before."""
     assert imported_in_a_fresh_process("import fuzzy_sm; fuzzy_sm.__version__; dir(fuzzy_sm)") == []
-    # --help and --version say what they say without the engine (fuzzy_sm/cli/__init__.py).
-    for argv in (["--help"], ["--version"], ["run", "--help"]):
-        assert imported_in_a_fresh_process(
-            "import contextlib, io\nfrom fuzzy_sm.cli import main\nwith contextlib.redirect_stdout(io.StringIO()):\n"
-            f"    try:\n        main({argv!r})\n    except SystemExit:\n        pass") == [], argv
-    # A public name still works from a fresh process, and brings what it needs.
-    assert "mujoco" in imported_in_a_fresh_process("import fuzzy_sm; fuzzy_sm.Scenario")
+    # --help and --version say what they say without the engine (fuzzy_sm/cli/__init__.py); one process for all.
+    calls = "".join(f"    try:\n        main({argv!r})\n    except SystemExit:\n        pass\n"
+                    for argv in (["--version"], ["--help"], ["run", "--help"], ["list", "--help"]))
+    assert imported_in_a_fresh_process("import contextlib, io\nfrom fuzzy_sm.cli import main\n"
+                                       f"with contextlib.redirect_stdout(io.StringIO()):\n{calls}") == []
 
 
 def test_the_callable_modules_are_modules_and_functions(monkeypatch):
@@ -163,15 +161,12 @@ def test_the_callable_modules_are_modules_and_functions(monkeypatch):
 def test_a_registration_from_the_front_door_sees_the_built_ins_first():
     """``fuzzy_sm.register_*`` loads the built-in entries before it registers (fuzzy_sm/scenario/builtins.py), so a
     plugin that takes a built-in name is refused when it registers, in a process that imported nothing else."""
-    import subprocess
-    import sys
-
     code = ("import fuzzy_sm\nfrom fuzzy_sm.registry import CONTROLLERS, DISTURBANCES, METRICS, PLANTS, SIGNALS\n"
             "register = fuzzy_sm.register_controller\n"
-            "print(all(n in r for n, r in [('hfsmc', CONTROLLERS), ('joint_torque', DISTURBANCES), ('iae', METRICS),"
-            " ('cartpole', PLANTS), ('white_noise', SIGNALS)]))")
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert done.returncode == 0 and done.stdout.strip() == "True", done.stderr
+            "assert all(n in r for n, r in [('hfsmc', CONTROLLERS), ('joint_torque', DISTURBANCES), ('iae', METRICS),"
+            " ('cartpole', PLANTS), ('white_noise', SIGNALS)])")
+    # ... and the probe of test_import_fuzzy_sm_imports_no_engine sees the engine where a name brings it.
+    assert "mujoco" in imported_in_a_fresh_process(code)
 
 
 def test_list_reads_the_registries_and_the_bundled_files(root):

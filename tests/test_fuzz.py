@@ -37,6 +37,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+import fuzzy_sm.runner  # noqa: F401 -- `import fuzzy_sm` is lazy: the engine imported here, not in a case's time
 from fuzzy_sm import cli
 
 ROOT = Path(__file__).resolve().parents[1]
