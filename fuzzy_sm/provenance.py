@@ -45,15 +45,10 @@ VERSIONED = ("mujoco", "numpy", "numba", "dm-control", "control")
 def versions() -> dict[str, str | None]:
     """The installed versions of Python and of :data:`VERSIONED` (``None``: not installed), for ``run.json``."""
     import platform
-    from importlib import metadata
 
-    found: dict[str, str | None] = {"fuzzy_sm": __version__, "python": platform.python_version()}
-    for name in VERSIONED:
-        try:
-            found[name] = metadata.version(name)
-        except metadata.PackageNotFoundError:
-            found[name] = None
-    return found
+    from ._versions import installed
+
+    return {"fuzzy_sm": __version__, "python": platform.python_version(), **{name: installed(name) for name in VERSIONED}}
 
 
 def fingerprint(text: str, seed: int, files: list[Path]) -> str:
@@ -65,7 +60,19 @@ def fingerprint(text: str, seed: int, files: list[Path]) -> str:
 
 
 def read_stamp(folder: Path) -> dict | None:
+    """``run.json`` of ``folder`` as a mapping; ``None`` if it is missing, unreadable, not JSON or not an object."""
     try:
-        return json.loads((folder / "run.json").read_text())
-    except (OSError, ValueError):
+        stamp = json.loads((folder / "run.json").read_text())
+    except (OSError, ValueError, RecursionError):
         return None
+    return stamp if isinstance(stamp, dict) else None
+
+
+def recorded_engine(stamp: dict | None) -> dict | None:
+    """The path a folder's run took, ``{"path": "compiled" | "interpreted", "reason": ...}``, from its ``run.json``
+    (:func:`read_stamp`); ``None`` for a ``run.json`` written before runs recorded it, or a malformed entry."""
+    engine = stamp.get("engine") if isinstance(stamp, dict) else None
+    if isinstance(engine, dict) and engine.get("path") in ("compiled", "interpreted"):
+        reason = engine.get("reason")
+        return {"path": engine["path"], "reason": reason if isinstance(reason, str) else None}
+    return None

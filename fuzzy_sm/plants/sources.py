@@ -31,16 +31,23 @@ class Package:
     distribution: str
     #: The folder of the package that holds its models.
     folder: str
-    #: How to get the package, said when it is missing.
-    install: str
+    #: The optional extra of fuzzy-sm that installs it, or ``None`` for a dependency.
+    extra: str | None = None
+
+    @property
+    def install(self) -> str:
+        """How to get the package, said when it is missing: within the range fuzzy_sm declares (docs/dependencies.md)."""
+        from .._versions import install_hint
+
+        if self.extra:
+            return f"pip install 'fuzzy-sm[{self.extra}]' (an optional extra)"
+        return install_hint(self.distribution, "a dependency of fuzzy-sm")
 
 
 #: The packages a scenario may name models of, by the key it uses.
 PACKAGES = {
-    "dm_control": Package("dm_control", "dm-control", "suite",
-                          "pip install 'dm-control>=1.0.52,<1.0.53' (a dependency of fuzzy-sm)"),
-    "gymnasium": Package("gymnasium", "gymnasium", "envs/mujoco/assets",
-                         "pip install 'fuzzy-sm[gymnasium]' (an optional extra)"),
+    "dm_control": Package("dm_control", "dm-control", "suite"),
+    "gymnasium": Package("gymnasium", "gymnasium", "envs/mujoco/assets", extra="gymnasium"),
 }
 
 
@@ -104,12 +111,20 @@ def package_model(package: str, name: str) -> ModelOrigin:
     folder = package_folder(package) / PACKAGES[package].folder
     plain = bool(name) and name.isprintable() and "/" not in name and "\\" not in name and name not in (".", "..")
     path = folder / f"{name}.xml"
-    if not plain or not path.is_file():
+    if not plain or not _is_file(path):
         shown = name if len(name) <= 80 else f"{name[:80]}... ({len(name)} characters)"
         version = package_version(package)
         raise ModelNotFoundError(f"{package} {version} has no model {shown!r} (it has: "
                                  f"{', '.join(package_models(package)) or f'none in {folder}'})")
     return ModelOrigin(package, package_version(package), name, path)
+
+
+def _is_file(path: Path) -> bool:
+    """Whether ``path`` is a file; a name the file system cannot look up (too long) is not one."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False
 
 
 def model_files(path: Path) -> list[Path]:

@@ -14,12 +14,11 @@ import csv
 import io
 import json
 import os
-import signal
-import threading
 from pathlib import Path
 
 from ..errors import MachineError
 from ..files import writable_folder
+from ..stops import deferred
 
 
 class ResultStore:
@@ -31,6 +30,8 @@ class ResultStore:
         self.path = self.folder / "results.csv"
         self.columns: list[str] | None = None
         self.rows: list[dict] = []
+        #: Each run's own columns, in the order its chunk gave them (for :meth:`put_in_run_order`).
+        self._keys: dict[str, list[str]] = {}
         if self.path.exists():
             self._recover()
 
@@ -52,13 +53,15 @@ class ResultStore:
         return {int(r["run"]) for r in self.rows}
 
     def append(self, rows: list[dict]) -> None:
-        """Save one chunk's rows; Ctrl-C meanwhile waits until they are saved (or not at all, on a fault)."""
+        """Save one chunk's rows; Ctrl-C, SIGTERM or SIGHUP meanwhile waits until they are saved (or not at all,
+        on a fault)."""
         if not rows:
             return
         keys = list(dict.fromkeys(k for r in rows for k in r))
         new_columns = [k for k in keys if k not in (self.columns or [])]
+        self._keys.update((str(row.get("run")), list(row)) for row in rows)
         rows = [{k: str("" if row.get(k) is None else row.get(k)) for k in keys} for row in rows]
-        with _ctrl_c_deferred():
+        with deferred():
             try:
                 if self.columns is not None and new_columns:
                     # Another scenario (or an invalid run's short row) brought columns the header lacks: widen
@@ -73,6 +76,26 @@ class ResultStore:
             except OSError as err:
                 raise MachineError.from_os_error(err, self.path, "cannot save the finished runs") from None
             self.rows += [{k: r.get(k, "") for k in self.columns} for r in rows]
+
+    def put_in_run_order(self) -> None:
+        """Rewrite ``results.csv`` with its rows in run order and its columns in their order of first use in
+        that order, whatever order the chunks finished in (``--jobs``), so that the file's bytes depend only on the
+        runs (docs/reliability.md, "Sweeps and comparisons"). Written aside and renamed over the file; a file
+        already in that order is left alone."""
+        if not self.rows:
+            return
+        ordered = sorted(self.rows, key=lambda r: int(r["run"]))
+        columns = list(dict.fromkeys(k for r in ordered for k in self._keys.get(
+            r["run"], [c for c in self.columns or [] if r.get(c, "") != ""]) if k in (self.columns or [])))
+        columns += [c for c in self.columns or [] if c not in columns]  # a column no row's keys name
+        if columns == self.columns and ordered == self.rows:
+            return
+        with deferred():
+            try:
+                self._write(columns, ordered, replace=True)
+            except OSError as err:
+                raise MachineError.from_os_error(err, self.path, "cannot put the results in run order") from None
+            self.columns, self.rows = columns, [{k: r.get(k, "") for k in columns} for r in ordered]
 
     def _write(self, columns: list[str], rows: list[dict], replace: bool) -> None:
         buffer = io.StringIO()
@@ -117,25 +140,6 @@ def _write_all(fd: int, data: bytes) -> None:
         view = view[os.write(fd, view):]
 
 
-@contextlib.contextmanager
-def _ctrl_c_deferred():
-    """Hold Ctrl-C until the block ends, then raise it: what the block writes is written whole.
-
-    Only the main thread receives signals (and may set their handlers); elsewhere this does nothing.
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    caught = []
-    previous = signal.signal(signal.SIGINT, lambda number, frame: caught.append((number, frame)))
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGINT, previous)
-        if caught and callable(previous):
-            previous(*caught[0])  # the default handler raises KeyboardInterrupt
-
-
 #: Create a folder and prove it writable before anything is simulated (one check for runs, sweeps, comparisons).
 ensure_writable_folder = writable_folder
 
@@ -144,9 +148,12 @@ def _read_json(path: Path) -> dict:
     """A JSON file written by an earlier sweep, or ``{}`` if it is not one (then it counts as another sweep's)."""
     try:
         document = json.loads(path.read_text())
-    except ValueError:
+    except (OSError, ValueError, RecursionError):
         return {}
     return document if isinstance(document, dict) else {}
+
+
+read_json = _read_json
 
 
 def _flatten(document: dict, prefix: str = "") -> dict[str, object]:

@@ -95,6 +95,18 @@ def tune_scenario(scenario, space, budget: int, *, out: str | Path | None = None
         raise TuneError(f"budget: expected a whole number of trials >= 1, got {budget!r}")
     if not isinstance(jobs, int) or jobs < 1:
         raise TuneError(f"jobs: expected a whole number >= 1, got {jobs!r}")
+    arguments = (scenario, space, budget, out, seed, jobs, force, command, on_batch, on_runs)
+    if out is None:
+        return _tune(*arguments)
+    from ..locks import folder_lock
+
+    with folder_lock(Path(out), "fuzzy-sm tune"):  # one writer per folder (fuzzy_sm.locks)
+        return _tune(*arguments)
+
+
+def _tune(scenario, space, budget: int, out, seed: int, jobs: int, force: bool, command: str | None, on_batch,
+          on_runs) -> Outcome:
+    """:func:`tune_scenario` once its folder, if any, is locked."""
     loaded, space = _loaded(scenario), load_space(space)
     optuna = optuna_module()
     check_space(loaded, space)
@@ -120,8 +132,12 @@ def tune_scenario(scenario, space, budget: int, *, out: str | Path | None = None
                                          on_runs=on_runs)[0]
                 if any(r.get("status") != "invalid" for r in result.rows):
                     check_metrics({k for r in result.rows for k in r}, space)
+                # The path of the scenario's runs (docs/engine.md, "Which path a run took"); the trials vary
+                # numbers only, and their runs take the same.
+                ran = next((r for r in result.rows if r.get("engine_path")), {})
                 untuned = {"objective": result.objective, "per_seed": result.per_seed, "statuses": result.statuses,
-                           "simulated_seconds": result.simulated_seconds}
+                           "simulated_seconds": result.simulated_seconds,
+                           "engine": {"path": ran.get("engine_path") or None, "reason": ran.get("engine_reason") or None}}
                 study.set_user_attr("untuned", untuned)
             trials = run_search(study, loaded, space, budget, seed, seeds, jobs=jobs, pool=pool,
                                 stochastic=stochastic, on_batch=on_batch, on_runs=on_runs)
