@@ -30,6 +30,16 @@ class InputError(FuzzySmError, ValueError):
     exit_code = EXIT_BAD_INPUT
 
 
+class ControllerOutputError(InputError):
+    """A controller whose ``u`` is not what the closed loop takes: one value per plant input.
+
+    Checked once per run, on the first control period (docs/examples/README.md, "Your
+    controller as a Python function"): the line names the controller, the shape it returned
+    and the shape expected, ``(n_inputs,)`` for a single run (a scalar is refused, also for a
+    one-input plant: ``u`` is always an array). Bad input (exit 2), not a result.
+    """
+
+
 class MachineError(FuzzySmError):
     """A fault of the machine (read-only or full disk, permissions), with the path and the OS's reason."""
 

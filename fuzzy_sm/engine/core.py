@@ -39,7 +39,7 @@ from collections.abc import Callable, Sequence
 import mujoco
 import numpy as np
 
-from ..errors import DomainError
+from ..errors import ControllerOutputError, DomainError
 from ..log import RunResult
 from .compiled import compiled_form, run_periods
 from .paths import choose, record
@@ -181,6 +181,8 @@ class Engine:
             r = reference(t)
             x_seen = x if sensors is None else sensors.measure(qpos, qvel, observe)  # the limits judge the true x
             u = compute(t, x_seen, r)
+            if not k:  # once per run, on its first period: a wrong shape would fail below, far from its cause
+                self._check_control(u)
             if not isfinite(u.sum()) and out.stop(  # a finite sum: every element is finite
                     ~np.isfinite(u).all(axis=-1).reshape(nsim), "diverged", t, k,
                     lambda i: self.nonfinite_message(t)):
@@ -223,6 +225,22 @@ class Engine:
                     return False
             backend.step()
         return True
+
+    def _check_control(self, u) -> None:
+        """Refuse a controller's ``u`` that is not an array of ``backend.shape + (n_inputs,)``, in one line
+        (:class:`~fuzzy_sm.errors.ControllerOutputError`); a scalar is refused for a one-input plant too."""
+        expected = self.backend.shape + (self.plant.n_inputs,)
+        if isinstance(u, np.ndarray) and u.shape == expected:
+            return
+        got = f"shape {u.shape}" if isinstance(u, np.ndarray) else f"a {type(u).__name__}, not a numpy array"
+        if isinstance(u, np.ndarray) and u.shape == ():
+            got += " (a scalar)"
+        controller = self.controller
+        label = getattr(controller, "label", None) or f"the controller {type(controller).__name__}"
+        form = "(n_inputs,)" if self.backend.shape == () else "(batch, n_inputs)"
+        raise ControllerOutputError(
+            f"{label}: returned u of {got} at t = 0; expected shape {expected} = {form}, one value per input "
+            f"({', '.join(self.plant.input_names)}) (docs/examples/README.md)")
 
     @staticmethod
     def nonfinite_message(t: float) -> str:
