@@ -22,16 +22,15 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
-import yaml
-
 from . import bundled
 from . import compare as _comparing
 from . import ladder as _laddering
 from . import sweep as _sweeping
 from . import tune as _tuning
 from .api_run import Run
-from .scenario import LoadedScenario, ScenarioError, build, load_scenario, load_scenario_data, load_scenario_text
+from .api_scenario import Scenario, ScenarioLike, load, python_hints
+from .scenario import ScenarioError, build, load_scenario_text
+from .scenario.python_controller import with_controller
 
 __all__ = ["Run", "Scenario", "SweepResult", "TuneResult", "bundled_scenarios", "compare", "ladder", "load",
            "scenarios_folder", "simulate", "sweep", "tune"]
@@ -47,134 +46,36 @@ def bundled_scenarios() -> list[str]:
     return bundled.names("scenarios")
 
 
-class Scenario:
-    """A validated scenario: what a scenario file says, ready to :func:`simulate`.
-
-    Attributes
-    ----------
-    name : str
-        The scenario's ``name`` (its run folder is ``runs/<name>/``).
-    config : fuzzy_sm.scenario.Scenario
-        The validated pydantic model of every key (``config.plant.parameters``,
-        ``config.simulation.duration``, ...).
-    text : str
-        The YAML text it was read from, or for a changed copy the YAML of the
-        changed data (what ``scenario.yaml`` and the fingerprints of a run record).
-    path : pathlib.Path
-        The file it was read from; a changed copy keeps its original's, so that
-        relative paths in it (``plant.model``, ``rms_of.scenario``) resolve from there.
-    """
-
-    def __init__(self, loaded: LoadedScenario):
-        self.loaded = loaded  # the internal form every runner takes
-
-    name = property(lambda self: self.loaded.name)
-    config = property(lambda self: self.loaded.config)
-    text = property(lambda self: self.loaded.text)
-    path = property(lambda self: self.loaded.path)
-
-    def __repr__(self) -> str:
-        return f"<fuzzy_sm.Scenario {self.name!r} from {self.path}>"
-
-    def replace(self, changes: Mapping[str, object] | None = None, **keyword) -> "Scenario":
-        """A validated copy with some values changed; this scenario is unchanged.
-
-        Parameters
-        ----------
-        changes : mapping of str to value, optional
-            Dotted paths, the same as ``fuzzy-sm sweep --vary``: ``"plant.pole_mass"``,
-            ``"controller.bounds.d_min"``, ``"disturbances[0].scale"``,
-            ``"initial_state[0]"``, ``"simulation.duration"``. A value is anything
-            the scenario file could hold there (a number, a string expression such
-            as ``"-pi/6"``, a list, a mapping); numpy scalars and arrays are accepted.
-        **keyword
-            Top-level keys, e.g. ``seed=3`` or ``limits={...}``; applied after ``changes``.
-
-        Returns
-        -------
-        Scenario
-            The changed copy: ``text`` is the YAML of the changed data (comments
-            are not kept), ``path`` the original's.
-
-        Raises
-        ------
-        fuzzy_sm.scenario.ScenarioError
-            A path that leads nowhere, or a value the scenario cannot take: the
-            one line ``fuzzy-sm run`` would print for the same value in the file.
-        """
-        data = yaml.safe_load(self.text)
-        for dotted, value in {**(changes or {}), **keyword}.items():
-            try:
-                _sweeping.set_path(data, dotted, _plain(value))
-            except _sweeping.SweepError as err:
-                raise ScenarioError(self.path, "", str(err)) from None
-        changed = load_scenario_data(data, self.path)
-        build(changed)  # what only building checks (a negative mass, a model that does not compile) fails here
-        return Scenario(changed)
-
-
-def _plain(value):
-    """``value`` with numpy scalars and arrays (and tuples) made plain Python, as YAML holds them."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, Mapping):
-        return {k: _plain(v) for k, v in value.items()}
-    return value
-
-
-ScenarioLike = Scenario | LoadedScenario | str | Path
-
-
-def load(name_or_path: ScenarioLike) -> Scenario:
-    """Read and validate a scenario: a bundled one by name, or a YAML file.
-
-    Parameters
-    ----------
-    name_or_path : str or pathlib.Path
-        A bundled scenario's name (``"cartpole_hfsmc"``, see :func:`bundled_scenarios`):
-        a string without a folder separator and without a ``.yaml``/``.yml`` suffix
-        (a file of that name in the current folder wins, as on the command line:
-        :func:`fuzzy_sm.bundled.resolve`); or the path of a scenario file (any
-        :class:`~pathlib.Path`, or a string with a separator or that suffix). A
-        :class:`Scenario` is returned as it is.
-
-    Returns
-    -------
-    Scenario
-
-    Raises
-    ------
-    fuzzy_sm.scenario.ScenarioError
-        No such bundled scenario or file, or a file that is not a valid scenario
-        (``FILE: FIELD: what was expected``).
-    """
-    if isinstance(name_or_path, Scenario):
-        return name_or_path
-    if isinstance(name_or_path, LoadedScenario):
-        return Scenario(name_or_path)
-    if not isinstance(name_or_path, str):
-        return Scenario(load_scenario(Path(name_or_path)))
-    try:
-        path = bundled.resolve(name_or_path)  # a file that exists, else a bundled name
-    except bundled.NotBundled as err:
-        raise ScenarioError(name_or_path, "", err.message) from None
-    return Scenario(load_scenario(path))
-
-
-def simulate(scenario: ScenarioLike, seed: int | None = None) -> Run:
+def simulate(scenario: ScenarioLike, seed: int | None = None, *, controller=None, name: str | None = None) -> Run:
     """Build and run a scenario in memory; nothing is written.
 
     Parameters
     ----------
-    scenario : Scenario, str or pathlib.Path
+    scenario : Scenario, str, pathlib.Path or mapping
         A scenario, or what :func:`load` takes.
     seed : int, optional
         Overrides the scenario's ``seed`` as ``fuzzy-sm run --seed`` does: the text
         is kept, and ``metrics["seed"]`` and a saved ``run.json`` record the seed.
+    controller : fuzzy_sm.control.Controller or callable, optional
+        Replaces the scenario's ``controller:`` block (the block must still be valid; its
+        ``nominal`` parameters make :meth:`Scenario.plant`). Either
+
+        * a function ``u = f(t, x)``: ``t`` float [s], ``x`` float64 ``(n_states,)`` in
+          ``plant.state_names`` order, ``u`` anything that makes a float array ``(n_inputs,)``
+          (a list will do; a scalar is refused, even for one input). A function taking a third
+          positional argument without a default, ``f(t, x, reference)``, also gets the reference
+          sample (``reference.value``, ``.rate``, ``.acceleration``, each ``(n_outputs,)``).
+          It runs on the Python path and ``run.engine`` says so, with the reason
+          (:mod:`fuzzy_sm.control.function`);
+        * a :class:`~fuzzy_sm.control.Controller` instance made for this scenario's plant and
+          control period (``MySMC(scenario.plant(), scenario.control_period)``); it is reset
+          before the run, and keeps its final state after it. A ``compiled_step`` runs compiled.
+
+        The run's ``scenario.text`` (and a saved ``scenario.yaml``) then starts with a comment line
+        naming it. The first period's ``u`` is checked: another shape raises
+        :class:`~fuzzy_sm.errors.ControllerOutputError`.
+    name : str, optional
+        What messages and plots call a function ``controller`` (default its ``__qualname__``).
 
     Returns
     -------
@@ -185,13 +86,26 @@ def simulate(scenario: ScenarioLike, seed: int | None = None) -> Run:
     Raises
     ------
     fuzzy_sm.scenario.ScenarioError
-        A scenario that cannot be built.
+        A scenario that cannot be built, or a controller instance made for another plant or period.
+    fuzzy_sm.errors.ControllerOutputError
+        The controller's first ``u`` is not an array of shape ``(n_inputs,)``.
+
+    Examples
+    --------
+    >>> def bang(t, x):                                     # doctest: +SKIP
+    ...     return [-10.0 * np.sign(x[1] + 2.0 * x[0])]
+    >>> run = fuzzy_sm.simulate("cartpole_hfsmc", controller=bang)  # doctest: +SKIP
+    >>> run.engine                                          # doctest: +SKIP
+    {'path': 'interpreted', 'reason': "the controller is the Python function 'bang', ..."}
     """
-    loaded = load(scenario).loaded
-    if seed is not None:
-        loaded = load_scenario_text(loaded.text, loaded.path, seed=seed)
-    setup = build(loaded)
-    return Run(setup, setup.loop.run(), Scenario(loaded))
+    with python_hints():
+        loaded = load(scenario).loaded
+        if seed is not None:
+            loaded = load_scenario_text(loaded.text, loaded.path, seed=seed)
+        setup = build(loaded)
+        if controller is not None:
+            setup = with_controller(setup, controller, name)
+        return Run(setup, setup.loop.run(), Scenario(setup.scenario))
 
 
 def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *, video: bool = False,

@@ -1,0 +1,128 @@
+"""Controllers as plain Python objects from the Python API (issue 29): a function, a Controller instance,
+named controllers in ``compare``, a scenario from a mapping, the log as pandas, installed plugins, and
+the one-line error of a controller's wrong ``u``. Every run here is 0.3 s of cart-pole on the Python path."""
+
+import json
+
+import numpy as np
+import pytest
+import yaml
+from conftest import cli
+
+import fuzzy_sm
+from fuzzy_sm.control import Controller
+from fuzzy_sm.errors import ControllerOutputError, InputError
+from fuzzy_sm.scenario import ScenarioError
+
+DURATION = 0.3
+
+
+@pytest.fixture(scope="module")
+def short():
+    return fuzzy_sm.load("cartpole_hfsmc").replace({"simulation.duration": DURATION,
+                                                    "outputs": {"plot": False, "video": {"enabled": False}}})
+
+
+def pd(t, x):
+    """A plain PD on the pole angle (x1) and its rate (x2): what a user would write first."""
+    return [-(40.0 * x[0] + 8.0 * x[1])]
+
+
+class PD(Controller):
+    """The same law as a Controller instance, with an integral as its own state (kept after the run)."""
+
+    title = "PD with a counter"
+
+    def __init__(self, plant, control_period):
+        super().__init__(plant, control_period)
+        self.calls = 0
+
+    @classmethod
+    def from_config(cls, config, plant, control_period):
+        return cls(plant, control_period)
+
+    def reset(self, batch_shape=()):
+        self.calls = 0
+
+    def compute(self, t, x, reference):
+        self.calls += 1
+        return np.array(pd(t, x))
+
+
+def test_a_function_is_a_controller_and_the_run_says_it_ran_interpreted(short, tmp_path):
+    run = fuzzy_sm.simulate(short, controller=pd)
+    assert run.status == "ok" and len(run) == round(DURATION / short.control_period)
+    x = run.x
+    assert np.array_equal(run.u[:, 0], -(40.0 * x[:, 0] + 8.0 * x[:, 1]))  # the function's u, row for row
+    assert run.engine["path"] == "interpreted" and "'pd'" in run.engine["reason"]
+    assert run.scenario.text.startswith("# controller: replaced in Python by the Python function 'pd'")
+    run.save(tmp_path / "saved")
+    recorded = json.loads((tmp_path / "saved" / "run.json").read_text())
+    assert recorded["engine"] == run.engine
+    # A function taking a third argument gets the reference sample.
+    seen = []
+    fuzzy_sm.simulate(short, controller=lambda t, x, reference: seen.append(reference.value.shape) or [0.0])
+    assert seen[0] == (len(short.plant().output_names),)
+
+
+def test_a_controller_instance_replaces_the_block_and_keeps_its_state(short):
+    controller = PD(short.plant(), short.control_period)
+    run = fuzzy_sm.simulate(short, controller=controller)
+    assert controller.calls == len(run) and run.status == "ok"
+    assert np.array_equal(run.u, fuzzy_sm.simulate(short, controller=pd).u)  # the same law, the same bits
+    assert run.engine["path"] == "interpreted" and "PD" in run.engine["reason"]
+    with pytest.raises(ScenarioError, match=r"has dt = 0.002 s; this scenario's control period is 0.001 s"):
+        fuzzy_sm.simulate(short, controller=PD(short.plant(), 0.002))
+    with pytest.raises(InputError, match="PD is a class; pass an instance"):
+        fuzzy_sm.simulate(short, controller=PD)
+
+
+@pytest.mark.parametrize("returned, got", [
+    (lambda t, x: [1.0, 2.0], r"shape \(2,\)"),
+    (lambda t, x: 1.0, r"shape \(\) \(a scalar\)"),  # refused for a one-input plant too: u is (n_inputs,)
+    (lambda t, x: None, "a NoneType, not a numpy array"),
+])
+def test_a_wrong_u_is_one_line_naming_the_controller_and_the_shape_expected(short, returned, got):
+    with pytest.raises(ControllerOutputError, match=got) as caught:
+        fuzzy_sm.simulate(short, controller=returned, name="mine")
+    line = str(caught.value)
+    assert "\n" not in line and line.startswith("the controller function 'mine': returned u of ")
+    assert "expected shape (1,) = (n_inputs,)" in line
+
+
+def test_a_registered_controller_with_a_wrong_u_is_one_line_on_the_command_line(tmp_path, capsys, short):
+    """The command line's own main, in this process (a subprocess would cost 10 s here)."""
+    from fuzzy_sm.cli import main
+    from fuzzy_sm.registry import CONTROLLERS
+
+    plugin = tmp_path / "wrong.py"
+    plugin.write_text(
+        "from typing import Literal\n"
+        "import numpy as np\n"
+        "from fuzzy_sm import register_controller\n"
+        "from fuzzy_sm.control import Controller\n"
+        "from fuzzy_sm.schema import Strict\n"
+        "class TwoInputs(Controller):\n"
+        "    title = 'two inputs for a one-input plant'\n"
+        "    class Config(Strict):\n"
+        "        type: Literal['two_inputs']\n"
+        "    @classmethod\n"
+        "    def from_config(cls, config, plant, control_period):\n"
+        "        return cls(plant, control_period)\n"
+        "    def reset(self, batch_shape=()):\n"
+        "        pass\n"
+        "    def compute(self, t, x, reference):\n"
+        "        return np.zeros(2)\n"
+        "register_controller(TwoInputs, 'two_inputs')\n")
+    scenario = tmp_path / "s.yaml"
+    data = yaml.safe_load(short.text)
+    data["controller"] = {"type": "two_inputs"}
+    scenario.write_text(yaml.safe_dump(data))
+    try:
+        code = main(["run", str(scenario), "--plugin", str(plugin), "--out", str(tmp_path / "out"), "--no-video"])
+    finally:
+        CONTROLLERS.unregister("two_inputs")
+    errors = [line for line in capsys.readouterr().err.splitlines() if not line.startswith("fuzzy-sm: the TwoInputs")]
+    assert code == 2 and len(errors) == 1, errors  # the other line: it runs interpreted (said once per process)
+    assert "the controller TwoInputs: returned u of shape (2,) at t = 0; expected shape (1,)" in errors[0]
+    assert not (tmp_path / "out" / "run.json").exists()
