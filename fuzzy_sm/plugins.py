@@ -8,8 +8,10 @@ A plugin is ordinary Python that registers things when it is imported (see
 * an importable module, ``--plugin my_package.controllers``;
 * an installed package that declares an entry point in the ``fuzzy_sm.plugins``
   group (``[project.entry-points."fuzzy_sm.plugins"] mine = "my_package.plugin"``),
-  loaded by the command line at start. An entry point that names a function is
-  called once, with no arguments.
+  loaded once per process, by the command line at start and by the Python API's
+  first :func:`fuzzy_sm.load` (every API function loads through it), with this
+  module's :func:`load_installed`. An entry point that names a function is called
+  once, with no arguments.
 
 A scenario file never names importable code: only a plugin you passed or
 installed adds types, so YAML still cannot execute anything. A plugin that cannot

@@ -126,3 +126,50 @@ def test_a_registered_controller_with_a_wrong_u_is_one_line_on_the_command_line(
     assert code == 2 and len(errors) == 1, errors  # the other line: it runs interpreted (said once per process)
     assert "the controller TwoInputs: returned u of shape (2,) at t = 0; expected shape (1,)" in errors[0]
     assert not (tmp_path / "out" / "run.json").exists()
+
+
+def test_load_takes_a_mapping_with_the_one_line_errors_of_a_file(short):
+    data = yaml.safe_load(short.text)
+    assert fuzzy_sm.load(data).config == short.config
+    data["simulation"]["duration"] = np.float64(-1.0)  # numpy values are taken, as in Scenario.replace
+    with pytest.raises(ScenarioError) as caught:
+        fuzzy_sm.load(data)
+    assert str(caught.value).startswith("<mapping>: simulation.duration: ") and "\n" not in str(caught.value)
+    with pytest.raises(ScenarioError, match=r"^experiments/mine.yaml: simulation.duration: "):
+        fuzzy_sm.load(data, source="experiments/mine.yaml")
+    with pytest.raises(InputError, match="expected a bundled scenario's name, a path or a mapping"):
+        fuzzy_sm.load(3)
+
+
+def test_installed_plugins_load_from_python_and_unknown_types_advise_load_plugin(tmp_path, monkeypatch):
+    """An entry point of the fuzzy_sm.plugins group (faked here) is loaded by fuzzy_sm.load, as by fuzzy-sm."""
+    import importlib.metadata
+
+    from fuzzy_sm import plugins
+    from fuzzy_sm.registry import METRICS
+
+    data = yaml.safe_load(fuzzy_sm.load("cartpole_hfsmc").text)
+    data["controller"] = {"type": "no_such_controller"}
+    with pytest.raises(ScenarioError) as caught:
+        fuzzy_sm.load(data)
+    assert "fuzzy_sm.load_plugin(FILE)" in str(caught.value) and "--plugin" not in str(caught.value)
+
+    (tmp_path / "fake_fuzzy_sm_plugin.py").write_text(
+        "calls = []\n"
+        "def register():\n"
+        "    from fuzzy_sm import register_metric\n"
+        "    calls.append(1)\n"
+        "    register_metric('fake_entry_point_metric', lambda *a, **k: 0.0)\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    entry = importlib.metadata.EntryPoint("fake", "fake_fuzzy_sm_plugin:register", plugins.ENTRY_POINT_GROUP)
+    monkeypatch.setattr(importlib.metadata, "entry_points",
+                        lambda group=None: [entry] if group == plugins.ENTRY_POINT_GROUP else [])
+    monkeypatch.setattr(plugins, "_installed_done", False)
+    try:
+        fuzzy_sm.load("cartpole_hfsmc")
+        fuzzy_sm.load("cartpole_hfsmc")  # once per process
+        import fake_fuzzy_sm_plugin
+
+        assert fake_fuzzy_sm_plugin.calls == [1] and "fake_entry_point_metric" in METRICS
+    finally:
+        METRICS.unregister("fake_entry_point_metric")
