@@ -27,6 +27,7 @@ from . import compare as _comparing
 from . import ladder as _laddering
 from . import sweep as _sweeping
 from . import tune as _tuning
+from .api_compare import compare_controllers, single
 from .api_run import Run
 from .api_scenario import Scenario, ScenarioLike, load, python_hints
 from .scenario import ScenarioError, build, load_scenario_text
@@ -108,20 +109,38 @@ def simulate(scenario: ScenarioLike, seed: int | None = None, *, controller=None
         return Run(setup, setup.loop.run(), Scenario(setup.scenario))
 
 
-def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *, video: bool = False,
+def compare(scenarios: Sequence[ScenarioLike] | ScenarioLike, out: str | Path | None = None, *,
+            controllers: Mapping[str, object] | None = None, video: bool = False,
             seeds: int | None = None, jobs: int = 1, fresh: bool = False,
             on_run: Callable[[str, int | None, dict, bool], None] | None = None,
             tune: Sequence | None = None, budget: int | None = None, tune_seed: int = 0):
-    """Run several scenarios and write their comparison, as ``fuzzy-sm compare`` does.
+    """Run several scenarios, or one scenario under several controllers, and write their comparison,
+    as ``fuzzy-sm compare`` does.
 
     Parameters
     ----------
-    scenarios : sequence of Scenario, str or pathlib.Path
-        Two or more scenarios (what :func:`load` takes), with different names.
+    scenarios : sequence of Scenario, str, pathlib.Path or mapping; or one of them with ``controllers``
+        Two or more scenarios (what :func:`load` takes), with different names. With
+        ``controllers``: the one scenario they all run on.
     out : str or pathlib.Path, optional
         The folder (default ``runs/compare_<a>_vs_<b>/``): each run in ``out/<name>/``,
         and ``comparison.md``, ``comparison.csv``, ``comparison.png`` (and
         ``comparison.mp4`` with ``video``).
+    controllers : mapping of str to controller, optional
+        Two or more named contenders on the one scenario, in the table's order: each name is
+        its column and run folder (a scenario name: letters, digits, ``_ - .``). A value is
+
+        * ``None``: the scenario's own ``controller:`` block;
+        * a mapping: a ``controller:`` block of its own (``{"type": "lqr", "Q": [...], "R": 0.01}``),
+          validated as in a file;
+        * a function ``u = f(t, x[, reference])`` or a :class:`~fuzzy_sm.control.Controller`
+          instance, as :func:`simulate`'s ``controller``. These run in this process (never in
+          the ``jobs`` workers: Python code is not in a scenario's text) and are always rerun
+          (never reused from ``out``); ``engine path`` in the table says ``interpreted`` for a
+          function, with the reason below the table.
+
+        ``fuzzy_sm.compare("cartpole_hfsmc", controllers={"mine": my_smc, "hfsmc": None})``.
+        Not with ``tune``.
     video : bool
         Render each run's video and the tiled comparison video. Where no OpenGL
         backend renders, nothing is rendered, every other file is written and the
@@ -161,6 +180,12 @@ def compare(scenarios: Sequence[ScenarioLike], out: str | Path | None = None, *,
     fuzzy_sm.errors.Interrupted
         Ctrl-C; the finished runs are kept and reused by the same call.
     """
+    if controllers is not None:
+        return compare_controllers(scenarios, controllers, out, tuned=tune is not None or budget is not None,
+                                   video=video, seeds=seeds, jobs=jobs, fresh=fresh, on_run=on_run)
+    if single(scenarios):
+        raise ScenarioError(load(scenarios).path, "", "compare takes two or more scenarios, or one scenario "
+                            "with controllers={name: controller, ...}")
     loaded = [load(s).loaded for s in scenarios]
     names = [s.name for s in loaded]
     if len(set(names)) != len(names):

@@ -178,6 +178,19 @@ def _run_one(text: str, path: str, seed: int | None, out_dir: str, video: bool):
             outputs.video_error if outputs.no_renderer else None)
 
 
+def _run_adapted(loaded: LoadedScenario, seed: int | None, out_dir: str, video: bool, adapt: Callable,
+                 setup: Setup | None = None):
+    """:func:`_run_one` for a scenario whose built setup ``adapt`` changes (a controller made in Python, which
+    cannot be shipped to a worker as text): always here, in this process. ``setup``: the adapted one, built
+    already, for the run without a seed."""
+    (Path(out_dir) / "run.json").unlink(missing_ok=True)
+    if setup is None:
+        setup = adapt(build(load_scenario_text(loaded.text, loaded.path, seed=seed)))
+    outputs = runner.run(setup.scenario, Path(out_dir), video=video, setup=setup)
+    return (with_engine(outputs.metrics, outputs.result.engine), outputs.result.log, outputs.result.status,
+            outputs.video_error if outputs.no_renderer else None)
+
+
 def with_engine(metrics: dict, engine: dict | None) -> dict:
     """The run's ``metrics.json`` document with the path its ``run.json`` records beside it (``engine``:
     ``{"path", "reason"}``, both ``None`` for a folder written before runs recorded it), for the table."""
@@ -210,8 +223,13 @@ class Comparison:
 
 def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool = False,
             seeds: int | Sequence[int] | None = None, jobs: int = 1, fresh: bool = False,
-            on_run: Callable[[str, int | None, dict, bool], None] | None = None) -> Comparison:
+            on_run: Callable[[str, int | None, dict, bool], None] | None = None,
+            adapt: Sequence[Callable[[Setup], Setup] | None] | None = None) -> Comparison:
     """Run (or reuse) every scenario, then write the table, the overlay plot and, with ``video``, the tiled MP4.
+
+    ``adapt``: per scenario, ``None`` or a function that changes its built setup before it runs (the Python
+    API's controllers made in Python, :func:`fuzzy_sm.scenario.python_controller.with_controller`). Such a
+    scenario's runs are made in this process, never in a worker, and never reused (its code is not in its text).
 
     ``seeds``: a count ``N`` runs every stochastic scenario on seeds ``0 .. N-1``; a list
     runs it on those seeds (the held-out seeds of an equal-budget comparison,
@@ -231,7 +249,8 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
     names = [s.name for s in scenarios]
     if len(set(names)) != len(names):
         raise ValueError("two scenarios share a name; their output folders would collide")
-    setups = [build(s) for s in scenarios]
+    adapt = list(adapt) if adapt is not None else [None] * len(scenarios)
+    setups = [build(s) if a is None else a(build(s)) for s, a in zip(scenarios, adapt, strict=True)]
     seed_list = list(range(seeds)) if isinstance(seeds, int) else list(seeds or [])
     tasks = []  # (scenario index, seed, folder)
     for i, (loaded, setup) in enumerate(zip(scenarios, setups, strict=True)):
@@ -268,9 +287,12 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
     try:
         pending = []
         for n, (i, seed, folder) in enumerate(tasks):
-            reused = None if fresh else runner.finished(setups[i], folder, with_video, seed)
+            reused = None if fresh or adapt[i] else runner.finished(setups[i], folder, with_video, seed)
             if reused is not None:
                 keep(n, (with_engine(reused[0], recorded_engine(read_stamp(folder))), *reused[1:]), True)
+            elif adapt[i]:
+                keep(n, _run_adapted(scenarios[i], seed, str(folder), with_video, adapt[i],
+                                     setups[i] if seed is None else None), False)
             else:
                 pending.append(n)
         if jobs > 1 and len(pending) > 1:

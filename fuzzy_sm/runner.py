@@ -254,15 +254,18 @@ def start_folder(setup: Setup, out_dir: Path | None = None, force: bool = False)
 
 def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = True,
         progress: Callable[[float], None] | None = None,
-        on_stage: Callable[[str], None] | None = None, force: bool = False) -> RunOutputs:
+        on_stage: Callable[[str], None] | None = None, force: bool = False, setup: Setup | None = None) -> RunOutputs:
     """Build, simulate and write every output of one scenario (see the module docstring).
+
+    ``setup``: the scenario already built (and changed: a controller made in Python,
+    :func:`fuzzy_sm.scenario.python_controller.with_controller`); ``loaded`` is then its scenario.
 
     The folder is checked and the disk estimated before the simulation starts. A
     Ctrl-C during the simulation ends it as ``status: interrupted`` with its partial
     outputs written; one while writing them removes the file in progress, keeps the
     others and raises :class:`~fuzzy_sm.errors.Interrupted`.
     """
-    setup = build(loaded)
+    setup = build(loaded) if setup is None else setup
     if video and loaded.config.outputs.video.enabled:
         from .render import video_workers
 

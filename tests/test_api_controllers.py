@@ -173,3 +173,28 @@ def test_installed_plugins_load_from_python_and_unknown_types_advise_load_plugin
         assert fake_fuzzy_sm_plugin.calls == [1] and "fake_entry_point_metric" in METRICS
     finally:
         METRICS.unregister("fake_entry_point_metric")
+
+
+def test_compare_runs_named_controllers_on_one_scenario(short, tmp_path, monkeypatch):
+    import fuzzy_sm.plots
+
+    monkeypatch.setattr(fuzzy_sm.plots, "plot_comparison", lambda *a, **k: None)  # 1 s each, tested elsewhere
+    own = yaml.safe_load(short.text)["controller"]
+    reused = {}
+    controllers = {"mine": pd, "hfsmc": None, "block": own}
+    for _ in range(2):
+        comparison = fuzzy_sm.compare(short, tmp_path / "cmp", controllers=controllers,
+                                      on_run=lambda name, seed, metrics, was: reused.setdefault(name, []).append(was))
+    assert comparison.table.splitlines()[0] == "| metric | mine | hfsmc | block |"
+    mine, hfsmc, block = comparison.results
+    assert np.array_equal(mine.log.u, fuzzy_sm.simulate(short, controller=pd).u)
+    assert not np.array_equal(mine.log.u, hfsmc.log.u)
+    assert np.array_equal(hfsmc.log.u, block.log.u)  # the scenario's own block, given as a mapping
+    assert mine.metrics["engine"]["path"] == "interpreted" and "'mine'" in mine.metrics["engine"]["reason"]
+    # Python controllers are rerun (their code is not in the scenario's text); the others are reused.
+    assert reused == {"mine": [False, False], "hfsmc": [False, True], "block": [False, True]}
+    assert (tmp_path / "cmp" / "mine" / "scenario.yaml").read_text().startswith("# controller: replaced in Python")
+    with pytest.raises(ScenarioError, match="controllers.bad: expected None"):
+        fuzzy_sm.compare(short, tmp_path / "bad", controllers={"ok": None, "bad": 3})
+    with pytest.raises(ScenarioError, match="named controllers run on one scenario; got 2"):
+        fuzzy_sm.compare([short, short], tmp_path / "bad", controllers={"a": None, "b": pd})
