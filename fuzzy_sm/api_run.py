@@ -5,14 +5,24 @@ from __future__ import annotations
 import dataclasses
 from functools import cached_property
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 from . import runner
-from .errors import NoRendererError, VideoError
+from .errors import DependencyError, NoRendererError, VideoError
 from .files import atomic_path
-from .log import RunResult
+from .log import GROUPS, OPTIONAL_GROUPS, RunResult
 from .scenario import Setup
+
+
+class Group(NamedTuple):
+    """One group of a run's log (:meth:`Run.groups`): its column names and its values, one row per sample."""
+
+    #: The columns, in order (``("t",)`` for the time).
+    names: tuple[str, ...]
+    #: float64, ``(n,)`` for ``t``, else ``(n, len(names))``.
+    values: np.ndarray
 
 
 class Run:
@@ -96,6 +106,43 @@ class Run:
 
     def __len__(self) -> int:
         return len(self.log)
+
+    def groups(self) -> dict[str, Group]:
+        """Every group of the log (the table of :mod:`fuzzy_sm.log`): ``{group: Group(names, values)}``.
+
+        The groups of ``log.npz``, in its order: ``t``, ``x`` (``state_names``),
+        ``reference``, ``u``, ``disturbance``, ``signals``, ``qpos`` (``qpos0``, ... in MuJoCo's
+        order), and, where the scenario has them, ``x_seen`` (``sensors:``) and ``u_applied``
+        (``actuators:``). ``run.groups()["x"].values[:, 0]`` is ``run["x1"]``.
+        """
+        layout = self.log.layout
+        names = {"t": ("t",), "x": layout.state_names, "reference": layout.reference_names,
+                 "u": layout.input_names, "disturbance": layout.disturbance_names, "signals": layout.signal_names,
+                 "qpos": tuple(f"qpos{i}" for i in range(layout.nq)), "x_seen": layout.seen_names(),
+                 "u_applied": layout.applied_names()}
+        return {group: Group(tuple(names[group]), getattr(self.log, group)) for group in GROUPS
+                if group not in OPTIONAL_GROUPS or names[group]}
+
+    def to_pandas(self):
+        """The log as a :class:`pandas.DataFrame` indexed by time ``t`` [s], one column per named signal.
+
+        The columns of ``trajectory.csv`` after ``t`` (:attr:`names`): states, inputs, references,
+        disturbances, the controller's signals (and ``<state>_seen``, ``<input>_applied`` where the
+        scenario has them); ``qpos`` is in :meth:`groups`. The values are the log's float64, copied.
+
+        Raises
+        ------
+        fuzzy_sm.errors.DependencyError
+            pandas is not installed: ``pip install 'fuzzy-sm[pandas]'``.
+        """
+        try:
+            import pandas
+        except ImportError:
+            raise DependencyError("Run.to_pandas needs pandas, which is not installed: "
+                                  "pip install 'fuzzy-sm[pandas]' (an optional extra)") from None
+        names, values = self.log.columns()
+        index = pandas.Index(values[:, 0].copy(), name="t")
+        return pandas.DataFrame(values[:, 1:].copy(), index=index, columns=names[1:])
 
     # --- how it ended ------------------------------------------------------------
     status = property(lambda self: self.result.status)
@@ -247,4 +294,4 @@ class Run:
         return dict(outputs.files)
 
 
-__all__ = ["Run"]
+__all__ = ["Group", "Run"]

@@ -198,3 +198,24 @@ def test_compare_runs_named_controllers_on_one_scenario(short, tmp_path, monkeyp
         fuzzy_sm.compare(short, tmp_path / "bad", controllers={"ok": None, "bad": 3})
     with pytest.raises(ScenarioError, match="named controllers run on one scenario; got 2"):
         fuzzy_sm.compare([short, short], tmp_path / "bad", controllers={"a": None, "b": pd})
+
+
+def test_the_log_as_named_groups_and_as_a_pandas_frame(short, monkeypatch):
+    import sys
+
+    from fuzzy_sm.errors import DependencyError
+
+    run = fuzzy_sm.simulate(short, controller=pd)
+    groups = run.groups()
+    assert list(groups) == ["t", "x", "reference", "u", "disturbance", "signals", "qpos"]  # no sensors, no actuators
+    assert groups["x"].names == run.state_names and np.array_equal(groups["x"].values[:, 0], run["x1"])
+    assert groups["qpos"].values.shape == (len(run), len(groups["qpos"].names))
+    monkeypatch.setitem(sys.modules, "pandas", None)  # as if it were not installed
+    with pytest.raises(DependencyError, match=r"pip install 'fuzzy-sm\[pandas\]'"):
+        run.to_pandas()
+    monkeypatch.undo()
+    pandas = pytest.importorskip("pandas", reason="pandas is an optional extra: pip install 'fuzzy-sm[pandas]'")
+    frame = run.to_pandas()
+    assert isinstance(frame, pandas.DataFrame) and frame.index.name == "t"
+    assert list(frame.columns) == list(run.names[1:])
+    assert np.array_equal(frame.index.to_numpy(), run.t) and np.array_equal(frame["u"].to_numpy(), run["u"])
