@@ -219,3 +219,34 @@ def test_the_log_as_named_groups_and_as_a_pandas_frame(short, monkeypatch):
     assert isinstance(frame, pandas.DataFrame) and frame.index.name == "t"
     assert list(frame.columns) == list(run.names[1:])
     assert np.array_equal(frame.index.to_numpy(), run.t) and np.array_equal(frame["u"].to_numpy(), run["u"])
+
+
+def _guide_block() -> str:
+    """The first Python block of docs/examples/README.md's "Your controller as a Python function"."""
+    from conftest import ROOT
+
+    page = (ROOT / "docs" / "examples" / "README.md").read_text()
+    section = page.split("# Your controller as a Python function", 1)[1]
+    return section.split("```python\n", 1)[1].split("```", 1)[0]
+
+
+def _run_guide_block(code: str, folder, monkeypatch, capsys) -> str:
+    import fuzzy_sm.plots
+
+    monkeypatch.setattr(fuzzy_sm.plots, "plot_comparison", lambda *a, **k: None)  # 1 s, tested elsewhere
+    exec(compile(code.replace('"runs/mine_vs_hfsmc"', repr(str(folder))), "guide", "exec"), {})
+    return capsys.readouterr().out
+
+
+def test_the_guide_block_runs(tmp_path, monkeypatch, capsys):
+    short_and_quiet = '"simulation.duration": 0.4, "outputs": {"plot": False, "video": {"enabled": False}}'
+    code = _guide_block().replace('"simulation.duration": 3', short_and_quiet)
+    printed = _run_guide_block(code, tmp_path / "cmp", monkeypatch, capsys)
+    assert printed.startswith("ok ") and (tmp_path / "cmp" / "mine" / "run.json").exists()
+
+
+@pytest.mark.slow
+def test_the_guide_block_prints_what_the_page_says(tmp_path, monkeypatch, capsys):
+    code = _guide_block()
+    claimed = code.split("# ok ", 1)[1].split("\n", 1)[0]
+    assert _run_guide_block(code, tmp_path / "cmp", monkeypatch, capsys).split() == ["ok", claimed]
