@@ -29,7 +29,7 @@ from . import sweep as _sweeping
 from . import tune as _tuning
 from .api_compare import compare_controllers, single
 from .api_run import Run
-from .api_scenario import Scenario, ScenarioLike, load, python_hints
+from .api_scenario import Scenario, ScenarioLike, in_python, load
 from .scenario import ScenarioError, build, load_scenario_text
 from .scenario.python_controller import with_controller
 
@@ -47,6 +47,7 @@ def bundled_scenarios() -> list[str]:
     return bundled.names("scenarios")
 
 
+@in_python
 def simulate(scenario: ScenarioLike, seed: int | None = None, *, controller=None, name: str | None = None) -> Run:
     """Build and run a scenario in memory; nothing is written.
 
@@ -99,16 +100,16 @@ def simulate(scenario: ScenarioLike, seed: int | None = None, *, controller=None
     >>> run.engine                                          # doctest: +SKIP
     {'path': 'interpreted', 'reason': "the controller is the Python function 'bang', ..."}
     """
-    with python_hints():
-        loaded = load(scenario).loaded
-        if seed is not None:
-            loaded = load_scenario_text(loaded.text, loaded.path, seed=seed)
-        setup = build(loaded)
-        if controller is not None:
-            setup = with_controller(setup, controller, name)
-        return Run(setup, setup.loop.run(), Scenario(setup.scenario))
+    loaded = load(scenario).loaded
+    if seed is not None:
+        loaded = load_scenario_text(loaded.text, loaded.path, seed=seed)
+    setup = build(loaded)
+    if controller is not None:
+        setup = with_controller(setup, controller, name)
+    return Run(setup, setup.loop.run(), Scenario(setup.scenario))
 
 
+@in_python
 def compare(scenarios: Sequence[ScenarioLike] | ScenarioLike, out: str | Path | None = None, *,
             controllers: Mapping[str, object] | None = None, video: bool = False,
             seeds: int | None = None, jobs: int = 1, fresh: bool = False,
@@ -202,6 +203,7 @@ def compare(scenarios: Sequence[ScenarioLike] | ScenarioLike, out: str | Path | 
     return _comparing.compare(loaded, folder, video=video, seeds=seeds, jobs=jobs, fresh=fresh, on_run=on_run)
 
 
+@in_python
 def ladder(scenarios: Sequence[ScenarioLike], ladder: str | Path | None = None, *, out: str | Path | None = None,
            jobs: int = 1, fresh: bool = False) -> list[_laddering.LadderResult]:
     """Run scenarios up a robustness ladder, as ``fuzzy-sm ladder SCENARIO...`` does (docs/ladder.md).
@@ -252,6 +254,7 @@ class SweepResult:
     files: dict[str, Path]
 
 
+@in_python
 def sweep(scenarios: ScenarioLike | Sequence[ScenarioLike], vary: Mapping[str, str] | None = None, *,
           out: str | Path | None = None, runs: int | None = None, method: str | None = None,
           metrics: Sequence[str] | None = None, jobs: int = 1, fresh: bool = False,
@@ -294,7 +297,7 @@ def sweep(scenarios: ScenarioLike | Sequence[ScenarioLike], vary: Mapping[str, s
     fuzzy_sm.errors.Interrupted
         Ctrl-C; finished chunks are kept and the same call runs the rest.
     """
-    many = isinstance(scenarios, Sequence) and not isinstance(scenarios, str)
+    many = isinstance(scenarios, Sequence) and not single(scenarios)
     loaded = [load(s).loaded for s in (scenarios if many else [scenarios])]
     name = "_".join(s.name for s in loaded)
     config = loaded[0].config.sweep
@@ -362,6 +365,7 @@ class TuneResult:
     files: dict[str, Path] = field(repr=False)
 
 
+@in_python
 def tune(scenario: ScenarioLike, space: _tuning.TuningSpace | str | Path, budget: int, *,
          out: str | Path | None = None, seed: int = 0, jobs: int = 1, progress: bool = True, force: bool = False,
          on_batch: Callable[[int, int, float], None] | None = None) -> TuneResult:

@@ -11,6 +11,7 @@ does at start: :func:`fuzzy_sm.plugins.load_installed`). Errors are those of a f
 from __future__ import annotations
 
 import contextlib
+import functools
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
@@ -34,6 +35,17 @@ def python_hints() -> Iterator[None]:
     except InputError as err:
         _to_python(err)
         raise
+
+
+def in_python(function):
+    """``function`` with :func:`python_hints` around every call (the API's public functions)."""
+
+    @functools.wraps(function)
+    def wrapped(*args, **kwargs):
+        with python_hints():
+            return function(*args, **kwargs)
+
+    return wrapped
 
 
 def _to_python(err: InputError) -> None:
@@ -207,4 +219,4 @@ def load(name_or_path: ScenarioLike | Mapping, *, source: str | Path | None = No
         return Scenario(load_scenario(path))
 
 
-__all__ = ["MAPPING", "Scenario", "ScenarioLike", "load", "python_hints"]
+__all__ = ["MAPPING", "Scenario", "ScenarioLike", "in_python", "load", "python_hints"]

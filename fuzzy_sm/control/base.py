@@ -94,7 +94,12 @@ class Controller(ABC):
 
     @abstractmethod
     def compute(self, t: float, x: np.ndarray, reference: ReferenceSample) -> np.ndarray:
-        """The control ``u`` (``(..., n_inputs)``) to hold over the next control period."""
+        """The control ``u`` (``(..., n_inputs)``) to hold over the next control period.
+
+        The engine checks the first period's ``u`` of every run: anything but a numpy array of
+        ``batch_shape + (n_inputs,)`` (a scalar included) is one line naming the controller
+        (:class:`~fuzzy_sm.errors.ControllerOutputError`).
+        """
 
     def compiled_step(self):
         """The control law of one simulation as a numba function for the compiled closed loop, or ``None``.
