@@ -27,7 +27,7 @@ LAYERS = [
     ("runs and reports", {"runner", "compare", "sweep", "tune", "ladder", "reproduce", "fair", "reproduce_tuned",
                           "tuned_sections"}),
     # envs: every scenario as a dm_env environment; it loads scenarios through the API
-    ("front", {"api", "api_run", "api_scenario", "api_compare", "cli", "__main__", "__init__", "envs"}),
+    ("front", {"api", "api_run", "api_scenario", "api_compare", "gym", "cli", "__main__", "__init__", "envs"}),
 ]
 
 
