@@ -27,11 +27,17 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-import gymnasium
 import numpy as np
-from gymnasium import spaces
 
 from . import api
+from .errors import DependencyError
+
+try:
+    import gymnasium
+    from gymnasium import spaces
+except ImportError:  # an optional extra: one line with the fix, not the import's traceback
+    raise DependencyError("fuzzy_sm.gym needs gymnasium, which is not installed: pip install 'fuzzy-sm[gymnasium]' "
+                          "(an optional extra)") from None
 from .control.function import FunctionController
 from .control.policy import REFERENCE, REFERENCE_ACCELERATION, REFERENCE_RATE, STATE, TIME
 
