@@ -73,8 +73,8 @@ def simulate(scenario: ScenarioLike, seed: int | None = None, *, controller=None
           control period (``MySMC(scenario.plant(), scenario.control_period)``); it is reset
           before the run, and keeps its final state after it. A ``compiled_step`` runs compiled.
 
-        The run's ``scenario.text`` (and a saved ``scenario.yaml``) then starts with a comment line
-        naming it. The first period's ``u`` is checked: another shape raises
+        ``run.setup.scenario.text`` (what a saved ``scenario.yaml`` holds, and its fingerprint) then
+        starts with a comment line naming it; ``run.scenario`` is the scenario as given. The first period's ``u`` is checked: another shape raises
         :class:`~fuzzy_sm.errors.ControllerOutputError`.
     name : str, optional
         What messages and plots call a function ``controller`` (default its ``__qualname__``).
@@ -106,7 +106,7 @@ def simulate(scenario: ScenarioLike, seed: int | None = None, *, controller=None
     setup = build(loaded)
     if controller is not None:
         setup = with_controller(setup, controller, name)
-    return Run(setup, setup.loop.run(), Scenario(setup.scenario))
+    return Run(setup, setup.loop.run(), Scenario(loaded))  # the scenario as given; setup.scenario names the controller
 
 
 @in_python

@@ -55,8 +55,10 @@ def test_a_function_is_a_controller_and_the_run_says_it_ran_interpreted(short, t
     x = run.x
     assert np.array_equal(run.u[:, 0], -(40.0 * x[:, 0] + 8.0 * x[:, 1]))  # the function's u, row for row
     assert run.engine["path"] == "interpreted" and "'pd'" in run.engine["reason"]
-    assert run.scenario.text.startswith("# controller: replaced in Python by the Python function 'pd'")
+    assert run.scenario.text == short.text  # the scenario as given; what is recorded names the function:
     run.save(tmp_path / "saved")
+    saved = (tmp_path / "saved" / "scenario.yaml").read_text()
+    assert saved.startswith("# controller: replaced in Python by the Python function 'pd'")
     recorded = json.loads((tmp_path / "saved" / "run.json").read_text())
     assert recorded["engine"] == run.engine
     # A function taking a third argument gets the reference sample.
