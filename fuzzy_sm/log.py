@@ -466,6 +466,8 @@ class RunResult:
     #: Which form of the closed loop ran it: ``{"path": "compiled" | "interpreted", "reason": one line or None}``
     #: (docs/engine.md, "Which path a run took"); ``None`` for a result no engine made (a test's).
     engine: dict | None = None
+    #: MuJoCo's warnings during the run, each once, in order (``run.json``'s ``mujoco_warnings``).
+    warnings: list[str] = field(default_factory=list)
 
     def __post_init__(self):
         if self.stopped_at is None and self.diverged_at is not None:
