@@ -264,11 +264,11 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
             tasks.append((i, None, out_dir / loaded.name))
     ensure_writable_folder(out_dir)
     with folder_lock(out_dir, "fuzzy-sm compare"):  # one writer per folder (fuzzy_sm.locks)
-        return _compare(scenarios, setups, tasks, out_dir, video, seed_list, jobs, fresh, on_run)
+        return _compare(scenarios, setups, tasks, out_dir, video, seed_list, jobs, fresh, on_run, adapt)
 
 
 def _compare(scenarios, setups, tasks, out_dir: Path, video: bool, seed_list: list[int], jobs: int, fresh: bool,
-             on_run) -> "Comparison":
+             on_run, adapt: list) -> "Comparison":
     """:func:`compare` once its folder is checked and locked: run or reuse every task, then write the comparison."""
     from .sweep import worker_pool
 
