@@ -67,8 +67,9 @@ def command_reproduce(args) -> int:
             report.tuned = _tuned(args, paper_id, papers[paper_id], console)
         written.append(write_report(report, docs))
         console.print(f"paper {paper_id}: [bold]{report.verdict}[/] ({report.detail})")
-    command = f"fuzzy-sm reproduce --paper {args.paper}" + "".join(  # the summary page says what wrote it
-        f" --{flag}" for flag in ("ladder", "tuned") if getattr(args, flag))
+    # The summary page says what wrote it: the papers chosen. --tuned and --ladder are left out, since they only
+    # recompute the sections stored beside each page, which a plain reproduce shows the same when they are current.
+    command = f"fuzzy-sm reproduce --paper {args.paper}"
     written.append(write_summary(docs, command))
     for path in written:
         console.print(f"  wrote {path}")
