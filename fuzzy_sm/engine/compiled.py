@@ -22,6 +22,7 @@ from __future__ import annotations
 import functools
 import math
 import os
+import weakref
 
 import numpy as np
 
@@ -191,11 +192,19 @@ def make_loop(observe, control, reference, disturb, passive, input_wrenches, lim
     return loop
 
 
-@functools.lru_cache(maxsize=16)
+#: The period times of the runs under way, shared by those of one length and period; kept only while a run
+#: holds them (a cache would keep 24 MB per 3,000,000 periods for the rest of the process: docs/reliability.md).
+_TIMES: weakref.WeakValueDictionary = weakref.WeakValueDictionary()
+
+
 def _period_times(n: int, control_period: float) -> np.ndarray:
     """``t_k = k T`` rounded to 12 digits, as core.py's periods take it (read-only: shared by runs)."""
-    times = np.array([round(k * control_period, 12) for k in range(n)])
-    times.flags.writeable = False
+    times = _TIMES.get((n, control_period))
+    if times is None:
+        # Filled one value at a time: a list of n Python floats first would cost 4x the array (100 MB at 3M periods).
+        times = np.fromiter((round(k * control_period, 12) for k in range(n)), dtype=float, count=n)
+        times.flags.writeable = False
+        _TIMES[n, control_period] = times
     return times
 
 
