@@ -140,6 +140,10 @@ class _Reading:
             return self.t
         return self._column(group, column)
 
+    def difference(self, name: str, other: str) -> np.ndarray:
+        """``log[name] - log[other]`` ``(n,)`` (a tracking error), holding no third column on the way."""
+        return self[name] - self[other]
+
     def __contains__(self, name: str) -> bool:
         try:
             self.layout.locate(name)
@@ -265,7 +269,7 @@ class LogFile(_Reading):
             raise ValueError("give the recorder's folder or a log.npz")
         self.layout, self._n, self.folder, self.npz = layout, n, folder, npz
         self._widths = layout.widths()
-        self.t = np.concatenate(list(self._blocks("t", BLOCK_ROWS))) if n else np.zeros(0)
+        self.t = self._group("t")
 
     @classmethod
     def open(cls, path: Path) -> "LogFile":
@@ -292,9 +296,24 @@ class LogFile(_Reading):
 
     def __getattr__(self, name):
         if name in GROUPS[1:]:  # a whole group, e.g. log.u (n, n_u)
-            blocks = list(self._blocks(name, BLOCK_ROWS))
-            return np.concatenate(blocks) if blocks else np.zeros((0, self._widths[name]))
+            return self._group(name)
         return super().__getattr__(name)
+
+    def _group(self, group: str) -> np.ndarray:
+        """A whole group, filled block by block into one array (a list of blocks, then a copy, would need twice)."""
+        out = np.empty((self._n,) if group == "t" else (self._n, self._widths[group]))
+        start = 0
+        for block in self._blocks(group, BLOCK_ROWS):
+            out[start:start + len(block)] = block
+            start += len(block)
+        return out
+
+    def difference(self, name: str, other: str) -> np.ndarray:
+        """``log[name] - log[other]``, subtracted into the freshly read column (the same bits, one column less)."""
+        values = self[name]
+        if values is self.t:  # the kept time column is shared: never written into
+            return values - self[other]
+        return np.subtract(values, self[other], out=values)
 
     def _column(self, group: str, column: int) -> np.ndarray:
         out = np.empty(self._n)
