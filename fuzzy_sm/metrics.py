@@ -39,63 +39,78 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import chunked
 from .log import Log
 from .registry import METRICS
 
 
-def _trapezoid(y: np.ndarray, t: np.ndarray) -> float:
-    if len(t) < 2:
-        return 0.0
-    return float(np.trapezoid(y, t))
+# The integrals and sums below are evaluated a block at a time (fuzzy_sm.chunked): the same bits as numpy's
+# whole-array np.trapezoid / np.sum, without a whole-column temporary per operation (docs/reliability.md).
+
+def _f64(values) -> np.ndarray:
+    return np.asarray(values, dtype=np.float64)
 
 
 def iae(t, e) -> float:
-    return _trapezoid(np.abs(e), t)
+    e = _f64(e)
+    return chunked.trapezoid(t, lambda s: np.abs(e[s]))
 
 
 def itae(t, e) -> float:
-    return _trapezoid(t * np.abs(e), t)
+    e = _f64(e)
+    return chunked.trapezoid(t, lambda s: t[s] * np.abs(e[s]))
 
 
 def ise(t, e) -> float:
-    return _trapezoid(np.square(e), t)
+    e = _f64(e)
+    return chunked.trapezoid(t, lambda s: np.square(e[s]))
 
 
 def rmse(e) -> float:
-    return float(np.sqrt(np.mean(np.square(e)))) if len(e) else math.nan
+    """``sqrt(mean(e^2))``; numpy's mean is the pairwise sum over ``n`` (``numpy/_core/_methods.py``)."""
+    e = _f64(e)
+    if not len(e):
+        return math.nan
+    return float(np.sqrt(chunked.pairwise_sum(len(e), lambda a, b: np.square(e[a:b])) / len(e)))
 
 
 def settling_time(t, e, band: float) -> float | None:
     """Last time ``|e| > band``; 0 if never, ``None`` if still outside at the end."""
-    outside = np.flatnonzero(np.abs(e) > band)
-    if outside.size == 0:
+    e = np.asarray(e)
+    last = chunked.last_true(len(e), lambda s: np.abs(e[s]) > band)
+    if last is None:
         return 0.0
-    if outside[-1] == len(e) - 1:
+    if last == len(e) - 1:
         return None
-    return float(t[outside[-1]])
+    return float(t[last])
 
 
 def overshoot(e) -> float | None:
     """Peak excursion of ``e`` beyond zero, opposite to ``e(0)``, in % of ``|e(0)|``."""
+    e = np.asarray(e)
     if len(e) == 0 or e[0] == 0:
         return None
-    opposite = -np.sign(e[0]) * np.asarray(e)
-    return float(max(0.0, opposite.max()) / abs(e[0]) * 100.0)
+    side = -np.sign(e[0])
+    return float(max(0.0, chunked.maximum(len(e), lambda s: side * e[s])) / abs(e[0]) * 100.0)
 
 
 def isv(t, u) -> float:
     """``int u^2 dt`` of one input."""
-    return _trapezoid(np.square(u), t)
+    u = _f64(u)
+    return chunked.trapezoid(t, lambda s: np.square(u[s]))
 
 
 def max_abs(u) -> float:
-    return float(np.abs(u).max()) if len(u) else math.nan
+    u = np.asarray(u)
+    return chunked.maximum(len(u), lambda s: np.abs(u[s])) if len(u) else math.nan
 
 
 def chattering(t, u) -> float:
     """Total variation ``sum |du|`` per second of run."""
+    u = _f64(u)
     duration = float(t[-1] - t[0]) if len(t) > 1 else 0.0
-    variation = float(np.abs(np.diff(u)).sum()) if len(u) > 1 else 0.0
+    variation = float(chunked.pairwise_sum(len(u) - 1, lambda a, b: np.abs(np.diff(u[a:b + 1])))) \
+        if len(u) > 1 else 0.0
     return variation / duration if duration > 0 else 0.0
 
 
@@ -112,7 +127,11 @@ def high_frequency_fraction(t, u, frequency: float) -> float | None:
     dt = float(t[1] - t[0])
     if not dt > 0 or frequency >= 0.5 / dt:
         return None
-    power = np.abs(np.fft.rfft(np.asarray(u, dtype=float) - np.mean(u))) ** 2
+    # One whole-column FFT (no blockwise form has its bits); each temporary is dropped as soon as it is used.
+    spectrum = np.fft.rfft(np.asarray(u, dtype=float) - np.mean(u))
+    power = np.abs(spectrum)
+    del spectrum
+    np.square(power, out=power)  # the bits of ``** 2``: numpy computes a square for that power
     f = np.fft.rfftfreq(len(u), dt)
     total = float(power[1:].sum())
     return float(power[f > frequency].sum()) / total if total > 0 else 0.0
@@ -235,7 +254,7 @@ def compute(log: Log, output_names, reference_names, settling_band: dict[str, fl
     t = log.t
     outputs = {}
     for output, ref in zip(output_names, reference_names):
-        outputs[output] = output_metrics(t, log[output] - log[ref], settling_band[output], late_window)
+        outputs[output] = output_metrics(t, log.difference(output, ref), settling_band[output], late_window)
     actuators = actuators if actuators is not None else [None] * len(log.input_names)
     applied = log.layout.applied
     per_input = {name: control_metrics(t, log[f"{name}_applied"] if applied else log[name], actuator,

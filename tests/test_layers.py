@@ -13,7 +13,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "fuzzy_sm"
 #: From the bottom up. A component is a top-level module or subpackage of fuzzy_sm.
 LAYERS = [
     # import nothing above; bundled: where the bundled models, scenarios and sweeps are
-    ("core", {"errors", "_arrays", "_version", "_versions", "_gl", "_ffmpeg", "log", "files", "locks", "stops",
+    ("core", {"errors", "_arrays", "_version", "_versions", "_gl", "_ffmpeg", "log", "chunked", "files", "locks", "stops",
               "yaml_input", "registry", "plugins", "bundled",
               "compiled"}),
     ("models", {"fuzzy", "plants", "metrics"}),  # fuzzy systems, analytic plants, metric definitions
