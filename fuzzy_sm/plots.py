@@ -14,6 +14,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
+from . import chunked  # noqa: E402
 from .log import RunResult  # noqa: E402
 
 #: Samples a line keeps before it is reduced to its envelope: far more than a figure has pixels.
@@ -34,10 +35,13 @@ def envelope(*series: np.ndarray, max_samples: int = MAX_LINE_SAMPLES) -> np.nda
     buckets = max(1, max_samples // (1 + 2 * len(series)))
     edges = np.linspace(0, n, buckets + 1).astype(int)
     keep = [edges[:-1], [n - 1]]
-    for values in series:
-        values = np.where(np.isfinite(values), values, 0.0)
-        keep.append(edges[:-1] + np.fromiter((values[a:b].argmin() for a, b in zip(edges[:-1], edges[1:])), int, buckets))
-        keep.append(edges[:-1] + np.fromiter((values[a:b].argmax() for a, b in zip(edges[:-1], edges[1:])), int, buckets))
+    for values in series:  # non-finite values count as 0, replaced bucket by bucket (no copy of the whole line)
+        lows, highs = np.empty(buckets, dtype=int), np.empty(buckets, dtype=int)
+        for i, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
+            bucket = values[a:b]
+            bucket = np.where(np.isfinite(bucket), bucket, 0.0)
+            lows[i], highs[i] = bucket.argmin(), bucket.argmax()
+        keep += [edges[:-1] + lows, edges[:-1] + highs]
     return np.unique(np.concatenate(keep))
 
 
@@ -173,9 +177,9 @@ def phase_figure(result: RunResult, plant, title: str) -> Figure:
     fig, axes = plt.subplots(1, len(outputs), figsize=(4.2 * len(outputs), 3.9), squeeze=False)
     for ax, output, rate, ref in zip(axes[0], outputs, plant.output_rates, plant.reference_names):
         index = plant.output_names.index(output)
-        e = log[output] - log[ref]
-        reference_rate = np.gradient(log[ref], log.t) if len(log) > 1 else 0 * e
-        e_dot = log[rate] - reference_rate
+        e = log.difference(output, ref)  # one column at a time, and blockwise: a long log is never copied whole
+        reference_rate = chunked.gradient(log[ref], log.t) if len(log) > 1 else 0 * e
+        e_dot = np.subtract(log[rate], reference_rate, out=reference_rate)
         keep = envelope(e, e_dot)
         ax.plot(drawable(e[keep]), drawable(e_dot[keep]), lw=0.9)
         ax.plot(drawable(e[:1]), drawable(e_dot[:1]), "o", color="tab:green", label="start")
