@@ -36,15 +36,17 @@ def pairwise_sum(n: int, values: Callable[[int, int], np.ndarray], leaf: int = L
     """
     if leaf < 128:
         raise ValueError("a leaf holds at least numpy's pairwise block of 128 values")
+    return _node(values, leaf, 0, n)
 
-    def node(start: int, count: int) -> np.float64:
-        if count <= leaf:
-            return np.add.reduce(np.asarray(values(start, start + count), dtype=np.float64))
-        half = count // 2
-        half -= half % 8  # numpy's split: the first half a multiple of its 8-way unrolled loop
-        return node(start, half) + node(start + half, count - half)
 
-    return node(0, n)
+def _node(values, leaf: int, start: int, count: int) -> np.float64:
+    """One subtree of :func:`pairwise_sum` (a module function: a nested recursive closure is a reference cycle
+    that would keep ``values``, and the columns it reads, alive until the garbage collector runs)."""
+    if count <= leaf:
+        return np.add.reduce(np.asarray(values(start, start + count), dtype=np.float64))
+    half = count // 2
+    half -= half % 8  # numpy's split: the first half a multiple of its 8-way unrolled loop
+    return _node(values, leaf, start, half) + _node(values, leaf, start + half, count - half)
 
 
 def trapezoid(t: np.ndarray, y: Callable[[slice], np.ndarray], leaf: int = LEAF) -> float:

@@ -100,3 +100,42 @@ def test_envelope_keeps_its_indices_with_non_finite_values():
         expected += [edges[:-1] + np.array([values[x:y].argmin() for x, y in zip(edges[:-1], edges[1:])]),
                      edges[:-1] + np.array([values[x:y].argmax() for x, y in zip(edges[:-1], edges[1:])])]
     assert np.array_equal(keep, np.unique(np.concatenate(expected)))
+
+
+def test_the_metrics_of_a_long_error_hold_no_copy_of_it():
+    """Each blockwise metric holds its inputs and a block: well under one more column (8 MB at 1M samples),
+    where the whole-array forms held three or four (and a recursive closure once kept them until the GC ran)."""
+    import tracemalloc
+
+    n = 1_000_000
+    t, e = np.arange(n) * 1e-3, spread(n)
+    tracemalloc.start()
+    try:
+        for name, metric in metrics.metrics_of("output"):
+            tracemalloc.reset_peak()
+            before = tracemalloc.get_traced_memory()[0]
+            metric.function(t, e, metrics.MetricContext())
+            current, peak = tracemalloc.get_traced_memory()
+            assert peak - before < 2e6 and current - before < 1e5, (name, peak - before, current - before)
+    finally:
+        tracemalloc.stop()
+
+
+def test_a_metric_keeps_no_reference_to_its_signal():
+    """A signal is freed when its metric returns, not when the garbage collector next runs: the error of
+    each tracked output (a fresh column) is gone before the next is read (no reference cycle holds it)."""
+    import gc
+    import weakref
+
+    t = times(300_000)
+    gc.disable()
+    try:
+        for kind, function in (("output", lambda t, e: metrics.output_metrics(t, e, 0.01)),
+                               ("control", metrics.control_metrics)):
+            signal = spread(len(t))
+            alive = weakref.ref(signal)
+            function(t, signal)
+            del signal
+            assert alive() is None, kind
+    finally:
+        gc.enable()
