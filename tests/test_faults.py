@@ -237,6 +237,25 @@ def test_a_300_s_run_needs_about_the_memory_of_a_30_s_run(tmp_path):
         assert np.array_equal(longer[name][: len(first)], first[name]), name
 
 
+#: The peak of a 3000 s run over that of a 30 s run that the slow test below allows. Measured 1.36 (389 MB over
+#: 286 MB, cartpole_hfsmc, --no-video, 2-core machine); what remains is high_frequency_fraction's one whole-column
+#: FFT of the control (the column, its centred copy, the spectrum and pocketfft's plan and work: about 5 columns of
+#: 24 MB at 3,000,000 samples), which no blockwise form computes with the same bits (docs/reliability.md).
+HOURS_RATIO = 1.45
+
+
+@pytest.mark.slow
+def test_a_3000_s_run_needs_about_the_memory_of_a_30_s_run(tmp_path):
+    """Every stage after the loop (metrics, trajectory, plot, phase portrait, log.npz) streams or works a block
+    at a time: a run 100 times longer adds only the FFT's columns (about 2 minutes on 2 cores)."""
+    short = variant(tmp_path, name="short", simulation={"duration": 30}, outputs={"plot": True})
+    long = variant(tmp_path, name="long", simulation={"duration": 3000}, outputs={"plot": True})
+    peaks = [peak_rss_kb("run", path, "--out", tmp_path / path.stem, "--no-video") for path in (short, long)]
+    assert peaks[1] <= HOURS_RATIO * peaks[0], peaks
+    first = json.loads((tmp_path / "short" / "metrics.json").read_text())
+    assert json.loads((tmp_path / "long" / "metrics.json").read_text())["status"] == first["status"] == "ok"
+
+
 def test_cli_prints_no_traceback_for_a_missing_scenario():
     done = cli("run", "no_such_scenario.yaml")
     assert done.returncode == 2 and "Traceback" not in done.stderr
