@@ -1,15 +1,24 @@
-"""Plugins: your own controllers and metrics, registered without editing fuzzy_sm.
+"""Plugins: your own controllers, metrics, disturbances and more, registered without editing fuzzy_sm.
 
-A plugin is ordinary Python that registers things when it is imported (see
-:mod:`fuzzy_sm.registry` and ``docs/examples/my_controller.py``):
+A plugin is ordinary Python that registers things when it is imported, with any
+registration the package offers (see :mod:`fuzzy_sm.registry`): controllers
+(:func:`fuzzy_sm.register_controller`), metrics (:func:`fuzzy_sm.register_metric`),
+disturbance, reference and signal kinds (:func:`fuzzy_sm.register_disturbance`,
+:func:`fuzzy_sm.register_reference`, :func:`fuzzy_sm.register_signal`), analytic plant
+models (:func:`fuzzy_sm.register_plant`) and plant families
+(:func:`fuzzy_sm.registry.register_family`). Examples: ``docs/examples/my_controller.py``
+(a controller and a metric), ``docs/examples/my_disturbance.py`` (a disturbance kind).
+A plugin is loaded as
 
 * a file, ``fuzzy-sm run my.yaml --plugin my_controllers.py`` (or
   ``fuzzy_sm.load_plugin("my_controllers.py")`` in Python);
 * an importable module, ``--plugin my_package.controllers``;
 * an installed package that declares an entry point in the ``fuzzy_sm.plugins``
   group (``[project.entry-points."fuzzy_sm.plugins"] mine = "my_package.plugin"``),
-  loaded by the command line at start. An entry point that names a function is
-  called once, with no arguments.
+  loaded once per process, by the command line at start and by the Python API's
+  first :func:`fuzzy_sm.load` (every API function loads through it), with this
+  module's :func:`load_installed`. An entry point that names a function is called
+  once, with no arguments.
 
 A scenario file never names importable code: only a plugin you passed or
 installed adds types, so YAML still cannot execute anything. A plugin that cannot

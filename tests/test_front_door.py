@@ -112,10 +112,89 @@ def test_version_names_the_package_and_mujoco():
     assert done.returncode == 0 and done.stdout.startswith(f"fuzzy-sm {__version__} (MuJoCo {mujoco.__version__}")
 
 
+HEAVY = ("mujoco", "numba", "scipy", "matplotlib", "pydantic.main", "pydantic._internal._model_construction")
+
+
+def imported_in_a_fresh_process(code: str) -> list[str]:
+    """The heavy modules (:data:`HEAVY`) in ``sys.modules`` after ``code`` ran in a fresh interpreter."""
+    import subprocess
+    import sys
+
+    probe = f"{code}\nimport sys\nprint(' '.join(m for m in {HEAVY!r} if m in sys.modules))"
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return done.stdout.split()
+
+
+def test_import_fuzzy_sm_imports_no_engine():
+    """``import fuzzy_sm`` is lazy (docs/performance.md, "Import time"): MuJoCo, numba, scipy, matplotlib and
+    pydantic's models load when a name that needs them is first used, not before."""
+    assert imported_in_a_fresh_process("import fuzzy_sm; fuzzy_sm.__version__; dir(fuzzy_sm)") == []
+    # --help and --version say what they say without the engine (fuzzy_sm/cli/__init__.py); one process for all.
+    calls = "".join(f"    try:\n        main({argv!r})\n    except SystemExit:\n        pass\n"
+                    for argv in (["--version"], ["--help"], ["run", "--help"], ["list", "--help"]))
+    assert imported_in_a_fresh_process("import contextlib, io\nfrom fuzzy_sm.cli import main\n"
+                                       f"with contextlib.redirect_stdout(io.StringIO()):\n{calls}") == []
+
+
+def test_the_callable_modules_are_modules_and_functions(monkeypatch):
+    import fuzzy_sm
+    import fuzzy_sm.api
+    import fuzzy_sm.sweep as sweeps
+    from fuzzy_sm import compare
+    from fuzzy_sm.api import compare as api_compare
+
+    assert callable(sweeps) and sweeps.parse_vary and sweeps is fuzzy_sm.sweep
+    assert callable(compare) and compare is fuzzy_sm.compare and compare.__name__ == "fuzzy_sm.compare"
+    assert {"compare", "sweep", "tune", "ladder", "simulate", "register_metric"} <= set(dir(fuzzy_sm))
+    assert set(fuzzy_sm.__all__) <= set(dir(fuzzy_sm))
+    for name in fuzzy_sm.__all__:
+        assert getattr(fuzzy_sm, name) is not None, name
+    with pytest.raises(AttributeError, match="no attribute 'nope'"):
+        fuzzy_sm.nope  # noqa: B018
+    assert api_compare.__module__ == "fuzzy_sm.api"
+    for name in ("compare", "sweep", "tune", "ladder"):  # each call is the API function's, arguments and all
+        monkeypatch.setattr(fuzzy_sm.api, name, lambda *a, name=name, **k: (name, a, k))
+        assert getattr(fuzzy_sm, name)(1, out=2) == (name, (1,), {"out": 2})
+
+
+def test_a_registration_from_the_front_door_sees_the_built_ins_first():
+    """``fuzzy_sm.register_*`` loads the built-in entries before it registers (fuzzy_sm/scenario/builtins.py), so a
+    plugin that takes a built-in name is refused when it registers, in a process that imported nothing else."""
+    code = ("import fuzzy_sm\nfrom fuzzy_sm.registry import CONTROLLERS, DISTURBANCES, METRICS, PLANTS, SIGNALS\n"
+            "register = fuzzy_sm.register_controller\n"
+            "assert all(n in r for n, r in [('hfsmc', CONTROLLERS), ('joint_torque', DISTURBANCES), ('iae', METRICS),"
+            " ('cartpole', PLANTS), ('white_noise', SIGNALS)])")
+    # ... and the probe of test_import_fuzzy_sm_imports_no_engine sees the engine where a name brings it.
+    assert "mujoco" in imported_in_a_fresh_process(code)
+
+
 def test_list_reads_the_registries_and_the_bundled_files(root):
     done = cli("list")
     assert done.returncode == 0, done.stderr
     for name in ("cartpole_hfsmc", "two_link_arm", "afhtsmc", "joint_torque", "sine", "white_noise", "iae", "004"):
         assert name in done.stdout, name
+    # Descriptions are plain text, cut at a word with "…", and variants of one scenario still read apart.
+    assert "``" not in done.stdout and ":class:" not in done.stdout and "…" in done.stdout
+    assert 'd1: "1.5*x2**2"' in done.stdout  # an expression's stars are not markup
+    shown = {line.split(maxsplit=1)[0]: line.split(maxsplit=1)[1].strip() for line in done.stdout.splitlines()
+             if len(line.split(maxsplit=1)) == 2}
+    assert shown["arm_vsc"] != shown["arm_vsc_noiseless"] and shown["continuum_vsc"] != shown["continuum_vsc_noiseless"]
+    assert all(len(line.rstrip()) <= 110 for line in done.stdout.splitlines())
     plugin = cli("list", "controllers", "--plugin", root / "docs" / "examples" / "my_controller.py")
     assert "boundary_layer_smc" in plugin.stdout and "white_noise" not in plugin.stdout
+
+
+def test_listed_descriptions_lose_their_markup_and_are_cut_at_a_word():
+    from fuzzy_sm.cli.listing import plain, shorten
+
+    assert plain("Spread over ``duration``; see :class:`~fuzzy_sm.sim.Window` and [a link](https://example.org), **not** *this*") \
+        == "Spread over duration; see Window and a link, not this"
+    assert plain('``d1: "1.5*x2**2"`` of `t`') == 'd1: "1.5*x2**2" of t'
+    text = "Classical VSC of paper 004 stepping the arm from rest to the goal under a band-limited load"
+    assert shorten(text, 200) == text
+    cut = shorten(text, 40)
+    assert len(cut) <= 40 and cut.endswith("…") and text.startswith(cut[:-1]) and text[len(cut) - 1] == " "
+    other = "Classical VSC of paper 004 stepping the arm from rest to the goal: no noise"
+    a, b = shorten(text, 50, [text, other]), shorten(other, 50, [text, other])
+    assert len(a) <= 50 and len(b) <= 50 and a != b and "under a band" in a and "no noise" in b
