@@ -140,9 +140,14 @@ class _Reading:
             return self.t
         return self._column(group, column)
 
-    def difference(self, name: str, other: str) -> np.ndarray:
-        """``log[name] - log[other]`` ``(n,)`` (a tracking error), holding no third column on the way."""
-        return self[name] - self[other]
+    def difference(self, name: str, other: str | np.ndarray) -> np.ndarray:
+        """``log[name] - other`` ``(n,)``, ``other`` a column's name (a tracking error) or an array ``(n,)``.
+
+        An array is overwritten with the result (the caller's temporary, such as a reference's rate).
+        """
+        if isinstance(other, str):
+            return self[name] - self[other]
+        return np.subtract(self[name], other, out=other)
 
     def __contains__(self, name: str) -> bool:
         try:
@@ -308,12 +313,27 @@ class LogFile(_Reading):
             start += len(block)
         return out
 
-    def difference(self, name: str, other: str) -> np.ndarray:
-        """``log[name] - log[other]``, subtracted into the freshly read column (the same bits, one column less)."""
-        values = self[name]
-        if values is self.t:  # the kept time column is shared: never written into
-            return values - self[other]
-        return np.subtract(values, self[other], out=values)
+    def difference(self, name: str, other: str | np.ndarray) -> np.ndarray:
+        """:meth:`_Reading.difference`, subtracted block by block as the file is read: the result is the only
+        column held (the same bits: each element is the same subtraction)."""
+        (group, column), start = self.layout.locate(name), 0
+        if group == "t" or (isinstance(other, str) and self.layout.locate(other)[0] == "t"):
+            return super().difference(name, other)
+        out = other if not isinstance(other, str) else np.empty(self._n)
+        if isinstance(other, str):
+            other_group, other_column = self.layout.locate(other)
+            pairs = ((block, block) for block in self._blocks(group, BLOCK_ROWS)) if other_group == group else \
+                zip(self._blocks(group, BLOCK_ROWS), self._blocks(other_group, BLOCK_ROWS), strict=True)
+            for block, other_block in pairs:
+                rows = slice(start, start + len(block))
+                np.subtract(block[:, column], other_block[:, other_column], out=out[rows])
+                start += len(block)
+            return out
+        for block in self._blocks(group, BLOCK_ROWS):
+            rows = slice(start, start + len(block))
+            np.subtract(block[:, column], out[rows], out=out[rows])
+            start += len(block)
+        return out
 
     def _column(self, group: str, column: int) -> np.ndarray:
         out = np.empty(self._n)

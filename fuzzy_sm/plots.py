@@ -179,7 +179,7 @@ def phase_figure(result: RunResult, plant, title: str) -> Figure:
         index = plant.output_names.index(output)
         e = log.difference(output, ref)  # one column at a time, and blockwise: a long log is never copied whole
         reference_rate = chunked.gradient(log[ref], log.t) if len(log) > 1 else 0 * e
-        e_dot = np.subtract(log[rate], reference_rate, out=reference_rate)
+        e_dot = log.difference(rate, reference_rate)  # into the rate's array: no third column
         keep = envelope(e, e_dot)
         ax.plot(drawable(e[keep]), drawable(e_dot[keep]), lw=0.9)
         ax.plot(drawable(e[:1]), drawable(e_dot[:1]), "o", color="tab:green", label="start")

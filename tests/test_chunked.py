@@ -139,3 +139,23 @@ def test_a_metric_keeps_no_reference_to_its_signal():
             assert alive() is None, kind
     finally:
         gc.enable()
+
+
+def test_a_streamed_difference_is_the_difference_of_the_columns(tmp_path):
+    """``LogFile.difference`` subtracts block by block as it reads (one column held): the bits of ``a - b``."""
+    from fuzzy_sm.log import BLOCK_ROWS, Log, LogFile
+
+    n = 2 * BLOCK_ROWS + 123
+    names = dict(state_names=("x1", "x2"), reference_names=("r1",), input_names=("u",), disturbance_names=(),
+                 signal_names=("S",))
+    log = Log(t=times(n), x=spread(2 * n).reshape(n, 2), reference=spread(n)[:, None], u=spread(n)[:, None],
+              disturbance=np.zeros((n, 0)), signals=spread(n)[:, None], qpos=np.zeros((n, 1)), **names)
+    log.save(tmp_path / "log.npz")
+    streamed = LogFile.open(tmp_path / "log.npz")
+    for a, b in (("x1", "r1"), ("x1", "x2"), ("u", "S"), ("x2", "t"), ("t", "x1")):
+        for source in (log, streamed):
+            assert np.array_equal(source.difference(a, b), log[a] - log[b], equal_nan=True), (a, b)
+        rate = spread(n)
+        expected = log[a] - rate
+        assert np.array_equal(streamed.difference(a, rate.copy()), expected)
+        assert np.array_equal(log.difference(a, rate.copy()), expected)

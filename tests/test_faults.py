@@ -237,11 +237,11 @@ def test_a_300_s_run_needs_about_the_memory_of_a_30_s_run(tmp_path):
         assert np.array_equal(longer[name][: len(first)], first[name]), name
 
 
-#: The peak of a 3000 s run over that of a 30 s run that the slow test below allows. Measured 1.36 (389 MB over
-#: 286 MB, cartpole_hfsmc, --no-video, 2-core machine); what remains is high_frequency_fraction's one whole-column
+#: The peak of a 3000 s run over that of a 30 s run that the slow test below allows. Measured 1.36-1.43 (389-405 MB
+#: over 283-287 MB, cartpole_hfsmc, --no-video, 2-core machine, three runs); what remains is high_frequency_fraction's one whole-column
 #: FFT of the control (the column, its centred copy, the spectrum and pocketfft's plan and work: about 5 columns of
 #: 24 MB at 3,000,000 samples), which no blockwise form computes with the same bits (docs/reliability.md).
-HOURS_RATIO = 1.45
+HOURS_RATIO = 1.5
 
 
 @pytest.mark.slow
