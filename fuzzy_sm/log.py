@@ -140,6 +140,15 @@ class _Reading:
             return self.t
         return self._column(group, column)
 
+    def difference(self, name: str, other: str | np.ndarray) -> np.ndarray:
+        """``log[name] - other`` ``(n,)``, ``other`` a column's name (a tracking error) or an array ``(n,)``.
+
+        An array is overwritten with the result (the caller's temporary, such as a reference's rate).
+        """
+        if isinstance(other, str):
+            return self[name] - self[other]
+        return np.subtract(self[name], other, out=other)
+
     def __contains__(self, name: str) -> bool:
         try:
             self.layout.locate(name)
@@ -265,7 +274,7 @@ class LogFile(_Reading):
             raise ValueError("give the recorder's folder or a log.npz")
         self.layout, self._n, self.folder, self.npz = layout, n, folder, npz
         self._widths = layout.widths()
-        self.t = np.concatenate(list(self._blocks("t", BLOCK_ROWS))) if n else np.zeros(0)
+        self.t = self._group("t")
 
     @classmethod
     def open(cls, path: Path) -> "LogFile":
@@ -292,9 +301,39 @@ class LogFile(_Reading):
 
     def __getattr__(self, name):
         if name in GROUPS[1:]:  # a whole group, e.g. log.u (n, n_u)
-            blocks = list(self._blocks(name, BLOCK_ROWS))
-            return np.concatenate(blocks) if blocks else np.zeros((0, self._widths[name]))
+            return self._group(name)
         return super().__getattr__(name)
+
+    def _group(self, group: str) -> np.ndarray:
+        """A whole group, filled block by block into one array (a list of blocks, then a copy, would need twice)."""
+        out = np.empty((self._n,) if group == "t" else (self._n, self._widths[group]))
+        start = 0
+        for block in self._blocks(group, BLOCK_ROWS):
+            out[start:start + len(block)] = block
+            start += len(block)
+        return out
+
+    def difference(self, name: str, other: str | np.ndarray) -> np.ndarray:
+        """:meth:`_Reading.difference`, subtracted block by block as the file is read: the result is the only
+        column held (the same bits: each element is the same subtraction)."""
+        (group, column), start = self.layout.locate(name), 0
+        if group == "t" or (isinstance(other, str) and self.layout.locate(other)[0] == "t"):
+            return super().difference(name, other)
+        out = other if not isinstance(other, str) else np.empty(self._n)
+        if isinstance(other, str):
+            other_group, other_column = self.layout.locate(other)
+            pairs = ((block, block) for block in self._blocks(group, BLOCK_ROWS)) if other_group == group else \
+                zip(self._blocks(group, BLOCK_ROWS), self._blocks(other_group, BLOCK_ROWS), strict=True)
+            for block, other_block in pairs:
+                rows = slice(start, start + len(block))
+                np.subtract(block[:, column], other_block[:, other_column], out=out[rows])
+                start += len(block)
+            return out
+        for block in self._blocks(group, BLOCK_ROWS):
+            rows = slice(start, start + len(block))
+            np.subtract(block[:, column], out[rows], out=out[rows])
+            start += len(block)
+        return out
 
     def _column(self, group: str, column: int) -> np.ndarray:
         out = np.empty(self._n)
