@@ -259,7 +259,8 @@ def start_folder(setup: Setup, out_dir: Path | None = None, force: bool = False)
 
 def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = True,
         progress: Callable[[float], None] | None = None,
-        on_stage: Callable[[str], None] | None = None, force: bool = False, setup: Setup | None = None) -> RunOutputs:
+        on_stage: Callable[[str], None] | None = None, force: bool = False, setup: Setup | None = None,
+        on_frame: Callable[[int, int], None] | None = None) -> RunOutputs:
     """Build, simulate and write every output of one scenario (see the module docstring).
 
     ``setup``: the scenario already built (and changed: a controller made in Python,
@@ -269,6 +270,9 @@ def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = Tr
     Ctrl-C during the simulation ends it as ``status: interrupted`` with its partial
     outputs written; one while writing them removes the file in progress, keeps the
     others and raises :class:`~fuzzy_sm.errors.Interrupted`.
+
+    ``on_stage(name)`` is told as each phase begins (``simulating``, then those of :func:`write_outputs`),
+    ``on_frame(done, total)`` as each video frame is drawn (``fuzzy_sm.cli.run_progress``).
     """
     setup = build(loaded) if setup is None else setup
     if video and loaded.config.outputs.video.enabled:
@@ -280,8 +284,10 @@ def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = Tr
         out_dir = start_folder(setup, out_dir, force)
         log_folder = out_dir / LOG_FOLDER
         try:
+            if on_stage:
+                on_stage("simulating")
             result = setup.loop.run(progress, log_folder=log_folder)
-            return write_outputs(setup, result, out_dir, video=video, on_stage=on_stage)
+            return write_outputs(setup, result, out_dir, video=video, on_stage=on_stage, on_frame=on_frame)
         except OSError as err:  # the streamed log could not be written
             raise MachineError.from_os_error(err, log_folder, "cannot write the log") from None
         finally:
@@ -289,7 +295,8 @@ def run(loaded: LoadedScenario, out_dir: Path | None = None, *, video: bool = Tr
 
 
 def write_outputs(setup: Setup, result: RunResult, out_dir: Path, *, video: bool = True,
-                  on_stage: Callable[[str], None] | None = None, metrics: dict | None = None) -> RunOutputs:
+                  on_stage: Callable[[str], None] | None = None, metrics: dict | None = None,
+                  on_frame: Callable[[int, int], None] | None = None) -> RunOutputs:
     """Write every output of a simulated run into a folder made ready by :func:`start_folder`.
 
     ``metrics`` is :func:`metrics_document` of the run when the caller has it. A
@@ -297,18 +304,22 @@ def write_outputs(setup: Setup, result: RunResult, out_dir: Path, *, video: bool
     are about to go); a log in memory stays. A video that cannot be made is noted in
     ``video_error`` and the other outputs are still written. Ctrl-C while writing
     raises :class:`~fuzzy_sm.errors.Interrupted`, leaving the folder without ``run.json``.
+    ``on_stage`` is told ``metrics``, ``trajectory``, ``plot``, ``video`` and ``writing`` as each begins.
     """
+    if on_stage and metrics is None:
+        on_stage("metrics")
     outputs = RunOutputs(setup, result, metrics if metrics is not None else metrics_document(setup, result), out_dir)
     outputs.files["scenario"] = out_dir / "scenario.yaml"
     try:
-        _write_outputs(outputs, video and result.status != "interrupted", on_stage)
+        _write_outputs(outputs, video and result.status != "interrupted", on_stage, on_frame)
     except KeyboardInterrupt:
         raise Interrupted(f"{out_dir}: interrupted while writing the outputs; the folder has no run.json "
                           "(incomplete): run the same command again") from None
     return outputs
 
 
-def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], None] | None) -> None:
+def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], None] | None,
+                   on_frame: Callable[[int, int], None] | None = None) -> None:
     """Every output after the simulation, cheap and valuable first; ``run.json`` last.
 
     The trajectory, the plots and the video are each a stage of their own (:func:`_stage`):
@@ -318,6 +329,8 @@ def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], N
     loaded, options = setup.scenario, setup.scenario.config.outputs
     outputs.files["metrics"] = write_text(out_dir / "metrics.json", json.dumps(outputs.metrics, indent=2) + "\n")
     if setup.csv_every is not None:
+        if on_stage:
+            on_stage("trajectory")
         _stage(outputs, "trajectory", lambda: write_trajectory(result, out_dir / "trajectory.csv", setup.csv_every))
     if options.plot and len(result.log) and result.status != "interrupted":
         from .plots import plot_phase, plot_run
@@ -331,8 +344,10 @@ def _write_outputs(outputs: RunOutputs, video: bool, on_stage: Callable[[str], N
                                                   title=loaded.name))
     if video and options.video.enabled and len(result.log):
         with mujoco_warnings(result.warnings):  # rendering computes poses: MuJoCo may warn of them too
-            _stage(outputs, "video", lambda: _write_video(outputs, on_stage))
+            _stage(outputs, "video", lambda: _write_video(outputs, on_stage, on_frame))
     # The log (exact, for reuse by `fuzzy-sm compare`) and, last, the stamp that marks the folder finished.
+    if on_stage:
+        on_stage("writing")
     with atomic_path(out_dir / "log.npz") as temporary:
         result.log.save(temporary)
     if isinstance(result.log, LogFile) and result.log.folder is not None:
@@ -394,7 +409,8 @@ def _plotted(path: Path, draw, *arguments, title: str) -> Path:
     return path
 
 
-def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) -> None:
+def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None,
+                 on_frame: Callable[[int, int], None] | None = None) -> None:
     from .render import render_video_anywhere
 
     if on_stage:
@@ -405,7 +421,7 @@ def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) ->
         with atomic_path(path) as temporary:
             outputs.video_frames, outputs.video_backend = render_video_anywhere(
                 setup.model, log.t, log.qpos, temporary, fps=cfg.fps, width=cfg.width, height=cfg.height,
-                camera=setup.camera)
+                camera=setup.camera, on_frame=on_frame)
         outputs.files["video"] = path
     except VideoError as err:
         outputs.video_error, outputs.no_renderer = str(err), isinstance(err, NoRendererError)

@@ -91,100 +91,6 @@ class _Plain:
         return True
 
 
-class RunProgress:
-    """Progress of one run, fed ``fraction`` (0..1) by the closed loop about 100 times.
-
-    Parameters
-    ----------
-    description : str
-        e.g. ``"simulating cartpole_hfsmc"``.
-    duration : float
-        The run's simulated duration [s], for the plain lines.
-    quiet : bool
-        Show nothing.
-    """
-
-    def __init__(self, description: str, duration: float, quiet: bool = False):
-        self.description, self.duration = description, float(duration)
-        self.quiet = quiet or quiet_by_environment()
-        self.started = time.perf_counter()
-        self.terminal = stderr_is_terminal()
-        self.plain = None if self.quiet or self.terminal else _Plain(self.started)
-        self.progress = None
-        self.task = None
-        self.first = None  # (wall clock, fraction) of the first report: the rate counts from there
-
-    def __call__(self, fraction: float) -> None:
-        if self.quiet:
-            return
-        now = time.perf_counter()
-        if self.first is None:
-            self.first = (now, fraction)
-        if self.plain is not None:
-            if self.plain.due(now):
-                _say(self.line(fraction, now))
-            return
-        if self.progress is None:
-            if now - self.started < DELAY:
-                return
-            self._start_bar()
-        self.progress.update(self.task, completed=fraction)
-
-    def line(self, fraction: float, now: float) -> str:
-        """``simulating x: 12.0 of 30 s simulated (4.07 simulated s per s), elapsed 0:03, eta 0:04``.
-
-        The rate counts from the first report (the simulation's start, after the scenario was built).
-        """
-        simulated = fraction * self.duration
-        since, at = self.first if self.first is not None else (self.started, 0.0)
-        rate = (fraction - at) * self.duration / (now - since) if now > since else math.nan
-        eta = (self.duration - simulated) / rate if rate > 0 else math.nan
-        rate_text = f"{rate:.3g} simulated s per s" if rate > 0 else "rate not known yet"
-        return (f"{self.description}: {simulated:.1f} of {self.duration:g} s simulated ({rate_text}), "
-                f"elapsed {clock(now - self.started)}, eta {clock(eta)}")
-
-    def _start_bar(self) -> None:
-        from rich.console import Console
-        from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn, TimeRemainingColumn
-
-        self.progress = Progress(TextColumn("{task.description}"), BarColumn(), TextColumn("{task.percentage:>3.0f}%"),
-                                 TimeElapsedColumn(), TextColumn("eta"), TimeRemainingColumn(),
-                                 console=Console(stderr=True, highlight=False), transient=True)
-        self.progress.start()
-        self.task = self.progress.add_task(self.description, total=1.0)
-
-    def phase(self, text: str | None) -> None:
-        """Before the first period the engine is doing ``text`` (compiling the closed loop), or is done (None).
-
-        Said at once, delay or not: it is what a first run spends its tens of seconds on.
-        """
-        if self.quiet:
-            return
-        if text is None:
-            if self.progress is not None:
-                self.progress.update(self.task, description=self.description)
-            return
-        if self.plain is not None:
-            _say(f"{self.description}: {text}")
-            return
-        if self.progress is None:
-            self._start_bar()
-        self.progress.update(self.task, description=f"{self.description}: {text}")
-
-    def stage(self, name: str) -> None:
-        """The simulation is over and ``name`` (``"plot"``, ``"video"``) is being written."""
-        if self.quiet:
-            return
-        if self.progress is not None:
-            self.progress.update(self.task, description=f"{self.description}: {name}")
-        elif self.plain is not None and time.perf_counter() - self.started >= min(DELAY, self.plain.every):
-            _say(f"{self.description}: writing the {name}")
-
-    def close(self) -> None:
-        if self.progress is not None:
-            self.progress.stop()
-
-
 class BatchProgress:
     """Progress of many runs: a bar on a terminal, or a line every interval from a background thread.
 
@@ -213,9 +119,11 @@ class BatchProgress:
         self._stop = threading.Event()
         self._thread = None
         self.started = time.perf_counter()
+        self.current, self.since, self.durations = "runs", self.started, []  # the phases: runs, then writing
+
 
     def __enter__(self) -> BatchProgress:
-        self.started = time.perf_counter()
+        self.started = self.since = time.perf_counter()
         if self.quiet:
             return self
         if self.terminal:
@@ -239,12 +147,47 @@ class BatchProgress:
             self._thread.start()
         return self
 
-    def __exit__(self, *exc) -> None:
+    def __exit__(self, kind, *exc) -> None:
         self._stop.set()
         if self._thread is not None:
             self._thread.join()
         if self.bar is not None:
             self.bar.stop()
+        if kind is None and not self.quiet:  # one line with the phases' durations (docs/cli.md, "Progress")
+            self._end_phase(None)
+            _say(self.summary())
+
+    def phase(self, label: str) -> None:
+        """The runs are done and ``label`` (``"writing the video"``) begins; the phase before it ends."""
+        self._end_phase(label)
+
+    def summary(self) -> str:
+        """``compare: runs 5.1 s, writing the results 0.80 s; total 5.9 s``."""
+        from .run_progress import seconds
+
+        parts = ", ".join(f"{label} {seconds(spent)}" for label, spent in self.durations)
+        return f"{self.description}: {parts}; total {seconds(sum(spent for _, spent in self.durations))}"
+
+    def _end_phase(self, then: str | None) -> None:
+        """The current phase ends (piped: one line with its duration) and ``then`` begins (None: none)."""
+        from .run_progress import seconds
+
+        if self.quiet or self.current is None:
+            return
+        now = time.perf_counter()
+        spent = now - self.since
+        self.durations.append((self.current, spent))
+        if self.every is not None:
+            if self.current == "runs":
+                new = self.done - self.first_done
+                rate = f" ({60 * new / spent:.3g} runs/min)" if spent > 0 and new else ""
+                found = f", {self.first_done} found done" if self.first_done else ""
+                _say(f"{self.description}: {new} runs in {seconds(spent)}{rate}{found}")
+            else:
+                _say(f"{self.description}: {self.current}: {seconds(spent)}")
+        self.current, self.since = then, now
+        if self.bar is not None and then is not None:
+            self.bar.update(self.task, description=f"{self.description}: {then}")
 
     def _tick(self) -> None:
         wait = min(DELAY, self.every)
@@ -255,7 +198,8 @@ class BatchProgress:
     def line(self, elapsed: float) -> str:
         """``compare: 3 of 8 runs done (1.2 runs/min), elapsed 2:30, eta 4:10``."""
         if self.done >= self.total:
-            return f"{self.description}: all {self.total} runs done, writing the results, elapsed {clock(elapsed)}"
+            doing = self.current if self.current not in (None, "runs") else "writing the results"
+            return f"{self.description}: all {self.total} runs done, {doing}, elapsed {clock(elapsed)}"
         new = self.done - self.first_done
         rate = new / elapsed if elapsed > 0 else math.nan
         eta = (self.total - self.done) / rate if rate > 0 else math.nan
@@ -270,9 +214,20 @@ class BatchProgress:
             self.first_done += 1
         if self.bar is not None:
             self.bar.update(self.task, completed=self.done)
+        if self.done >= self.total and self.current == "runs":
+            self._end_phase("writing the results")
 
     def print(self, text: str) -> None:
         if self.bar is not None and self.console.is_terminal:  # one terminal: above the bar, not through it
             self.bar.console.print(text)
         else:
             self.console.print(text)
+
+
+def __getattr__(name: str):
+    """``RunProgress`` lives in :mod:`fuzzy_sm.cli.run_progress` (which imports this module's helpers)."""
+    if name == "RunProgress":
+        from .run_progress import RunProgress
+
+        return RunProgress
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import sys
+import time
 from pathlib import Path
 
 from ..errors import EXIT_BAD_INPUT, EXIT_DIVERGED, EXIT_FAILURE, EXIT_INTERRUPTED, EXIT_OK
 from .common import _console, metrics_table
-from .progress import BatchProgress, RunProgress
+from .progress import BatchProgress
+from .run_progress import RunProgress
 
 
 def command_run(args) -> int:
@@ -15,11 +17,14 @@ def command_run(args) -> int:
     from ..scenario import load_scenario
 
     console = _console()
+    started = time.perf_counter()  # the loading phase counts from here (docs/cli.md, "Progress")
     loaded = load_scenario(bundled.resolve(args.scenario), seed=args.seed)
-    progress = RunProgress(f"simulating {loaded.name}", loaded.config.simulation.duration, quiet=args.quiet)
+    progress = RunProgress(f"simulating {loaded.name}", loaded.config.simulation.duration, quiet=args.quiet,
+                           name=loaded.name, started=started)
     try:
         outputs = runner.run(loaded, args.out, video=not args.no_video, progress=progress, on_stage=progress.stage,
-                             force=args.force)
+                             force=args.force, on_frame=progress.frames)
+        progress.finish()  # one line of the phases' durations, before the summary table
     finally:
         progress.close()
     result = outputs.result

@@ -110,8 +110,11 @@ def _draw(source, sink, workers: int | None) -> int:
     return len(source)
 
 
-def _encode(source, path: Path, fps: int, workers: int | None) -> int:
-    """:func:`_draw` into an MP4 at ``path``; ffmpeg starts with the first frame (nothing is written before)."""
+def _encode(source, path: Path, fps: int, workers: int | None, on_frame=None) -> int:
+    """:func:`_draw` into an MP4 at ``path``; ffmpeg starts with the first frame (nothing is written before).
+
+    ``on_frame(done, total)``, where given, is told after each frame is encoded (progress: it throttles itself).
+    """
     mediapy = _mediapy()
     height, width, _ = source.shape
     writer = None
@@ -121,6 +124,8 @@ def _encode(source, path: Path, fps: int, workers: int | None) -> int:
         if writer is None:
             writer = mediapy.VideoWriter(str(path), shape=(height, width), fps=fps).__enter__()
         writer.add_image(frame)
+        if on_frame is not None:
+            on_frame(k + 1, len(source))
 
     try:
         count = _draw(source, add, workers)
@@ -135,14 +140,14 @@ def _encode(source, path: Path, fps: int, workers: int | None) -> int:
 
 
 def render_video(model: mujoco.MjModel, t: np.ndarray, qpos: np.ndarray, path: Path, *, fps: int,
-                 width: int, height: int, camera: str | None, workers: int | None = None) -> int:
+                 width: int, height: int, camera: str | None, workers: int | None = None, on_frame=None) -> int:
     """Render ``qpos`` samples at ``fps`` into an MP4 at ``path``; returns the number of frames.
 
     ``t`` ``(samples,)``, ``qpos`` ``(samples, nq)``: a run's log. ``workers``: see
     :func:`video_workers`; the frames are the same whatever it is.
     """
     source = RunFrames.of_log(model, t, qpos, fps=fps, width=width, height=height, camera=camera)
-    return _encode(source, path, fps, workers)
+    return _encode(source, path, fps, workers, on_frame)
 
 
 def render_frames(model: mujoco.MjModel, t: np.ndarray, qpos: np.ndarray, *, fps: int, width: int, height: int,
@@ -159,8 +164,10 @@ def render_frames(model: mujoco.MjModel, t: np.ndarray, qpos: np.ndarray, *, fps
 
 
 def render_video_anywhere(model, t, qpos, path, *, fps, width, height, camera,
-                          workers: int | None = None) -> tuple[int, str]:
+                          workers: int | None = None, on_frame=None) -> tuple[int, str]:
     """:func:`render_video` with the current backend, falling back to OSMesa in a child process.
+
+    ``on_frame(done, total)``: see :func:`_encode` (not told by the fallback child, which draws on its own).
 
     Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.VideoError` when neither renders.
     """
@@ -168,7 +175,7 @@ def render_video_anywhere(model, t, qpos, path, *, fps, width, height, camera,
 
     def here():
         return render_video(model, t, qpos, path, fps=fps, width=width, height=height, camera=camera,
-                            workers=workers)
+                            workers=workers, on_frame=on_frame)
 
     def job(folder):
         return _single_job(folder, model, t, qpos, path, fps=fps, width=width, height=height, camera=camera)
