@@ -225,7 +225,8 @@ class Comparison:
 def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool = False,
             seeds: int | Sequence[int] | None = None, jobs: int = 1, fresh: bool = False,
             on_run: Callable[[str, int | None, dict, bool], None] | None = None,
-            adapt: Sequence[Callable[[Setup], Setup] | None] | None = None) -> Comparison:
+            adapt: Sequence[Callable[[Setup], Setup] | None] | None = None,
+            on_stage: Callable[[str], None] | None = None) -> Comparison:
     """Run (or reuse) every scenario, then write the table, the overlay plot and, with ``video``, the tiled MP4.
 
     ``adapt``: per scenario, ``None`` or a function that changes its built setup before it runs (the Python
@@ -236,7 +237,7 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
     runs it on those seeds (the held-out seeds of an equal-budget comparison,
     :mod:`fuzzy_sm.fair`). A run folder that already holds a finished run of the same
     scenario text, seed, dependencies and code version is reused unless ``fresh``. ``on_run(name, seed,
-    metrics, reused)`` is called as each run finishes.
+    metrics, reused)`` is called as each run finishes, ``on_stage(label)`` as each output begins (progress).
 
     Raises :class:`~fuzzy_sm.errors.InputError` before anything runs if a run folder
     would fall outside ``out_dir``, :class:`~fuzzy_sm.errors.MachineError` if ``out_dir``
@@ -264,11 +265,11 @@ def compare(scenarios: Sequence[LoadedScenario], out_dir: Path, *, video: bool =
             tasks.append((i, None, out_dir / loaded.name))
     ensure_writable_folder(out_dir)
     with folder_lock(out_dir, "fuzzy-sm compare"):  # one writer per folder (fuzzy_sm.locks)
-        return _compare(scenarios, setups, tasks, out_dir, video, seed_list, jobs, fresh, on_run, adapt)
+        return _compare(scenarios, setups, tasks, out_dir, video, seed_list, jobs, fresh, on_run, adapt, on_stage)
 
 
 def _compare(scenarios, setups, tasks, out_dir: Path, video: bool, seed_list: list[int], jobs: int, fresh: bool,
-             on_run, adapt: list) -> "Comparison":
+             on_run, adapt: list, on_stage=None) -> "Comparison":
     """:func:`compare` once its folder is checked and locked: run or reuse every task, then write the comparison."""
     from .sweep import worker_pool
 
@@ -314,13 +315,14 @@ def _compare(scenarios, setups, tasks, out_dir: Path, video: bool, seed_list: li
         else:
             for n in pending:
                 keep(n, _run_one(*arguments[n]), False)
-        return _write_comparison(scenarios, setups, tasks, outcomes, out_dir, video, seed_list, no_renderer[:1])
+        return _write_comparison(scenarios, setups, tasks, outcomes, out_dir, video, seed_list, no_renderer[:1],
+                                 on_stage or (lambda label: None))
     except KeyboardInterrupt:
         raise interrupted() from None
 
 
 def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: bool,
-                      seeds: list[int], no_renderer: list[str]) -> "Comparison":
+                      seeds: list[int], no_renderer: list[str], say=lambda label: None) -> "Comparison":
     """The table, the overlay plot and, with ``video``, the tiled MP4, from every task's ``(metrics, log)``.
 
     ``no_renderer``: why the runs' videos could not be rendered, if they could not (then no tiled MP4 is tried).
@@ -340,6 +342,7 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
         results.append(ScenarioResult(setup, metrics, mine[0][1][1], first["status"], first["diverged_at"],
                                       seed_list, documents))
 
+    say("writing the table")
     documents = [r.metrics for r in results]
     table = markdown_table(names, documents)
     files = {"table": out_dir / "comparison.md", "csv": out_dir / "comparison.csv", "plot": out_dir / "comparison.png"}
@@ -355,6 +358,7 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
     runs = [(r.setup.scenario.name, _result_view(r), r.setup.plant, r.setup.controller) for r in results]
     options = scenarios[0].config.metrics
     title = " vs ".join(names) + (f" (seed {seeds[0]} of each stochastic scenario)" if seeds else "")
+    say("writing the plot")
     plot_comparison(runs, files["plot"], title, late_window=options.late_window, bands=tuple(options.transition_bands))
     if video and not no_renderer:
         from .render import render_tiled_anywhere
@@ -363,6 +367,7 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
                   "t": r.log.t, "qpos": r.log.qpos, "camera": r.setup.camera,
                   "diverged_at": r.diverged_at if r.status == "diverged" else None} for r in results]
         fps = min(s.config.outputs.video.fps for s in scenarios)
+        say("writing the video")
         try:
             render_tiled_anywhere(tiles, out_dir / "comparison.mp4", fps=fps)
             files["video"] = out_dir / "comparison.mp4"

@@ -18,7 +18,8 @@ BATCH_LINE = re.compile(r"compare: (?:\d of 2 runs done \((?:[\d.e+]+ runs/min|r
                         r"elapsed \d+:\d\d, eta (?:\d+:\d\d|\?)"
                         r"|all 2 runs done, writing the results, elapsed \d+:\d\d"
                         r"|[02] runs in [\d.]+ s(?: \([\d.e+]+ runs/min\))?(?:, 2 found done)?"  # the phases' ends
-                        r"|writing the results: [\d.]+ s|runs [\d.]+ s, writing the results [\d.]+ s; total [\d.]+ s)")
+                        r"|writing the (?:table|plot): [\d.]+ s"
+                        r"|runs [\d.]+ s, writing the table [\d.]+ s, writing the plot [\d.]+ s; total [\d.]+ s)")
 
 
 def lqr(tmp_path, duration, name="cartpole_lqr"):
@@ -230,11 +231,17 @@ def test_a_batch_says_its_runs_and_writing_phases_and_a_summary(monkeypatch, cap
     with BatchProgress(None, "compare", 2) as batch:
         batch.advance(reused=True)
         batch.advance()
+        batch.phase("writing the table")  # takes over "writing the results", begun as the last run finished
         batch.phase("writing the video")
     lines = [re.sub(r"[\d.e+]+ (s|runs/min)\b", r"N \1", line) for line in _lines(capsys)]
-    assert lines == ["compare: 1 runs in N s (N runs/min), 1 found done", "compare: writing the results: N s",
+    assert lines == ["compare: 1 runs in N s (N runs/min), 1 found done", "compare: writing the table: N s",
                      "compare: writing the video: N s",
-                     "compare: runs N s, writing the results N s, writing the video N s; total N s"]
+                     "compare: runs N s, writing the table N s, writing the video N s; total N s"]
+    with BatchProgress(None, "sweep x", 1) as batch:  # no named phase: the writing is one
+        batch.advance()
+    assert [re.sub(r"[\d.e+]+ (s|runs/min)\b", r"N \1", line) for line in _lines(capsys)][1:] == [
+        "compare: writing the results: N s".replace("compare", "sweep x"),
+        "sweep x: runs N s, writing the results N s; total N s"]
 
 
 @pytest.mark.slow  # compiles the closed loop from nothing (tens of seconds)

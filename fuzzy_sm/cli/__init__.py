@@ -13,7 +13,11 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
+
+#: When this process began a command (the ``loading`` phase of a run's progress counts from here: docs/cli.md).
+STARTED = time.perf_counter()
 
 # MuJoCo chooses its OpenGL backend when it is first imported: the package's
 # __init__ has chosen it already (fuzzy_sm/_gl.py), before any module of ours imports mujoco.
@@ -158,6 +162,7 @@ def main(argv: list[str] | None = None) -> int:
         print(version_text())
         return 0
     args = make_parser().parse_args(argv)
+    args.started = STARTED if own_process else time.perf_counter()  # a caller in Python: from this call
     try:
         with stops.stop_on_signals(finally_ignore=own_process):  # SIGTERM, SIGHUP as Ctrl-C (fuzzy_sm.stops)
             code = _handle(args)

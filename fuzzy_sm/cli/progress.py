@@ -158,7 +158,15 @@ class BatchProgress:
             _say(self.summary())
 
     def phase(self, label: str) -> None:
-        """The runs are done and ``label`` (``"writing the video"``) begins; the phase before it ends."""
+        """The runs are done and ``label`` (``"writing the video"``) begins; the phase before it ends.
+
+        The first such phase takes over the generic ``writing the results`` begun when the last run finished.
+        """
+        if self.current == "writing the results":
+            self.current = label
+            if self.bar is not None:
+                self.bar.update(self.task, description=f"{self.description}: {label}")
+            return
         self._end_phase(label)
 
     def summary(self) -> str:

@@ -17,7 +17,7 @@ def command_run(args) -> int:
     from ..scenario import load_scenario
 
     console = _console()
-    started = time.perf_counter()  # the loading phase counts from here (docs/cli.md, "Progress")
+    started = getattr(args, "started", None) or time.perf_counter()  # the loading phase's start (docs/cli.md)
     loaded = load_scenario(bundled.resolve(args.scenario), seed=args.seed)
     progress = RunProgress(f"simulating {loaded.name}", loaded.config.simulation.duration, quiet=args.quiet,
                            name=loaded.name, started=started)
@@ -100,7 +100,7 @@ def command_compare(args) -> int:
     total = sum(args.seeds if args.seeds and drawn else 1 for drawn in stochastic)
     with BatchProgress(console, "compare", total, quiet=args.quiet) as progress:
         comparison = compare(scenarios, out, video=not args.no_video, seeds=args.seeds, jobs=args.jobs,
-                             fresh=args.fresh, on_run=finished)
+                             fresh=args.fresh, on_run=finished, on_stage=progress.phase)
     _print_comparison(console, names, comparison)
     for kind, path in comparison.files.items():
         console.print(f"  {kind:<10} {path}")
