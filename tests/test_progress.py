@@ -156,7 +156,7 @@ def test_a_cold_compile_is_a_phase_of_its_own_and_quiet_says_nothing(monkeypatch
 
     monkeypatch.delenv("FUZZY_SM_QUIET", raising=False)
     monkeypatch.setenv("FUZZY_SM_PROGRESS_INTERVAL", "60")  # no ticks: only what the phases say
-    run = Run("simulating x", 2.0, name="x")
+    run = Run("simulating x", 2.0, name="x", started=__import__("time").perf_counter() - 5)  # past the delay
     run.stage("simulating")  # what the runner says before the loop, which then compiles (compiled.py)
     run.phase(COMPILING)
     run.phase(None)

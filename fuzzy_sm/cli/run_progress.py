@@ -9,7 +9,7 @@ fraction simulated (:meth:`RunProgress.__call__`) and the video its frames
 (:meth:`RunProgress.frames`).
 
 Piped (stderr not a terminal), each phase prints one line with its duration when it
-ends, and a background thread prints a line every interval while one runs (for the
+ends (once the run has taken a second: a shorter one says only its summary), and a background thread prints a line every interval while one runs (for the
 simulation its rate and ETA, for the video the frames done and the ETA). On a
 terminal a rich live display shows the current phase, once the run has taken longer
 than :data:`~fuzzy_sm.cli.progress.DELAY`. Either way :meth:`RunProgress.finish`
@@ -22,7 +22,8 @@ import math
 import threading
 import time
 
-from .progress import DELAY, _say, clock, interval, quiet_by_environment, stderr_is_terminal
+from . import progress as _progress
+from .progress import DELAY, _say, clock, interval, quiet_by_environment
 
 #: How each phase is named in the summary line and while it runs.
 LABELS = {"loading": "loading", "compiling": "compiling the closed loop", "simulating": "simulating",
@@ -65,7 +66,7 @@ class RunProgress:
         self.name = name or description
         self.quiet = quiet or quiet_by_environment()
         self.started = time.perf_counter() if started is None else started
-        self.terminal = stderr_is_terminal()
+        self.terminal = _progress.stderr_is_terminal()
         self.every = None if self.quiet or self.terminal else interval()
         self.first = None  # (wall clock, fraction) of the first report: the rate counts from there
         self.fraction = 0.0
@@ -207,8 +208,8 @@ class RunProgress:
                 self.durations[-1] = (self.current, self.durations[-1][1] + spent)
             else:
                 self.durations.append((self.current, spent))
-            if self.every is not None:
-                _say(self._ended(self.current, spent))
+            if self.every is not None and now - self.started >= min(DELAY, self.every):  # a run done in
+                _say(self._ended(self.current, spent))  # under a second says nothing but its summary line
         self.current, self.since = key, now
         if key == "video":
             self.frame_count = self.frame_total = 0
