@@ -16,7 +16,7 @@ RUN_LINE = re.compile(r"simulating cartpole_lqr: (\d+\.\d) of 10 s simulated "
                       r"\((?:[\d.e+]+ simulated s per s|rate not known yet)\), elapsed \d+:\d\d, eta (?:\d+:\d\d|\?)")
 BATCH_LINE = re.compile(r"compare: (?:\d of 2 runs done \((?:[\d.e+]+ runs/min|rate not known yet)\), "
                         r"elapsed \d+:\d\d, eta (?:\d+:\d\d|\?)"
-                        r"|all 2 runs done, writing the results, elapsed \d+:\d\d"
+                        r"|all 2 runs done, writing the (?:results|table|plot), elapsed \d+:\d\d"
                         r"|[02] runs in [\d.]+ s(?: \([\d.e+]+ runs/min\))?(?:, 2 found done)?"  # the phases' ends
                         r"|writing the (?:table|plot): [\d.]+ s"
                         r"|runs [\d.]+ s, writing the table [\d.]+ s, writing the plot [\d.]+ s; total [\d.]+ s)")
