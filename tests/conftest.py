@@ -44,11 +44,12 @@ def cli(*args, cwd=None):
                           cwd=cwd or ROOT, timeout=600)
 
 
-def readme_table(root, first_row_label):
-    """The rows of the README table whose first row starts with ``first_row_label``: label -> other cells."""
+def readme_table(root, first_row_label, page="README.md"):
+    """The rows of the table of ``page`` (README.md, or a docs page such as ``docs/results.md``) whose first row
+    starts with ``first_row_label``: label -> other cells."""
     import re
 
-    lines = (root / "README.md").read_text().splitlines()
+    lines = (root / page).read_text().splitlines()
     start = next(i for i, line in enumerate(lines) if line.startswith(f"| {first_row_label}"))
     rows = {}
     for line in lines[start:]:

@@ -126,7 +126,7 @@ def test_readme_baseline_numbers_are_those_of_the_runs(dip_run, tmp_path, root):
         ("arm_pd (seed 0)", "RMSE of joint 1 after 1 s", f"{rmse[0]:.4f} rad"),
         ("arm_pd (seed 0)", "RMSE of joint 2 after 1 s", f"{rmse[1]:.4f} rad"),
     ]
-    table = [line for line in (root / "README.md").read_text().splitlines() if line.startswith("| dip_lqr") or line.startswith("| arm_pd")]
+    table = [line for line in (root / "docs" / "results.md").read_text().splitlines() if line.startswith("| dip_lqr") or line.startswith("| arm_pd")]
     assert len(table) == len(expected)
     for line, (run, quantity, value) in zip(table, expected):
         assert line == f"| {run} | {quantity} | {value} |"

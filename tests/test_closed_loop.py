@@ -104,7 +104,7 @@ def last_exit(t, z, band):
 
 
 def test_reference_numbers_of_the_bundled_run(bundled_run):
-    # The README's table and docs/reproduction/001.md: a later change must not alter them silently.
+    # The table of docs/results.md and docs/reproduction/001.md: a later change must not alter them silently.
     _, metrics, tr, _ = bundled_run
     t = tr["t"]
     assert last_exit(t, tr["S"], 0.05) == pytest.approx(0.83, abs=0.01)
@@ -211,15 +211,15 @@ def test_readme_numbers_are_those_of_the_bundled_run(bundled_run, root):
         "cart excursion x3, maximum": (tr["x3"].max(), "{:.3f} m"),
         "\\|x1\\| at 30 s": (abs(tr["x1"][-1]), "{:.1e} rad"),
     }
-    rows = readme_table(root, "x1 settling time")
+    rows = readme_table(root, "x1 settling time", page="docs/results.md")
     assert set(rows) == set(measured)
     for label, (value, fmt) in measured.items():
         assert rows[label][0] == fmt.format(value), label
 
 
 def test_readme_validation_figures_are_what_validate_prints(root):
-    """The README's table is what ``fuzzy-sm validate`` prints: exactly, where MuJoCo and numpy are the versions of
-    requirements/constraints.txt (the README's figures were printed from that lock, docs/dependencies.md); with
+    """The table of docs/validation.md is what ``fuzzy-sm validate`` prints: exactly, where MuJoCo and numpy are the versions of
+    requirements/constraints.txt (its figures were printed from that lock, docs/dependencies.md); with
     any other versions in the declared ranges, within a factor of 10 and under each check's tolerance, because
     these errors are rounding (1e-17 to 1e-8) and a patch release of MuJoCo moves their last digits
     (4.0.1 printed 1.5e-14 where 4.2.0 prints 1.6e-14)."""
@@ -230,7 +230,7 @@ def test_readme_validation_figures_are_what_validate_prints(root):
 
     exact = installed_as_locked("mujoco", "numpy")
 
-    rows = readme_table(root, "qacc vs the paper's printed equations")
+    rows = readme_table(root, "qacc vs the paper's printed equations", page="docs/validation.md")
     models = ("cartpole", "double_pendulum_cart", "two_link_arm", "continuum3")
     measured = {}
     for column, name in enumerate(models):

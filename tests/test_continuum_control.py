@@ -97,7 +97,7 @@ def test_noise_is_40_percent_of_the_rms_of_u_less_its_final_value(runs):
 
 @pytest.mark.slow  # four 3 s runs of the continuum robot
 def test_readme_continuum_table(runs, root):
-    rows = readme_table(root, "overshoot s1")
+    rows = readme_table(root, "overshoot s1", page="docs/results.md")
     for joint in JOINTS:
         assert rows[f"overshoot {joint}"][1:] == [f"{runs[n].metrics['outputs'][joint]['overshoot']:.3g} %"
                                                  for n in NAMES], joint

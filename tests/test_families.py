@@ -302,12 +302,12 @@ def test_bundled_controllers_run_on_foreign_models(scenario, model, initial):
 
 @pytest.mark.slow
 def test_readme_figures_of_the_standard_models_are_what_validate_prints(foreign):
-    """Exactly where MuJoCo, numpy and dm-control are the lock's versions (the README was printed from it), else
+    """Exactly where MuJoCo, numpy and dm-control are the lock's versions (docs/validation.md was printed from it), else
     within a factor of 10 and under the tolerance: rounding-level figures (docs/dependencies.md)."""
     from conftest import installed_as_locked, readme_table, same_rounding_figure
 
     exact = installed_as_locked("mujoco", "numpy", "dm-control", "gymnasium")
-    rows = readme_table(ROOT, "qacc vs f + b u")
+    rows = readme_table(ROOT, "qacc vs f + b u", page="docs/validation.md")
     for column, name in enumerate(NAMES[:4]):
         model = foreign[name]
         for check in cross_check(model, CartPendulum.from_model(model), samples=2000, seed=0):

@@ -17,7 +17,7 @@ from fuzzy_sm.scenario import build, load_scenario
 def pair(tmp_path_factory):
     out = tmp_path_factory.mktemp("paper000")
     scenarios = [load_scenario(SCENARIOS / f"cartpole_{name}.yaml") for name in ("afhtsmc", "afhsmc")]
-    comparison = compare(scenarios, out)  # what the README's command runs
+    comparison = compare(scenarios, out)  # what the command of docs/results.md runs
     return {r.setup.scenario.name.removeprefix("cartpole_"): r for r in comparison.results}, comparison
 
 
@@ -111,7 +111,7 @@ def test_readme_results_are_those_of_the_runs(pair, root):
             f"{100 * c['guard_active_fraction']:.1f} % of the time",
         ]
 
-    rows = readme_table(root, "transition time, last \\|S\\| > 0.05")
+    rows = readme_table(root, "transition time, last \\|S\\| > 0.05", page="docs/results.md")
     measured = list(zip(*(cells(terminal), cells(linear))))
     assert len(rows) == len(measured)
     for (label, row), (ours_terminal, ours_linear) in zip(rows.items(), measured):

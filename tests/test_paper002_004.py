@@ -17,7 +17,7 @@ GOLDEN_004 = {"arm_vsc": (17.36, 1.692), "arm_fbsa_vsc": (0.128, 0.474), "arm_vs
 @pytest.fixture(scope="module")
 def paper002(tmp_path_factory):
     scenarios = [load_scenario(SCENARIOS / f"{name}.yaml") for name in ("arm_smc", "arm_afsmc")]
-    comparison = compare(scenarios, tmp_path_factory.mktemp("paper002"), seeds=10, jobs=2)  # the README's command
+    comparison = compare(scenarios, tmp_path_factory.mktemp("paper002"), seeds=10, jobs=2)  # the command of docs/results.md
     return {r.setup.scenario.name: r for r in comparison.results}
 
 
@@ -74,7 +74,7 @@ def test_afsmc_adaptive_states_stay_in_their_documented_ranges(paper002):
 def test_readme_paper002_table(paper002, root):
     for name, label in (("arm_afsmc", "AFSMC"), ("arm_smc", "SMC")):
         m = paper002[name].metrics
-        lines = [line for line in (root / "README.md").read_text().splitlines() if line.startswith(f"| ours: {label} |")]
+        lines = [line for line in (root / "docs" / "results.md").read_text().splitlines() if line.startswith(f"| ours: {label} |")]
         assert len(lines) == 2
         for joint, line in zip((1, 2), lines):
             o, c = m["outputs"][f"x{joint}"], m["control"][f"tau{joint}"]
@@ -121,7 +121,7 @@ def test_noise_is_40_percent_of_the_undisturbed_control_amplitude(paper004):
 def test_readme_paper004_table(paper004, root):
     order = ("arm_vsc", "arm_fbsa_vsc", "arm_vsc_noiseless")
     m = {name: paper004[name].metrics for name in order}
-    rows = readme_table(root, "overshoot, joint 1")
+    rows = readme_table(root, "overshoot, joint 1", page="docs/results.md")
     assert rows["overshoot, joint 1"][1:] == [f"{m[n]['outputs']['x1']['overshoot']:.4g} %" for n in order]
     assert rows["overshoot, joint 2"][1:] == [f"{m[n]['outputs']['x2']['overshoot']:.4g} %" for n in order]
     assert rows["max \\|e1\\|, last second"][1:] == [f"{m[n]['outputs']['x1']['late_max_error']:.4g} rad" for n in order]

@@ -173,7 +173,7 @@ def test_printed_dsmc_falls_from_the_reduced_state_too(tmp_path):
 
 
 def test_readme_paper003_table(dip_runs, root):
-    rows = readme_table(root, "Table 3: SMC")
+    rows = readme_table(root, "Table 3: SMC", page="docs/results.md")
     for label, name in (("ours: SMC (corrected surface)", "dip_smc"), ("ours: TET2FNN + compensator", "dip_tet2fnn"),
                         ("ours: compensator alone (network off)", "dip_compensator_only")):
         r1, r2 = rmse(dip_runs[name], "x1"), rmse(dip_runs[name], "x3")

@@ -1,5 +1,5 @@
 """The published controllers on dm_control's and Gymnasium's models (docs/standard_models.md): the
-results table in README.md and docs/standard_models.md is what the runs of scenarios/std_*.yaml give."""
+results table in docs/results.md and docs/standard_models.md is what the runs of scenarios/std_*.yaml give."""
 
 import importlib.util
 

@@ -2,7 +2,7 @@
 
 ``python docs/standard_models/make.py`` runs every bundled ``scenarios/std_*.yaml`` (the papers'
 controllers on dm_control's and Gymnasium's models, docs/standard_models.md) and writes the
-table into docs/standard_models.md and README.md, between the marker lines below. Nothing in
+table into docs/standard_models.md and docs/results.md, between the marker lines below. Nothing in
 the table is typed: each cell comes from a run's metrics (docs/metrics.md) or its logged joint
 positions. ``--check`` writes nothing and exits 1 where a file's table differs from the runs'.
 """
@@ -17,7 +17,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIOS = ROOT / "scenarios"
-TARGETS = (ROOT / "README.md", ROOT / "docs" / "standard_models.md")
+TARGETS = (ROOT / "docs" / "results.md", ROOT / "docs" / "standard_models.md")
 BEGIN = "<!-- standard models table: python docs/standard_models/make.py writes it -->"
 END = "<!-- end of the standard models table -->"
 HEADER = ("| scenario | model | controller | result | IAE per output | largest \\|u\\| commanded | "
