@@ -4,8 +4,8 @@
 
 Each run is ``fuzzy-sm run scenarios/cartpole_hfsmc.yaml --out <temporary folder>``
 (video included) as a user runs it; the 100 s run is the same scenario file with
-only ``simulation.duration`` changed. The table printed is what README's "Outputs"
-section shows.
+only ``simulation.duration`` changed. The table printed is what docs/outputs.md, "The trajectory's rate, and the folder's size",
+shows.
 
 With ``--log-choices``, the 30 s run's log is also written in the ways a plain
 ``.npz`` (one ``numpy.load`` reads) allows: zip's deflate at levels 1, 6 and 9,

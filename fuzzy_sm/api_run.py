@@ -255,7 +255,7 @@ class Run:
 
     # --- the run folder ------------------------------------------------------------
     def save(self, folder: str | Path | None = None, video: bool = False, force: bool = False) -> dict[str, Path]:
-        """Write the files ``fuzzy-sm run`` writes (README "Outputs"), ``run.json`` last.
+        """Write the files ``fuzzy-sm run`` writes (docs/outputs.md, "Outputs"), ``run.json`` last.
 
         Parameters
         ----------

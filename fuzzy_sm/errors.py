@@ -92,5 +92,5 @@ class NoRendererError(VideoError):
     """No OpenGL backend can create a rendering context on this machine.
 
     Not a failure of a run: every output but the video is made, and the command
-    line says so in one line and exits 0 (README, "System requirements").
+    line says so in one line and exits 0 (docs/quickstart.md, "System requirements").
     """

@@ -157,7 +157,7 @@ class _Reading:
         """The trajectory table in blocks, ``(m, n_columns)`` each, of at most ``rows`` samples read.
 
         ``every = k`` keeps the samples ``0, k, 2k, ...`` only (``trajectory.csv`` at a
-        lower rate: README, "Outputs"); the values are the log's, never interpolated.
+        lower rate: docs/outputs.md, "Outputs"); the values are the log's, never interpolated.
         """
         readers = [self._blocks(group, rows) for group in _TRAJECTORY_GROUPS]
         start = 0
@@ -170,7 +170,7 @@ class _Reading:
         """Every array and name, exactly, in a plain ``.npz`` (``Log.load`` and ``numpy.load`` read it back).
 
         Deflated at level 1, as small as levels 6 and 9 on a log and twice as fast to write:
-        a float64 signal's low mantissa bits do not repeat (README, "Outputs", measured by
+        a float64 signal's low mantissa bits do not repeat (docs/outputs.md, "Outputs", measured by
         ``benchmarks/folder_sizes.py --log-choices``).
         """
         with zipfile.ZipFile(path, "w", compression=zipfile.ZIP_DEFLATED, compresslevel=1,

@@ -2,7 +2,7 @@
 
 Outputs land in one folder (default ``runs/<name>/``): ``scenario.yaml`` (the exact
 scenario text, written first: it says whose folder this is), ``metrics.json``,
-``trajectory.csv`` (every k-th logged sample, at ``outputs.csv.rate``: README,
+``trajectory.csv`` (every k-th logged sample, at ``outputs.csv.rate``: docs/outputs.md,
 "Outputs"), ``plot.png``, ``phase.png``, ``video.mp4``, ``log.npz`` (the log, exactly,
 at the control rate; the metrics are computed from it) and, written last,
 ``run.json`` (what the results depend on: see :mod:`fuzzy_sm.provenance`). A folder
@@ -142,7 +142,7 @@ def engine_text(engine: dict | None) -> str:
 
 
 def write_trajectory(result: RunResult, path: Path, every: int = 1) -> Path:
-    """``trajectory.csv``: every ``every``-th row of the log's trajectory table (README, "Outputs").
+    """``trajectory.csv``: every ``every``-th row of the log's trajectory table (docs/outputs.md, "Outputs").
 
     Written block by block and renamed into place; the first row is the first sample.
     """

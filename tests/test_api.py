@@ -196,11 +196,12 @@ def test_the_example_script_shows_the_changed_parameter(tmp_path):
 
 
 def test_the_readme_python_block_runs(tmp_path, monkeypatch, capsys):
-    readme = (ROOT / "README.md").read_text()
-    section = readme[readme.index("## Python API"):]
+    """The first Python block of docs/python_api.md (the README's "Python API" section until issue 29)."""
+    page = (ROOT / "docs" / "python_api.md").read_text()
+    section = page[page.index("# Python API"):]
     block = re.search(r"```python\n(.*?)```", section, re.S).group(1)
     monkeypatch.chdir(tmp_path)
-    exec(compile(block, "README.md: Python API", "exec"), {})
+    exec(compile(block, "docs/python_api.md", "exec"), {})
     lines = capsys.readouterr().out.splitlines()
     assert len(lines) == 2 and all(line.startswith("ok (3000, 4) ") for line in lines)
     assert (tmp_path / "heavier.png").is_file() and (tmp_path / "runs" / "heavier" / "run.json").is_file()

@@ -71,7 +71,7 @@ def test_bundled_run_folder_is_under_6_mb_and_the_readme_says_its_sizes(bundled_
     out, _, _, _ = bundled_run_with_video
     sizes = {p.name: p.stat().st_size for p in out.iterdir()}
     assert sum(sizes.values()) < 6e6, sizes
-    rows = readme_table(root, "log.npz")  # README, "Outputs": benchmarks/folder_sizes.py
+    rows = readme_table(root, "log.npz", page="docs/outputs.md")  # its sizes table: benchmarks/folder_sizes.py
     for name in ("log.npz", "trajectory.csv"):  # the bits of the run, not of the video encoder or the plotter
         shown = float(rows[name][0].split()[0])
         assert abs(sizes[name] / 1e6 - shown) <= 0.011, (name, sizes[name], shown)

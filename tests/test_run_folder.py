@@ -1,5 +1,5 @@
 """A compact run folder: ``trajectory.csv`` at ``outputs.csv.rate``, the full-rate log in ``log.npz``
-(README, "Outputs"). The bundled 30 s folder's size is checked in test_closed_loop.py."""
+(docs/outputs.md, "Outputs"). The bundled 30 s folder's size is checked in test_closed_loop.py."""
 
 import json
 import zipfile

@@ -7,7 +7,7 @@ folders as ``fuzzy_sm/bundled/<folder>`` (``pyproject.toml`` maps each one,
 ``[tool.setuptools.package-dir]``), side by side as in the repository, so the
 relative references inside the files (``../sweeps/...`` in a scenario,
 ``../scenarios/...`` in a sweep) hold in both. This module is the one place that
-knows where they are (README, "Install"):
+knows where they are (docs/quickstart.md, "Installing"):
 
 * an installed wheel (``pip install .``, or the wheel itself):
   ``importlib.resources.files("fuzzy_sm.bundled") / "models"``;

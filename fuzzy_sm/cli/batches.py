@@ -15,7 +15,7 @@ def default_reproduction_folder() -> Path:
     """``docs/reproduction/`` of a source checkout (its committed pages); else ``reproduction/`` here.
 
     An installed wheel has no repository to rewrite, and its own folder is no place
-    for a user's results (README, "Install").
+    for a user's results (docs/quickstart.md, "Installing").
     """
     root = bundled.source_checkout()
     return root / "docs" / "reproduction" if root is not None else Path("reproduction")

@@ -148,7 +148,7 @@ def _compare_tuned(args, scenarios, out: Path, console) -> int:
 
 
 def no_video_note(reason: str) -> str:
-    """The one line said when no OpenGL backend renders here (README, "System requirements")."""
+    """The one line said when no OpenGL backend renders here (docs/quickstart.md, "System requirements")."""
     return (f"fuzzy-sm: no video: {reason.rstrip('.')}; every other output is written "
             "(`fuzzy-sm doctor` shows what to install, `--no-video` skips this)")
 

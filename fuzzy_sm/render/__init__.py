@@ -10,7 +10,7 @@ unless the user set it (:mod:`fuzzy_sm._gl`); if EGL cannot render here, the vid
 is rendered again in a child process with ``MUJOCO_GL=osmesa``. A user's own ``MUJOCO_GL`` is always honoured.
 When no backend can create a context (a headless machine without Mesa's EGL or
 OSMesa), :class:`~fuzzy_sm.errors.NoRendererError` is raised, and remembered: the
-process does not try again for every run (README, "System requirements").
+process does not try again for every run (docs/quickstart.md, "System requirements").
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Scenario files: the schema, loading, and building the runtime objects of a run.
 
-A scenario is one YAML file (see README, "Scenario format"). Loading it is two
+A scenario is one YAML file (see docs/scenarios.md, "The scenario format"). Loading it is two
 steps, and both report problems the same way, as a :class:`ScenarioError` that
 prints as one line ``FILE: FIELD: what was expected``:
 

@@ -105,7 +105,7 @@ def build(loaded: LoadedScenario, levels: Mapping[str, float] | None = None) -> 
 
 
 def _csv_every(cfg, control_period: float, fail) -> int | None:
-    """Every how many logged samples ``trajectory.csv`` keeps one (README, "Outputs")."""
+    """Every how many logged samples ``trajectory.csv`` keeps one (docs/outputs.md, "Outputs")."""
     if cfg.outputs.csv is None:
         return None
     try:

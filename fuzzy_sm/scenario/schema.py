@@ -1,4 +1,4 @@
-"""The scenario file's schema: pydantic models of every block (README, "Scenario format")."""
+"""The scenario file's schema: pydantic models of every block (docs/scenarios.md, "The scenario format")."""
 
 from __future__ import annotations
 
@@ -93,7 +93,7 @@ class VideoConfig(Strict):
 
 
 _BOOLEAN = TypeAdapter(bool)
-#: Rows a second of ``trajectory.csv`` by default (README, "Outputs"): every 20th sample of a 1 kHz log.
+#: Rows a second of ``trajectory.csv`` by default (docs/outputs.md, "Outputs"): every 20th sample of a 1 kHz log.
 DEFAULT_CSV_RATE = 50.0
 
 
@@ -111,7 +111,7 @@ def _csv_rate(value):
 
 
 class CsvConfig(Strict):
-    """``outputs.csv``: the rate of ``trajectory.csv``'s rows (README, "Outputs").
+    """``outputs.csv``: the rate of ``trajectory.csv``'s rows (docs/outputs.md, "Outputs").
 
     ``rate: full`` writes every logged sample; a number of Hz must be the log's rate
     (``1 / control_period``) divided by a whole number, so that every row is a logged
@@ -261,7 +261,7 @@ class VariationConfig(Strict):
 
 
 class ScenarioFields(Strict):
-    """The whole scenario file (README, "Scenario format"); :func:`scenario_model` types its
+    """The whole scenario file (docs/scenarios.md, "The scenario format"); :func:`scenario_model` types its
     ``reference``, ``disturbances`` and ``variations`` by the registered kinds."""
 
     name: str
