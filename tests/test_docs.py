@@ -216,3 +216,49 @@ def test_the_checks_catch_what_they_are_for():
     assert "99" not in headings("docs/models/cartpole.md")[0] and "5" in headings("docs/models/cartpole.md")[0]
     assert OUTSIDE.search("../" + "shared/spec/cartpole.md") and not OUTSIDE.search("--seeds 10")
     assert section_owner("docs/metrics.md", "Text. Later §2", 12, []) == "docs/metrics.md"
+
+
+IMAGE = re.compile(r"!\[[^\]]*\]\(([^)\s]+)\)")
+ANCHORED = re.compile(r"\]\(([^)#\s]+\.md)#([^)\s]+)\)")
+
+
+def anchor(heading: str) -> str:
+    """GitHub's anchor of a heading: lower case, punctuation dropped, spaces as hyphens."""
+    return re.sub(r"[^\w\- ]", "", heading.replace("`", "").strip().lower()).replace(" ", "-")
+
+
+def test_every_figure_shown_exists():
+    missing = [f"{name}: {target}" for name, text in FILES.items() if name.endswith(".md")
+               for target in IMAGE.findall(text)
+               if "://" not in target and not ((ROOT / name).parent / target).is_file()]
+    assert not missing, "figures shown that do not exist:\n" + "\n".join(missing)
+
+
+def test_every_section_the_readme_links_is_a_heading_of_its_page():
+    # The front page sends readers to sections of the docs pages (issue 29): each anchor must be one.
+    wrong = []
+    for page, target in ANCHORED.findall(FILES["README.md"]):
+        text = (ROOT / page).read_text(encoding="utf-8")
+        if target not in {anchor(name) for _, name in HEADING.findall(text)}:
+            wrong.append(f"README.md: {page}#{target}")
+    assert not wrong, "sections linked that are no heading of their page:\n" + "\n".join(wrong)
+
+
+def test_the_readme_reproduction_summary_is_the_generated_one():
+    # README.md copies the verdicts of docs/reproduction/README.md (written by `fuzzy-sm reproduce
+    # --paper all`), less the titles and the links: a reproduction that changes a verdict must change it.
+    def rows(text: str, header: str) -> list[list[str]]:
+        lines = text.splitlines()
+        start = next(i for i, line in enumerate(lines) if line.startswith(header))
+        table = []
+        for line in lines[start + 2:]:
+            if not line.startswith("|"):
+                break
+            table.append([cell.strip() for cell in line.strip().strip("|").split("|")])
+        return table
+
+    generated = rows((ROOT / "docs" / "reproduction" / "README.md").read_text(encoding="utf-8"), "| paper | title |")
+    shown = rows(FILES["README.md"], "| paper | verdict |")
+    assert len(generated) == 5 and [[row[0]] + row[2:7] for row in generated] == [
+        [re.sub(r"^\[(\d{3})\]\(docs/reproduction/\1\.md\)$", r"\1", row[0])] + row[1:] for row in shown]
+    assert anchor("The trajectory's rate, and the folder's size") == "the-trajectorys-rate-and-the-folders-size"
