@@ -248,3 +248,16 @@ def test_a_huge_constant_power_is_not_a_number(tmp_path, capsys):
         expected = (f"{path}: controller.k: expected a number or a constant expression such as "
                     f"'pi/6': {power!r} is not a finite number")
         assert code == 2 and lines == [expected], lines
+
+
+def test_every_bundled_scenario_dumps_without_a_serializer_warning():
+    # A validated signal kind (random_steps in arm_smc's variations) reaches the signal union's discriminator as a
+    # model when the scenario is dumped (the tuner's fingerprint): pydantic warned on the console in every tune.
+    import warnings
+
+    import fuzzy_sm
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for name in fuzzy_sm.bundled_scenarios():
+            fuzzy_sm.load(name).loaded.config.model_dump_json()

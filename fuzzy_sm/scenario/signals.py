@@ -78,7 +78,9 @@ register_signal(WhiteNoiseConfig, _white_noise)
 def _signal_kind(value):
     if isinstance(value, (str, int, float)) and not isinstance(value, bool):
         return "expression"
-    return value.get("type") if isinstance(value, dict) else None
+    if isinstance(value, dict):
+        return value.get("type")
+    return getattr(value, "type", None)  # a validated kind, as pydantic passes it when the scenario is dumped
 
 
 def signal_type():
