@@ -191,7 +191,7 @@ class Run:
     def _video_options(self, fps, width, height) -> dict:
         cfg = self.setup.scenario.config.outputs.video
         return dict(fps=fps or cfg.fps, width=width or cfg.width, height=height or cfg.height,
-                    camera=self.setup.camera)
+                    camera=self.setup.camera, quality=cfg.quality)
 
     def video(self, fps: int | None = None, width: int | None = None, height: int | None = None,
               workers: int | None = None) -> np.ndarray:

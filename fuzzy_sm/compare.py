@@ -363,8 +363,10 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
                   "t": r.log.t, "qpos": r.log.qpos, "camera": r.setup.camera,
                   "diverged_at": r.diverged_at if r.status == "diverged" else None} for r in results]
         fps = min(s.config.outputs.video.fps for s in scenarios)
+        # the finer picture if any scenario asks for it (docs/performance.md, "The default video")
+        quality = "fine" if any(s.config.outputs.video.quality == "fine" for s in scenarios) else "fast"
         try:
-            render_tiled_anywhere(tiles, out_dir / "comparison.mp4", fps=fps)
+            render_tiled_anywhere(tiles, out_dir / "comparison.mp4", fps=fps, quality=quality)
             files["video"] = out_dir / "comparison.mp4"
         except NoRendererError as err:
             no_renderer = [str(err)]

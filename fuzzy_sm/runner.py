@@ -405,7 +405,7 @@ def _write_video(outputs: RunOutputs, on_stage: Callable[[str], None] | None) ->
         with atomic_path(path) as temporary:
             outputs.video_frames, outputs.video_backend = render_video_anywhere(
                 setup.model, log.t, log.qpos, temporary, fps=cfg.fps, width=cfg.width, height=cfg.height,
-                camera=setup.camera)
+                camera=setup.camera, quality=cfg.quality)
         outputs.files["video"] = path
     except VideoError as err:
         outputs.video_error, outputs.no_renderer = str(err), isinstance(err, NoRendererError)

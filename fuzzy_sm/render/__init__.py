@@ -31,7 +31,7 @@ from .._gl import chosen_by_user
 from ..errors import InputError, NoRendererError, VideoError
 from . import parallel
 from .frames import NO_CONTEXT_STATUS as _NO_RENDERER_STATUS
-from .frames import NoContext, RunFrames, TiledFrames
+from .frames import QUALITIES, NoContext, RunFrames, TiledFrames
 from .frames import frame_indices as frame_indices  # where it was before the frames had their module
 
 FALLBACK_BACKEND = "osmesa"
@@ -41,6 +41,10 @@ WORKERS_VARIABLE = "FUZZY_SM_VIDEO_WORKERS"
 #: for: starting the workers (an interpreter, MuJoCo and an OpenGL context each) costs more than they
 #: save on fewer than 2 s of a 640x360 video at 30 fps (docs/performance.md, "Video").
 PARALLEL_FROM_PIXELS = 60 * 640 * 360
+#: ffmpeg's options of each picture quality (:data:`~fuzzy_sm.render.frames.QUALITIES`): x264's
+#: ``veryfast`` preset takes about 0.6 of the default ``medium`` preset's CPU for a smaller file here
+#: (docs/performance.md, "The default video"); ``fine`` keeps the first release's encoder settings.
+ENCODER_ARGS = {"fast": ("-preset", "veryfast"), "fine": ()}
 #: Set once no backend could render in this process: every later video fails at once with it.
 _no_renderer: NoRendererError | None = None
 
@@ -111,7 +115,9 @@ def _draw(source, sink, workers: int | None) -> int:
 
 
 def _encode(source, path: Path, fps: int, workers: int | None) -> int:
-    """:func:`_draw` into an MP4 at ``path``; ffmpeg starts with the first frame (nothing is written before)."""
+    """:func:`_draw` into an MP4 at ``path``; ffmpeg starts with the first frame (nothing is written before).
+
+    The encoder's settings are those of ``source.quality`` (:data:`ENCODER_ARGS`)."""
     mediapy = _mediapy()
     height, width, _ = source.shape
     writer = None
@@ -119,7 +125,8 @@ def _encode(source, path: Path, fps: int, workers: int | None) -> int:
     def add(k: int, frame: np.ndarray) -> None:
         nonlocal writer
         if writer is None:
-            writer = mediapy.VideoWriter(str(path), shape=(height, width), fps=fps).__enter__()
+            writer = mediapy.VideoWriter(str(path), shape=(height, width), fps=fps,
+                                         ffmpeg_args=list(ENCODER_ARGS[source.quality])).__enter__()
         writer.add_image(frame)
 
     try:
@@ -135,20 +142,24 @@ def _encode(source, path: Path, fps: int, workers: int | None) -> int:
 
 
 def render_video(model: mujoco.MjModel, t: np.ndarray, qpos: np.ndarray, path: Path, *, fps: int,
-                 width: int, height: int, camera: str | None, workers: int | None = None) -> int:
+                 width: int, height: int, camera: str | None, workers: int | None = None,
+                 quality: str = "fast") -> int:
     """Render ``qpos`` samples at ``fps`` into an MP4 at ``path``; returns the number of frames.
 
     ``t`` ``(samples,)``, ``qpos`` ``(samples, nq)``: a run's log. ``workers``: see
-    :func:`video_workers`; the frames are the same whatever it is.
+    :func:`video_workers`; the frames are the same whatever it is. ``quality``: ``fast`` or
+    ``fine`` (:data:`~fuzzy_sm.render.frames.QUALITIES`, docs/performance.md, "The default video").
     """
-    source = RunFrames.of_log(model, t, qpos, fps=fps, width=width, height=height, camera=camera)
+    source = RunFrames.of_log(model, t, qpos, fps=fps, width=width, height=height, camera=camera,
+                              quality=_quality(quality))
     return _encode(source, path, fps, workers)
 
 
 def render_frames(model: mujoco.MjModel, t: np.ndarray, qpos: np.ndarray, *, fps: int, width: int, height: int,
-                  camera: str | None, workers: int | None = None) -> np.ndarray:
+                  camera: str | None, workers: int | None = None, quality: str = "fast") -> np.ndarray:
     """The frames of :func:`render_video` in memory: uint8 ``(frames, height, width, 3)``."""
-    source = RunFrames.of_log(model, t, qpos, fps=fps, width=width, height=height, camera=camera)
+    source = RunFrames.of_log(model, t, qpos, fps=fps, width=width, height=height, camera=camera,
+                              quality=_quality(quality))
     out = np.empty((len(source), height, width, 3), dtype=np.uint8)
 
     def keep(k: int, frame: np.ndarray) -> None:
@@ -158,51 +169,63 @@ def render_frames(model: mujoco.MjModel, t: np.ndarray, qpos: np.ndarray, *, fps
     return out
 
 
+def _quality(quality: str) -> str:
+    """``quality`` if it is one of :data:`~fuzzy_sm.render.frames.QUALITIES`; else :class:`InputError`."""
+    if quality not in QUALITIES:
+        raise InputError(f"quality: expected one of {', '.join(QUALITIES)}, got {quality!r}")
+    return quality
+
+
 def render_video_anywhere(model, t, qpos, path, *, fps, width, height, camera,
-                          workers: int | None = None) -> tuple[int, str]:
+                          workers: int | None = None, quality: str = "fast") -> tuple[int, str]:
     """:func:`render_video` with the current backend, falling back to OSMesa in a child process.
 
     Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.VideoError` when neither renders.
     """
     video_workers(workers)  # a bad setting is the user's to fix, not a reason to try another backend
+    _quality(quality)
 
     def here():
         return render_video(model, t, qpos, path, fps=fps, width=width, height=height, camera=camera,
-                            workers=workers)
+                            workers=workers, quality=quality)
 
     def job(folder):
-        return _single_job(folder, model, t, qpos, path, fps=fps, width=width, height=height, camera=camera)
+        return _single_job(folder, model, t, qpos, path, fps=fps, width=width, height=height, camera=camera,
+                           quality=quality)
 
     count, backend = _anywhere(here, job)
     return int(count), backend
 
 
 def render_frames_anywhere(model, t, qpos, *, fps, width, height, camera,
-                           workers: int | None = None) -> tuple[np.ndarray, str]:
+                           workers: int | None = None, quality: str = "fast") -> tuple[np.ndarray, str]:
     """:func:`render_frames` with the current backend, falling back to OSMesa in a child process.
 
     Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.VideoError` when neither renders.
     """
     video_workers(workers)  # a bad setting is the user's to fix, not a reason to try another backend
+    _quality(quality)
 
     def here():
-        return render_frames(model, t, qpos, fps=fps, width=width, height=height, camera=camera, workers=workers)
+        return render_frames(model, t, qpos, fps=fps, width=width, height=height, camera=camera, workers=workers,
+                             quality=quality)
 
     with tempfile.TemporaryDirectory() as tmp:
         target = Path(tmp) / "frames.npy"  # where the child process leaves them
         frames, backend = _anywhere(here, lambda folder: _single_job(folder, model, t, qpos, target, fps=fps,
-                                                                     width=width, height=height, camera=camera))
+                                                                     width=width, height=height, camera=camera,
+                                                                     quality=quality))
         if backend == FALLBACK_BACKEND and not isinstance(frames, np.ndarray):
             frames = np.load(target)
     return frames, backend
 
 
-def _single_job(folder: Path, model, t, qpos, path, *, fps, width, height, camera) -> list[str]:
+def _single_job(folder: Path, model, t, qpos, path, *, fps, width, height, camera, quality) -> list[str]:
     """The fallback child's arguments for one run's frames (written into ``folder``)."""
     model_file, arrays = folder / "model.mjb", folder / "frames.npz"
     mujoco.mj_saveModel(model, str(model_file), None)
     np.savez(arrays, t=t, qpos=qpos)
-    return [str(model_file), str(arrays), str(path), str(fps), str(width), str(height), camera or ""]
+    return [str(model_file), str(arrays), str(path), str(fps), str(width), str(height), camera or "", quality]
 
 
 def _anywhere(render_here, write_job):
@@ -246,14 +269,14 @@ def _main(argv: list[str]) -> int:
     ``--tiled``, the tiles pickled by :func:`render_tiled_anywhere` (a file this package wrote)."""
     try:
         if argv[0] == "--tiled":
-            tiles_file, path, fps = argv[1:]
+            tiles_file, path, fps, quality = argv[1:]
             with open(tiles_file, "rb") as stream:
                 tiles = pickle.load(stream)
-            print(render_tiled(tiles, Path(path), fps=int(fps)))
+            print(render_tiled(tiles, Path(path), fps=int(fps), quality=quality))
             return 0
-        model_file, arrays, path, fps, width, height, camera = argv
+        model_file, arrays, path, fps, width, height, camera, quality = argv
         model = mujoco.MjModel.from_binary_path(model_file)
-        options = dict(fps=int(fps), width=int(width), height=int(height), camera=camera or None)
+        options = dict(fps=int(fps), width=int(width), height=int(height), camera=camera or None, quality=quality)
         with np.load(arrays) as data:
             if path.endswith(".npy"):
                 frames = render_frames(model, data["t"], data["qpos"], **options)
@@ -270,7 +293,7 @@ def _main(argv: list[str]) -> int:
 
 # --- several runs side by side -------------------------------------------------------
 def render_tiled(tiles: list[dict], path: Path, *, fps: int = 30, tile_width: int = 480, tile_height: int = 270,
-                 columns: int | None = None, workers: int | None = None) -> int:
+                 columns: int | None = None, workers: int | None = None, quality: str = "fast") -> int:
     """Several runs in one MP4, tiled on a common clock, each labelled (``fuzzy-sm compare``).
 
     ``tiles``: dicts with ``label``, ``model``, ``t``, ``qpos``, ``camera`` and ``diverged_at``
@@ -281,12 +304,13 @@ def render_tiled(tiles: list[dict], path: Path, *, fps: int = 30, tile_width: in
     """
     if _no_renderer is not None:
         raise _no_renderer
-    source = TiledFrames(tiles, fps=fps, tile_width=tile_width, tile_height=tile_height, columns=columns)
+    source = TiledFrames(tiles, fps=fps, tile_width=tile_width, tile_height=tile_height, columns=columns,
+                         quality=_quality(quality))
     return _encode(source, path, fps, workers)
 
 
 def render_tiled_anywhere(tiles: list[dict], path: Path, *, fps: int = 30,
-                          workers: int | None = None) -> tuple[int, str]:
+                          workers: int | None = None, quality: str = "fast") -> tuple[int, str]:
     """:func:`render_tiled` with the current backend, falling back to OSMesa in a child process.
 
     Returns ``(frames, backend)``; raises :class:`~fuzzy_sm.errors.NoRendererError` when no
@@ -299,8 +323,9 @@ def render_tiled_anywhere(tiles: list[dict], path: Path, *, fps: int = 30,
         with open(tiles_file, "wb") as stream:  # MjModel pickles; the arrays as plain arrays
             pickle.dump([{**tile, "t": np.asarray(tile["t"]), "qpos": np.asarray(tile["qpos"])} for tile in tiles],
                         stream)
-        return ["--tiled", str(tiles_file), str(path), str(fps)]
+        return ["--tiled", str(tiles_file), str(path), str(fps), quality]
 
-    count, backend = _anywhere(lambda: render_tiled(tiles, path, fps=fps, workers=workers), job)
+    _quality(quality)
+    count, backend = _anywhere(lambda: render_tiled(tiles, path, fps=fps, workers=workers, quality=quality), job)
     return int(count), backend
 

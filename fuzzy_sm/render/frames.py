@@ -29,15 +29,32 @@ class NoContext(Exception):
     """No OpenGL context could be created with this process's ``MUJOCO_GL``."""
 
 
-def make_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
-    """A ``mujoco.Renderer`` of ``model``'s offscreen buffer grown to ``(height, width)``; :class:`NoContext`."""
+#: A video's picture (docs/performance.md, "The default video"): ``fast`` (the default) draws without
+#: multisampling, which costs Mesa's CPU renderer about three times the rest of a frame; ``fine`` draws
+#: with the model's own ``visual/quality/offsamples`` (4 by default), the picture of the first release.
+QUALITIES = ("fast", "fine")
+
+
+def make_renderer(model: mujoco.MjModel, height: int, width: int, quality: str = "fast") -> mujoco.Renderer:
+    """A ``mujoco.Renderer`` of ``model``'s offscreen buffer grown to ``(height, width)``; :class:`NoContext`.
+
+    ``quality`` (:data:`QUALITIES`): ``fast`` creates the renderer with ``offsamples`` 0 and then
+    gives the model its own value back, so the model (and its physics) is not changed.
+    """
+    if quality not in QUALITIES:
+        raise ValueError(f"quality: expected one of {', '.join(QUALITIES)}, got {quality!r}")
     model.vis.global_.offwidth = max(model.vis.global_.offwidth, width)
     model.vis.global_.offheight = max(model.vis.global_.offheight, height)
+    samples = model.vis.quality.offsamples
+    if quality == "fast":
+        model.vis.quality.offsamples = 0  # read once, when the offscreen buffer is made
     try:
         return mujoco.Renderer(model, height=height, width=width)
     except Exception as err:  # the GL context fails with many exception types (ImportError, GLError, ...)
         backend = os.environ.get("MUJOCO_GL") or "(unset)"
         raise NoContext(f"rendering with MUJOCO_GL={backend} failed: {' '.join(str(err).split())}") from None
+    finally:
+        model.vis.quality.offsamples = samples
 
 
 def frame_indices(t: np.ndarray, fps: float) -> np.ndarray:
@@ -60,26 +77,28 @@ def _draw_pose(model, data, renderer, qpos: np.ndarray, camera: str | None, out:
 class RunFrames:
     """One run's frames: ``qpos`` ``(frames, nq)``, the logged positions of each frame, drawn at ``height x width``."""
 
-    def __init__(self, model: mujoco.MjModel, qpos: np.ndarray, *, width: int, height: int, camera: str | None):
-        self.model, self.qpos, self.camera = model, np.asarray(qpos), camera
+    def __init__(self, model: mujoco.MjModel, qpos: np.ndarray, *, width: int, height: int, camera: str | None,
+                 quality: str = "fast"):
+        self.model, self.qpos, self.camera, self.quality = model, np.asarray(qpos), camera, quality
         self.shape = (height, width, 3)
         self.renderer = None
 
     def open(self) -> "RunFrames":
         """Create the renderer (:class:`NoContext` if none can be made); :meth:`close` frees it."""
         self.data = mujoco.MjData(self.model)
-        self.renderer = make_renderer(self.model, self.shape[0], self.shape[1])
+        self.renderer = make_renderer(self.model, self.shape[0], self.shape[1], self.quality)
         return self
 
     @classmethod
-    def of_log(cls, model, t, qpos, *, fps: int, width: int, height: int, camera: str | None) -> "RunFrames":
+    def of_log(cls, model, t, qpos, *, fps: int, width: int, height: int, camera: str | None,
+               quality: str = "fast") -> "RunFrames":
         """The frames at ``fps`` of a log (times ``t`` ``(samples,)``, positions ``qpos`` ``(samples, nq)``)."""
         return cls(model, np.asarray(qpos)[frame_indices(np.asarray(t), fps)], width=width, height=height,
-                   camera=camera)
+                   camera=camera, quality=quality)
 
     def spec(self) -> tuple[str, dict]:
         return "run", dict(model=self.model, qpos=self.qpos, width=self.shape[1], height=self.shape[0],
-                           camera=self.camera)
+                           camera=self.camera, quality=self.quality)
 
     def __len__(self) -> int:
         return len(self.qpos)
@@ -141,8 +160,9 @@ class TiledFrames:
     its last pose, marked DIVERGED (red) or finished. Tiles of one model share a renderer.
     """
 
-    def __init__(self, tiles: list[dict], *, fps: int, tile_width: int, tile_height: int, columns: int | None):
-        n = len(tiles)
+    def __init__(self, tiles: list[dict], *, fps: int, tile_width: int, tile_height: int, columns: int | None,
+                 quality: str = "fast"):
+        n, self.quality = len(tiles), quality
         self.columns = columns or (n if n <= 3 else (2 if n == 4 else 3))
         rows = -(-n // self.columns)
         self.tile_shape = (tile_height, tile_width, 3)
@@ -159,7 +179,8 @@ class TiledFrames:
         try:
             for tile in self.tiles:
                 if id(tile["model"]) not in self.renderers:
-                    self.renderers[id(tile["model"])] = make_renderer(tile["model"], tile_height, tile_width)
+                    self.renderers[id(tile["model"])] = make_renderer(tile["model"], tile_height, tile_width,
+                                                                        self.quality)
         except NoContext:
             self.close()
             raise
@@ -170,7 +191,7 @@ class TiledFrames:
 
     def spec(self) -> tuple[str, dict]:
         return "tiled", dict(tiles=self.tiles, fps=self.fps, tile_width=self.tile_shape[1],
-                             tile_height=self.tile_shape[0], columns=self.columns)
+                             tile_height=self.tile_shape[0], columns=self.columns, quality=self.quality)
 
     def __len__(self) -> int:
         return self.n_frames

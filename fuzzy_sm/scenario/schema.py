@@ -90,6 +90,9 @@ class VideoConfig(Strict):
     width: Annotated[int, Field(ge=16, le=3840)] = 640
     height: Annotated[int, Field(ge=16, le=2160)] = 360
     camera: str | None = None  # default: the model's first camera
+    #: The picture (docs/performance.md, "The default video"): ``fast`` without multisampling and with
+    #: x264's ``veryfast`` preset, about 0.4 of the first release's cost; ``fine`` the first release's picture.
+    quality: Literal["fast", "fine"] = "fast"
 
 
 _BOOLEAN = TypeAdapter(bool)
