@@ -1,11 +1,13 @@
 """What a video costs: a bare render against our frame, where the rest goes, and a 30 s video's wall time.
 
     python benchmarks/video_cost.py [--frames 300] [--workers 2] [--repeat 2] [--overlap]
+                                    [--quality fast|fine] [--against REV] [--qualities]
 
 The log is the bundled ``cartpole_hfsmc`` run (30 s, simulated here once), its video
 as the scenario has it (640x360 at 30 fps, camera ``side``, EGL through Mesa unless
-``MUJOCO_GL`` says otherwise). Printed, each with its goal beside it (docs/performance.md,
-"Video"):
+``MUJOCO_GL`` says otherwise), drawn at ``--quality`` (default ``fast``, the scenario's
+default ``outputs.video.quality``). Printed, each with its goal beside it (docs/performance.md,
+"Video" and "The default video"):
 
 1. a bare ``mujoco.Renderer.render()`` of the model at the video's size (the scene
    updated once, rendered ``--frames`` times), per frame, and its CPU time without
@@ -26,7 +28,9 @@ as the scenario has it (640x360 at 30 fps, camera ``side``, EGL through Mesa unl
    fresh process), against the video of today's default path. The engine issue's goal, "a 30 s
    video in at most half today's wall time", is judged against the package as it was when
    the issue was filed (``--against d0df08a``: the first release, whose ``sim/loop.py`` and
-   ``sim/batch.py`` the issue describes), not against today's faster serial path.
+   ``sim/batch.py`` the issue describes), not against today's faster serial path;
+6. with ``--qualities``: the 30 s video by ``--workers`` processes at each picture quality,
+   ``fine`` and ``fast`` alternating ``--repeat`` times: median wall and CPU, and the MP4's size.
 
 Wall times on a shared machine vary with its load; the CPU times beside them do not
 much. Each wall figure is the best of ``--repeat``.
@@ -71,17 +75,18 @@ def the_run():
 
 
 def bare_render(model, options: dict, frames: int, samples: int | None = None,
-                skybox: bool = True) -> tuple[float, float]:
+                skybox: bool = True, quality: str = "fine") -> tuple[float, float]:
     """Wall and CPU seconds (every thread: Mesa draws on several) per ``Renderer.render()`` of one scene.
 
     ``samples`` (multisampling, ``visual.quality.offsamples``) and ``skybox`` change the
-    picture: they show where Mesa's time goes, not a video we make.
+    picture: they show where Mesa's time goes. ``quality``: as ``make_renderer`` has it
+    (``fine``: the model's own multisampling).
     """
     height, width = options["height"], options["width"]
     if samples is not None:
         model = _copy(model)
         model.vis.quality.offsamples = samples
-    renderer = render.frames.make_renderer(model, height, width)
+    renderer = render.frames.make_renderer(model, height, width, quality)
     try:
         data = mujoco.MjData(model)
         mujoco.mj_forward(model, data)
@@ -106,10 +111,10 @@ def _copy(model) -> mujoco.MjModel:
 
 def stages(run, options: dict, frames: int) -> dict[str, float]:
     """Seconds per frame of each stage of the serial path, over the first ``frames`` frames."""
-    import mediapy
-
+    mediapy = render._mediapy()
+    quality = options["quality"]
     source = RunFrames.of_log(run.setup.model, run.t, run.qpos, fps=options["fps"], width=options["width"],
-                              height=options["height"], camera=options["camera"]).open()
+                              height=options["height"], camera=options["camera"], quality=quality).open()
     frames = min(frames, len(source))
     text, label = Text(), SCENARIO
     spent = dict.fromkeys(["qpos + mj_forward", "scene update", "render (draw + read pixels)",
@@ -119,7 +124,8 @@ def stages(run, options: dict, frames: int) -> dict[str, float]:
     camera = options["camera"] if options["camera"] is not None else -1
     children = cpu_seconds(resource.RUSAGE_CHILDREN)
     with tempfile.TemporaryDirectory() as folder:
-        with mediapy.VideoWriter(str(Path(folder) / "v.mp4"), shape=out.shape[:2], fps=options["fps"]) as writer:
+        with mediapy.VideoWriter(str(Path(folder) / "v.mp4"), shape=out.shape[:2], fps=options["fps"],
+                                 ffmpeg_args=list(render.ENCODER_ARGS[quality])) as writer:
             for k in range(frames):
                 marks = [time.perf_counter()]
                 source.data.qpos[:] = source.qpos[k]
@@ -215,6 +221,7 @@ def whole_video(run, options: dict, duration: float, workers: int, folder: Path,
         sys.exit(f"render_video (workers={workers}) failed: {done.stderr.strip()}")
     result = json.loads(done.stdout.strip().splitlines()[-1])
     result["md5"] = hashlib.md5(path.read_bytes()).hexdigest()
+    result["bytes"] = path.stat().st_size
     return result
 
 
@@ -240,6 +247,7 @@ def video_at(revision: str, run, options: dict, folder: Path) -> dict:
     import json
 
     save_log(run, folder)
+    options = {key: value for key, value in options.items() if key != "quality"}  # that package had none
     package = folder / f"at_{revision}"
     package.mkdir()
     archive = subprocess.run(["git", "archive", revision, "fuzzy_sm"], cwd=Path(__file__).resolve().parents[1],
@@ -256,6 +264,19 @@ def video_at(revision: str, run, options: dict, folder: Path) -> dict:
 
 def best(results: list[dict]) -> dict:
     return min(results, key=lambda r: r["wall"])
+
+
+def qualities(run, options: dict, workers: int, repeat: int, folder: Path) -> dict[str, dict[str, float]]:
+    """The 30 s video at each quality, alternating (the machine's load changes): medians of ``repeat``."""
+    import statistics
+
+    seen: dict[str, list[dict]] = {"fine": [], "fast": []}
+    for _ in range(repeat):
+        for quality, results in seen.items():
+            results.append(whole_video(run, {**options, "quality": quality}, 30.0, workers, folder))
+    return {quality: {key: statistics.median(r[key] for r in results)
+                      for key in ("wall", "cpu_self", "cpu_children", "bytes", "frames")}
+            for quality, results in seen.items()}
 
 
 def overlap(options: dict, workers: int) -> tuple[float, float, float, float]:
@@ -284,6 +305,10 @@ def main(argv=None) -> int:
     parser.add_argument("--repeat", type=int, default=2, help="times each whole video is made (best wall kept)")
     parser.add_argument("--overlap", action="store_true", help="also time a video drawn during a simulation")
     parser.add_argument("--against", metavar="REV", help="also draw the 30 s video with the package at commit REV")
+    parser.add_argument("--quality", choices=render.QUALITIES, default="fast",
+                        help="the picture of today's video (default fast, the scenario default)")
+    parser.add_argument("--qualities", action="store_true",
+                        help="also time the 30 s video at each quality, alternating")
     parser.add_argument("--one", help=argparse.SUPPRESS)  # a child: one video, its figures as JSON
     args = parser.parse_args(argv)
     if args.one:
@@ -294,16 +319,21 @@ def main(argv=None) -> int:
     print(f"MUJOCO_GL={os.environ.get('MUJOCO_GL')}, {render.video_workers()} workers by default, "
           f"{os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}")
     run, options = the_run()
+    options["quality"] = args.quality
     model = run.setup.model
     print(f"{SCENARIO}: {len(run.t)} samples, video {options['width']}x{options['height']} at {options['fps']} fps")
 
-    bare, bare_cpu = bare_render(model, options, args.frames)
-    print(f"\n1. bare Renderer.render(): {1e3 * bare:.2f} ms per frame ({1e3 * bare_cpu:.2f} ms of CPU)")
+    bare, bare_cpu = bare_render(model, options, args.frames, quality=args.quality)
+    print(f"\n1. bare Renderer.render() at quality {args.quality}: {1e3 * bare:.2f} ms per frame "
+          f"({1e3 * bare_cpu:.2f} ms of CPU)")
+    if args.quality != "fine":
+        bare_cpu = bare_render(model, options, args.frames)[1]
+        print(f"   at quality fine (the model's multisampling): {1e3 * bare_cpu:.2f} ms of CPU")
     samples = model.vis.quality.offsamples
     for label, changes in ((f"without multisampling (offsamples {samples} -> 0)", dict(samples=0)),
                            ("without the skybox", dict(skybox=False))):
         cpu = bare_render(model, options, args.frames, **changes)[1]
-        print(f"   {label}: {1e3 * cpu:.2f} ms of CPU ({cpu / bare_cpu:.2f}; changes the picture, not done)")
+        print(f"   {label}: {1e3 * cpu:.2f} ms of CPU ({cpu / bare_cpu:.2f} of fine; changes the picture)")
     print("\n2. the serial path, per frame:")
     spent = stages(run, options, args.frames)
     for name, value in spent.items():
@@ -321,6 +351,7 @@ def main(argv=None) -> int:
                   for duration in (10.0, 30.0) for workers in (1, args.workers)}
         then = (best([video_at(args.against, run, options, folder / f"then{i}") for i in range(args.repeat)])
                 if args.against else None)
+        by_quality = qualities(run, options, args.workers, args.repeat, folder) if args.qualities else None
     for workers, r in table.items():
         print(f"   workers={workers}: {r['frames']} frames in {r['wall']:6.2f} s "
               f"({1e3 * r['wall'] / r['frames']:.2f} ms per frame = {r['wall'] / r['frames'] / bare:.2f}x the bare "
@@ -343,6 +374,14 @@ def main(argv=None) -> int:
               f"({1e3 * then['wall'] / then['frames']:.2f} ms per frame = {then['wall'] / then['frames'] / bare:.2f}x "
               f"the bare render); today's {args.workers} workers / then: {parallel['wall']:.2f} s / "
               f"{then['wall']:.2f} s = {parallel['wall'] / then['wall']:.2f} (goal <= {GOAL_WALL_RATIO})")
+    if by_quality is not None:
+        print(f"\n6. the 30 s video by {args.workers} workers at each quality, median of {args.repeat} "
+              f"(alternating; load average now {os.getloadavg()[0]:.2f}):")
+        for quality, r in by_quality.items():
+            print(f"   {quality}: {r['wall']:6.2f} s wall, CPU here {r['cpu_self']:.1f} s, children "
+                  f"{r['cpu_children']:.1f} s ({1e3 * (r['cpu_self'] + r['cpu_children']) / r['frames']:.1f} ms "
+                  f"per frame in all), {r['bytes'] / 1e3:.0f} kB")
+        print(f"   fast / fine: {by_quality['fast']['wall'] / by_quality['fine']['wall']:.2f} of the wall time")
     if args.overlap:
         simulated, rendered, sequence, together = overlap(options, args.workers)
         print(f"\n4. simulation {simulated:.2f} s, video {rendered:.2f} s: one after the other {sequence:.2f} s, "

@@ -188,13 +188,13 @@ class Run:
 
         return phase_figure(self.result, self.setup.plant, self.setup.scenario.name)
 
-    def _video_options(self, fps, width, height) -> dict:
+    def _video_options(self, fps, width, height, quality) -> dict:
         cfg = self.setup.scenario.config.outputs.video
         return dict(fps=fps or cfg.fps, width=width or cfg.width, height=height or cfg.height,
-                    camera=self.setup.camera, quality=cfg.quality)
+                    camera=self.setup.camera, quality=quality or cfg.quality)
 
     def video(self, fps: int | None = None, width: int | None = None, height: int | None = None,
-              workers: int | None = None) -> np.ndarray:
+              workers: int | None = None, quality: str | None = None) -> np.ndarray:
         """The run rendered offscreen, for ``mediapy.show_video(frames, fps=...)``.
 
         Parameters
@@ -205,6 +205,9 @@ class Run:
             Processes drawing the frames (default ``FUZZY_SM_VIDEO_WORKERS``, else
             ``min(2, CPUs)``; 1 draws them here); the frames are the same
             (docs/performance.md, "Video").
+        quality : {"fast", "fine"}, optional
+            Default: the scenario's ``outputs.video.quality`` (``fast``); ``fine`` draws with the
+            model's multisampling (docs/performance.md, "The default video").
 
         Returns
         -------
@@ -220,17 +223,17 @@ class Run:
         """
         from .render import render_frames_anywhere
 
-        options = self._video_options(fps, width, height)
+        options = self._video_options(fps, width, height, quality)
         if not len(self):
             return np.zeros((0, options["height"], options["width"], 3), dtype=np.uint8)
         frames, _ = render_frames_anywhere(self.setup.model, self.t, self.qpos, workers=workers, **options)
         return frames
 
     def save_video(self, path: str | Path, fps: int | None = None, width: int | None = None,
-                   height: int | None = None, workers: int | None = None) -> Path:
+                   height: int | None = None, workers: int | None = None, quality: str | None = None) -> Path:
         """Write the video as an MP4 at ``path`` (written under a temporary name, then renamed).
 
-        ``fps``, ``width``, ``height`` and ``workers`` as in :meth:`video`.
+        ``fps``, ``width``, ``height``, ``workers`` and ``quality`` as in :meth:`video`.
 
         Returns
         -------
@@ -250,7 +253,7 @@ class Run:
         path = Path(path)
         with atomic_path(path) as temporary:
             render_video_anywhere(self.setup.model, self.t, self.qpos, temporary, workers=workers,
-                                  **self._video_options(fps, width, height))
+                                  **self._video_options(fps, width, height, quality))
         return path
 
     # --- the run folder ------------------------------------------------------------

@@ -24,7 +24,7 @@ FPS = 10
 
 def main(out: Path) -> None:
     run = fuzzy_sm.simulate("continuum_fbsa_vsc")
-    frames = run.video(fps=FPS, width=320, height=480)
+    frames = run.video(fps=FPS, width=320, height=480, quality="fine")  # the picture committed in docs/images
     picked = [frames[min(round(t * FPS), len(frames) - 1)] for t in TIMES]
     strip = np.concatenate([np.pad(f, ((0, 0), (2, 2), (0, 0)), constant_values=255) for f in picked], axis=1)
     matplotlib.image.imsave(out, strip)
