@@ -1,6 +1,6 @@
 """One frame of the default video at each picture quality: what ``fast`` trades against ``fine``.
 
-Writes docs/performance.md's pictures ("The default video")::
+Writes the pictures of docs/performance.md, "The default video"::
 
     .venv/bin/python docs/examples/video_quality_frames.py docs/images
 

@@ -216,7 +216,8 @@ def fingerprint(p: Plan) -> str:
 
     A scenario's comments, description, ``paper:`` and ``expect:`` blocks do not
     change a run, nor do the ceilings on its size (``simulation.max_steps``,
-    ``max_substeps``: they decide only whether it may run), so editing them keeps a
+    ``max_substeps``: they decide only whether it may run) or the video's picture
+    (``outputs.video.quality``: no number of a sweep comes from it), so editing them keeps a
     published sweep current. Keys added to the format later (:data:`LATER_KEYS`) count
     only where a scenario sets them off their default, so a scenario without them keeps
     the fingerprint it had before they existed.
@@ -224,7 +225,8 @@ def fingerprint(p: Plan) -> str:
     digest = hashlib.sha256(p.config.model_dump_json(exclude={"chunk"}).encode())
     for loaded in p.scenarios:
         unchanging = {"description": True, "paper": True, "expect": True,
-                      "simulation": {"max_steps": True, "max_substeps": True}}
+                      "simulation": {"max_steps": True, "max_substeps": True},
+                      "outputs": {"video": {"quality": True}}}
         for section, key in LATER_KEYS:
             owner = getattr(loaded.config, section)
             if key is None and owner is None:
