@@ -95,6 +95,7 @@ def test_every_command_with_progress_takes_quiet_and_says_so(command):
 def test_the_lines_count_rates_from_the_work_itself(monkeypatch):
     monkeypatch.delenv("FUZZY_SM_QUIET", raising=False)
     run = RunProgress("simulating x", duration=30.0)
+    run.close()  # its ticker thread stops: it would go on printing into the worker's later tests
     run.started, run.first = 100.0, (101.0, 0.0)  # built for 1 s, then simulated 12 s in 3 s
     assert run.line(0.4, 104.0) == "simulating x: 12.0 of 30 s simulated (4 simulated s per s), elapsed 0:04, eta 0:04"
     batch = BatchProgress(None, "compare", 10)
@@ -106,7 +107,9 @@ def test_the_lines_count_rates_from_the_work_itself(monkeypatch):
     monkeypatch.setenv("FUZZY_SM_QUIET", "1")  # what the suite sets: --quiet for every command
     assert RunProgress("x", 1.0).quiet and BatchProgress(None, "x", 1).quiet
     monkeypatch.setenv("FUZZY_SM_QUIET", "0")
-    assert not RunProgress("x", 1.0).quiet
+    loud = RunProgress("x", 1.0)
+    loud.close()
+    assert not loud.quiet
 
 
 # --- the phases of a run (docs/cli.md, "Progress") ------------------------------------------------------
