@@ -54,8 +54,8 @@ def assert_same_run(a, b):
         np.testing.assert_array_equal(getattr(a.log, group), getattr(b.log, group), err_msg=group)
 
 
-@pytest.mark.parametrize("name", [  # one loop compiled in the default suite, the others in the slow one
-    pytest.param("cartpole_lqr", marks=pytest.mark.slow), "cartpole_hfsmc",
+@pytest.mark.parametrize("name", [  # one loop compiled in the default suite (the cheapest), the others in the slow one
+    "cartpole_lqr", pytest.param("cartpole_hfsmc", marks=pytest.mark.slow),
     pytest.param("cartpole_afhtsmc", marks=pytest.mark.slow)])
 def test_a_compiled_run_is_the_python_path_bit_for_bit(name, monkeypatch):
     first, fast, second, slow = run_both(loaded(name, 0.5), monkeypatch)

@@ -62,7 +62,7 @@ from fuzzy_sm import cli
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLED = {p.name: yaml.safe_load(p.read_text()) for p in sorted((ROOT / "scenarios").glob("*.yaml"))}
-DEFAULT_CASES, SLOW_CASES = 150, 5150  # every seed below 5300 runs in one of the two suites
+DEFAULT_CASES, SLOW_CASES = 120, 5180  # every seed below 5300 runs in one of the two suites
 CASE_SECONDS = 10.0  # generous: the machine running the suite may be busy
 SHORT_DURATION = 0.03  # s, before rounding to whole control periods: a run costs a few hundredths of a second
 
