@@ -166,7 +166,7 @@ def compare(scenarios: Sequence[ScenarioLike] | ScenarioLike, out: str | Path | 
     Returns
     -------
     fuzzy_sm.compare.Comparison or fuzzy_sm.fair.TunedComparison
-        ``results`` (per scenario: ``metrics``, ``log``, ``status``), ``table``
+        ``results`` (per scenario: ``metrics`` as in its metrics.json, ``log``, ``status``, ``engine`` the path its run took), ``table``
         (the markdown table), ``files`` (kind -> path) and ``no_renderer`` (why no
         video was made, or ``None``). With ``tune``: a ``TunedComparison``, whose
         ``comparison`` is that, beside ``contenders`` (each one's tune result and

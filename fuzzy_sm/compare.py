@@ -162,6 +162,8 @@ class ScenarioResult:
     diverged_at: float | None
     seeds: list[int] = field(default_factory=list)
     runs: list[dict] = field(default_factory=list)  # metrics.json of every seed
+    #: The path the (first) run took, as its ``run.json`` records it (docs/engine.md, "Which path a run took").
+    engine: dict | None = None
 
 
 def _run_one(text: str, path: str, seed: int | None, out_dir: str, video: bool):
@@ -333,17 +335,18 @@ def _write_comparison(scenarios, setups, tasks, outcomes, out_dir: Path, video: 
     results = []
     for i, setup in enumerate(setups):
         mine = [(tasks[n][1], outcomes[n]) for n in range(len(tasks)) if tasks[n][0] == i]
-        documents = [document for _, (document, _) in mine]
+        engine = mine[0][1][0].get("engine")  # the path beside the metrics (with_engine), not part of metrics.json
+        documents = [{k: v for k, v in document.items() if k != "engine"} for _, (document, _) in mine]
         seed_list = [seed for seed, _ in mine if seed is not None]
         metrics = aggregate(documents) if seed_list else documents[0]
         if seed_list:
             (out_dir / names[i] / "metrics_over_seeds.json").write_text(json.dumps(metrics, indent=2) + "\n")
         first = documents[0]
         results.append(ScenarioResult(setup, metrics, mine[0][1][1], first["status"], first["diverged_at"],
-                                      seed_list, documents))
+                                      seed_list, documents, engine))
 
     say("writing the table")
-    documents = [r.metrics for r in results]
+    documents = [with_engine(r.metrics, r.engine) for r in results]
     table = markdown_table(names, documents)
     files = {"table": out_dir / "comparison.md", "csv": out_dir / "comparison.csv", "plot": out_dir / "comparison.png"}
     stochastic = seeds and any(r.seeds for r in results)

@@ -192,7 +192,7 @@ def test_compare_runs_named_controllers_on_one_scenario(short, tmp_path, monkeyp
     assert np.array_equal(mine.log.u, fuzzy_sm.simulate(short, controller=pd).u)
     assert not np.array_equal(mine.log.u, hfsmc.log.u)
     assert np.array_equal(hfsmc.log.u, block.log.u)  # the scenario's own block, given as a mapping
-    assert mine.metrics["engine"]["path"] == "interpreted" and "'mine'" in mine.metrics["engine"]["reason"]
+    assert mine.engine["path"] == "interpreted" and "'mine'" in mine.engine["reason"]
     # Python controllers are rerun (their code is not in the scenario's text); the others are reused.
     assert reused == {"mine": [False, False], "hfsmc": [False, True], "block": [False, True]}
     assert (tmp_path / "cmp" / "mine" / "scenario.yaml").read_text().startswith("# controller: replaced in Python")

@@ -91,12 +91,14 @@ def test_a_run_into_a_folder_another_process_writes_changes_nothing_and_exits_2(
     assert (out / "metrics.json").read_text() == '{"the other run": "writing"}'
 
 
-@pytest.mark.slow  # two CLI runs (about 8 s)
+@pytest.mark.slow  # two CLI runs (about 20 s)
 def test_two_runs_into_one_folder_at_once_leave_one_complete_folder_and_one_refusal(tmp_path):
-    scenario = variant(tmp_path, simulation={"duration": 10})
+    # The first run must still hold its folder when the second has started (a few seconds of imports): 200 s on
+    # the Python path take several seconds on any machine, where 10 s compiled were over before it (a CI run).
+    scenario = variant(tmp_path, simulation={"duration": 200})
     out = tmp_path / "runs" / "cartpole_lqr"  # the default folder of both: runs/<name>/
     command = [sys.executable, "-m", "fuzzy_sm", "run", str(scenario), "--no-video"]
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    env = dict(os.environ, PYTHONPATH=str(ROOT), FUZZY_SM_COMPILE_MIN_STEPS=str(10**12))
     first = subprocess.Popen(command + ["--seed", "1"], cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120

@@ -69,7 +69,7 @@ def test_a_random_gymnasium_policy_runs_in_compare_beside_a_bundled_controller(s
     comparison = fuzzy_sm.compare(short, tmp_path, controllers={"random": agent, "hfsmc": None})
     random_run, hfsmc = comparison.results
     assert comparison.table.splitlines()[0] == "| metric | random | hfsmc |"
-    assert random_run.status == "ok" and random_run.metrics["engine"]["path"] == "interpreted"
+    assert random_run.status == "ok" and random_run.engine["path"] == "interpreted"
     assert not np.array_equal(random_run.log.u, hfsmc.log.u)
 
 
