@@ -166,8 +166,8 @@ def compare(scenarios: Sequence[ScenarioLike] | ScenarioLike, out: str | Path | 
     Returns
     -------
     fuzzy_sm.compare.Comparison or fuzzy_sm.fair.TunedComparison
-        ``results`` (per scenario: ``metrics`` as in its metrics.json, ``log``, ``status``, ``engine`` the path its run took), ``table``
-        (the markdown table), ``files`` (kind -> path) and ``no_renderer`` (why no
+        ``results`` (per scenario: ``metrics`` as in its metrics.json, ``log``, ``status``, ``engine``
+        the path its run took), ``table`` (the markdown table), ``files`` (kind -> path) and ``no_renderer`` (why no
         video was made, or ``None``). With ``tune``: a ``TunedComparison``, whose
         ``comparison`` is that, beside ``contenders`` (each one's tune result and
         held-out objectives), ``budget`` and the seeds.
